@@ -1,0 +1,77 @@
+//! `slicekit info` and `slicekit convert`.
+
+use crate::input::{load, print_json};
+use crate::CliResult;
+use clap::Args;
+use serde_json::json;
+use slicekit_core::io::{self, Loaded};
+use slicekit_core::mesh::{geometry, Topology};
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct InfoArgs {
+    /// Mesh file (.obj, .ply, .off, .stl; optionally .gz).
+    pub mesh: PathBuf,
+    /// Fail (exit 1) unless the mesh is a closed manifold, as the algorithms require.
+    #[arg(long)]
+    pub strict: bool,
+    /// Print JSON (the default for info; accepted for uniformity).
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args)]
+pub struct ConvertArgs {
+    /// Input mesh.
+    pub mesh: PathBuf,
+    /// Output mesh; the format follows the extension. PLY keeps properties.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Fail unless the input is a closed manifold.
+    #[arg(long)]
+    pub strict: bool,
+}
+
+/// The `info` JSON of a loaded mesh.
+pub fn info_json(l: &Loaded, topo: &Topology) -> serde_json::Value {
+    let comps = topo.components(&l.mesh);
+    json!({
+        "format": l.format.name(),
+        "vertices": l.mesh.n_vertices(),
+        "faces": l.mesh.n_faces(),
+        "components": topo.n_components,
+        "boundary_edges": topo.boundary_edges.len(),
+        "non_manifold_edges": topo.non_manifold_edges.len(),
+        "non_manifold_vertices": topo.non_manifold_vertices.len(),
+        "inconsistently_oriented_edges": topo.inconsistent_edges.len(),
+        "edges": topo.edges.len(),
+        "euler_characteristic": comps.iter().map(|c| c.euler_characteristic).sum::<i64>(),
+        "genus": topo.genus(&l.mesh),
+        "bbox_diagonal": geometry::bbox_diagonal(&l.mesh),
+        "repairs": l.report,
+        "vertex_properties": l.attributes.vertex.iter().map(|p| p.name.clone()).collect::<Vec<_>>(),
+        "face_properties": l.attributes.face.iter().map(|p| p.name.clone()).collect::<Vec<_>>(),
+    })
+}
+
+pub fn run(a: InfoArgs) -> CliResult {
+    let l = load(&a.mesh)?;
+    let topo = Topology::new(&l.mesh);
+    if a.strict {
+        topo.require_closed_manifold()
+            .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
+    }
+    print_json(&info_json(&l, &topo))
+}
+
+pub fn convert(a: ConvertArgs) -> CliResult {
+    io::Format::from_path(&a.output)?;
+    let l = load(&a.mesh)?;
+    if a.strict {
+        Topology::new(&l.mesh)
+            .require_closed_manifold()
+            .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
+    }
+    io::write_mesh(&a.output, &l.mesh, &l.attributes)?;
+    Ok(())
+}

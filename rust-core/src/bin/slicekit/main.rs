@@ -1,0 +1,53 @@
+//! `slicekit`: the command-line front end of slicekit-core.
+//!
+//! Conventions shared by every subcommand: the output format follows the
+//! `-o` file's extension; `--json` prints machine-readable results on stdout;
+//! exit code 0 on success, 2 on a usage error (clap), 1 on an input or
+//! processing error with a single `error: …` line on stderr; output files are
+//! written atomically, so an error leaves none behind.
+
+mod demo;
+mod info;
+mod input;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+pub type CliResult<T = ()> = Result<T, Box<dyn std::error::Error>>;
+
+#[derive(Parser)]
+#[command(
+    name = "slicekit",
+    version,
+    about = "Slice-driven shape analysis: MSP, segmentation, skeletons, simplification"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Counts, topology and repairs of a mesh file, as JSON.
+    Info(info::InfoArgs),
+    /// Convert a mesh between OBJ, PLY, OFF and STL (format from the extension).
+    Convert(info::ConvertArgs),
+    /// Run everything on the bundled triceratops (CC0, from CGAL's data).
+    Demo(demo::DemoArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Info(a) => info::run(a),
+        Command::Convert(a) => info::convert(a),
+        Command::Demo(a) => demo::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}

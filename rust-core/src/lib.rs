@@ -1,0 +1,15 @@
+//! # slicekit-core
+//!
+//! Slice-driven shape analysis (after the thesis digested in `shared/spec`):
+//! a flat indexed triangle mesh with connectivity built once ([`mesh`]),
+//! file I/O for OBJ/PLY/OFF/STL ([`io`]), and the algorithms built on them.
+//!
+//! Positions are `glam::DVec3` (f64): the MSP must be rotation invariant to
+//! 1e-9 relative and binary PLY doubles must round-trip bit-exactly, which
+//! f32 (`Vec3A`) cannot give. Memory is 24 bytes a vertex, small next to the
+//! connectivity.
+
+pub mod io;
+pub mod mesh;
+
+pub use mesh::{Mesh, MeshError, Report, Topology};

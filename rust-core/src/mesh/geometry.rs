@@ -1,0 +1,86 @@
+//! Per-mesh geometric quantities: bounds, face areas and normals, vertex normals.
+
+use super::{Mesh, Topology, Vec3};
+
+/// Axis-aligned bounds `(min, max)`; `(0, 0)` for no points.
+pub fn bounds(points: &[Vec3]) -> (Vec3, Vec3) {
+    if points.is_empty() {
+        return (Vec3::ZERO, Vec3::ZERO);
+    }
+    points.iter().fold(
+        (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    )
+}
+
+/// Bounding-box diagonal of the mesh (`diag` in METHOD.md).
+pub fn bbox_diagonal(mesh: &Mesh) -> f64 {
+    let (lo, hi) = bounds(&mesh.positions);
+    (hi - lo).length()
+}
+
+/// Unnormalised face normal `(b − a) × (c − a)`: its length is twice the area.
+#[inline]
+pub fn face_normal_raw(mesh: &Mesh, f: usize) -> Vec3 {
+    let [a, b, c] = mesh.corners(f);
+    (b - a).cross(c - a)
+}
+
+/// Face areas.
+pub fn face_areas(mesh: &Mesh) -> Vec<f64> {
+    (0..mesh.n_faces())
+        .map(|f| 0.5 * face_normal_raw(mesh, f).length())
+        .collect()
+}
+
+/// Unit face normals.
+pub fn face_normals(mesh: &Mesh) -> Vec<Vec3> {
+    (0..mesh.n_faces())
+        .map(|f| face_normal_raw(mesh, f).normalize_or_zero())
+        .collect()
+}
+
+/// Area-weighted vertex normals (METHOD.md §1): the normalised sum of the raw
+/// normals of the incident faces. Unreferenced vertices get zero.
+pub fn vertex_normals_area(mesh: &Mesh, topo: &Topology) -> Vec<Vec3> {
+    (0..mesh.n_vertices())
+        .map(|v| {
+            let n: Vec3 = topo
+                .vertex_faces(v)
+                .iter()
+                .map(|&f| face_normal_raw(mesh, f as usize))
+                .sum();
+            n.normalize_or_zero()
+        })
+        .collect()
+}
+
+/// Angle-weighted vertex normals (Thürmer–Wüthrich): each incident face's
+/// unit normal weighted by the corner angle at the vertex.
+pub fn vertex_normals_angle(mesh: &Mesh) -> Vec<Vec3> {
+    let mut acc = vec![Vec3::ZERO; mesh.n_vertices()];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        let n = face_normal_raw(mesh, f).normalize_or_zero();
+        let p = mesh.corners(f);
+        for i in 0..3 {
+            let e1 = (p[(i + 1) % 3] - p[i]).normalize_or_zero();
+            let e2 = (p[(i + 2) % 3] - p[i]).normalize_or_zero();
+            let angle = e1.dot(e2).clamp(-1.0, 1.0).acos();
+            acc[t[i] as usize] += angle * n;
+        }
+    }
+    acc.into_iter().map(|n| n.normalize_or_zero()).collect()
+}
+
+/// Mean edge length.
+pub fn mean_edge_length(mesh: &Mesh, topo: &Topology) -> f64 {
+    if topo.edges.is_empty() {
+        return 0.0;
+    }
+    let sum: f64 = topo
+        .edges
+        .iter()
+        .map(|e| (mesh.positions[e[0] as usize] - mesh.positions[e[1] as usize]).length())
+        .sum();
+    sum / topo.edges.len() as f64
+}

@@ -1,0 +1,64 @@
+//! The mesh core: an indexed triangle mesh ([`Mesh`]), its validation from a
+//! polygon soup ([`build`]), connectivity built once ([`Topology`]) and the
+//! per-mesh geometric quantities ([`geometry`]).
+
+mod build;
+mod error;
+pub mod geometry;
+mod report;
+mod topology;
+mod triangulate;
+
+pub use build::{build, PolygonSoup};
+pub use error::MeshError;
+pub use report::Report;
+pub use topology::{Topology, NONE};
+pub use triangulate::triangulate_polygon;
+
+/// The vector type used for positions everywhere (see the crate docs for why f64).
+pub type Vec3 = glam::DVec3;
+
+/// An indexed triangle mesh, validated (see [`build`]): finite positions,
+/// in-range indices, no repeated index in a face, no duplicate or zero-area faces.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// Vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Triangles as vertex index triples, counter-clockwise seen from outside.
+    pub triangles: Vec<[u32; 3]>,
+    /// For each triangle, the index of the input polygon it came from, so results
+    /// per face can be mapped back to quads and n-gons of the source file.
+    pub face_origin: Vec<u32>,
+}
+
+impl Mesh {
+    /// Number of vertices.
+    pub fn n_vertices(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Number of triangles.
+    pub fn n_faces(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// The three corner positions of triangle `f`.
+    #[inline]
+    pub fn corners(&self, f: usize) -> [Vec3; 3] {
+        let t = self.triangles[f];
+        [
+            self.positions[t[0] as usize],
+            self.positions[t[1] as usize],
+            self.positions[t[2] as usize],
+        ]
+    }
+
+    /// A triangle mesh from positions and triangles, validated like file input.
+    pub fn from_triangles(
+        positions: Vec<Vec3>,
+        triangles: &[[u32; 3]],
+    ) -> Result<(Mesh, Report), MeshError> {
+        let soup = PolygonSoup::from_triangles(positions, triangles);
+        build(&soup)
+    }
+}
