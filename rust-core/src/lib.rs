@@ -11,5 +11,6 @@
 
 pub mod io;
 pub mod mesh;
+pub mod msp;
 
 pub use mesh::{Mesh, MeshError, Report, Topology};

@@ -145,6 +145,8 @@ fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
 trait Values {
     fn next(&mut self, ty: ScalarType) -> Result<f64, IoError>;
     fn remaining(&self) -> usize;
+    /// Whether `n` more values of type `ty` can still fit in the data.
+    fn can_hold(&self, n: f64, ty: ScalarType) -> bool;
 }
 
 struct Binary<'a> {
@@ -190,6 +192,9 @@ impl Values for Binary<'_> {
     fn remaining(&self) -> usize {
         self.b.len().saturating_sub(self.pos)
     }
+    fn can_hold(&self, n: f64, ty: ScalarType) -> bool {
+        n >= 0.0 && n * ty.size() as f64 <= self.remaining() as f64
+    }
 }
 
 struct Ascii<'a> {
@@ -217,6 +222,12 @@ impl Values for Ascii<'_> {
                 format!("'{s}' is not a number"),
             )
         })?;
+        // Text of an f32 value reads back exactly only when rounded to f32.
+        let v = if ty == ScalarType::F32 {
+            v as f32 as f64
+        } else {
+            v
+        };
         if ty.is_integer() && v.fract() != 0.0 {
             return Err(IoError::parse(
                 F,
@@ -228,6 +239,9 @@ impl Values for Ascii<'_> {
     }
     fn remaining(&self) -> usize {
         self.left
+    }
+    fn can_hold(&self, n: f64, _ty: ScalarType) -> bool {
+        n >= 0.0 && 2.0 * n <= self.left as f64 + 1.0
     }
 }
 
@@ -250,7 +264,7 @@ pub(crate) fn read(bytes: &[u8]) -> Result<(PolygonSoup, Attributes), IoError> {
                     left: data.len(),
                     index: 0,
                 },
-                2,
+                true,
             )
         }
         PlyEncoding::BinaryLittleEndian | PlyEncoding::BinaryBigEndian => {
@@ -259,7 +273,7 @@ pub(crate) fn read(bytes: &[u8]) -> Result<(PolygonSoup, Attributes), IoError> {
                 pos: 0,
                 big: enc == PlyEncoding::BinaryBigEndian,
             };
-            read_elements(&elements, &mut v, 0)
+            read_elements(&elements, &mut v, false)
         }
     }
 }
@@ -267,15 +281,21 @@ pub(crate) fn read(bytes: &[u8]) -> Result<(PolygonSoup, Attributes), IoError> {
 fn read_elements(
     elements: &[Element],
     src: &mut dyn Values,
-    ascii_sep: usize,
+    ascii: bool,
 ) -> Result<(PolygonSoup, Attributes), IoError> {
     let mut soup = PolygonSoup::new();
     let mut attrs = Attributes::default();
     let mut saw_vertex = false;
     for el in elements {
         // A count the rest of the file cannot hold is an error before any allocation.
-        let min = el.min_record_bytes().max(1) + ascii_sep * el.props.len();
-        if el.count as u128 * min as u128 > src.remaining() as u128 {
+        // (ASCII: every value takes at least one character and one separator.)
+        let min = if ascii {
+            2 * el.props.len()
+        } else {
+            el.min_record_bytes()
+        }
+        .max(1);
+        if el.count as u128 * min as u128 > src.remaining() as u128 + 1 {
             return Err(IoError::parse(
                 F,
                 format!("element {}", el.name),
@@ -355,7 +375,7 @@ fn read_elements(
                             Prop::Scalar { ty, .. } => row[i] = src.next(*ty)?,
                             Prop::List { count, item, .. } if i == li => {
                                 let n = src.next(*count)?;
-                                if n < 0.0 || n as usize * item.size() > src.remaining() {
+                                if !src.can_hold(n, *item) {
                                     return Err(IoError::parse(
                                         F,
                                         format!("face {k}"),
@@ -399,7 +419,7 @@ fn read_elements(
 
 fn skip_list(src: &mut dyn Values, count: ScalarType, item: ScalarType) -> Result<(), IoError> {
     let n = src.next(count)?;
-    if n < 0.0 || n as usize * item.size() > src.remaining() {
+    if !src.can_hold(n, item) {
         return Err(IoError::parse(
             F,
             "",

@@ -92,7 +92,12 @@ fn read_ascii(bytes: &[u8]) -> Result<PolygonSoup, IoError> {
                 let x = parse_f64(F, ln, t.next())?;
                 let y = parse_f64(F, ln, t.next())?;
                 let z = parse_f64(F, ln, t.next())?;
-                corners.push(w.vertex(Vec3::new(x, y, z)));
+                // STL is single precision: round text to the f32 it denotes.
+                corners.push(w.vertex(Vec3::new(
+                    x as f32 as f64,
+                    y as f32 as f64,
+                    z as f32 as f64,
+                )));
             }
             Some(b"endloop") => {
                 if corners.len() != 3 {

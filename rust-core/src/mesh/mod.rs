@@ -6,6 +6,7 @@ mod build;
 mod error;
 pub mod geometry;
 mod report;
+pub mod shapes;
 mod topology;
 mod triangulate;
 

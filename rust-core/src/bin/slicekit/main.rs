@@ -6,9 +6,11 @@
 //! processing error with a single `error: …` line on stderr; output files are
 //! written atomically, so an error leaves none behind.
 
+mod bench;
 mod demo;
 mod info;
 mod input;
+mod msp_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -32,8 +34,12 @@ enum Command {
     Info(info::InfoArgs),
     /// Convert a mesh between OBJ, PLY, OFF and STL (format from the extension).
     Convert(info::ConvertArgs),
+    /// Minimum slice perimeter per vertex (thesis Ch. 3).
+    Msp(msp_cmd::MspArgs),
     /// Run everything on the bundled triceratops (CC0, from CGAL's data).
     Demo(demo::DemoArgs),
+    /// Benchmarks: our numbers and the peers' from the same run.
+    Bench(bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -41,7 +47,9 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Info(a) => info::run(a),
         Command::Convert(a) => info::convert(a),
+        Command::Msp(a) => msp_cmd::run(a),
         Command::Demo(a) => demo::run(a),
+        Command::Bench(a) => bench::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,115 @@
+//! `slicekit bench …`: speed numbers printed from one run, peers beside ours
+//! where a peer exists. Targets live here, never in timed unit tests.
+
+use crate::CliResult;
+use clap::{Args, Subcommand};
+use serde_json::json;
+use slicekit_core::io::{self, Attributes, Format, PlyEncoding};
+use slicekit_core::mesh::{shapes, Topology};
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Args)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    pub what: BenchWhat,
+}
+
+#[derive(Subcommand)]
+pub enum BenchWhat {
+    /// Read speed: a generated 1.3 M-face binary PLY (and any meshes given).
+    Io {
+        /// Extra mesh files to time.
+        meshes: Vec<PathBuf>,
+        /// Repetitions (the median is reported).
+        #[arg(long, default_value_t = 5)]
+        reps: usize,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Median wall time of `reps` calls of `f`, in seconds.
+pub fn time<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..reps.max(1) {
+        let t = Instant::now();
+        last = Some(f());
+        times.push(t.elapsed().as_secs_f64());
+    }
+    (median(times), last.unwrap())
+}
+
+pub fn run(a: BenchArgs) -> CliResult {
+    match a.what {
+        BenchWhat::Io { meshes, reps, json } => bench_io(meshes, reps, json),
+    }
+}
+
+fn bench_io(meshes: Vec<PathBuf>, reps: usize, as_json: bool) -> CliResult {
+    let dir = std::env::temp_dir().join(format!("slicekit-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let big = shapes::icosphere(1.0, 8);
+    let mut files = Vec::new();
+    for (name, format) in [
+        (
+            "icosphere_1m_binary.ply",
+            Format::Ply(PlyEncoding::BinaryLittleEndian),
+        ),
+        ("icosphere_1m_ascii.ply", Format::Ply(PlyEncoding::Ascii)),
+        ("icosphere_1m.off", Format::Off),
+        ("icosphere_1m.obj", Format::Obj),
+        ("icosphere_1m.stl", Format::Stl { binary: true }),
+    ] {
+        let p = dir.join(name);
+        io::write_atomic(&p, &io::encode(&big, &Attributes::default(), format)?)?;
+        files.push(p);
+    }
+    files.extend(meshes);
+    let mut rows = Vec::new();
+    for p in &files {
+        let bytes = std::fs::metadata(p)?.len();
+        let (t_read, l) = time(reps, || io::read_mesh(p));
+        let l = l?;
+        let (t_topo, _) = time(reps, || Topology::new(&l.mesh));
+        rows.push(json!({
+            "file": p.file_name().map(|n| n.to_string_lossy().into_owned()),
+            "faces": l.mesh.n_faces(),
+            "bytes": bytes,
+            "read_validate_s": t_read,
+            "topology_s": t_topo,
+            "mb_per_s": bytes as f64 / 1e6 / t_read,
+        }));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        println!(
+            "{:<32} {:>9} {:>11} {:>13} {:>11} {:>8}",
+            "file", "faces", "bytes", "read+valid s", "topology s", "MB/s"
+        );
+        for r in &rows {
+            println!(
+                "{:<32} {:>9} {:>11} {:>13.3} {:>11.3} {:>8.0}",
+                r["file"].as_str().unwrap_or(""),
+                r["faces"],
+                r["bytes"],
+                r["read_validate_s"].as_f64().unwrap_or(0.0),
+                r["topology_s"].as_f64().unwrap_or(0.0),
+                r["mb_per_s"].as_f64().unwrap_or(0.0)
+            );
+        }
+        println!(
+            "threads: {}, median of {reps}",
+            rayon::current_num_threads()
+        );
+    }
+    Ok(())
+}

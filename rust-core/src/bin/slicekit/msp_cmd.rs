@@ -1,0 +1,175 @@
+//! `slicekit msp` (and the shared per-vertex output of `slicekit sdf`).
+
+use crate::input::{load, print_json};
+use crate::CliResult;
+use clap::Args;
+use serde_json::json;
+use slicekit_core::io::{self, Attributes, Property, ScalarType};
+use slicekit_core::mesh::{Mesh, Topology};
+use slicekit_core::msp::{self, MspField};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Args)]
+pub struct MspArgs {
+    /// Mesh file (manifold; open meshes give flagged open slices).
+    pub mesh: PathBuf,
+    /// Slice planes per vertex (k, 1..=64).
+    #[arg(long, default_value_t = 8)]
+    pub slices: usize,
+    /// Refine the slices (Eq. 3.3–3.4): slower, fewer artefacts at part tips.
+    #[arg(long)]
+    pub refine: bool,
+    /// Output: .csv (one row per vertex) or a mesh (.ply keeps the values as
+    /// vertex properties plus a blue→red ramp).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Print summary statistics as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Summary statistics of a per-vertex field.
+pub fn stats(values: &[f64]) -> serde_json::Value {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return json!(null);
+    }
+    let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
+    json!({"min": v[0], "p05": q(0.05), "median": q(0.5), "p95": q(0.95), "max": v[v.len() - 1],
+           "mean": v.iter().sum::<f64>() / v.len() as f64})
+}
+
+/// Blue → red ramp over [p05, p95] of `values` as uchar `red`, `green`, `blue`.
+pub fn color_ramp(values: &[f64]) -> [Property; 3] {
+    let mut s: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    s.sort_by(f64::total_cmp);
+    let (lo, hi) = if s.is_empty() {
+        (0.0, 1.0)
+    } else {
+        (s[s.len() / 20], s[(s.len() - 1) * 19 / 20])
+    };
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let mut rgb = [Vec::new(), Vec::new(), Vec::new()];
+    for &x in values {
+        let t = if x.is_finite() {
+            ((x - lo) / span).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        // blue (0) → cyan → green → yellow → red (1)
+        let (r, g, b) = match t {
+            t if t < 0.25 => (0.0, 4.0 * t, 1.0),
+            t if t < 0.5 => (0.0, 1.0, 2.0 - 4.0 * t),
+            t if t < 0.75 => (4.0 * t - 2.0, 1.0, 0.0),
+            t => (1.0, 4.0 - 4.0 * t, 0.0),
+        };
+        rgb[0].push((r * 255.0f64).round());
+        rgb[1].push((g * 255.0f64).round());
+        rgb[2].push((b * 255.0f64).round());
+    }
+    let [r, g, b] = rgb;
+    [
+        Property::new("red", ScalarType::U8, r),
+        Property::new("green", ScalarType::U8, g),
+        Property::new("blue", ScalarType::U8, b),
+    ]
+}
+
+fn is_csv(p: &Path) -> bool {
+    p.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+}
+
+/// Writes the MSP field: CSV rows or a mesh with vertex properties.
+pub fn write_field(out: &Path, mesh: &Mesh, field: &MspField, value_name: &str) -> CliResult {
+    if is_csv(out) {
+        let mut s = Vec::with_capacity(96 * field.vertices.len());
+        writeln!(s, "vertex,{value_name},dev,nx,ny,nz,cx,cy,cz,open")?;
+        for (i, v) in field.vertices.iter().enumerate() {
+            writeln!(
+                s,
+                "{i},{},{},{},{},{},{},{},{},{}",
+                v.msp,
+                v.dev,
+                v.normal.x,
+                v.normal.y,
+                v.normal.z,
+                v.centroid.x,
+                v.centroid.y,
+                v.centroid.z,
+                v.open as u8
+            )?;
+        }
+        io::write_atomic(out, &s)?;
+        return Ok(());
+    }
+    io::Format::from_path(out)?;
+    let col = |name: &str, f: &dyn Fn(&msp::VertexMsp) -> f64| {
+        Property::new(
+            name,
+            ScalarType::F64,
+            field.vertices.iter().map(f).collect(),
+        )
+    };
+    let values = field.values();
+    let mut attrs = Attributes::default();
+    attrs.vertex.push(col(value_name, &|v| v.msp));
+    attrs.vertex.push(col("msp_dev", &|v| v.dev));
+    attrs.vertex.push(col("msp_nx", &|v| v.normal.x));
+    attrs.vertex.push(col("msp_ny", &|v| v.normal.y));
+    attrs.vertex.push(col("msp_nz", &|v| v.normal.z));
+    attrs.vertex.push(col("msp_cx", &|v| v.centroid.x));
+    attrs.vertex.push(col("msp_cy", &|v| v.centroid.y));
+    attrs.vertex.push(col("msp_cz", &|v| v.centroid.z));
+    attrs.vertex.push(Property::new(
+        "msp_open",
+        ScalarType::U8,
+        field.vertices.iter().map(|v| v.open as u8 as f64).collect(),
+    ));
+    attrs.vertex.extend(color_ramp(&values));
+    io::write_mesh(out, mesh, &attrs)?;
+    Ok(())
+}
+
+pub fn run(a: MspArgs) -> CliResult {
+    let params = msp::Params {
+        slices: a.slices,
+        refine: a.refine,
+        ..Default::default()
+    };
+    params.validate()?;
+    if let Some(o) = &a.output {
+        if !is_csv(o) {
+            io::Format::from_path(o)?;
+        }
+    }
+    let l = load(&a.mesh)?;
+    let t0 = Instant::now();
+    let topo = Topology::new(&l.mesh);
+    let field = msp::compute(&l.mesh, &topo, &params, None)
+        .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
+    let secs = t0.elapsed().as_secs_f64();
+    if let Some(o) = &a.output {
+        write_field(o, &l.mesh, &field, "msp")?;
+    }
+    if a.json || a.output.is_none() {
+        let values = field.values();
+        let devs: Vec<f64> = field.vertices.iter().map(|v| v.dev).collect();
+        print_json(&json!({
+            "vertices": l.mesh.n_vertices(),
+            "faces": l.mesh.n_faces(),
+            "slices": a.slices,
+            "refined": a.refine,
+            "open_slices": field.vertices.iter().filter(|v| v.open).count(),
+            "msp": stats(&values),
+            "dev": stats(&devs),
+            "time_s": secs,
+            "threads": rayon::current_num_threads(),
+        }))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,134 @@
+//! Measuring a walked slice: area centroid, slice-deviation error (Eq. 3.2)
+//! and the weighted average normal of Eq. 3.4, in one sink.
+
+use super::slice::{Sample, SliceSink};
+use crate::mesh::Vec3;
+
+/// Sign-aligns `v` with `r` (plane normals have no sign).
+#[inline]
+pub fn align(v: Vec3, r: Vec3) -> Vec3 {
+    if v.dot(r) < 0.0 {
+        -v
+    } else {
+        v
+    }
+}
+
+/// What [`SliceMeasure`] needs from the first MSP pass.
+pub struct PassOne<'a> {
+    /// Slice normal per vertex.
+    pub normals: &'a [Vec3],
+    /// Slice-deviation error per vertex (for Eq. 3.4), if known.
+    pub dev: Option<&'a [f64]>,
+    /// ε added to `c_dev` in Eq. 3.4's weights.
+    pub epsilon: f64,
+}
+
+/// Accumulates, along a slice of the plane with normal `m`:
+/// - the area centroid (shoelace over each closed loop in its plane, loops
+///   made positive, then summed) and the length-weighted centroid as a
+///   fallback for near-zero area;
+/// - `∫ acos(|m·n_q|) dq` (Eq. 3.2), `n_q` interpolated linearly along the
+///   mesh edge `q` lies on and normalised, trapezoid rule per segment;
+/// - `∫ n_q / (c_dev(q) + ε) dq` (Eq. 3.4), `n_q` sign-aligned with `m`.
+pub struct SliceMeasure<'a> {
+    pub m: Vec3,
+    pass: PassOne<'a>,
+    pub length: f64,
+    area2: f64,
+    cen: Vec3,
+    loop_area2: f64,
+    loop_cen: Vec3,
+    lcen: Vec3,
+    pub dev_integral: f64,
+    pub n_avg: Vec3,
+}
+
+impl<'a> SliceMeasure<'a> {
+    pub fn new(m: Vec3, pass: PassOne<'a>) -> Self {
+        SliceMeasure {
+            m,
+            pass,
+            length: 0.0,
+            area2: 0.0,
+            cen: Vec3::ZERO,
+            loop_area2: 0.0,
+            loop_cen: Vec3::ZERO,
+            lcen: Vec3::ZERO,
+            dev_integral: 0.0,
+            n_avg: Vec3::ZERO,
+        }
+    }
+
+    /// Interpolated, normalised slice normal at a sample, aligned with `m`.
+    #[inline]
+    fn normal_at(&self, s: &Sample) -> Vec3 {
+        let na = align(self.pass.normals[s.a as usize], self.m);
+        if s.a == s.b {
+            return na;
+        }
+        let nb = align(self.pass.normals[s.b as usize], self.m);
+        (na + (nb - na) * s.t).normalize_or(na)
+    }
+
+    #[inline]
+    fn dev_weight(&self, s: &Sample) -> f64 {
+        match self.pass.dev {
+            Some(d) => {
+                let (a, b) = (d[s.a as usize], d[s.b as usize]);
+                1.0 / (a + (b - a) * s.t + self.pass.epsilon)
+            }
+            None => 1.0,
+        }
+    }
+
+    /// Mean slice-deviation error `c_dev` (Eq. 3.2), in `[0, π/2]`.
+    pub fn deviation(&self) -> f64 {
+        if self.length > 0.0 {
+            self.dev_integral / self.length
+        } else {
+            0.0
+        }
+    }
+
+    /// Slice centroid relative to `p`; `tiny_area2` is twice the area below
+    /// which the length-weighted centroid is used instead.
+    pub fn centroid(&self, tiny_area2: f64) -> Vec3 {
+        if self.area2.abs() > tiny_area2 {
+            self.cen / (3.0 * self.area2)
+        } else if self.length > 0.0 {
+            self.lcen / self.length
+        } else {
+            Vec3::ZERO
+        }
+    }
+}
+
+impl SliceSink for SliceMeasure<'_> {
+    #[inline]
+    fn segment(&mut self, s0: &Sample, s1: &Sample, len: f64, sign: f64) {
+        let a = s0.y.cross(s1.y).dot(self.m) * sign;
+        self.loop_area2 += a;
+        self.loop_cen += (s0.y + s1.y) * a;
+        self.lcen += (s0.y + s1.y) * (0.5 * len);
+        self.length += len;
+        let (n0, n1) = (self.normal_at(s0), self.normal_at(s1));
+        let f0 = self.m.dot(n0).abs().min(1.0).acos();
+        let f1 = self.m.dot(n1).abs().min(1.0).acos();
+        self.dev_integral += 0.5 * (f0 + f1) * len;
+        if self.pass.dev.is_some() {
+            self.n_avg += (n0 * self.dev_weight(s0) + n1 * self.dev_weight(s1)) * (0.5 * len);
+        }
+    }
+
+    fn end_loop(&mut self) {
+        if self.loop_area2 < 0.0 {
+            self.loop_area2 = -self.loop_area2;
+            self.loop_cen = -self.loop_cen;
+        }
+        self.area2 += self.loop_area2;
+        self.cen += self.loop_cen;
+        self.loop_area2 = 0.0;
+        self.loop_cen = Vec3::ZERO;
+    }
+}

@@ -1,0 +1,289 @@
+//! MSP — the Minimum Slice Perimeter (thesis Ch. 3, METHOD.md §1).
+//!
+//! For each vertex `p`, `k` planes through `p` that contain its normal cut the
+//! surface; each cut is walked from `p` ([`slice`]) and the shortest closed
+//! slice wins (Eq. 3.1). Per vertex we keep its perimeter (`msp`), the
+//! winning plane normal, the slice's area centroid, whether it was open, and
+//! the slice-deviation error `c_dev` (Eq. 3.2, a second pass). [`Params::refine`]
+//! adds the refined MSP (Eq. 3.3–3.4, [`refine`]). [`gradient`] is Eq. 4.1.
+//!
+//! Every vertex is independent: rayon over vertices, results in vertex order,
+//! so output bits do not depend on the thread count.
+
+pub mod deviation;
+pub mod frame;
+pub mod gradient;
+pub mod refine;
+pub mod slice;
+pub mod surface;
+
+use crate::mesh::{geometry, Mesh, MeshError, Topology, Vec3};
+use deviation::{PassOne, SliceMeasure};
+use rayon::prelude::*;
+use slice::{walk_slice, NullSink, PolylineSink};
+pub use surface::SliceSurface;
+
+/// Parameters of [`compute`], with the thesis's defaults.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Params {
+    /// Number of slice planes `k` per vertex (1..=64). Default 8: 4 show
+    /// noise, ≥ 8 are stable (thesis §3.1).
+    pub slices: usize,
+    /// Face steps after which a walk gives up; `None` = 4·|F|.
+    pub max_steps: Option<usize>,
+    /// Also compute the refined MSP (Eq. 3.3–3.4); results then hold it.
+    pub refine: bool,
+    /// Refinement: at most this many iterations (default 5).
+    pub refine_iters: usize,
+    /// Refinement stops when the normal moves less than this (degrees, default 1).
+    pub refine_tol_deg: f64,
+    /// Refinement: samples on the arc towards `n_avg` (default 8).
+    pub refine_samples: usize,
+    /// ε in the weights `1/(c_dev + ε)` of Eq. 3.4 (radians, default 0.01).
+    pub epsilon: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            slices: 8,
+            max_steps: None,
+            refine: false,
+            refine_iters: 5,
+            refine_tol_deg: 1.0,
+            refine_samples: 8,
+            epsilon: 0.01,
+        }
+    }
+}
+
+impl Params {
+    pub fn validate(&self) -> Result<(), MspError> {
+        let bad = |m: String| Err(MspError::InvalidParams(m));
+        if !(1..=64).contains(&self.slices) {
+            return bad(format!("slices must be in 1..=64, got {}", self.slices));
+        }
+        if self.max_steps == Some(0) {
+            return bad("max_steps must be positive".into());
+        }
+        if self.refine_iters > 100 || !(1..=64).contains(&self.refine_samples) {
+            return bad(format!(
+                "refine_iters ≤ 100 and refine_samples in 1..=64 (got {}, {})",
+                self.refine_iters, self.refine_samples
+            ));
+        }
+        if !(self.refine_tol_deg.is_finite() && self.refine_tol_deg >= 0.0)
+            || !(self.epsilon.is_finite() && self.epsilon > 0.0)
+        {
+            return bad("refine_tol_deg must be ≥ 0 and epsilon > 0 (finite)".into());
+        }
+        Ok(())
+    }
+}
+
+/// The MSP result of one vertex.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct VertexMsp {
+    /// Minimum slice perimeter (or the refined slice's perimeter).
+    pub msp: f64,
+    /// Slice-deviation error `c_dev` of that slice (Eq. 3.2), radians in [0, π/2].
+    pub dev: f64,
+    /// Unit normal of the slice plane (sign arbitrary).
+    pub normal: Vec3,
+    /// Area centroid of the slice (world coordinates).
+    pub centroid: Vec3,
+    /// The slice reached the mesh boundary and was closed with a chord. Also
+    /// set, with `msp = 0`, for a vertex no plane could slice (unreferenced).
+    pub open: bool,
+}
+
+/// MSP of every vertex, in vertex order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MspField {
+    pub vertices: Vec<VertexMsp>,
+    pub refined: bool,
+}
+
+impl MspField {
+    pub fn values(&self) -> Vec<f64> {
+        self.vertices.iter().map(|v| v.msp).collect()
+    }
+}
+
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum MspError {
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    #[error("invalid MSP parameters: {0}")]
+    InvalidParams(String),
+    #[error("cancelled")]
+    Cancelled,
+}
+
+/// Progress callback: fraction done in [0, 1]; return `false` to cancel.
+pub type Progress<'a> = &'a (dyn Fn(f32) -> bool + Sync);
+
+/// Runs `f` over `0..n` in parallel, in batches so that `progress` is called
+/// on this thread between batches (from `base` to `base + span`).
+pub(crate) fn batched<T: Send>(
+    n: usize,
+    progress: Option<Progress>,
+    base: f32,
+    span: f32,
+    f: impl Fn(usize) -> T + Sync + Send,
+) -> Result<Vec<T>, MspError> {
+    let Some(cb) = progress else {
+        return Ok((0..n).into_par_iter().map(f).collect());
+    };
+    let batch = (n / 128).clamp(256, 16384);
+    let mut out = Vec::with_capacity(n);
+    let mut start = 0;
+    while start < n {
+        let end = (start + batch).min(n);
+        out.par_extend((start..end).into_par_iter().map(&f));
+        start = end;
+        if !cb(base + span * (end as f32 / n.max(1) as f32)) {
+            return Err(MspError::Cancelled);
+        }
+    }
+    Ok(out)
+}
+
+/// The shortest slice at `p` over the `k` planes of its frame: (perimeter,
+/// open, plane normal). Ties go to the lowest plane index.
+fn best_plane(
+    surf: &SliceSurface,
+    mesh: &Mesh,
+    normal: Vec3,
+    p: usize,
+    k: usize,
+    max_steps: usize,
+) -> Option<(f64, bool, Vec3)> {
+    let (_, t1, t2) = frame::tangent_frame(mesh, surf.topo, normal, p)?;
+    let mut best: Option<(f64, bool, Vec3)> = None;
+    for i in 0..k {
+        let n = frame::plane_normal(t1, t2, i, k);
+        let bound = best.map_or(f64::INFINITY, |b| b.0);
+        if let Some(o) = walk_slice(surf, p as u32, n, bound, max_steps, &mut NullSink) {
+            if o.perimeter < bound {
+                best = Some((o.perimeter, o.open, n));
+            }
+        }
+    }
+    best
+}
+
+/// Computes the MSP field. The mesh must be manifold (boundaries are fine:
+/// open slices are flagged).
+pub fn compute(
+    mesh: &Mesh,
+    topo: &Topology,
+    params: &Params,
+    progress: Option<Progress>,
+) -> Result<MspField, MspError> {
+    params.validate()?;
+    topo.require_manifold()?;
+    let surf = SliceSurface::new(mesh, topo);
+    let normals = geometry::vertex_normals_area(mesh, topo);
+    let max_steps = params.max_steps.unwrap_or(4 * mesh.n_faces()).max(1);
+    let diag = geometry::bbox_diagonal(mesh);
+    let tiny_area2 = 2e-12 * diag * diag;
+    let nv = mesh.n_vertices();
+    let (s1, s2) = if params.refine {
+        (0.3, 0.1)
+    } else {
+        (0.75, 0.25)
+    };
+
+    // Pass 1: the minimum over the k planes.
+    let first = batched(nv, progress, 0.0, s1, |p| {
+        best_plane(&surf, mesh, normals[p], p, params.slices, max_steps)
+    })?;
+    let slice_normals: Vec<Vec3> = first
+        .iter()
+        .map(|b| b.map_or(Vec3::ZERO, |b| b.2))
+        .collect();
+
+    // Pass 2: walk each winner again for its centroid and c_dev (Eq. 3.2).
+    let vertices = batched(nv, progress, s1, s2, |p| {
+        let pos = mesh.positions[p];
+        let Some((per, open, n)) = first[p] else {
+            return VertexMsp {
+                msp: 0.0,
+                dev: 0.0,
+                normal: Vec3::ZERO,
+                centroid: pos,
+                open: true,
+            };
+        };
+        let mut meas = SliceMeasure::new(
+            n,
+            PassOne {
+                normals: &slice_normals,
+                dev: None,
+                epsilon: params.epsilon,
+            },
+        );
+        walk_slice(&surf, p as u32, n, f64::INFINITY, max_steps, &mut meas);
+        VertexMsp {
+            msp: per,
+            dev: meas.deviation(),
+            normal: n,
+            centroid: pos + meas.centroid(tiny_area2),
+            open,
+        }
+    })?;
+    if !params.refine {
+        return Ok(MspField {
+            vertices,
+            refined: false,
+        });
+    }
+
+    // Pass 3: refinement (Eq. 3.3–3.4).
+    let dev: Vec<f64> = vertices.iter().map(|v| v.dev).collect();
+    let ctx = refine::RefineCtx {
+        surf: &surf,
+        normals: &slice_normals,
+        dev: &dev,
+        r_m: diag / 2.0,
+        tiny_area2,
+        max_steps,
+    };
+    let refined = batched(nv, progress, s1 + s2, 1.0 - s1 - s2, |p| {
+        if first[p].is_none() {
+            vertices[p]
+        } else {
+            ctx.refine(p as u32, &vertices[p], params)
+        }
+    })?;
+    Ok(MspField {
+        vertices: refined,
+        refined: true,
+    })
+}
+
+/// The slice of the plane through vertex `p` with normal `n`, as polylines in
+/// world coordinates (one per loop; an open slice ends with its chord), for
+/// display and tests. `None` when the walk fails.
+pub fn slice_polyline(
+    mesh: &Mesh,
+    topo: &Topology,
+    p: usize,
+    n: Vec3,
+) -> Option<(Vec<Vec<Vec3>>, slice::SliceOutcome)> {
+    if p >= mesh.n_vertices() || !n.is_finite() || n == Vec3::ZERO {
+        return None;
+    }
+    let surf = SliceSurface::new(mesh, topo);
+    let mut sink = PolylineSink::new(mesh.positions[p]);
+    let out = walk_slice(
+        &surf,
+        p as u32,
+        n.normalize(),
+        f64::INFINITY,
+        4 * mesh.n_faces(),
+        &mut sink,
+    )?;
+    Some((sink.loops, out))
+}

@@ -1,0 +1,102 @@
+//! Refined MSP (Eq. 3.3–3.4, METHOD.md §1): starting from the MSP slice,
+//! move the plane normal towards `n_avg = ∫ n_q / (c_dev(q) + ε) dq` while it
+//! lowers `O(n) = perimeter/(2π·r_M) + c_dev/(π/2)`. The refined plane passes
+//! through `p` but need not contain the surface normal.
+
+use super::deviation::{align, PassOne, SliceMeasure};
+use super::slice::walk_slice;
+use super::surface::SliceSurface;
+use super::{Params, VertexMsp};
+use crate::mesh::Vec3;
+use std::f64::consts::{FRAC_PI_2, TAU};
+
+/// Spherical interpolation between unit vectors `a` and `b`.
+pub fn slerp(a: Vec3, b: Vec3, t: f64) -> Vec3 {
+    let d = a.dot(b).clamp(-1.0, 1.0);
+    let w = d.acos();
+    if w < 1e-9 {
+        return a;
+    }
+    let s = w.sin();
+    (a * ((1.0 - t) * w).sin() / s + b * (t * w).sin() / s).normalize()
+}
+
+pub(crate) struct RefineCtx<'a> {
+    pub surf: &'a SliceSurface<'a>,
+    pub normals: &'a [Vec3],
+    pub dev: &'a [f64],
+    pub r_m: f64,
+    pub tiny_area2: f64,
+    pub max_steps: usize,
+}
+
+struct Eval<'a> {
+    m: Vec3,
+    objective: f64,
+    perimeter: f64,
+    open: bool,
+    measure: SliceMeasure<'a>,
+}
+
+impl<'a> RefineCtx<'a> {
+    fn eval(&self, p: u32, m: Vec3, best_objective: f64, eps: f64) -> Option<Eval<'a>> {
+        let pass = PassOne {
+            normals: self.normals,
+            dev: Some(self.dev),
+            epsilon: eps,
+        };
+        let mut meas = SliceMeasure::new(m, pass);
+        // O ≥ perimeter/(2π r_M): the walk can stop once that exceeds the best O.
+        let bound = best_objective * TAU * self.r_m;
+        let out = walk_slice(self.surf, p, m, bound, self.max_steps, &mut meas)?;
+        let objective = out.perimeter / (TAU * self.r_m) + meas.deviation() / FRAC_PI_2;
+        Some(Eval {
+            m,
+            objective,
+            perimeter: out.perimeter,
+            open: out.open,
+            measure: meas,
+        })
+    }
+
+    /// Refines vertex `p` from its first-pass result `start`.
+    pub fn refine(&self, p: u32, start: &VertexMsp, params: &Params) -> VertexMsp {
+        let eps = params.epsilon;
+        let Some(mut cur) = self.eval(p, start.normal, f64::INFINITY, eps) else {
+            return *start;
+        };
+        let tol = params.refine_tol_deg.to_radians();
+        for _ in 0..params.refine_iters {
+            let Some(n_avg) = align(cur.measure.n_avg, cur.m).try_normalize() else {
+                break;
+            };
+            if cur.m.dot(n_avg).clamp(-1.0, 1.0).acos() < tol {
+                break;
+            }
+            let mut best: Option<Eval> = None;
+            for j in 1..=params.refine_samples {
+                let m = slerp(cur.m, n_avg, j as f64 / params.refine_samples as f64);
+                let bar = best.as_ref().map_or(cur.objective, |b| b.objective);
+                if let Some(e) = self.eval(p, m, bar, eps) {
+                    if e.objective < bar {
+                        best = Some(e);
+                    }
+                }
+            }
+            let Some(b) = best else { break };
+            let moved = cur.m.dot(b.m).clamp(-1.0, 1.0).acos();
+            cur = b;
+            if moved < tol {
+                break;
+            }
+        }
+        let pos = self.surf.pos[p as usize];
+        VertexMsp {
+            msp: cur.perimeter,
+            dev: cur.measure.deviation(),
+            normal: cur.m,
+            centroid: pos + cur.measure.centroid(self.tiny_area2),
+            open: cur.open,
+        }
+    }
+}

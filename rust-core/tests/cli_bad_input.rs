@@ -1,0 +1,226 @@
+//! Malformed input through the real binary: each case exits 1 with one
+//! specific `error: …` line and leaves no output file behind.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+fn slicekit() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_slicekit"))
+}
+
+fn ply_header(format: &str, nv: u64, nf: u64) -> Vec<u8> {
+    format!(
+        "ply\nformat {format} 1.0\nelement vertex {nv}\nproperty float x\nproperty float y\nproperty float z\n\
+element face {nf}\nproperty list uchar int vertex_indices\nend_header\n"
+    )
+    .into_bytes()
+}
+
+fn binary_tetra_ply() -> Vec<u8> {
+    let mut b = ply_header("binary_little_endian", 4, 4);
+    for p in [[0f32, 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.]] {
+        for c in p {
+            b.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for t in [[0i32, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]] {
+        b.push(3);
+        for i in t {
+            b.extend_from_slice(&i.to_le_bytes());
+        }
+    }
+    b
+}
+
+const TETRA_OFF: &str =
+    "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+
+/// (file name, contents, extra args, expected message fragment)
+fn cases() -> Vec<(&'static str, Vec<u8>, Vec<&'static str>, &'static str)> {
+    let tetra = binary_tetra_ply();
+    let mut truncated = tetra.clone();
+    truncated.truncate(tetra.len() - 7);
+    let mut huge = ply_header("binary_little_endian", 4_000_000_000, 1);
+    huge.extend_from_slice(&[0u8; 64]);
+    let mut garbage = Vec::new();
+    let mut x: u32 = 12345;
+    for _ in 0..777 {
+        x = x.wrapping_mul(1_103_515_245).wrapping_add(12345);
+        garbage.push((x >> 16) as u8);
+    }
+    let mut bad_gz = vec![0x1f, 0x8b, 8, 0, 0, 0, 0, 0];
+    bad_gz.extend_from_slice(b"not really deflate data");
+    let mut ascii_bad = ply_header("ascii", 4, 1);
+    ascii_bad.extend_from_slice(b"0 0 0\n1 0 0\n0 1 x\n0 0 1\n3 0 1 2\n");
+    let mut ply_oob = ply_header("ascii", 3, 1);
+    ply_oob.extend_from_slice(b"0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n");
+    vec![
+        ("empty.off", vec![], vec![], "empty file"),
+        ("empty.ply", vec![], vec![], "does not start with 'ply'"),
+        ("empty.stl", vec![], vec![], "too short for a binary STL"),
+        ("empty.obj", vec![], vec![], "the mesh is empty"),
+        ("truncated.ply", truncated, vec![], "truncated"),
+        ("huge.ply", huge, vec![], "declares 4000000000 records"),
+        ("huge.off", b"OFF\n1000000000000000 1 0\n0 0 0\n".to_vec(), vec![], "declares 1000000000000000 vertices but the file ends after 1"),
+        ("counts.off", b"OFF\n10 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n".to_vec(), vec![], "declares 10 vertices but the file ends after"),
+        ("faces.off", TETRA_OFF.replace("4 4 0", "4 9 0").into_bytes(), vec![], "declares 9 faces but the file ends after 4"),
+        ("oob.off", TETRA_OFF.replace("3 1 2 3", "3 1 2 7").into_bytes(), vec![], "face 3 references vertex 7, but the mesh has only 4 vertices"),
+        ("oob.ply", ply_oob, vec![], "references vertex 9"),
+        ("negative.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -9\n".to_vec(), vec![], "references vertex -6"),
+        ("zero.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n".to_vec(), vec![], "vertex index 0"),
+        ("nan.obj", b"v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n".to_vec(), vec![], "vertex 1 has a non-finite coordinate"),
+        ("inf.off", TETRA_OFF.replace("0 0 1\n3", "0 0 inf\n3").into_bytes(), vec![], "vertex 3 has a non-finite coordinate"),
+        ("word.obj", b"v 0 0 zero\n".to_vec(), vec![], "line 1: 'zero' is not a number"),
+        ("notnum.ply", ascii_bad, vec![], "'x' is not a number"),
+        ("garbage.stl", garbage.clone(), vec![], "binary STL declares"),
+        ("garbage.ply", garbage.clone(), vec![], "does not start with 'ply'"),
+        ("garbage.off", garbage, vec![], "binary data"),
+        ("bad.off.gz", bad_gz, vec![], "gzip"),
+        ("noend.ply", b"ply\nformat ascii 1.0\nelement vertex 3\n".to_vec(), vec![], "no 'end_header'"),
+        ("noend.stl", b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n".to_vec(), vec![], "endsolid"),
+        ("twocorners.off", b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n".to_vec(), vec![], "3 or more corners"),
+        ("repeat.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 2\n".to_vec(), vec![], "face 0 uses vertex 1 more than once"),
+        ("dup.off", format!("{}3 2 0 1\n", TETRA_OFF.replace("4 4 0", "4 5 0")).into_bytes(), vec![], "1 duplicate face(s): 4 repeats 0"),
+        ("flat.off", b"OFF\n3 1 0\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n".to_vec(), vec![], "every face has zero area"),
+        ("nofaces.off", b"OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n".to_vec(), vec![], "the mesh is empty (3 vertices, 0 faces)"),
+        ("bowtie.obj", b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv -1 0 0\nv -1 -1 0\nf 1 2 3\nf 1 4 5\n".to_vec(), vec!["--strict"], "non-manifold vertex/vertices (0)"),
+        ("open.off", TETRA_OFF.replace("4 4 0", "4 3 0").into_bytes(), vec!["--strict"], "the mesh is open: 3 boundary edge(s)"),
+        ("mesh.xyz", TETRA_OFF.as_bytes().to_vec(), vec![], "unknown mesh format"),
+    ]
+}
+
+fn leftovers(dir: &Path, input: &str) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != input)
+        .collect()
+}
+
+#[test]
+fn malformed_files_exit_1_with_a_specific_message_and_no_output() {
+    let cases = cases();
+    assert!(cases.len() >= 15);
+    for (name, bytes, extra, expect) in cases {
+        let dir = common::temp_dir(&format!("bad-{name}"));
+        let input = dir.join(name);
+        std::fs::write(&input, &bytes).unwrap();
+        for out in ["out.ply", "out.obj"] {
+            let o = slicekit()
+                .arg("convert")
+                .arg(&input)
+                .arg("-o")
+                .arg(dir.join(out))
+                .args(&extra)
+                .output()
+                .unwrap();
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(
+                o.status.code(),
+                Some(1),
+                "{name}: exit code; stderr: {stderr}"
+            );
+            assert!(stderr.starts_with("error: "), "{name}: {stderr}");
+            assert_eq!(
+                stderr.trim_end().lines().count(),
+                1,
+                "{name}: one line: {stderr}"
+            );
+            assert!(
+                stderr.contains(expect),
+                "{name}: expected '{expect}' in: {stderr}"
+            );
+            assert!(o.stdout.is_empty(), "{name}: nothing on stdout");
+            assert!(
+                leftovers(&dir, name).is_empty(),
+                "{name}: left {:?}",
+                leftovers(&dir, name)
+            );
+        }
+        let o = slicekit()
+            .arg("info")
+            .arg(&input)
+            .args(&extra)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1), "{name}: info exit code");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
+#[test]
+fn missing_file_directory_and_unwritable_output() {
+    let dir = common::temp_dir("misc");
+    let o = slicekit()
+        .args(["info"])
+        .arg(dir.join("nope.off"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nope.off"));
+    let d = dir.join("adir.off");
+    std::fs::create_dir(&d).unwrap();
+    let o = slicekit().arg("info").arg(&d).output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("is a directory"));
+    let good = dir.join("t.off");
+    std::fs::write(&good, TETRA_OFF).unwrap();
+    let o = slicekit()
+        .arg("convert")
+        .arg(&good)
+        .arg("-o")
+        .arg(dir.join("missing/sub/out.ply"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let o = slicekit()
+        .arg("convert")
+        .arg(&good)
+        .arg("-o")
+        .arg(dir.join("out.txt"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown mesh format"));
+}
+
+#[test]
+fn usage_errors_exit_2_and_good_input_exits_0() {
+    assert_eq!(
+        slicekit().arg("frobnicate").output().unwrap().status.code(),
+        Some(2)
+    );
+    assert_eq!(
+        slicekit().arg("info").output().unwrap().status.code(),
+        Some(2)
+    );
+    let dir = common::temp_dir("ok");
+    let good = dir.join("t.ply");
+    std::fs::write(&good, binary_tetra_ply()).unwrap();
+    let o = slicekit().arg("info").arg(&good).output().unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["vertices"], 4);
+    assert_eq!(v["faces"], 4);
+    assert_eq!(v["genus"], 0);
+    assert_eq!(v["components"], 1);
+    let o = slicekit()
+        .arg("convert")
+        .arg(&good)
+        .arg("-o")
+        .arg(dir.join("t.stl"))
+        .arg("--strict")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    assert!(dir.join("t.stl").exists());
+    let o = slicekit().arg("demo").output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

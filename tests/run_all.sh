@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Every check CI runs: setup, formatting, lints, all tests (optimised test profile).
+# Tests that need ../shared/data print SKIP lines when it is missing.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash tests/setup.sh
+echo "== cargo fmt --check"
+cargo fmt --all -- --check
+echo "== cargo clippy --all-targets -- -D warnings"
+cargo clippy --workspace --all-targets -q -- -D warnings
+echo "== cargo test"
+cargo test --workspace
