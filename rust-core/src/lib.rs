@@ -12,5 +12,6 @@
 pub mod io;
 pub mod mesh;
 pub mod msp;
+pub mod sdf;
 
 pub use mesh::{Mesh, MeshError, Report, Topology};

@@ -6,7 +6,9 @@ use slicekit_core::io::read_mesh;
 use slicekit_core::mesh::{geometry, Topology};
 
 /// (file, vertices, faces, genus or None for open/non-manifold, boundary, non-manifold edges)
-const KNOWN: &[(&str, usize, usize, Option<i64>, usize, usize)] = &[
+type Known = (&'static str, usize, usize, Option<i64>, usize, usize);
+
+const KNOWN: &[Known] = &[
     ("models/cow_6k_libigl.off.gz", 2762, 5520, Some(0), 0, 0),
     ("models/elk_vhacd.off.gz", 5194, 10388, Some(1), 0, 0),
     (

@@ -14,6 +14,20 @@ pub fn align(v: Vec3, r: Vec3) -> Vec3 {
     }
 }
 
+/// `acos(x)` for `x ∈ [0, 1]`, Abramowitz & Stegun 4.4.46: absolute error
+/// ≤ 2·10⁻⁸ rad, deterministic, several times cheaper than libm's.
+#[inline]
+pub fn acos01(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    let p = 1.5707963050
+        + x * (-0.2145988016
+            + x * (0.0889789874
+                + x * (-0.0501743046
+                    + x * (0.0308918810
+                        + x * (-0.0170881256 + x * (0.0066700901 + x * -0.0012624911))))));
+    (1.0 - x).sqrt() * p
+}
+
 /// What [`SliceMeasure`] needs from the first MSP pass.
 pub struct PassOne<'a> {
     /// Slice normal per vertex.
@@ -42,6 +56,15 @@ pub struct SliceMeasure<'a> {
     lcen: Vec3,
     pub dev_integral: f64,
     pub n_avg: Vec3,
+    /// The last sample's derived values, reused by the next segment.
+    last: Option<(Sample, SampleValues)>,
+}
+
+#[derive(Clone, Copy)]
+struct SampleValues {
+    n: Vec3,
+    f: f64,
+    w: f64,
 }
 
 impl<'a> SliceMeasure<'a> {
@@ -57,6 +80,7 @@ impl<'a> SliceMeasure<'a> {
             lcen: Vec3::ZERO,
             dev_integral: 0.0,
             n_avg: Vec3::ZERO,
+            last: None,
         }
     }
 
@@ -104,6 +128,25 @@ impl<'a> SliceMeasure<'a> {
     }
 }
 
+impl SliceMeasure<'_> {
+    #[inline]
+    fn values(&self, s: &Sample) -> SampleValues {
+        if let Some((ls, lv)) = &self.last {
+            if ls == s {
+                return *lv;
+            }
+        }
+        let n = self.normal_at(s);
+        let f = acos01(self.m.dot(n).abs());
+        let w = if self.pass.dev.is_some() {
+            self.dev_weight(s)
+        } else {
+            0.0
+        };
+        SampleValues { n, f, w }
+    }
+}
+
 impl SliceSink for SliceMeasure<'_> {
     #[inline]
     fn segment(&mut self, s0: &Sample, s1: &Sample, len: f64, sign: f64) {
@@ -112,12 +155,12 @@ impl SliceSink for SliceMeasure<'_> {
         self.loop_cen += (s0.y + s1.y) * a;
         self.lcen += (s0.y + s1.y) * (0.5 * len);
         self.length += len;
-        let (n0, n1) = (self.normal_at(s0), self.normal_at(s1));
-        let f0 = self.m.dot(n0).abs().min(1.0).acos();
-        let f1 = self.m.dot(n1).abs().min(1.0).acos();
-        self.dev_integral += 0.5 * (f0 + f1) * len;
+        let v0 = self.values(s0);
+        let v1 = self.values(s1);
+        self.last = Some((*s1, v1));
+        self.dev_integral += 0.5 * (v0.f + v1.f) * len;
         if self.pass.dev.is_some() {
-            self.n_avg += (n0 * self.dev_weight(s0) + n1 * self.dev_weight(s1)) * (0.5 * len);
+            self.n_avg += (v0.n * v0.w + v1.n * v1.w) * (0.5 * len);
         }
     }
 
@@ -130,5 +173,16 @@ impl SliceSink for SliceMeasure<'_> {
         self.cen += self.loop_cen;
         self.loop_area2 = 0.0;
         self.loop_cen = Vec3::ZERO;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn fast_acos_is_within_2e8() {
+        for i in 0..=100_000 {
+            let x = i as f64 / 100_000.0;
+            assert!((super::acos01(x) - x.acos()).abs() < 2.5e-8, "{x}");
+        }
     }
 }

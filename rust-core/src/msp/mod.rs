@@ -72,9 +72,11 @@ impl Params {
                 self.refine_iters, self.refine_samples
             ));
         }
-        if !(self.refine_tol_deg.is_finite() && self.refine_tol_deg >= 0.0)
-            || !(self.epsilon.is_finite() && self.epsilon > 0.0)
-        {
+        let ok = self.refine_tol_deg.is_finite()
+            && self.refine_tol_deg >= 0.0
+            && self.epsilon.is_finite()
+            && self.epsilon > 0.0;
+        if !ok {
             return bad("refine_tol_deg must be ≥ 0 and epsilon > 0 (finite)".into());
         }
         Ok(())
@@ -132,15 +134,28 @@ pub(crate) fn batched<T: Send>(
     span: f32,
     f: impl Fn(usize) -> T + Sync + Send,
 ) -> Result<Vec<T>, MspError> {
+    batched_with(n, progress, base, span, || (), |_, i| f(i))
+}
+
+/// [`batched`] with a state per rayon split (`init`), carried from one index
+/// to the next within a contiguous run of indices.
+pub(crate) fn batched_with<T: Send, S>(
+    n: usize,
+    progress: Option<Progress>,
+    base: f32,
+    span: f32,
+    init: impl Fn() -> S + Sync + Send,
+    f: impl Fn(&mut S, usize) -> T + Sync + Send,
+) -> Result<Vec<T>, MspError> {
     let Some(cb) = progress else {
-        return Ok((0..n).into_par_iter().map(f).collect());
+        return Ok((0..n).into_par_iter().map_init(&init, &f).collect());
     };
     let batch = (n / 128).clamp(256, 16384);
     let mut out = Vec::with_capacity(n);
     let mut start = 0;
     while start < n {
         let end = (start + batch).min(n);
-        out.par_extend((start..end).into_par_iter().map(&f));
+        out.par_extend((start..end).into_par_iter().map_init(&init, &f));
         start = end;
         if !cb(base + span * (end as f32 / n.max(1) as f32)) {
             return Err(MspError::Cancelled);
@@ -151,7 +166,71 @@ pub(crate) fn batched<T: Send>(
 
 /// The shortest slice at `p` over the `k` planes of its frame: (perimeter,
 /// open, plane normal). Ties go to the lowest plane index.
+///
+/// The planes are walked together in rounds of one face step each, but only
+/// the planes whose lower bound (length so far plus the straight way back to
+/// `p`) lies within `gate` of the smallest one take part in a round. So the
+/// walks advance nearly in order of their lower bound (a losing plane stops
+/// at about half the winner's length, not at the winner's step count), while
+/// the independent walks of one round overlap their memory latency. Once a
+/// slice has closed, a plane stops as soon as its bound exceeds it. The
+/// result equals walking the planes one after another (see the test below).
 fn best_plane(
+    surf: &SliceSurface,
+    mesh: &Mesh,
+    normal: Vec3,
+    p: usize,
+    k: usize,
+    max_steps: usize,
+    gate: f64,
+) -> Option<(f64, bool, Vec3)> {
+    let (_, t1, t2) = frame::tangent_frame(mesh, surf.topo, normal, p)?;
+    let mut walkers: [Option<slice::Walker>; 64] = [None; 64];
+    let mut lb = [f64::INFINITY; 64];
+    for i in 0..k {
+        walkers[i] = slice::Walker::start(surf, p as u32, frame::plane_normal(t1, t2, i, k));
+        if walkers[i].is_some() {
+            lb[i] = 0.0;
+        }
+    }
+    let mut best: Option<(f64, bool, Vec3)> = None;
+    let mut best_i = usize::MAX;
+    let mut bound = f64::INFINITY;
+    let mut limit = gate;
+    loop {
+        let mut stepped = false;
+        for i in 0..k {
+            if lb[i] > limit || lb[i] > bound {
+                continue;
+            }
+            let Some(w) = &mut walkers[i] else { continue };
+            stepped = true;
+            match w.step(surf, bound, max_steps, &mut NullSink) {
+                slice::Step::Continue(b) => lb[i] = b,
+                slice::Step::Done(o) => {
+                    if o.perimeter < bound || (o.perimeter == bound && i < best_i) {
+                        best = Some((o.perimeter, o.open, w.normal()));
+                        best_i = i;
+                        bound = o.perimeter;
+                    }
+                    lb[i] = f64::INFINITY;
+                }
+                slice::Step::Failed => lb[i] = f64::INFINITY,
+            }
+        }
+        if !stepped {
+            let m = lb[..k].iter().copied().fold(f64::INFINITY, f64::min);
+            if m > bound || m == f64::INFINITY {
+                return best;
+            }
+            limit = m + gate;
+        }
+    }
+}
+
+/// The same minimum, one plane after another (the reference for tests).
+#[cfg(test)]
+fn best_plane_sequential(
     surf: &SliceSurface,
     mesh: &Mesh,
     normal: Vec3,
@@ -196,8 +275,9 @@ pub fn compute(
     };
 
     // Pass 1: the minimum over the k planes.
+    let gate = 4.0 * geometry::mean_edge_length(mesh, topo);
     let first = batched(nv, progress, 0.0, s1, |p| {
-        best_plane(&surf, mesh, normals[p], p, params.slices, max_steps)
+        best_plane(&surf, mesh, normals[p], p, params.slices, max_steps, gate)
     })?;
     let slice_normals: Vec<Vec3> = first
         .iter()
@@ -286,4 +366,30 @@ pub fn slice_polyline(
         &mut sink,
     )?;
     Some((sink.loops, out))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+
+    #[test]
+    #[allow(clippy::needless_range_loop)]
+    fn best_first_equals_sequential_bit_for_bit() {
+        // A bumpy torus: many near-ties between planes.
+        let mut m = shapes::torus(3.0, 1.0, 40, 20);
+        for (i, p) in m.positions.iter_mut().enumerate() {
+            *p *= 1.0 + 0.05 * ((i as f64 * 1.7).sin() * (i as f64 * 0.37).cos());
+        }
+        let topo = Topology::new(&m);
+        let surf = SliceSurface::new(&m, &topo);
+        let normals = geometry::vertex_normals_area(&m, &topo);
+        for k in [1, 3, 8, 16] {
+            for p in 0..m.n_vertices() {
+                let a = best_plane(&surf, &m, normals[p], p, k, 100_000, 0.3);
+                let b = best_plane_sequential(&surf, &m, normals[p], p, k, 100_000);
+                assert_eq!(a, b, "vertex {p}, k = {k}");
+            }
+        }
+    }
 }

@@ -16,7 +16,7 @@
 //! straight distance back to its anchor exceeds `bound`, since the slice can
 //! then no longer be shorter than the best one found.
 
-use super::surface::SliceSurface;
+use super::surface::{FaceRec, SliceSurface};
 use crate::mesh::{Vec3, NONE};
 
 /// A point of a slice, relative to `p` (`y = x − p`), with where it lies: on
@@ -85,17 +85,281 @@ pub struct SliceOutcome {
     pub open: bool,
 }
 
-enum Branch {
-    Closed { end_face: u32, len: f64 },
-    Boundary { end: Sample, len: f64 },
-    Aborted,
-}
-
 const MAX_CROSSINGS: usize = 16;
 
-/// Walks the slice of the plane through vertex `p` with unit normal `n`.
-///
-/// Returns `None` when the walk was cut short (longer than `bound`, more than
+/// One step of a [`Walker`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Step {
+    /// Still walking; the slice is at least this long.
+    Continue(f64),
+    /// Finished.
+    Done(SliceOutcome),
+    /// Cut short: longer than the bound, over the step limit.
+    Failed,
+}
+
+/// A resumable slice walk, one face step per [`Walker::step`], so that
+/// several planes can be walked in lock-step (and each cut short as soon as
+/// another has closed shorter).
+#[derive(Clone, Copy, Debug)]
+pub struct Walker {
+    p: u32,
+    pp: Vec3,
+    n: Vec3,
+    cross: [(u32, u8, bool); MAX_CROSSINGS],
+    nc: usize,
+    next_cross: usize,
+    in_branch: bool,
+    rec: FaceRec,
+    s: usize,
+    u: u32,
+    w: u32,
+    du: f64,
+    dw: f64,
+    prev: Sample,
+    len: f64,
+    sign: f64,
+    anchor: Vec3,
+    before: f64,
+    total: f64,
+    open: bool,
+    pending: Option<Sample>,
+    steps: usize,
+}
+
+impl Walker {
+    /// Starts the slice of the plane through vertex `p` with unit normal `n`;
+    /// `None` when the plane does not enter `p`'s one-ring.
+    #[inline]
+    pub fn start(surf: &SliceSurface, p: u32, n: Vec3) -> Option<Walker> {
+        let pp = surf.pos[p as usize];
+        let mut cross = [(0u32, 0u8, false); MAX_CROSSINGS];
+        let mut nc = 0;
+        for &f in surf.topo.vertex_faces(p as usize) {
+            let r = &surf.faces[f as usize];
+            let i = (0..3).find(|&i| r.v[i] == p).unwrap_or(0);
+            let s = (i + 1) % 3;
+            let du = (surf.pos[r.v[s] as usize] - pp).dot(n);
+            let dw = (surf.pos[r.v[(s + 1) % 3] as usize] - pp).dot(n);
+            if (du < 0.0) != (dw < 0.0) && nc < MAX_CROSSINGS {
+                cross[nc] = (f, s as u8, false);
+                nc += 1;
+            }
+        }
+        if nc == 0 {
+            return None;
+        }
+        let origin = Sample {
+            y: Vec3::ZERO,
+            a: p,
+            b: p,
+            t: 0.0,
+        };
+        Some(Walker {
+            p,
+            pp,
+            n,
+            cross,
+            nc,
+            next_cross: 0,
+            in_branch: false,
+            rec: surf.faces[cross[0].0 as usize],
+            s: 0,
+            u: 0,
+            w: 0,
+            du: 0.0,
+            dw: 0.0,
+            prev: origin,
+            len: 0.0,
+            sign: 1.0,
+            anchor: Vec3::ZERO,
+            before: 0.0,
+            total: 0.0,
+            open: false,
+            pending: None,
+            steps: 0,
+        })
+    }
+
+    /// The plane normal.
+    pub fn normal(&self) -> Vec3 {
+        self.n
+    }
+
+    fn origin(&self) -> Sample {
+        Sample {
+            y: Vec3::ZERO,
+            a: self.p,
+            b: self.p,
+            t: 0.0,
+        }
+    }
+
+    /// Opens the next branch from an unused crossing; `false` when none is left.
+    #[inline]
+    fn begin_branch(&mut self, surf: &SliceSurface) -> bool {
+        while self.next_cross < self.nc && self.cross[self.next_cross].2 {
+            self.next_cross += 1;
+        }
+        if self.next_cross == self.nc {
+            return false;
+        }
+        let (f, s, _) = self.cross[self.next_cross];
+        self.cross[self.next_cross].2 = true;
+        let (anchor, sign) = match &self.pending {
+            Some(b1) => (b1.y, -1.0),
+            None => (Vec3::ZERO, 1.0),
+        };
+        self.anchor = anchor;
+        self.sign = sign;
+        self.before = self.total;
+        self.rec = surf.faces[f as usize];
+        self.s = s as usize;
+        self.u = self.rec.v[self.s];
+        self.w = self.rec.v[(self.s + 1) % 3];
+        self.du = (surf.pos[self.u as usize] - self.pp).dot(self.n);
+        self.dw = (surf.pos[self.w as usize] - self.pp).dot(self.n);
+        self.prev = self.origin();
+        self.len = 0.0;
+        self.in_branch = true;
+        true
+    }
+
+    /// Closes the slice: joins a lone open branch back to `p`.
+    fn finish<S: SliceSink>(&mut self, sink: &mut S) -> Step {
+        if let Some(b1) = self.pending.take() {
+            let chord = b1.y.length();
+            self.total += chord;
+            sink.segment(&b1, &self.origin(), chord, 1.0);
+            sink.end_loop();
+        }
+        Step::Done(SliceOutcome {
+            perimeter: self.total,
+            open: self.open,
+        })
+    }
+
+    /// After a branch ended: the next branch, or the end of the slice.
+    #[inline]
+    fn after_branch<S: SliceSink>(
+        &mut self,
+        surf: &SliceSurface,
+        bound: f64,
+        sink: &mut S,
+    ) -> Step {
+        self.in_branch = false;
+        if self.total > bound {
+            return Step::Failed;
+        }
+        if self.begin_branch(surf) {
+            Step::Continue(self.total)
+        } else {
+            self.finish(sink)
+        }
+    }
+
+    /// Walks one face further. `bound`: give up once the slice is certainly
+    /// longer; `max_steps`: give up after this many face steps in all.
+    #[inline]
+    pub fn step<S: SliceSink>(
+        &mut self,
+        surf: &SliceSurface,
+        bound: f64,
+        max_steps: usize,
+        sink: &mut S,
+    ) -> Step {
+        if !self.in_branch && !self.begin_branch(surf) {
+            return self.finish(sink);
+        }
+        let x = crossing(surf, self.pp, self.u, self.du, self.w, self.dw);
+        let seg = (x.y - self.prev.y).length();
+        self.len += seg;
+        sink.segment(&self.prev, &x, seg, self.sign);
+        self.steps += 1;
+        let lb = self.before + self.len + (x.y - self.anchor).length();
+        if lb > bound || self.steps > max_steps {
+            return Step::Failed;
+        }
+        let next = self.rec.adj[self.s];
+        if next == NONE {
+            self.total += self.len;
+            self.open = true;
+            if let Some(b1) = self.pending.take() {
+                let chord = (b1.y - x.y).length();
+                self.total += chord;
+                sink.segment(&x, &b1, chord, -1.0);
+                sink.end_loop();
+            } else {
+                self.pending = Some(x);
+            }
+            return self.after_branch(surf, bound, sink);
+        }
+        let f = next >> 2;
+        let t = (next & 3) as usize;
+        self.rec = surf.faces[f as usize];
+        let (d0, d1) = if self.rec.v[t] == self.u {
+            (self.du, self.dw)
+        } else {
+            (self.dw, self.du)
+        };
+        let c = self.rec.v[(t + 2) % 3];
+        if c == self.p {
+            let seg = x.y.length();
+            self.len += seg;
+            sink.segment(&x, &self.origin(), seg, self.sign);
+            self.total += self.len;
+            if let Some(k) = self.cross[..self.nc].iter_mut().find(|k| k.0 == f) {
+                k.2 = true;
+            }
+            sink.end_loop();
+            return self.after_branch(surf, bound, sink);
+        }
+        let dc = (surf.pos[c as usize] - self.pp).dot(self.n);
+        if (dc < 0.0) == (d0 < 0.0) {
+            // c on v[t]'s side: leave through side t+1 (v[t+1] → c).
+            self.s = (t + 1) % 3;
+            self.u = self.rec.v[self.s];
+            self.du = d1;
+            self.w = c;
+            self.dw = dc;
+        } else {
+            // leave through side t+2 (c → v[t]).
+            self.s = (t + 2) % 3;
+            self.u = c;
+            self.du = dc;
+            self.w = self.rec.v[t];
+            self.dw = d0;
+        }
+        self.prev = x;
+        Step::Continue(lb)
+    }
+}
+
+impl Walker {
+    /// Up to `run` steps, while the lower bound stays ≤ `stop` (at least one step).
+    #[inline]
+    pub fn advance<S: SliceSink>(
+        &mut self,
+        surf: &SliceSurface,
+        stop: f64,
+        bound: f64,
+        max_steps: usize,
+        run: usize,
+        sink: &mut S,
+    ) -> Step {
+        let mut r = self.step(surf, bound, max_steps, sink);
+        for _ in 1..run {
+            match r {
+                Step::Continue(lb) if lb <= stop => r = self.step(surf, bound, max_steps, sink),
+                _ => break,
+            }
+        }
+        r
+    }
+}
+
+/// Walks the slice of the plane through vertex `p` with unit normal `n` to
+/// its end. `None` when cut short (longer than `bound`, more than
 /// `max_steps` face steps) or the plane does not enter `p`'s one-ring.
 pub fn walk_slice<S: SliceSink>(
     surf: &SliceSurface,
@@ -105,103 +369,14 @@ pub fn walk_slice<S: SliceSink>(
     max_steps: usize,
     sink: &mut S,
 ) -> Option<SliceOutcome> {
-    let pp = surf.pos[p as usize];
-    let mut cross = [(0u32, 0u8, false); MAX_CROSSINGS];
-    let mut nc = 0;
-    for &f in surf.topo.vertex_faces(p as usize) {
-        let r = &surf.faces[f as usize];
-        let i = (0..3).find(|&i| r.v[i] == p).unwrap_or(0);
-        let s = (i + 1) % 3;
-        let du = (surf.pos[r.v[s] as usize] - pp).dot(n);
-        let dw = (surf.pos[r.v[(s + 1) % 3] as usize] - pp).dot(n);
-        if (du < 0.0) != (dw < 0.0) && nc < MAX_CROSSINGS {
-            cross[nc] = (f, s as u8, false);
-            nc += 1;
+    let mut w = Walker::start(surf, p, n)?;
+    loop {
+        match w.step(surf, bound, max_steps, sink) {
+            Step::Continue(_) => {}
+            Step::Done(o) => return Some(o),
+            Step::Failed => return None,
         }
     }
-    if nc == 0 {
-        return None;
-    }
-    let mut total = 0.0;
-    let mut open = false;
-    let mut pending: Option<Sample> = None;
-    let origin = Sample {
-        y: Vec3::ZERO,
-        a: p,
-        b: p,
-        t: 0.0,
-    };
-    let mut steps = 0usize;
-    for ci in 0..nc {
-        if cross[ci].2 {
-            continue;
-        }
-        cross[ci].2 = true;
-        let (anchor, sign) = match &pending {
-            Some(b1) => (b1.y, -1.0),
-            None => (Vec3::ZERO, 1.0),
-        };
-        let lim = Limits {
-            bound,
-            before: total,
-            anchor,
-            max_steps,
-        };
-        match branch(
-            surf,
-            p,
-            pp,
-            n,
-            cross[ci].0,
-            cross[ci].1 as usize,
-            sign,
-            &lim,
-            &mut steps,
-            sink,
-        ) {
-            Branch::Aborted => return None,
-            Branch::Closed { end_face, len } => {
-                total += len;
-                if let Some(c) = cross[..nc].iter_mut().find(|c| c.0 == end_face) {
-                    c.2 = true;
-                }
-                sink.end_loop();
-            }
-            Branch::Boundary { end, len } => {
-                total += len;
-                open = true;
-                if let Some(b1) = pending.take() {
-                    let chord = (b1.y - end.y).length();
-                    total += chord;
-                    sink.segment(&end, &b1, chord, -1.0);
-                    sink.end_loop();
-                } else {
-                    pending = Some(end);
-                }
-            }
-        }
-        if total > bound {
-            return None;
-        }
-    }
-    if let Some(b1) = pending {
-        // Only one branch (p on the boundary): close back to p.
-        let chord = b1.y.length();
-        total += chord;
-        sink.segment(&b1, &origin, chord, 1.0);
-        sink.end_loop();
-    }
-    Some(SliceOutcome {
-        perimeter: total,
-        open,
-    })
-}
-
-struct Limits {
-    bound: f64,
-    before: f64,
-    anchor: Vec3,
-    max_steps: usize,
 }
 
 #[inline(always)]
@@ -219,81 +394,5 @@ fn crossing(surf: &SliceSurface, pp: Vec3, u: u32, du: f64, w: u32, dw: f64) -> 
         a,
         b,
         t,
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn branch<S: SliceSink>(
-    surf: &SliceSurface,
-    p: u32,
-    pp: Vec3,
-    n: Vec3,
-    mut f: u32,
-    mut s: usize,
-    sign: f64,
-    lim: &Limits,
-    steps: &mut usize,
-    sink: &mut S,
-) -> Branch {
-    let mut rec = surf.faces[f as usize];
-    let mut u = rec.v[s];
-    let mut w = rec.v[(s + 1) % 3];
-    let mut du = (surf.pos[u as usize] - pp).dot(n);
-    let mut dw = (surf.pos[w as usize] - pp).dot(n);
-    let mut prev = Sample {
-        y: Vec3::ZERO,
-        a: p,
-        b: p,
-        t: 0.0,
-    };
-    let mut len = 0.0;
-    loop {
-        let x = crossing(surf, pp, u, du, w, dw);
-        let seg = (x.y - prev.y).length();
-        len += seg;
-        sink.segment(&prev, &x, seg, sign);
-        *steps += 1;
-        if lim.before + len + (x.y - lim.anchor).length() > lim.bound || *steps > lim.max_steps {
-            return Branch::Aborted;
-        }
-        let next = rec.adj[s];
-        if next == NONE {
-            return Branch::Boundary { end: x, len };
-        }
-        f = next >> 2;
-        let t = (next & 3) as usize;
-        rec = surf.faces[f as usize];
-        let (d0, d1) = if rec.v[t] == u { (du, dw) } else { (dw, du) };
-        let c = rec.v[(t + 2) % 3];
-        if c == p {
-            let seg = x.y.length();
-            len += seg;
-            let origin = Sample {
-                y: Vec3::ZERO,
-                a: p,
-                b: p,
-                t: 0.0,
-            };
-            sink.segment(&x, &origin, seg, sign);
-            return Branch::Closed { end_face: f, len };
-        }
-        let dc = (surf.pos[c as usize] - pp).dot(n);
-        if (dc < 0.0) == (d0 < 0.0) {
-            // c on v[t]'s side: leave through side t+1 (v[t+1] → c).
-            s = (t + 1) % 3;
-            u = rec.v[s];
-            du = d1;
-            w = c;
-            dw = dc;
-        } else {
-            // leave through side t+2 (c → v[t]).
-            s = (t + 2) % 3;
-            u = c;
-            du = dc;
-            w = rec.v[t];
-            dw = d0;
-        }
-        prev = x;
     }
 }

@@ -17,6 +17,20 @@ pub struct BenchArgs {
 
 #[derive(Subcommand)]
 pub enum BenchWhat {
+    /// MSP, refined MSP and SDF times per mesh (and CGAL's SDF when its harness is built).
+    Msp {
+        /// Mesh files.
+        #[arg(required = true)]
+        meshes: Vec<PathBuf>,
+        /// Repetitions (the median is reported).
+        #[arg(long, default_value_t = 3)]
+        reps: usize,
+        /// Skip the refined MSP.
+        #[arg(long)]
+        no_refine: bool,
+        #[arg(long)]
+        json: bool,
+    },
     /// Read speed: a generated 1.3 M-face binary PLY (and any meshes given).
     Io {
         /// Extra mesh files to time.
@@ -49,6 +63,12 @@ pub fn time<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 pub fn run(a: BenchArgs) -> CliResult {
     match a.what {
         BenchWhat::Io { meshes, reps, json } => bench_io(meshes, reps, json),
+        BenchWhat::Msp {
+            meshes,
+            reps,
+            no_refine,
+            json,
+        } => crate::bench_msp::run(meshes, reps, !no_refine, json),
     }
 }
 

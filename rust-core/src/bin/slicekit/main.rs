@@ -7,10 +7,12 @@
 //! written atomically, so an error leaves none behind.
 
 mod bench;
+mod bench_msp;
 mod demo;
 mod info;
 mod input;
 mod msp_cmd;
+mod peers;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -36,6 +38,8 @@ enum Command {
     Convert(info::ConvertArgs),
     /// Minimum slice perimeter per vertex (thesis Ch. 3).
     Msp(msp_cmd::MspArgs),
+    /// Shape Diameter Function per vertex (Shapira et al. 2008), for comparison.
+    Sdf(msp_cmd::SdfArgs),
     /// Run everything on the bundled triceratops (CC0, from CGAL's data).
     Demo(demo::DemoArgs),
     /// Benchmarks: our numbers and the peers' from the same run.
@@ -48,6 +52,7 @@ fn main() -> ExitCode {
         Command::Info(a) => info::run(a),
         Command::Convert(a) => info::convert(a),
         Command::Msp(a) => msp_cmd::run(a),
+        Command::Sdf(a) => msp_cmd::run_sdf(a),
         Command::Demo(a) => demo::run(a),
         Command::Bench(a) => bench::run(a),
     };

@@ -173,3 +173,68 @@ pub fn run(a: MspArgs) -> CliResult {
     }
     Ok(())
 }
+
+#[derive(Args)]
+pub struct SdfArgs {
+    /// Mesh file (closed manifold for meaningful values).
+    pub mesh: PathBuf,
+    /// Rays per vertex.
+    #[arg(long, default_value_t = 30)]
+    pub rays: usize,
+    /// Cone opening angle, degrees.
+    #[arg(long, default_value_t = 120.0)]
+    pub cone: f64,
+    /// Output: .csv (`vertex,sdf`) or a mesh (.ply: `sdf` property + ramp).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Print summary statistics as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run_sdf(a: SdfArgs) -> CliResult {
+    let params = slicekit_core::sdf::Params {
+        rays: a.rays,
+        cone_deg: a.cone,
+    };
+    if let Some(o) = &a.output {
+        if !is_csv(o) {
+            io::Format::from_path(o)?;
+        }
+    }
+    let l = load(&a.mesh)?;
+    let t0 = Instant::now();
+    let topo = Topology::new(&l.mesh);
+    let sdf = slicekit_core::sdf::compute(&l.mesh, &topo, &params, None)
+        .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
+    let secs = t0.elapsed().as_secs_f64();
+    if let Some(o) = &a.output {
+        if is_csv(o) {
+            let mut s = Vec::with_capacity(24 * sdf.len());
+            writeln!(s, "vertex,sdf")?;
+            for (i, v) in sdf.iter().enumerate() {
+                writeln!(s, "{i},{v}")?;
+            }
+            io::write_atomic(o, &s)?;
+        } else {
+            let mut attrs = Attributes::default();
+            attrs
+                .vertex
+                .push(Property::new("sdf", ScalarType::F64, sdf.clone()));
+            attrs.vertex.extend(color_ramp(&sdf));
+            io::write_mesh(o, &l.mesh, &attrs)?;
+        }
+    }
+    if a.json || a.output.is_none() {
+        print_json(&json!({
+            "vertices": l.mesh.n_vertices(),
+            "faces": l.mesh.n_faces(),
+            "rays": a.rays,
+            "missed": sdf.iter().filter(|v| !v.is_finite()).count(),
+            "sdf": stats(&sdf),
+            "time_s": secs,
+            "threads": rayon::current_num_threads(),
+        }))?;
+    }
+    Ok(())
+}
