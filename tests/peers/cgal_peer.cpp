@@ -1,0 +1,99 @@
+// CGAL reference harness for SliceKit's benchmarks and cross-checks.
+// Built against Debian's libcgal-dev (header-only, CGAL 5.5) by build.sh.
+//
+//   cgal_peer sdf MESH.off [OUT.txt]            sdf_values (per face), prints sdf_seconds
+//   cgal_peer segment MESH.off K [OUT.seg]      sdf + segmentation_from_sdf_values with K clusters
+//   cgal_peer skeleton MESH.off [OUT.txt]       extract_mean_curvature_flow_skeleton
+//
+// Output: `key value` lines on stdout. Timings cover the computation only.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/mesh_segmentation.h>
+#include <CGAL/boost/graph/IO/polygon_mesh_io.h>
+#ifdef SLICEKIT_WITH_SKELETON
+#include <CGAL/extract_mean_curvature_flow_skeleton.h>
+#endif
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
+typedef CGAL::Surface_mesh<K::Point_3> Mesh;
+typedef boost::graph_traits<Mesh>::face_descriptor face_descriptor;
+
+static double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::cerr << "usage: cgal_peer sdf|segment|skeleton MESH.off [...]\n";
+    return 2;
+  }
+  std::string mode = argv[1];
+  Mesh mesh;
+  if (!CGAL::IO::read_polygon_mesh(argv[2], mesh) || mesh.is_empty() || !CGAL::is_triangle_mesh(mesh)) {
+    std::cerr << "cannot read a triangle mesh from " << argv[2] << "\n";
+    return 1;
+  }
+  std::cout << "faces " << num_faces(mesh) << "\n";
+  if (mode == "sdf" || mode == "segment") {
+    auto sdf = mesh.add_property_map<face_descriptor, double>("f:sdf").first;
+    double t0 = now();
+    std::pair<double, double> mm = CGAL::sdf_values(mesh, sdf);
+    double t1 = now();
+    std::cout << "sdf_seconds " << (t1 - t0) << "\n";
+    std::cout << "sdf_min " << mm.first << "\nsdf_max " << mm.second << "\n";
+    if (mode == "sdf") {
+      if (argc > 3) {
+        std::ofstream out(argv[3]);
+        out.precision(17);
+        for (face_descriptor f : faces(mesh)) out << sdf[f] << "\n";
+      }
+      return 0;
+    }
+    if (argc < 4) {
+      std::cerr << "segment needs K\n";
+      return 2;
+    }
+    std::size_t k = std::strtoul(argv[3], nullptr, 10);
+    auto seg = mesh.add_property_map<face_descriptor, std::size_t>("f:sid").first;
+    double t2 = now();
+    std::size_t n = CGAL::segmentation_from_sdf_values(mesh, sdf, seg, k);
+    double t3 = now();
+    std::cout << "segment_seconds " << (t3 - t2) << "\n";
+    std::cout << "total_seconds " << (t3 - t0) << "\n";
+    std::cout << "segments " << n << "\n";
+    if (argc > 4) {
+      std::ofstream out(argv[4]);
+      for (face_descriptor f : faces(mesh)) out << seg[f] << "\n";
+    }
+    return 0;
+  }
+#ifdef SLICEKIT_WITH_SKELETON
+  if (mode == "skeleton") {
+    typedef CGAL::Mean_curvature_flow_skeletonization<Mesh> Skeletonization;
+    Skeletonization::Skeleton skeleton;
+    double t0 = now();
+    CGAL::extract_mean_curvature_flow_skeleton(mesh, skeleton);
+    double t1 = now();
+    std::cout << "skeleton_seconds " << (t1 - t0) << "\n";
+    std::cout << "nodes " << num_vertices(skeleton) << "\nedges " << num_edges(skeleton) << "\n";
+    if (argc > 3) {
+      std::ofstream out(argv[3]);
+      out.precision(17);
+      for (auto v : CGAL::make_range(vertices(skeleton))) {
+        const auto& p = skeleton[v].point;
+        out << "v " << p.x() << " " << p.y() << " " << p.z() << "\n";
+      }
+      for (auto e : CGAL::make_range(edges(skeleton)))
+        out << "l " << source(e, skeleton) + 1 << " " << target(e, skeleton) + 1 << "\n";
+    }
+    return 0;
+  }
+#endif
+  std::cerr << "unknown mode " << mode << "\n";
+  return 2;
+}
