@@ -76,7 +76,12 @@ fn every_closed_mesh_slice_is_a_closed_loop_through_its_vertex() {
     for v in (0..m.n_vertices()).step_by(7) {
         let (loops, out) = msp::slice_polyline(&m, &t, v, f.vertices[v].normal).unwrap();
         assert!(!out.open);
-        assert!((out.perimeter - f.vertices[v].msp).abs() < 1e-12);
+        assert!(
+            (out.perimeter - f.vertices[v].msp).abs() < 1e-12,
+            "{v}: {} vs {}",
+            out.perimeter,
+            f.vertices[v].msp
+        );
         for l in &loops {
             assert_eq!(l.first(), Some(&m.positions[v]));
             assert_eq!(l.last(), Some(&m.positions[v]), "loop returns to p");

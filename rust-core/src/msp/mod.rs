@@ -177,14 +177,12 @@ pub(crate) fn batched_with<T: Send, S>(
 /// result equals walking the planes one after another (see the test below).
 fn best_plane(
     surf: &SliceSurface,
-    mesh: &Mesh,
-    normal: Vec3,
+    (t1, t2): (Vec3, Vec3),
     p: usize,
     k: usize,
     max_steps: usize,
     gate: f64,
 ) -> Option<(f64, bool, Vec3)> {
-    let (_, t1, t2) = frame::tangent_frame(mesh, surf.topo, normal, p)?;
     let mut walkers: [Option<slice::Walker>; 64] = [None; 64];
     let mut lb = [f64::INFINITY; 64];
     for i in 0..k {
@@ -232,13 +230,11 @@ fn best_plane(
 #[cfg(test)]
 fn best_plane_sequential(
     surf: &SliceSurface,
-    mesh: &Mesh,
-    normal: Vec3,
+    (t1, t2): (Vec3, Vec3),
     p: usize,
     k: usize,
     max_steps: usize,
 ) -> Option<(f64, bool, Vec3)> {
-    let (_, t1, t2) = frame::tangent_frame(mesh, surf.topo, normal, p)?;
     let mut best: Option<(f64, bool, Vec3)> = None;
     for i in 0..k {
         let n = frame::plane_normal(t1, t2, i, k);
@@ -263,6 +259,19 @@ pub fn compute(
     params.validate()?;
     topo.require_manifold()?;
     let surf = SliceSurface::new(mesh, topo);
+    compute_on(mesh, topo, &surf, params, progress)
+}
+
+/// [`compute`] on a prepared walking structure (any numbering).
+pub fn compute_on(
+    mesh: &Mesh,
+    topo: &Topology,
+    surf: &SliceSurface,
+    params: &Params,
+    progress: Option<Progress>,
+) -> Result<MspField, MspError> {
+    params.validate()?;
+    topo.require_manifold()?;
     let normals = geometry::vertex_normals_area(mesh, topo);
     let max_steps = params.max_steps.unwrap_or(4 * mesh.n_faces()).max(1);
     let diag = geometry::bbox_diagonal(mesh);
@@ -273,11 +282,15 @@ pub fn compute(
     } else {
         (0.75, 0.25)
     };
-
-    // Pass 1: the minimum over the k planes.
     let gate = 4.0 * geometry::mean_edge_length(mesh, topo);
-    let first = batched(nv, progress, 0.0, s1, |p| {
-        best_plane(&surf, mesh, normals[p], p, params.slices, max_steps, gate)
+    // Everything below runs in walk order (index w = walk id of a vertex).
+    let input = |w: usize| surf.input_vertex(w as u32) as usize;
+
+    // Pass 1: the minimum over the k planes. Frames come from the input mesh.
+    let first = batched(nv, progress, 0.0, s1, |w| {
+        let v = input(w);
+        let (_, t1, t2) = frame::tangent_frame(mesh, topo, normals[v], v)?;
+        best_plane(surf, (t1, t2), w, params.slices, max_steps, gate)
     })?;
     let slice_normals: Vec<Vec3> = first
         .iter()
@@ -285,9 +298,9 @@ pub fn compute(
         .collect();
 
     // Pass 2: walk each winner again for its centroid and c_dev (Eq. 3.2).
-    let vertices = batched(nv, progress, s1, s2, |p| {
-        let pos = mesh.positions[p];
-        let Some((per, open, n)) = first[p] else {
+    let walked = batched(nv, progress, s1, s2, |w| {
+        let pos = surf.pos[w];
+        let Some((per, open, n)) = first[w] else {
             return VertexMsp {
                 msp: 0.0,
                 dev: 0.0,
@@ -304,7 +317,7 @@ pub fn compute(
                 epsilon: params.epsilon,
             },
         );
-        walk_slice(&surf, p as u32, n, f64::INFINITY, max_steps, &mut meas);
+        walk_slice(surf, w as u32, n, f64::INFINITY, max_steps, &mut meas);
         VertexMsp {
             msp: per,
             dev: meas.deviation(),
@@ -313,33 +326,33 @@ pub fn compute(
             open,
         }
     })?;
-    if !params.refine {
-        return Ok(MspField {
-            vertices,
-            refined: false,
-        });
-    }
-
-    // Pass 3: refinement (Eq. 3.3–3.4).
-    let dev: Vec<f64> = vertices.iter().map(|v| v.dev).collect();
-    let ctx = refine::RefineCtx {
-        surf: &surf,
-        normals: &slice_normals,
-        dev: &dev,
-        r_m: diag / 2.0,
-        tiny_area2,
-        max_steps,
+    let walked = if params.refine {
+        // Pass 3: refinement (Eq. 3.3–3.4).
+        let dev: Vec<f64> = walked.iter().map(|v| v.dev).collect();
+        let ctx = refine::RefineCtx {
+            surf,
+            normals: &slice_normals,
+            dev: &dev,
+            r_m: diag / 2.0,
+            tiny_area2,
+            max_steps,
+        };
+        batched(nv, progress, s1 + s2, 1.0 - s1 - s2, |w| {
+            if first[w].is_none() {
+                walked[w]
+            } else {
+                ctx.refine(w as u32, &walked[w], params)
+            }
+        })?
+    } else {
+        walked
     };
-    let refined = batched(nv, progress, s1 + s2, 1.0 - s1 - s2, |p| {
-        if first[p].is_none() {
-            vertices[p]
-        } else {
-            ctx.refine(p as u32, &vertices[p], params)
-        }
-    })?;
+    let vertices = (0..nv)
+        .map(|v| walked[surf.walk_vertex(v as u32) as usize])
+        .collect();
     Ok(MspField {
-        vertices: refined,
-        refined: true,
+        vertices,
+        refined: params.refine,
     })
 }
 
@@ -355,7 +368,7 @@ pub fn slice_polyline(
     if p >= mesh.n_vertices() || !n.is_finite() || n == Vec3::ZERO {
         return None;
     }
-    let surf = SliceSurface::new(mesh, topo);
+    let surf = SliceSurface::identity(mesh, topo);
     let mut sink = PolylineSink::new(mesh.positions[p]);
     let out = walk_slice(
         &surf,
@@ -382,14 +395,34 @@ mod tests {
             *p *= 1.0 + 0.05 * ((i as f64 * 1.7).sin() * (i as f64 * 0.37).cos());
         }
         let topo = Topology::new(&m);
-        let surf = SliceSurface::new(&m, &topo);
+        let surf = SliceSurface::identity(&m, &topo);
         let normals = geometry::vertex_normals_area(&m, &topo);
         for k in [1, 3, 8, 16] {
             for p in 0..m.n_vertices() {
-                let a = best_plane(&surf, &m, normals[p], p, k, 100_000, 0.3);
-                let b = best_plane_sequential(&surf, &m, normals[p], p, k, 100_000);
+                let (_, t1, t2) = frame::tangent_frame(&m, &topo, normals[p], p).unwrap();
+                let a = best_plane(&surf, (t1, t2), p, k, 100_000, 0.3);
+                let b = best_plane_sequential(&surf, (t1, t2), p, k, 100_000);
                 assert_eq!(a, b, "vertex {p}, k = {k}");
             }
+        }
+    }
+
+    #[test]
+    fn morton_renumbering_changes_no_bit() {
+        let mut m = shapes::torus(3.0, 1.0, 30, 16);
+        for (i, p) in m.positions.iter_mut().enumerate() {
+            *p *= 1.0 + 0.05 * ((i as f64 * 1.3).sin());
+        }
+        let topo = Topology::new(&m);
+        for refine in [false, true] {
+            let params = Params {
+                refine,
+                ..Default::default()
+            };
+            let a =
+                compute_on(&m, &topo, &SliceSurface::identity(&m, &topo), &params, None).unwrap();
+            let b = compute_on(&m, &topo, &SliceSurface::new(&m, &topo), &params, None).unwrap();
+            assert_eq!(a, b);
         }
     }
 }

@@ -22,7 +22,7 @@ pub fn slerp(a: Vec3, b: Vec3, t: f64) -> Vec3 {
 }
 
 pub(crate) struct RefineCtx<'a> {
-    pub surf: &'a SliceSurface<'a>,
+    pub surf: &'a SliceSurface,
     pub normals: &'a [Vec3],
     pub dev: &'a [f64],
     pub r_m: f64,

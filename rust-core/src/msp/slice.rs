@@ -135,7 +135,7 @@ impl Walker {
         let pp = surf.pos[p as usize];
         let mut cross = [(0u32, 0u8, false); MAX_CROSSINGS];
         let mut nc = 0;
-        for &f in surf.topo.vertex_faces(p as usize) {
+        for &f in surf.vertex_faces(p) {
             let r = &surf.faces[f as usize];
             let i = (0..3).find(|&i| r.v[i] == p).unwrap_or(0);
             let s = (i + 1) % 3;
@@ -149,6 +149,9 @@ impl Walker {
         if nc == 0 {
             return None;
         }
+        // Start from the crossing of the lowest *input* face: walks do not
+        // depend on how the surface is numbered in memory.
+        cross[..nc].sort_unstable_by_key(|c| surf.input_face(c.0));
         let origin = Sample {
             y: Vec3::ZERO,
             a: p,

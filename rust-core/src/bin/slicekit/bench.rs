@@ -28,6 +28,13 @@ pub enum BenchWhat {
         /// Skip the refined MSP.
         #[arg(long)]
         no_refine: bool,
+        /// Also time midpoint subdivisions of each mesh (1..=3 levels: 4×, 16×, 64× faces)
+        /// and fit the scaling exponent of MSP time in the face count.
+        #[arg(long, default_value_t = 0)]
+        subdivide: u32,
+        /// Skip SDF and CGAL (MSP only).
+        #[arg(long)]
+        msp_only: bool,
         #[arg(long)]
         json: bool,
     },
@@ -67,8 +74,17 @@ pub fn run(a: BenchArgs) -> CliResult {
             meshes,
             reps,
             no_refine,
+            subdivide,
+            msp_only,
             json,
-        } => crate::bench_msp::run(meshes, reps, !no_refine, json),
+        } => crate::bench_msp::run(crate::bench_msp::Opts {
+            meshes,
+            reps,
+            refine: !no_refine,
+            subdivide,
+            msp_only,
+            json,
+        }),
     }
 }
 
