@@ -138,6 +138,31 @@ pub fn cylinder(r: f64, h: f64, n: u32, m: u32) -> Mesh {
     mesh(pos, tris)
 }
 
+/// Linear (midpoint) 1 → 4 subdivision: the same surface with 4× the faces.
+/// The first `n_vertices` vertices keep their ids and positions.
+pub fn subdivide_midpoint(m: &Mesh) -> Mesh {
+    let mut pos = m.positions.clone();
+    let mut mid: HashMap<(u32, u32), u32> = HashMap::with_capacity(m.n_faces() * 3 / 2);
+    let mut tris = Vec::with_capacity(m.n_faces() * 4);
+    let mut origin = Vec::with_capacity(m.n_faces() * 4);
+    for (f, &[a, b, c]) in m.triangles.iter().enumerate() {
+        let mut e = |u: u32, v: u32| {
+            *mid.entry((u.min(v), u.max(v))).or_insert_with(|| {
+                pos.push((pos[u as usize] + pos[v as usize]) * 0.5);
+                pos.len() as u32 - 1
+            })
+        };
+        let (ab, bc, ca) = (e(a, b), e(b, c), e(c, a));
+        tris.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        origin.extend([m.face_origin[f]; 4]);
+    }
+    Mesh {
+        positions: pos,
+        triangles: tris,
+        face_origin: origin,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -165,30 +190,5 @@ mod tests {
                 .sum();
             assert!(vol > 0.0);
         }
-    }
-}
-
-/// Linear (midpoint) 1 → 4 subdivision: the same surface with 4× the faces.
-/// The first `n_vertices` vertices keep their ids and positions.
-pub fn subdivide_midpoint(m: &Mesh) -> Mesh {
-    let mut pos = m.positions.clone();
-    let mut mid: HashMap<(u32, u32), u32> = HashMap::with_capacity(m.n_faces() * 3 / 2);
-    let mut tris = Vec::with_capacity(m.n_faces() * 4);
-    let mut origin = Vec::with_capacity(m.n_faces() * 4);
-    for (f, &[a, b, c]) in m.triangles.iter().enumerate() {
-        let mut e = |u: u32, v: u32| {
-            *mid.entry((u.min(v), u.max(v))).or_insert_with(|| {
-                pos.push((pos[u as usize] + pos[v as usize]) * 0.5);
-                pos.len() as u32 - 1
-            })
-        };
-        let (ab, bc, ca) = (e(a, b), e(b, c), e(c, a));
-        tris.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        origin.extend([m.face_origin[f]; 4]);
-    }
-    Mesh {
-        positions: pos,
-        triangles: tris,
-        face_origin: origin,
     }
 }
