@@ -8,5 +8,9 @@ echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets -q -- -D warnings
+echo "== reference peers (CGAL)"
+bash tests/peers/build.sh
 echo "== cargo test"
 cargo test --workspace
+echo "== C ABI: C test (plain, valgrind, ASan), C++ wrapper"
+bash tests/c/run.sh

@@ -1,0 +1,92 @@
+// SliceKit C++ wrapper: RAII handles and exceptions over slicekit.h.
+// Header-only; link against libslicekit. Used by the MeshLab plugin.
+#ifndef SLICEKIT_HPP
+#define SLICEKIT_HPP
+
+#include "slicekit.h"
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace slicekit {
+
+/// A SliceKit error: the status code and the library's message.
+class Error : public std::runtime_error {
+ public:
+  Error(int code, const std::string& msg) : std::runtime_error(msg), code_(code) {}
+  int code() const noexcept { return code_; }
+
+ private:
+  int code_;
+};
+
+inline void check(int rc) {
+  if (rc != SK_OK) throw Error(rc, sk_last_error());
+}
+
+/// Per-vertex MSP results.
+struct MspResult {
+  std::vector<double> msp, deviation, normals, centroids;  // normals/centroids: 3 per vertex
+  std::vector<std::uint8_t> open;
+};
+
+/// An owned, immutable mesh handle.
+class Mesh {
+ public:
+  Mesh(const std::vector<double>& positions, const std::vector<std::uint32_t>& triangles) {
+    if (positions.size() % 3 || triangles.size() % 3) throw Error(SK_ERR_INVALID_ARGUMENT, "array sizes must be multiples of 3");
+    SkMesh* m = nullptr;
+    check(sk_mesh_from_arrays(positions.data(), positions.size() / 3, triangles.data(), triangles.size() / 3, &m));
+    h_.reset(m);
+  }
+  static Mesh load(const std::string& path) {
+    SkMesh* m = nullptr;
+    check(sk_mesh_load(path.c_str(), &m));
+    return Mesh(m);
+  }
+  std::size_t vertices() const { return sk_mesh_vertex_count(h_.get()); }
+  std::size_t faces() const { return sk_mesh_face_count(h_.get()); }
+  const SkMesh* get() const { return h_.get(); }
+
+  std::vector<double> msp(const SkMspParams& p = sk_msp_params_default()) const {
+    std::vector<double> out(vertices());
+    check(sk_msp(h_.get(), &p, out.data(), out.size()));
+    return out;
+  }
+  MspResult msp_full(const SkMspParams& p = sk_msp_params_default()) const {
+    std::size_t n = vertices();
+    MspResult r{std::vector<double>(n), std::vector<double>(n), std::vector<double>(3 * n), std::vector<double>(3 * n),
+                std::vector<std::uint8_t>(n)};
+    check(sk_msp_full(h_.get(), &p, n, r.msp.data(), r.deviation.data(), r.normals.data(), r.centroids.data(), r.open.data()));
+    return r;
+  }
+  std::vector<double> sdf(const SkSdfParams& p = sk_sdf_params_default()) const {
+    std::vector<double> out(vertices());
+    check(sk_sdf(h_.get(), &p, out.data(), out.size()));
+    return out;
+  }
+  /// The slice through `vertex` with plane normal `n`, as xyz points.
+  std::vector<std::array<double, 3>> slice(std::uint32_t vertex, const std::array<double, 3>& n) const {
+    std::size_t count = 0;
+    int rc = sk_slice_polyline(h_.get(), vertex, n.data(), nullptr, 0, &count, nullptr);
+    if (rc != SK_ERR_BUFFER_TOO_SMALL) check(rc);
+    std::vector<std::array<double, 3>> pts(count);
+    check(sk_slice_polyline(h_.get(), vertex, n.data(), pts.empty() ? nullptr : pts[0].data(), count, &count, nullptr));
+    return pts;
+  }
+
+ private:
+  explicit Mesh(SkMesh* m) : h_(m) {}
+  struct Free {
+    void operator()(SkMesh* m) const noexcept { sk_mesh_free(m); }
+  };
+  std::unique_ptr<SkMesh, Free> h_;
+};
+
+}  // namespace slicekit
+
+#endif  // SLICEKIT_HPP

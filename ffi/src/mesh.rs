@@ -1,0 +1,162 @@
+//! Mesh handles.
+
+use crate::error::*;
+use slicekit_core::mesh::{Mesh, Report, Topology, Vec3};
+use std::ffi::{c_char, c_int, CStr};
+
+/// An immutable, validated triangle mesh with its connectivity (opaque).
+pub struct SkMesh {
+    pub(crate) mesh: Mesh,
+    pub(crate) topo: Topology,
+    pub(crate) report: Report,
+}
+
+fn into_handle(mesh: Mesh, report: Report, out: *mut *mut SkMesh) {
+    let topo = Topology::new(&mesh);
+    let h = Box::new(SkMesh { mesh, topo, report });
+    // SAFETY: `out` was checked non-NULL by the caller of this function and
+    // points to writable storage for one pointer (the function's contract).
+    unsafe { *out = Box::into_raw(h) };
+}
+
+/// Builds a mesh from `n_vertices` xyz triples and `n_triangles` index
+/// triples. The input is validated (empty, NaN/inf, indices ≥ n_vertices,
+/// repeated or duplicate faces → SK_ERR_INVALID_MESH; zero-area faces are
+/// dropped). On success `*out_mesh` owns a new handle: free it with
+/// `sk_mesh_free`. On error `*out_mesh` is set to NULL.
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_from_arrays(
+    positions: *const f64,
+    n_vertices: usize,
+    triangles: *const u32,
+    n_triangles: usize,
+    out_mesh: *mut *mut SkMesh,
+) -> c_int {
+    guard(|| {
+        non_null(out_mesh, "out_mesh")?;
+        // SAFETY: checked non-NULL just above; the caller provides storage.
+        unsafe { *out_mesh = std::ptr::null_mut() };
+        if n_vertices == 0 || n_triangles == 0 {
+            return Err(Error::new(
+                SK_ERR_INVALID_MESH,
+                format!("the mesh is empty ({n_vertices} vertices, {n_triangles} triangles)"),
+            ));
+        }
+        non_null(positions, "positions")?;
+        non_null(triangles, "triangles")?;
+        let limit = u32::MAX as usize / 4;
+        if n_vertices > limit || n_triangles > limit {
+            return Err(Error::new(
+                SK_ERR_INVALID_MESH,
+                format!("too large: at most {limit} vertices and triangles"),
+            ));
+        }
+        // SAFETY: non-NULL, and the caller guarantees 3*n_vertices doubles and
+        // 3*n_triangles indices (the documented lengths; no overflow after the
+        // limit check above).
+        let (p, t) = unsafe {
+            (
+                std::slice::from_raw_parts(positions, 3 * n_vertices),
+                std::slice::from_raw_parts(triangles, 3 * n_triangles),
+            )
+        };
+        let pos: Vec<Vec3> = p
+            .chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect();
+        let tris: Vec<[u32; 3]> = t.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let (mesh, report) = Mesh::from_triangles(pos, &tris)?;
+        into_handle(mesh, report, out_mesh);
+        Ok(())
+    })
+}
+
+/// Reads a mesh file (.obj .ply .off .stl, optionally .gz) into a new handle.
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_load(path: *const c_char, out_mesh: *mut *mut SkMesh) -> c_int {
+    guard(|| {
+        non_null(out_mesh, "out_mesh")?;
+        // SAFETY: checked non-NULL just above.
+        unsafe { *out_mesh = std::ptr::null_mut() };
+        non_null(path, "path")?;
+        // SAFETY: non-NULL; the caller passes a NUL-terminated string.
+        let path = unsafe { CStr::from_ptr(path) }
+            .to_str()
+            .map_err(|_| Error::new(SK_ERR_INVALID_ARGUMENT, "path is not UTF-8"))?;
+        let l = slicekit_core::io::read_mesh(std::path::Path::new(path)).map_err(|e| match e {
+            slicekit_core::io::IoError::Mesh(m) => Error::from(m),
+            other => Error::new(SK_ERR_IO, format!("{path}: {other}")),
+        })?;
+        into_handle(l.mesh, l.report, out_mesh);
+        Ok(())
+    })
+}
+
+/// Frees a mesh handle. NULL is a no-op. Using a handle after freeing it is
+/// undefined behaviour.
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_free(mesh: *mut SkMesh) {
+    if mesh.is_null() {
+        return;
+    }
+    // SAFETY: non-NULL and, by contract, a handle from sk_mesh_* not yet freed.
+    drop(unsafe { Box::from_raw(mesh) });
+}
+
+/// The mesh behind a handle, or SK_ERR_NULL_POINTER.
+pub(crate) fn mesh_ref<'a>(mesh: *const SkMesh) -> Result<&'a SkMesh, Error> {
+    non_null(mesh, "mesh")?;
+    // SAFETY: non-NULL and, by contract, a live handle; it is only read.
+    Ok(unsafe { &*mesh })
+}
+
+/// Number of vertices (0 for NULL).
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_vertex_count(mesh: *const SkMesh) -> usize {
+    mesh_ref(mesh).map_or(0, |m| m.mesh.n_vertices())
+}
+
+/// Number of triangles after triangulation and repairs (0 for NULL).
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_face_count(mesh: *const SkMesh) -> usize {
+    mesh_ref(mesh).map_or(0, |m| m.mesh.n_faces())
+}
+
+/// Topology summary: components, boundary edges, non-manifold edges, and the
+/// genus (-1 when the mesh is open or non-manifold). Any output may be NULL.
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_topology(
+    mesh: *const SkMesh,
+    out_components: *mut usize,
+    out_boundary_edges: *mut usize,
+    out_non_manifold_edges: *mut usize,
+    out_genus: *mut i64,
+) -> c_int {
+    guard(|| {
+        let m = mesh_ref(mesh)?;
+        let genus = m.topo.genus(&m.mesh).unwrap_or(-1);
+        // SAFETY: each pointer is written only when non-NULL; the caller
+        // provides storage for one value behind each.
+        unsafe {
+            if !out_components.is_null() {
+                *out_components = m.topo.n_components;
+            }
+            if !out_boundary_edges.is_null() {
+                *out_boundary_edges = m.topo.boundary_edges.len();
+            }
+            if !out_non_manifold_edges.is_null() {
+                *out_non_manifold_edges = m.topo.non_manifold_edges.len();
+            }
+            if !out_genus.is_null() {
+                *out_genus = genus;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// Zero-area triangles dropped while building the mesh.
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_dropped_faces(mesh: *const SkMesh) -> usize {
+    mesh_ref(mesh).map_or(0, |m| m.report.zero_area_faces_dropped)
+}

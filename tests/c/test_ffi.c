@@ -1,0 +1,240 @@
+/* C test of the SliceKit ABI: every entry point, bad input, cancellation,
+ * and agreement with the CLI. Usage: test_ffi MESH CLI_MSP.csv
+ * Prints "N passed, M failed" and exits nonzero on any failure. */
+#define _POSIX_C_SOURCE 199309L
+#include "slicekit.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static int passed = 0, failed = 0;
+#define CHECK(cond, ...)                                              \
+  do {                                                                \
+    if (cond) {                                                       \
+      passed++;                                                       \
+    } else {                                                          \
+      failed++;                                                       \
+      fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__);            \
+      fprintf(stderr, __VA_ARGS__);                                   \
+      fprintf(stderr, " (last error: %s)\n", sk_last_error());        \
+    }                                                                 \
+  } while (0)
+
+static double now(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+/* A torus with nu*nv*2 triangles. */
+static SkMesh* torus(int nu, int nv) {
+  size_t n = (size_t)nu * nv;
+  double* p = malloc(3 * n * sizeof *p);
+  uint32_t* t = malloc(6 * n * sizeof *t);
+  for (int i = 0; i < nu; i++)
+    for (int j = 0; j < nv; j++) {
+      double u = 6.283185307179586 * i / nu, v = 6.283185307179586 * j / nv, r = 3 + cos(v);
+      double* q = p + 3 * ((size_t)i * nv + j);
+      q[0] = r * cos(u), q[1] = r * sin(u), q[2] = sin(v);
+      uint32_t a = i * nv + j, b = ((i + 1) % nu) * nv + j, c = ((i + 1) % nu) * nv + (j + 1) % nv,
+               d = i * nv + (j + 1) % nv;
+      uint32_t* f = t + 6 * ((size_t)i * nv + j);
+      f[0] = a, f[1] = b, f[2] = c, f[3] = a, f[4] = c, f[5] = d;
+    }
+  SkMesh* m = NULL;
+  int rc = sk_mesh_from_arrays(p, n, t, 2 * n, &m);
+  free(p);
+  free(t);
+  return rc == SK_OK ? m : NULL;
+}
+
+struct cancel_state {
+  double cancelled_at;
+  int calls;
+};
+
+static int cancel_after_first(void* user, float fraction) {
+  struct cancel_state* s = user;
+  s->calls++;
+  if (fraction > 0.05f && s->cancelled_at == 0) {
+    s->cancelled_at = now();
+    return 0;
+  }
+  return s->cancelled_at == 0;
+}
+
+static int count_progress(void* user, float fraction) {
+  float* last = user;
+  if (fraction < *last) return 0;
+  *last = fraction;
+  return 1;
+}
+
+static void bad_input(void) {
+  SkMesh* m = (SkMesh*)0x1;
+  double pos[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+  uint32_t tri[12] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+  CHECK(sk_mesh_from_arrays(pos, 4, tri, 4, NULL) == SK_ERR_NULL_POINTER, "NULL out_mesh");
+  CHECK(sk_mesh_from_arrays(NULL, 4, tri, 4, &m) == SK_ERR_NULL_POINTER && m == NULL, "NULL positions");
+  CHECK(strstr(sk_last_error(), "positions") != NULL, "message names the argument");
+  CHECK(sk_mesh_from_arrays(pos, 4, NULL, 4, &m) == SK_ERR_NULL_POINTER, "NULL triangles");
+  CHECK(sk_mesh_from_arrays(pos, 0, tri, 4, &m) == SK_ERR_INVALID_MESH, "n_vertices = 0");
+  CHECK(sk_mesh_from_arrays(pos, 4, tri, 0, &m) == SK_ERR_INVALID_MESH, "n_triangles = 0");
+  CHECK(strstr(sk_last_error(), "empty") != NULL, "empty message");
+  uint32_t oob[12] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 4};
+  CHECK(sk_mesh_from_arrays(pos, 4, oob, 4, &m) == SK_ERR_INVALID_MESH, "index >= n_vertices");
+  CHECK(strstr(sk_last_error(), "face 3 references vertex 4") != NULL, "oob message: %s", sk_last_error());
+  double nanpos[12] = {0, 0, 0, 1, 0, 0, 0, NAN, 0, 0, 0, 1};
+  CHECK(sk_mesh_from_arrays(nanpos, 4, tri, 4, &m) == SK_ERR_INVALID_MESH, "NaN position");
+  CHECK(strstr(sk_last_error(), "vertex 2 has a non-finite") != NULL, "NaN message");
+  double infpos[12] = {0, 0, 0, INFINITY, 0, 0, 0, 1, 0, 0, 0, 1};
+  CHECK(sk_mesh_from_arrays(infpos, 4, tri, 4, &m) == SK_ERR_INVALID_MESH, "inf position");
+  uint32_t dup[12] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 0, 2};
+  CHECK(sk_mesh_from_arrays(pos, 4, dup, 4, &m) == SK_ERR_INVALID_MESH, "duplicate face");
+  uint32_t rep[12] = {0, 2, 2, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+  CHECK(sk_mesh_from_arrays(pos, 4, rep, 4, &m) == SK_ERR_INVALID_MESH, "repeated index");
+  CHECK(sk_mesh_from_arrays(pos, (size_t)1 << 40, tri, 4, &m) == SK_ERR_INVALID_MESH, "absurd count");
+  CHECK(sk_mesh_load(NULL, &m) == SK_ERR_NULL_POINTER, "NULL path");
+  CHECK(sk_mesh_load("/nonexistent/x.off", &m) == SK_ERR_IO && m == NULL, "missing file");
+  CHECK(sk_mesh_load("/etc/hostname.off", &m) != SK_OK, "not a mesh");
+  sk_mesh_free(NULL); /* no-op */
+  passed++;
+
+  /* a valid tetrahedron for the algorithm checks */
+  CHECK(sk_mesh_from_arrays(pos, 4, tri, 4, &m) == SK_OK && m != NULL, "tetra");
+  CHECK(*sk_last_error() == '\0', "last error cleared on success");
+  double out[4];
+  CHECK(sk_msp(NULL, NULL, out, 4) == SK_ERR_NULL_POINTER, "msp NULL mesh");
+  CHECK(sk_msp(m, NULL, NULL, 4) == SK_ERR_NULL_POINTER, "msp NULL out");
+  CHECK(sk_msp(m, NULL, out, 3) == SK_ERR_INVALID_ARGUMENT, "msp wrong length");
+  CHECK(strstr(sk_last_error(), "out_len is 3, but the mesh has 4 vertices") != NULL, "length message");
+  SkMspParams p = sk_msp_params_default();
+  p.slices = 0;
+  CHECK(sk_msp(m, &p, out, 4) == SK_ERR_INVALID_ARGUMENT, "slices = 0");
+  p.slices = 1000;
+  CHECK(sk_msp(m, &p, out, 4) == SK_ERR_INVALID_ARGUMENT, "slices = 1000");
+  p = sk_msp_params_default();
+  p.struct_size = 4;
+  CHECK(sk_msp(m, &p, out, 4) == SK_ERR_INVALID_ARGUMENT, "struct_size too small");
+  CHECK(sk_msp(m, NULL, out, 4) == SK_OK, "tetra msp: %s", sk_last_error());
+  CHECK(sk_msp_full(m, NULL, 5, out, NULL, NULL, NULL, NULL) == SK_ERR_INVALID_ARGUMENT, "full wrong n");
+  SkSdfParams sp = sk_sdf_params_default();
+  sp.rays = 0;
+  CHECK(sk_sdf(m, &sp, out, 4) == SK_ERR_INVALID_ARGUMENT, "sdf rays = 0");
+  sp = sk_sdf_params_default();
+  sp.cone_degrees = NAN;
+  CHECK(sk_sdf(m, &sp, out, 4) == SK_ERR_INVALID_ARGUMENT, "sdf cone NaN");
+  double nrm[3] = {0, 0, 0};
+  size_t cnt = 0;
+  CHECK(sk_slice_polyline(m, 0, nrm, NULL, 0, &cnt, NULL) == SK_ERR_INVALID_ARGUMENT, "zero normal");
+  nrm[0] = 1;
+  CHECK(sk_slice_polyline(m, 9, nrm, NULL, 0, &cnt, NULL) == SK_ERR_INVALID_ARGUMENT, "vertex out of range");
+  size_t comps, bnd, nme;
+  int64_t genus;
+  CHECK(sk_mesh_topology(m, &comps, &bnd, &nme, &genus) == SK_OK && comps == 1 && bnd == 0 && genus == 0, "tetra topology");
+  sk_mesh_free(m);
+
+  /* non-manifold: three triangles on one edge */
+  double nmp[15] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1};
+  uint32_t nmt[9] = {0, 1, 2, 1, 0, 3, 0, 1, 4};
+  CHECK(sk_mesh_from_arrays(nmp, 5, nmt, 3, &m) == SK_OK, "non-manifold mesh builds");
+  double o5[5];
+  CHECK(sk_msp(m, NULL, o5, 5) == SK_ERR_NON_MANIFOLD, "msp refuses non-manifold");
+  CHECK(strstr(sk_last_error(), "non-manifold edge") != NULL, "nm message: %s", sk_last_error());
+  CHECK(sk_mesh_topology(m, NULL, NULL, &nme, &genus) == SK_OK && nme == 1 && genus == -1, "nm topology");
+  sk_mesh_free(m);
+}
+
+static void cancel_test(void) {
+  SkMesh* m = torus(250, 200); /* 100 000 faces */
+  CHECK(m != NULL && sk_mesh_face_count(m) == 100000, "100k torus");
+  size_t n = sk_mesh_vertex_count(m);
+  double* out = malloc(n * sizeof *out);
+  struct cancel_state s = {0, 0};
+  SkMspParams p = sk_msp_params_default();
+  p.progress = cancel_after_first;
+  p.progress_user = &s;
+  int rc = sk_msp(m, &p, out, n);
+  double latency = now() - s.cancelled_at;
+  CHECK(rc == SK_ERR_CANCELLED, "cancel returns SK_ERR_CANCELLED (%d)", rc);
+  CHECK(latency < 0.1, "cancel latency %.1f ms < 100 ms", 1000 * latency);
+  printf("cancel latency on a 100k-face MSP: %.2f ms after %d progress calls\n", 1000 * latency, s.calls);
+  float last = 0;
+  p.progress = count_progress;
+  p.progress_user = &last;
+  CHECK(sk_msp(m, &p, out, n) == SK_OK && last == 1.0f, "progress reaches 1, monotone");
+  free(out);
+  sk_mesh_free(m);
+}
+
+static void against_cli(const char* mesh_path, const char* csv_path) {
+  SkMesh* m = NULL;
+  CHECK(sk_mesh_load(mesh_path, &m) == SK_OK, "load %s", mesh_path);
+  if (!m) return;
+  size_t n = sk_mesh_vertex_count(m);
+  CHECK(n > 0 && sk_mesh_face_count(m) > 0, "counts");
+  double* msp = malloc(n * sizeof *msp);
+  double* msp2 = malloc(n * sizeof *msp2);
+  double* dev = malloc(n * sizeof *dev);
+  double* nrm = malloc(3 * n * sizeof *nrm);
+  double* cen = malloc(3 * n * sizeof *cen);
+  double* sdf = malloc(n * sizeof *sdf);
+  uint8_t* open = malloc(n);
+  CHECK(sk_msp(m, NULL, msp, n) == SK_OK, "msp");
+  CHECK(sk_msp_full(m, NULL, n, msp2, dev, nrm, cen, open) == SK_OK, "msp_full");
+  CHECK(memcmp(msp, msp2, n * sizeof *msp) == 0, "msp and msp_full agree bit for bit");
+  FILE* f = fopen(csv_path, "r");
+  CHECK(f != NULL, "open %s", csv_path);
+  if (f) {
+    char line[1024];
+    size_t rows = 0, bad = 0;
+    if (!fgets(line, sizeof line, f)) line[0] = 0;
+    CHECK(strncmp(line, "vertex,msp,dev,nx,ny,nz,cx,cy,cz,open", 37) == 0, "csv header");
+    while (fgets(line, sizeof line, f)) {
+      size_t i;
+      double v, d, nx, ny, nz, cx, cy, cz;
+      int o;
+      if (sscanf(line, "%zu,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%d", &i, &v, &d, &nx, &ny, &nz, &cx, &cy, &cz, &o) != 10 || i >= n) {
+        bad++;
+        continue;
+      }
+      rows++;
+      if (v != msp[i] || d != dev[i] || nx != nrm[3 * i] || cz != cen[3 * i + 2] || o != open[i]) bad++;
+    }
+    fclose(f);
+    CHECK(rows == n && bad == 0, "CLI csv equals the C ABI exactly (%zu rows, %zu differ)", rows, bad);
+  }
+  CHECK(sk_sdf(m, NULL, sdf, n) == SK_OK, "sdf");
+  size_t finite = 0;
+  for (size_t i = 0; i < n; i++) finite += isfinite(sdf[i]) && sdf[i] > 0;
+  CHECK(finite > n * 9 / 10, "sdf mostly finite (%zu of %zu)", finite, n);
+  size_t cnt = 0;
+  uint8_t is_open = 9;
+  int rc = sk_slice_polyline(m, 0, nrm, NULL, 0, &cnt, &is_open);
+  CHECK(rc == SK_ERR_BUFFER_TOO_SMALL && cnt > 3, "polyline size query (%d, %zu)", rc, cnt);
+  double* pts = malloc(3 * cnt * sizeof *pts);
+  CHECK(sk_slice_polyline(m, 0, nrm, pts, cnt, &cnt, &is_open) == SK_OK, "polyline");
+  double len = 0;
+  for (size_t i = 1; i < cnt; i++) {
+    double dx = pts[3 * i] - pts[3 * i - 3], dy = pts[3 * i + 1] - pts[3 * i - 2], dz = pts[3 * i + 2] - pts[3 * i - 1];
+    len += sqrt(dx * dx + dy * dy + dz * dz);
+  }
+  CHECK(fabs(len - msp[0]) < 1e-9 * msp[0] && is_open == 0, "polyline length %.12g = msp %.12g", len, msp[0]);
+  CHECK(memcmp(pts, pts + 3 * (cnt - 1), 3 * sizeof *pts) == 0, "polyline closes at the vertex");
+  free(pts);
+  free(msp), free(msp2), free(dev), free(nrm), free(cen), free(sdf), free(open);
+  sk_mesh_free(m);
+}
+
+int main(int argc, char** argv) {
+  CHECK(sk_abi_version() == SK_ABI_VERSION, "abi version");
+  CHECK(strlen(sk_version()) > 0, "version string");
+  bad_input();
+  if (argc > 2) against_cli(argv[1], argv[2]);
+  if (!getenv("SK_SKIP_CANCEL")) cancel_test();
+  printf("c-abi: %d passed, %d failed\n", passed, failed);
+  return failed != 0;
+}

@@ -1,0 +1,47 @@
+// C++ wrapper test: RAII, exceptions carrying the library's message.
+#include "slicekit.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+int main(int argc, char** argv) {
+  int failed = 0, passed = 0;
+  auto check = [&](bool c, const char* what) {
+    if (c) {
+      passed++;
+    } else {
+      failed++;
+      std::fprintf(stderr, "FAIL %s\n", what);
+    }
+  };
+  try {
+    slicekit::Mesh bad({0, 0, 0, 1, 0, 0, 0, NAN, 0}, {0, 1, 2});
+    check(false, "NaN must throw");
+  } catch (const slicekit::Error& e) {
+    check(e.code() == SK_ERR_INVALID_MESH && std::string(e.what()).find("non-finite") != std::string::npos, "NaN error");
+  }
+  if (argc > 1) {
+    auto m = slicekit::Mesh::load(argv[1]);
+    auto v = m.msp();
+    auto full = m.msp_full();
+    check(v.size() == m.vertices() && v == full.msp, "msp == msp_full.msp");
+    auto pts = m.slice(0, {full.normals[0], full.normals[1], full.normals[2]});
+    double len = 0;
+    for (std::size_t i = 1; i < pts.size(); i++)
+      len += std::sqrt(std::pow(pts[i][0] - pts[i - 1][0], 2) + std::pow(pts[i][1] - pts[i - 1][1], 2) +
+                       std::pow(pts[i][2] - pts[i - 1][2], 2));
+    check(std::fabs(len - v[0]) < 1e-9 * v[0], "slice length = msp");
+    auto s = m.sdf();
+    check(s.size() == m.vertices(), "sdf size");
+    try {
+      SkMspParams p = sk_msp_params_default();
+      p.slices = 0;
+      m.msp(p);
+      check(false, "slices = 0 must throw");
+    } catch (const slicekit::Error& e) {
+      check(e.code() == SK_ERR_INVALID_ARGUMENT, "bad params error");
+    }
+  }
+  std::printf("c++-wrapper: %d passed, %d failed\n", passed, failed);
+  return failed != 0;
+}
