@@ -29,3 +29,12 @@ echo "== C++ wrapper (slicekit.hpp)"
 ${CXX:-c++} -std=c++17 -O1 -Wall -Wextra -Werror -Iffi/include tests/c/test_hpp.cpp -o "$out/test_hpp" \
   -L"$lib" -lslicekit -Wl,-rpath,"$PWD/$lib"
 "$out/test_hpp" "$mesh"
+echo "== README example (Embedding SliceKit), compiled as shown"
+python3 - "$out/example.c" <<'PY'
+import re, sys
+readme = open("README.md").read()
+block = re.search(r"## Embedding SliceKit.*?```c\n(.*?)```", readme, re.S).group(1)
+open(sys.argv[1], "w").write(block)
+PY
+$cc -Iffi/include "$out/example.c" -L"$lib" -lslicekit -Wl,-rpath,"$PWD/$lib" -o "$out/example"
+"$out/example" "$mesh"
