@@ -37,7 +37,9 @@ pub struct Params {
     pub refine_iters: usize,
     /// Refinement stops when the normal moves less than this (degrees, default 1).
     pub refine_tol_deg: f64,
-    /// Refinement: samples on the arc towards `n_avg` (default 8).
+    /// Refinement: samples on the arc towards `n_avg` (default 4). Measured on
+    /// dilo (54 k faces) and neptune (30 k): 4 samples reach a mean objective
+    /// within 0.4 % of 8 samples' in 58 % of the time; 2 samples lose 2 %.
     pub refine_samples: usize,
     /// ε in the weights `1/(c_dev + ε)` of Eq. 3.4 (radians, default 0.01).
     pub epsilon: f64,
@@ -51,7 +53,7 @@ impl Default for Params {
             refine: false,
             refine_iters: 5,
             refine_tol_deg: 1.0,
-            refine_samples: 8,
+            refine_samples: 4,
             epsilon: 0.01,
         }
     }
