@@ -13,5 +13,6 @@ pub mod io;
 pub mod mesh;
 pub mod msp;
 pub mod sdf;
+pub mod segment;
 
 pub use mesh::{Mesh, MeshError, Report, Topology};

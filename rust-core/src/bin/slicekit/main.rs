@@ -13,6 +13,7 @@ mod info;
 mod input;
 mod msp_cmd;
 mod peers;
+mod seg_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -40,6 +41,8 @@ enum Command {
     Msp(msp_cmd::MspArgs),
     /// Shape Diameter Function per vertex (Shapira et al. 2008), for comparison.
     Sdf(msp_cmd::SdfArgs),
+    /// Benchmark metrics (Chen et al. 2009) of a segmentation against human ones.
+    EvalSeg(seg_cmd::EvalArgs),
     /// Run everything on the bundled triceratops (CC0, from CGAL's data).
     Demo(demo::DemoArgs),
     /// Benchmarks: our numbers and the peers' from the same run.
@@ -53,6 +56,7 @@ fn main() -> ExitCode {
         Command::Convert(a) => info::convert(a),
         Command::Msp(a) => msp_cmd::run(a),
         Command::Sdf(a) => msp_cmd::run_sdf(a),
+        Command::EvalSeg(a) => seg_cmd::eval(a),
         Command::Demo(a) => demo::run(a),
         Command::Bench(a) => bench::run(a),
     };
