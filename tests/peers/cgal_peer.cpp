@@ -2,7 +2,7 @@
 // Built against Debian's libcgal-dev (header-only, CGAL 5.5) by build.sh.
 //
 //   cgal_peer sdf MESH.off [OUT.txt]            sdf_values (per face), prints sdf_seconds
-//   cgal_peer segment MESH.off K [OUT.seg]      sdf + segmentation_from_sdf_values with K clusters
+//   cgal_peer segment MESH.off K [OUT.seg [LAMBDA]]  sdf + segmentation_from_sdf_values, K clusters, smoothing LAMBDA (default 0.26)
 //   cgal_peer skeleton MESH.off [OUT.txt]       extract_mean_curvature_flow_skeleton
 //
 // Output: `key value` lines on stdout. Timings cover the computation only.
@@ -61,7 +61,24 @@ int main(int argc, char** argv) {
     std::size_t k = std::strtoul(argv[3], nullptr, 10);
     auto seg = mesh.add_property_map<face_descriptor, std::size_t>("f:sid").first;
     double t2 = now();
-    std::size_t n = CGAL::segmentation_from_sdf_values(mesh, sdf, seg, k);
+    // LAMBDA "match": try a grid of smoothing strengths and keep the one whose
+    // segment count is closest to K (CGAL's count depends strongly on it).
+    std::string lam = argc > 5 ? argv[5] : "0.26";
+    double lambda = 0.26;
+    std::size_t n = 0;
+    if (lam == "match") {
+      const double grid[] = {0.5, 0.4, 0.3, 0.26, 0.22, 0.18, 0.15, 0.12, 0.1, 0.08, 0.06, 0.05, 0.04, 0.03, 0.02};
+      std::size_t best = static_cast<std::size_t>(-1);
+      for (double g : grid) {
+        std::size_t c = CGAL::segmentation_from_sdf_values(mesh, sdf, seg, k, g);
+        std::size_t d = c > k ? c - k : k - c;
+        if (d < best) best = d, lambda = g;
+      }
+    } else {
+      lambda = std::strtod(lam.c_str(), nullptr);
+    }
+    n = CGAL::segmentation_from_sdf_values(mesh, sdf, seg, k, lambda);
+    std::cout << "lambda " << lambda << "\n";
     double t3 = now();
     std::cout << "segment_seconds " << (t3 - t2) << "\n";
     std::cout << "total_seconds " << (t3 - t0) << "\n";

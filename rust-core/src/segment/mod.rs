@@ -1,4 +1,712 @@
 //! Hierarchical part segmentation from the MSP (thesis Ch. 4, METHOD.md §2),
 //! and the benchmark metrics to judge it ([`metrics`]).
+//!
+//! One level, inside a part (a face mask): smooth the vertex MSP (3 Laplacian
+//! iterations), take the face gradient magnitude (Eq. 4.1, radius ρ), the
+//! threshold τ with a fixed area fraction above it (Eq. 4.2 as decided in
+//! METHOD.md), the regions above τ with loop closing ([`regions`]); the faces
+//! outside the regions fall into connected parts; each region touching
+//! several parts is cut between them by max-flow with the hybrid capacity of
+//! Eq. 4.4 ([`graph_cut`]); finally the boundaries are ranked by the
+//! salience of their segmentation pair (Eq. 4.3) and those below the largest
+//! gap in log-salience are dropped. Level k+1 runs the same inside every part
+//! of level k, ignoring faces near earlier cuts when choosing τ, so levels
+//! nest by construction and the number of parts is found automatically.
 
+pub mod graph_cut;
 pub mod metrics;
+pub mod regions;
+
+use crate::mesh::{geometry, Mesh, MeshError, Topology, Vec3, NONE};
+use crate::msp;
+use std::collections::{HashMap, HashSet};
+
+/// Parameters, with the defaults of METHOD.md §2.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Params {
+    /// Levels of the hierarchy (default 3).
+    pub levels: usize,
+    /// Gradient radius ρ in mean edge lengths (default 3).
+    pub radius: f64,
+    /// Area fraction above the threshold τ (default 0.15).
+    pub area_fraction: f64,
+    /// Parts smaller than this fraction of the mesh area merge into a
+    /// neighbour (default 0.005).
+    pub min_part: f64,
+    /// A level that would exceed this many parts is not added.
+    pub max_parts: Option<usize>,
+    /// MSP slices (default 8).
+    pub slices: usize,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            levels: 3,
+            radius: 3.0,
+            area_fraction: 0.15,
+            min_part: 0.005,
+            max_parts: None,
+            slices: 8,
+        }
+    }
+}
+
+/// A node of the part tree.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct PartNode {
+    /// Label of this part in its level.
+    pub label: u32,
+    pub level: usize,
+    /// Index in `tree` of the parent (level − 1), `None` at level 1.
+    pub parent: Option<usize>,
+    pub faces: usize,
+    pub area: f64,
+    /// Area-weighted mean MSP.
+    pub rmsp: f64,
+    /// Σ area·|K|³ (Eq. 4.3's Sal).
+    pub salience: f64,
+}
+
+/// The hierarchy: per level a label per face (`0..n`, every label one
+/// connected patch), and the part tree.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Segmentation {
+    pub levels: Vec<Vec<u32>>,
+    pub tree: Vec<PartNode>,
+}
+
+impl Segmentation {
+    /// The finest level.
+    pub fn finest(&self) -> &[u32] {
+        self.levels.last().map(|v| v.as_slice()).unwrap_or(&[])
+    }
+    pub fn parts(&self, level: usize) -> usize {
+        self.levels[level]
+            .iter()
+            .copied()
+            .max()
+            .map_or(0, |m| m as usize + 1)
+    }
+}
+
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum SegError {
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    #[error(transparent)]
+    Msp(#[from] msp::MspError),
+    #[error("invalid segmentation parameters: {0}")]
+    InvalidParams(String),
+}
+
+/// Per-face quantities shared by all levels.
+struct Field {
+    grad: Vec<f64>,
+    area: Vec<f64>,
+    face_msp: Vec<f64>,
+    face_k: Vec<f64>,
+    normals: Vec<Vec3>,
+    total_area: f64,
+}
+
+fn laplacian_smooth(mesh: &Mesh, topo: &Topology, v: &[f64], iterations: usize) -> Vec<f64> {
+    let mut cur = v.to_vec();
+    let mut nb: Vec<Vec<u32>> = vec![Vec::new(); mesh.n_vertices()];
+    for e in &topo.edges {
+        nb[e[0] as usize].push(e[1]);
+        nb[e[1] as usize].push(e[0]);
+    }
+    for _ in 0..iterations {
+        cur = (0..cur.len())
+            .map(|i| {
+                if nb[i].is_empty() {
+                    cur[i]
+                } else {
+                    nb[i].iter().map(|&j| cur[j as usize]).sum::<f64>() / nb[i].len() as f64
+                }
+            })
+            .collect();
+    }
+    cur
+}
+
+/// Gaussian curvature per face: angle defect over barycentric area at each
+/// vertex, averaged onto the face.
+fn face_gaussian_curvature(mesh: &Mesh, area: &[f64]) -> Vec<f64> {
+    let nv = mesh.n_vertices();
+    let (mut defect, mut varea) = (vec![std::f64::consts::TAU; nv], vec![0.0; nv]);
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        let p = mesh.corners(f);
+        for i in 0..3 {
+            let e1 = (p[(i + 1) % 3] - p[i]).normalize_or_zero();
+            let e2 = (p[(i + 2) % 3] - p[i]).normalize_or_zero();
+            defect[t[i] as usize] -= e1.dot(e2).clamp(-1.0, 1.0).acos();
+            varea[t[i] as usize] += area[f] / 3.0;
+        }
+    }
+    let kv: Vec<f64> = (0..nv)
+        .map(|v| {
+            if varea[v] > 0.0 {
+                defect[v] / varea[v]
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    mesh.triangles
+        .iter()
+        .map(|t| t.iter().map(|&v| kv[v as usize]).sum::<f64>() / 3.0)
+        .collect()
+}
+
+/// Segments the mesh. `msp_values` = the MSP per vertex (computed when `None`).
+pub fn segment(
+    mesh: &Mesh,
+    topo: &Topology,
+    msp_values: Option<&[f64]>,
+    params: &Params,
+) -> Result<Segmentation, SegError> {
+    let ok = (1..=8).contains(&params.levels)
+        && params.radius > 0.0
+        && params.radius <= 50.0
+        && params.area_fraction > 0.0
+        && params.area_fraction < 1.0
+        && (0.0..0.5).contains(&params.min_part);
+    if !ok {
+        return Err(SegError::InvalidParams(format!(
+            "levels 1..=8, 0 < radius ≤ 50, 0 < area_fraction < 1, 0 ≤ min_part < 0.5 (got {}, {}, {}, {})",
+            params.levels, params.radius, params.area_fraction, params.min_part
+        )));
+    }
+    topo.require_manifold()?;
+    let owned;
+    let values = match msp_values {
+        Some(v) => v,
+        None => {
+            owned = msp::compute(
+                mesh,
+                topo,
+                &msp::Params {
+                    slices: params.slices,
+                    ..Default::default()
+                },
+                None,
+            )?
+            .values();
+            &owned
+        }
+    };
+    let smooth = laplacian_smooth(mesh, topo, values, 3);
+    let mean_edge = geometry::mean_edge_length(mesh, topo);
+    let area = geometry::face_areas(mesh);
+    let field = Field {
+        grad: msp::gradient::face_gradient_magnitude(
+            mesh,
+            topo,
+            &smooth,
+            params.radius * mean_edge,
+        ),
+        face_msp: mesh
+            .triangles
+            .iter()
+            .map(|t| t.iter().map(|&v| smooth[v as usize]).sum::<f64>() / 3.0)
+            .collect(),
+        face_k: face_gaussian_curvature(mesh, &area),
+        normals: geometry::face_normals(mesh),
+        total_area: area.iter().sum(),
+        area,
+    };
+    let nf = mesh.n_faces();
+    let mut levels: Vec<Vec<u32>> = Vec::new();
+    let mut tree: Vec<PartNode> = Vec::new();
+    let mut prev: Vec<u32> = vec![0; nf];
+    let mut prev_nodes: Vec<Option<usize>> = vec![None];
+    for level in 1..=params.levels {
+        let near_cut = if level == 1 {
+            vec![false; nf]
+        } else {
+            near_boundaries(mesh, topo, &prev, params.radius * mean_edge)
+        };
+        let mut labels = vec![NONE; nf];
+        let mut next = 0u32;
+        let mut parents = Vec::new();
+        let nparts = prev.iter().copied().max().map_or(0, |m| m as usize + 1);
+        for part in 0..nparts as u32 {
+            let mask: Vec<bool> = prev.iter().map(|&l| l == part).collect();
+            let sub = split_part(mesh, topo, &field, &mask, &near_cut, params);
+            let base = next;
+            for f in 0..nf {
+                if mask[f] {
+                    labels[f] = base + sub[f];
+                }
+            }
+            let k = sub
+                .iter()
+                .zip(&mask)
+                .filter(|(_, m)| **m)
+                .map(|(s, _)| *s)
+                .max()
+                .map_or(0, |m| m + 1);
+            for _ in 0..k {
+                parents.push(prev_nodes[part as usize]);
+            }
+            next += k;
+        }
+        if level > 1 && params.max_parts.is_some_and(|m| next as usize > m) {
+            break;
+        }
+        let first_node = tree.len();
+        for (l, parent) in parents.iter().enumerate() {
+            let faces: Vec<usize> = (0..nf).filter(|&f| labels[f] == l as u32).collect();
+            let a: f64 = faces.iter().map(|&f| field.area[f]).sum();
+            tree.push(PartNode {
+                label: l as u32,
+                level,
+                parent: *parent,
+                faces: faces.len(),
+                area: a,
+                rmsp: faces
+                    .iter()
+                    .map(|&f| field.area[f] * field.face_msp[f])
+                    .sum::<f64>()
+                    / a.max(f64::MIN_POSITIVE),
+                salience: faces
+                    .iter()
+                    .map(|&f| field.area[f] * field.face_k[f].abs().powi(3))
+                    .sum(),
+            });
+        }
+        prev_nodes = (0..next as usize).map(|i| Some(first_node + i)).collect();
+        levels.push(labels.clone());
+        prev = labels;
+    }
+    Ok(Segmentation { levels, tree })
+}
+
+/// Faces within `radius` (by centroid) of a face on a label boundary.
+fn near_boundaries(mesh: &Mesh, topo: &Topology, labels: &[u32], radius: f64) -> Vec<bool> {
+    let nf = mesh.n_faces();
+    let cen: Vec<Vec3> = (0..nf)
+        .map(|f| {
+            let [a, b, c] = mesh.corners(f);
+            (a + b + c) / 3.0
+        })
+        .collect();
+    let mut near = vec![false; nf];
+    let seeds: Vec<usize> = (0..nf)
+        .filter(|&f| {
+            topo.face_neighbors[f]
+                .iter()
+                .any(|&g| g != NONE && labels[g as usize] != labels[f])
+        })
+        .collect();
+    let mut stack = Vec::new();
+    for &s in &seeds {
+        stack.clear();
+        stack.push(s);
+        near[s] = true;
+        let mut seen = vec![s];
+        while let Some(f) = stack.pop() {
+            for &g in &topo.face_neighbors[f] {
+                if g != NONE
+                    && !seen.contains(&(g as usize))
+                    && (cen[g as usize] - cen[s]).length() <= radius
+                {
+                    near[g as usize] = true;
+                    seen.push(g as usize);
+                    stack.push(g as usize);
+                }
+            }
+        }
+    }
+    near
+}
+
+/// Hybrid capacity between adjacent faces (Eq. 4.4).
+fn capacity(
+    mesh: &Mesh,
+    field: &Field,
+    f: usize,
+    g: usize,
+    edge_len: f64,
+    avg: (f64, f64, f64),
+) -> f64 {
+    let (theta_avg, dmsp_avg, e_avg) = avg;
+    let theta = dihedral(mesh, field, f, g);
+    let dmsp = (field.face_msp[f] - field.face_msp[g]).abs();
+    1.0 / (1.0 + (theta / theta_avg).powi(2) + dmsp / dmsp_avg + 2.0 * edge_len / e_avg)
+}
+
+/// Angle between face normals, full for concave edges and damped (×0.2) for
+/// convex ones, so cuts prefer concave creases.
+fn dihedral(mesh: &Mesh, field: &Field, f: usize, g: usize) -> f64 {
+    let (nf, ng) = (field.normals[f], field.normals[g]);
+    let angle = nf.dot(ng).clamp(-1.0, 1.0).acos();
+    let [a, b, c] = mesh.corners(g);
+    let cg = (a + b + c) / 3.0;
+    let [p, q, r] = mesh.corners(f);
+    let cf = (p + q + r) / 3.0;
+    let concave = (cg - cf).dot(nf) > 0.0;
+    if concave {
+        angle
+    } else {
+        0.2 * angle
+    }
+}
+
+/// Splits one part (the faces where `mask`) into sub-parts; returns a dense
+/// sub-label per face (meaningful where `mask`).
+fn split_part(
+    mesh: &Mesh,
+    topo: &Topology,
+    field: &Field,
+    mask: &[bool],
+    ignore: &[bool],
+    params: &Params,
+) -> Vec<u32> {
+    let nf = mesh.n_faces();
+    let mut out = vec![0u32; nf];
+    let part_faces = mask.iter().filter(|m| **m).count();
+    let min_area = params.min_part * field.total_area;
+    if part_faces < 20 {
+        return out;
+    }
+    let tau = regions::threshold(&field.grad, &field.area, mask, ignore, params.area_fraction);
+    let cap = (nf as f64 * 0.03) as usize + 1;
+    let mut region = regions::regions(
+        topo,
+        &field.grad,
+        &field.area,
+        mask,
+        tau,
+        0.002 * field.total_area,
+        cap,
+    );
+    // Parts: components of the masked faces outside every region; small ones
+    // become region faces.
+    let outside: Vec<bool> = (0..nf).map(|f| mask[f] && region[f] == NONE).collect();
+    let (mut part, np) = regions::components(topo, &outside);
+    let mut part_area = vec![0.0; np];
+    for f in 0..nf {
+        if part[f] != NONE {
+            part_area[part[f] as usize] += field.area[f];
+        }
+    }
+    let big: Vec<bool> = part_area.iter().map(|&a| a >= min_area).collect();
+    if big.iter().filter(|b| **b).count() < 2 {
+        return out;
+    }
+    for f in 0..nf {
+        if part[f] != NONE && !big[part[f] as usize] {
+            part[f] = NONE;
+            region[f] = u32::MAX - 1; // a leftover: assigned like region faces
+        }
+    }
+    // Assign region faces to parts: per connected set of unassigned faces,
+    // cut it between the parts it touches, smallest part first.
+    let unassigned: Vec<bool> = (0..nf).map(|f| mask[f] && part[f] == NONE).collect();
+    let (blob, nb) = regions::components(topo, &unassigned);
+    let avg = averages(mesh, topo, field, mask);
+    for b in 0..nb as u32 {
+        let faces: Vec<usize> = (0..nf).filter(|&f| blob[f] == b).collect();
+        let mut touching: Vec<u32> = faces
+            .iter()
+            .flat_map(|&f| {
+                topo.face_neighbors[f]
+                    .iter()
+                    .filter(|&&g| g != NONE && part[g as usize] != NONE)
+                    .map(|&g| part[g as usize])
+            })
+            .collect::<HashSet<_>>()
+            .into_iter()
+            .collect();
+        touching.sort_by(|a, b| {
+            part_area[*a as usize]
+                .total_cmp(&part_area[*b as usize])
+                .then(a.cmp(b))
+        });
+        if touching.is_empty() {
+            continue;
+        }
+        let mut remaining: Vec<usize> = faces.clone();
+        for (k, &p) in touching.iter().enumerate() {
+            if k + 1 == touching.len() {
+                for &f in &remaining {
+                    part[f] = p;
+                }
+                break;
+            }
+            let side = cut(mesh, topo, field, &remaining, &part, p, avg);
+            let mut rest = Vec::new();
+            for (i, &f) in remaining.iter().enumerate() {
+                if side[i] {
+                    part[f] = p;
+                } else {
+                    rest.push(f);
+                }
+            }
+            remaining = rest;
+        }
+    }
+    // Faces still unassigned (a blob touching no part): nearest labelled neighbour.
+    fill_unassigned(topo, mask, &mut part);
+    let labels = clean_labels(topo, field, mask, &part, min_area);
+    let labels = drop_weak_boundaries(topo, field, mask, &labels);
+    for f in 0..nf {
+        if mask[f] {
+            out[f] = labels[f];
+        }
+    }
+    out
+}
+
+fn averages(mesh: &Mesh, topo: &Topology, field: &Field, mask: &[bool]) -> (f64, f64, f64) {
+    let (mut t, mut d, mut e, mut n) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for (ei, ends) in topo.edges.iter().enumerate() {
+        let fs = topo.edge_faces(ei);
+        if fs.len() != 2 || !mask[fs[0] as usize] || !mask[fs[1] as usize] {
+            continue;
+        }
+        t += dihedral(mesh, field, fs[0] as usize, fs[1] as usize);
+        d += (field.face_msp[fs[0] as usize] - field.face_msp[fs[1] as usize]).abs();
+        e += (mesh.positions[ends[0] as usize] - mesh.positions[ends[1] as usize]).length();
+        n += 1.0;
+    }
+    let n = n.max(1.0);
+    ((t / n).max(1e-9), (d / n).max(1e-12), (e / n).max(1e-12))
+}
+
+/// Min cut of `faces` between part `p` (source) and all other parts (sink).
+fn cut(
+    mesh: &Mesh,
+    topo: &Topology,
+    field: &Field,
+    faces: &[usize],
+    part: &[u32],
+    p: u32,
+    avg: (f64, f64, f64),
+) -> Vec<bool> {
+    let index: HashMap<usize, usize> = faces.iter().enumerate().map(|(i, &f)| (f, i)).collect();
+    let mut g = graph_cut::FlowGraph::new(faces.len());
+    let (s, t) = (g.source(), g.sink());
+    for (i, &f) in faces.iter().enumerate() {
+        for side in 0..3 {
+            let nb = topo.face_neighbors[f][side];
+            if nb == NONE {
+                continue;
+            }
+            let e = topo.edges[topo.face_edges[f][side] as usize];
+            let len = (mesh.positions[e[0] as usize] - mesh.positions[e[1] as usize]).length();
+            let c = capacity(mesh, field, f, nb as usize, len, avg);
+            if let Some(&j) = index.get(&(nb as usize)) {
+                if i < j {
+                    g.edge(i, j, c);
+                }
+            } else if part[nb as usize] == p {
+                g.terminal(s, i, f64::INFINITY);
+            } else if part[nb as usize] != NONE {
+                g.terminal(i, t, f64::INFINITY);
+            }
+        }
+    }
+    g.min_cut()
+}
+
+fn fill_unassigned(topo: &Topology, mask: &[bool], part: &mut [u32]) {
+    loop {
+        let mut changed = false;
+        for f in 0..part.len() {
+            if !mask[f] || part[f] != NONE {
+                continue;
+            }
+            if let Some(&g) = topo.face_neighbors[f]
+                .iter()
+                .find(|&&g| g != NONE && mask[g as usize] && part[g as usize] != NONE)
+            {
+                part[f] = part[g as usize];
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    for f in 0..part.len() {
+        if mask[f] && part[f] == NONE {
+            part[f] = 0;
+        }
+    }
+}
+
+/// Every label one connected patch of at least `min_area` (and 3 faces):
+/// smaller pieces join the neighbour they share the longest border with.
+fn clean_labels(
+    topo: &Topology,
+    field: &Field,
+    mask: &[bool],
+    part: &[u32],
+    min_area: f64,
+) -> Vec<u32> {
+    let nf = part.len();
+    let mut lab = part.to_vec();
+    loop {
+        // components of equal labels
+        let mut comp = vec![NONE; nf];
+        let mut n = 0u32;
+        let mut sizes: Vec<(f64, usize)> = Vec::new();
+        for s in 0..nf {
+            if !mask[s] || comp[s] != NONE {
+                continue;
+            }
+            let mut stack = vec![s];
+            comp[s] = n;
+            let (mut a, mut c) = (0.0, 0);
+            while let Some(f) = stack.pop() {
+                a += field.area[f];
+                c += 1;
+                for &g in &topo.face_neighbors[f] {
+                    if g != NONE
+                        && mask[g as usize]
+                        && comp[g as usize] == NONE
+                        && lab[g as usize] == lab[f]
+                    {
+                        comp[g as usize] = n;
+                        stack.push(g as usize);
+                    }
+                }
+            }
+            sizes.push((a, c));
+            n += 1;
+        }
+        // the smallest offending component merges into its best neighbour
+        let worst = (0..n as usize)
+            .filter(|&c| sizes[c].0 < min_area || sizes[c].1 < 3)
+            .min_by(|&a, &b| sizes[a].0.total_cmp(&sizes[b].0));
+        let Some(w) = worst.filter(|_| n > 1) else {
+            let mut dense: HashMap<u32, u32> = HashMap::new();
+            let mut out = vec![0u32; nf];
+            for f in 0..nf {
+                if mask[f] {
+                    let k = dense.len() as u32;
+                    out[f] = *dense.entry(comp[f]).or_insert(k);
+                }
+            }
+            return out;
+        };
+        let mut border: HashMap<u32, usize> = HashMap::new();
+        for f in 0..nf {
+            if comp[f] == w as u32 {
+                for &g in &topo.face_neighbors[f] {
+                    if g != NONE && mask[g as usize] && comp[g as usize] != w as u32 {
+                        *border.entry(comp[g as usize]).or_insert(0) += 1;
+                    }
+                }
+            }
+        }
+        let Some((&target, _)) = border.iter().max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
+        else {
+            let mut out = vec![0u32; nf];
+            for f in 0..nf {
+                if mask[f] {
+                    out[f] = comp[f];
+                }
+            }
+            return out;
+        };
+        // relabel by component (pieces of one old label stay apart), the
+        // offending piece taking its neighbour's
+        for f in 0..nf {
+            if mask[f] && comp[f] != w as u32 {
+                lab[f] = comp[f];
+            }
+        }
+        for f in 0..nf {
+            if comp[f] == w as u32 {
+                lab[f] = target;
+            }
+        }
+    }
+}
+
+/// Salience of segmentation pairs (Eq. 4.3) and the largest gap in log S:
+/// boundaries between pairs below the gap are removed (their parts merge).
+fn drop_weak_boundaries(topo: &Topology, field: &Field, mask: &[bool], labels: &[u32]) -> Vec<u32> {
+    let nf = labels.len();
+    let k = (0..nf)
+        .filter(|&f| mask[f])
+        .map(|f| labels[f])
+        .max()
+        .map_or(0, |m| m as usize + 1);
+    if k < 3 {
+        return labels.to_vec();
+    }
+    let (mut area, mut msp_sum, mut sal) = (vec![0.0; k], vec![0.0; k], vec![0.0; k]);
+    let mut pairs: HashSet<(u32, u32)> = HashSet::new();
+    for f in 0..nf {
+        if !mask[f] {
+            continue;
+        }
+        let l = labels[f] as usize;
+        area[l] += field.area[f];
+        msp_sum[l] += field.area[f] * field.face_msp[f];
+        sal[l] += field.area[f] * field.face_k[f].abs().powi(3);
+        for &g in &topo.face_neighbors[f] {
+            if g != NONE && mask[g as usize] && labels[g as usize] != labels[f] {
+                let (a, b) = (
+                    labels[f].min(labels[g as usize]),
+                    labels[f].max(labels[g as usize]),
+                );
+                pairs.insert((a, b));
+            }
+        }
+    }
+    let rmsp: Vec<f64> = (0..k)
+        .map(|i| msp_sum[i] / area[i].max(f64::MIN_POSITIVE))
+        .collect();
+    let mut scored: Vec<(f64, (u32, u32))> = pairs
+        .into_iter()
+        .map(|(a, b)| {
+            let (a_, b_) = (a as usize, b as usize);
+            let s = rmsp[a_].min(rmsp[b_]) * sal[a_].min(sal[b_]) * (rmsp[a_] - rmsp[b_]).abs();
+            (s.max(1e-300).ln(), (a, b))
+        })
+        .collect();
+    scored.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+    if scored.len() < 2 {
+        return labels.to_vec();
+    }
+    let (mut gap, mut at) = (0.0, scored.len());
+    for i in 0..scored.len() - 1 {
+        let d = scored[i].0 - scored[i + 1].0;
+        if d > gap {
+            gap = d;
+            at = i + 1;
+        }
+    }
+    // Merge pairs below the gap (union-find on labels).
+    let mut parent: Vec<u32> = (0..k as u32).collect();
+    fn find(p: &mut [u32], x: u32) -> u32 {
+        if p[x as usize] != x {
+            let r = find(p, p[x as usize]);
+            p[x as usize] = r;
+        }
+        p[x as usize]
+    }
+    for &(_, (a, b)) in &scored[at..] {
+        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+        if ra != rb {
+            parent[ra.max(rb) as usize] = ra.min(rb);
+        }
+    }
+    let mut dense: HashMap<u32, u32> = HashMap::new();
+    let mut out = labels.to_vec();
+    for f in 0..nf {
+        if mask[f] {
+            let r = find(&mut parent, labels[f]);
+            let n = dense.len() as u32;
+            out[f] = *dense.entry(r).or_insert(n);
+        }
+    }
+    out
+}

@@ -38,6 +38,16 @@ pub enum BenchWhat {
         #[arg(long)]
         json: bool,
     },
+    /// Segmentation on a Princeton-benchmark folder (off/, seg/): the four metrics per
+    /// category and overall, and CGAL's SDF segmentation beside it.
+    Segment {
+        /// Folder with off/<id>.off and seg/<id>/*.seg.
+        dir: PathBuf,
+        #[arg(long, default_value_t = 3)]
+        levels: usize,
+        #[arg(long)]
+        json: bool,
+    },
     /// Read speed: a generated 1.3 M-face binary PLY (and any meshes given).
     Io {
         /// Extra mesh files to time.
@@ -70,6 +80,7 @@ pub fn time<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 pub fn run(a: BenchArgs) -> CliResult {
     match a.what {
         BenchWhat::Io { meshes, reps, json } => bench_io(meshes, reps, json),
+        BenchWhat::Segment { dir, levels, json } => crate::bench_seg::run(dir, levels, json),
         BenchWhat::Msp {
             meshes,
             reps,

@@ -8,6 +8,7 @@
 
 mod bench;
 mod bench_msp;
+mod bench_seg;
 mod demo;
 mod info;
 mod input;
@@ -41,6 +42,8 @@ enum Command {
     Msp(msp_cmd::MspArgs),
     /// Shape Diameter Function per vertex (Shapira et al. 2008), for comparison.
     Sdf(msp_cmd::SdfArgs),
+    /// Hierarchical part segmentation from the MSP (thesis Ch. 4).
+    Segment(seg_cmd::SegmentArgs),
     /// Benchmark metrics (Chen et al. 2009) of a segmentation against human ones.
     EvalSeg(seg_cmd::EvalArgs),
     /// Run everything on the bundled triceratops (CC0, from CGAL's data).
@@ -57,6 +60,7 @@ fn main() -> ExitCode {
         Command::Msp(a) => msp_cmd::run(a),
         Command::Sdf(a) => msp_cmd::run_sdf(a),
         Command::EvalSeg(a) => seg_cmd::eval(a),
+        Command::Segment(a) => seg_cmd::run_segment(a),
         Command::Demo(a) => demo::run(a),
         Command::Bench(a) => bench::run(a),
     };

@@ -73,3 +73,27 @@ fn rand_suffix() -> u64 {
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_nanos() as u64)
 }
+
+/// CGAL's SDF segmentation with `k` clusters and the smoothing strength whose
+/// segment count comes closest to `k` (from a grid): a label per face.
+pub fn cgal_segment(mesh: &Path, k: usize) -> Result<Vec<i64>, String> {
+    let tmp = plain_off(mesh)?;
+    let out = tmp.with_extension("seg");
+    let r = run_peer(
+        "cgal_peer",
+        &[
+            "segment",
+            tmp.to_str().unwrap_or_default(),
+            &k.to_string(),
+            out.to_str().unwrap_or_default(),
+            "match",
+        ],
+    );
+    let _ = std::fs::remove_file(&tmp);
+    r?;
+    let text = std::fs::read_to_string(&out).map_err(|e| e.to_string())?;
+    let _ = std::fs::remove_file(&out);
+    text.lines()
+        .map(|l| l.trim().parse::<i64>().map_err(|e| e.to_string()))
+        .collect()
+}

@@ -4,9 +4,11 @@ use crate::input::{load, print_json};
 use crate::CliResult;
 use clap::Args;
 use serde_json::json;
+use slicekit_core::io::{self, Attributes, Property, ScalarType};
 use slicekit_core::mesh::{Mesh, Topology};
-use slicekit_core::segment::metrics;
+use slicekit_core::segment::{self, metrics};
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 #[derive(Args)]
 pub struct EvalArgs {
@@ -84,4 +86,139 @@ pub fn eval(a: EvalArgs) -> CliResult {
         "gce": avg.gce,
         "lce": avg.lce,
     }))
+}
+
+#[derive(Args)]
+pub struct SegmentArgs {
+    /// Mesh file (manifold).
+    pub mesh: PathBuf,
+    /// Levels of the hierarchy.
+    #[arg(long, default_value_t = 3)]
+    pub levels: usize,
+    /// Do not add a level with more parts than this.
+    #[arg(long)]
+    pub max_parts: Option<usize>,
+    /// Output: .seg (finest level, one label per line in face order) or a mesh
+    /// (.ply: face property `segment` and a colour per segment).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// The part tree as JSON.
+    #[arg(long)]
+    pub tree: Option<PathBuf>,
+    /// A folder for level1.seg … levelN.seg and tree.json.
+    #[arg(long)]
+    pub all_levels: Option<PathBuf>,
+    /// Print a JSON summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Labels per input polygon (the mesh's triangles carry `face_origin`).
+fn seg_text(mesh: &Mesh, labels: &[u32]) -> Vec<u8> {
+    let n = mesh
+        .face_origin
+        .iter()
+        .map(|&o| o as usize + 1)
+        .max()
+        .unwrap_or(0);
+    let mut per = vec![0u32; n];
+    for (t, &o) in mesh.face_origin.iter().enumerate() {
+        per[o as usize] = labels[t];
+    }
+    let mut s = String::with_capacity(4 * n);
+    for l in per {
+        s.push_str(&l.to_string());
+        s.push('\n');
+    }
+    s.into_bytes()
+}
+
+/// A distinct colour per label (golden-ratio hues).
+pub fn label_colors(labels: &[u32]) -> [Property; 3] {
+    let mut rgb = [Vec::new(), Vec::new(), Vec::new()];
+    for &l in labels {
+        let h = (l as f64 * 0.618_033_988_75).fract() * 6.0;
+        let x = 1.0 - (h % 2.0 - 1.0).abs();
+        let (r, g, b) = match h as u32 {
+            0 => (1.0, x, 0.0),
+            1 => (x, 1.0, 0.0),
+            2 => (0.0, 1.0, x),
+            3 => (0.0, x, 1.0),
+            4 => (x, 0.0, 1.0),
+            _ => (1.0, 0.0, x),
+        };
+        rgb[0].push((55.0 + 200.0 * r).round());
+        rgb[1].push((55.0 + 200.0 * g).round());
+        rgb[2].push((55.0 + 200.0 * b).round());
+    }
+    let [r, g, b] = rgb;
+    [
+        Property::new("red", ScalarType::U8, r),
+        Property::new("green", ScalarType::U8, g),
+        Property::new("blue", ScalarType::U8, b),
+    ]
+}
+
+pub fn run_segment(a: SegmentArgs) -> CliResult {
+    let params = segment::Params {
+        levels: a.levels,
+        max_parts: a.max_parts,
+        ..Default::default()
+    };
+    if let Some(o) = &a.output {
+        if o.extension().and_then(|e| e.to_str()) != Some("seg") {
+            io::Format::from_path(o)?;
+        }
+    }
+    let l = load(&a.mesh)?;
+    let t0 = Instant::now();
+    let topo = Topology::new(&l.mesh);
+    let seg = segment::segment(&l.mesh, &topo, None, &params)
+        .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
+    let secs = t0.elapsed().as_secs_f64();
+    let finest = seg.finest().to_vec();
+    if let Some(o) = &a.output {
+        if o.extension().and_then(|e| e.to_str()) == Some("seg") {
+            io::write_atomic(o, &seg_text(&l.mesh, &finest))?;
+        } else {
+            let mut attrs = Attributes::default();
+            attrs.face.push(Property::new(
+                "segment",
+                ScalarType::I32,
+                finest.iter().map(|&x| x as f64).collect(),
+            ));
+            for (i, lv) in seg.levels.iter().enumerate() {
+                attrs.face.push(Property::new(
+                    format!("segment_level_{}", i + 1),
+                    ScalarType::I32,
+                    lv.iter().map(|&x| x as f64).collect(),
+                ));
+            }
+            attrs.face.extend(label_colors(&finest));
+            io::write_mesh(o, &l.mesh, &attrs)?;
+        }
+    }
+    let tree_json = serde_json::to_vec_pretty(&seg.tree)?;
+    if let Some(t) = &a.tree {
+        io::write_atomic(t, &tree_json)?;
+    }
+    if let Some(d) = &a.all_levels {
+        std::fs::create_dir_all(d).map_err(|e| format!("{}: {e}", d.display()))?;
+        for (i, lv) in seg.levels.iter().enumerate() {
+            io::write_atomic(
+                &d.join(format!("level{}.seg", i + 1)),
+                &seg_text(&l.mesh, lv),
+            )?;
+        }
+        io::write_atomic(&d.join("tree.json"), &tree_json)?;
+    }
+    if a.json || (a.output.is_none() && a.tree.is_none() && a.all_levels.is_none()) {
+        print_json(&json!({
+            "faces": l.mesh.n_faces(),
+            "levels": seg.levels.len(),
+            "parts_per_level": (0..seg.levels.len()).map(|i| seg.parts(i)).collect::<Vec<_>>(),
+            "time_s": secs,
+        }))?;
+    }
+    Ok(())
 }
