@@ -1,0 +1,168 @@
+//! Segmentation invariants on real and synthetic meshes, and pose consistency.
+
+mod common;
+
+use slicekit_core::io::read_mesh;
+use slicekit_core::mesh::{geometry, shapes, Mesh, Topology, Vec3, NONE};
+use slicekit_core::segment::{self, Params, Segmentation};
+use std::collections::{HashMap, HashSet};
+
+fn check_invariants(name: &str, m: &Mesh, t: &Topology, s: &Segmentation) {
+    for (li, labels) in s.levels.iter().enumerate() {
+        assert_eq!(labels.len(), m.n_faces());
+        let k = s.parts(li);
+        let used: HashSet<u32> = labels.iter().copied().collect();
+        assert_eq!(used.len(), k, "{name} level {}: labels are 0..n-1", li + 1);
+        // each label one connected patch of ≥ 3 faces
+        for l in 0..k as u32 {
+            let faces: Vec<usize> = (0..m.n_faces()).filter(|&f| labels[f] == l).collect();
+            assert!(
+                faces.len() >= 3,
+                "{name} level {}: label {l} has {} faces",
+                li + 1,
+                faces.len()
+            );
+            let mut seen = HashSet::from([faces[0]]);
+            let mut stack = vec![faces[0]];
+            while let Some(f) = stack.pop() {
+                for &g in &t.face_neighbors[f] {
+                    if g != NONE && labels[g as usize] == l && seen.insert(g as usize) {
+                        stack.push(g as usize);
+                    }
+                }
+            }
+            assert_eq!(
+                seen.len(),
+                faces.len(),
+                "{name} level {}: label {l} is not connected",
+                li + 1
+            );
+        }
+        // nesting: every part of level k+1 lies inside one part of level k
+        if li > 0 {
+            let mut parent: HashMap<u32, u32> = HashMap::new();
+            for f in 0..m.n_faces() {
+                let p = *parent.entry(labels[f]).or_insert(s.levels[li - 1][f]);
+                assert_eq!(
+                    p,
+                    s.levels[li - 1][f],
+                    "{name}: level {} splits across level {} parts",
+                    li + 1,
+                    li
+                );
+            }
+        }
+    }
+    // the tree: one node per part per level, parents one level up
+    let total: usize = (0..s.levels.len()).map(|l| s.parts(l)).sum();
+    assert_eq!(s.tree.len(), total);
+    for n in &s.tree {
+        if let Some(p) = n.parent {
+            assert_eq!(s.tree[p].level + 1, n.level);
+        } else {
+            assert_eq!(n.level, 1);
+        }
+        assert!(n.area > 0.0 && n.faces >= 3);
+    }
+}
+
+#[test]
+fn dumbbell_splits_its_bulbs_apart() {
+    // A closed cylinder along z with a radius profile: two bulbs and a thin neck.
+    let c = shapes::cylinder(1.0, 8.0, 48, 96);
+    let profile = |z: f64| {
+        if z.abs() < 0.8 {
+            0.25
+        } else if z.abs() < 1.4 {
+            0.25 + 0.75 * (z.abs() - 0.8) / 0.6
+        } else {
+            1.0
+        }
+    };
+    let pos = c
+        .positions
+        .iter()
+        .map(|p| Vec3::new(p.x * profile(p.z), p.y * profile(p.z), p.z))
+        .collect();
+    let (m, _) = Mesh::from_triangles(pos, &c.triangles).unwrap();
+    let t = Topology::new(&m);
+    let s = segment::segment(&m, &t, None, &Params::default()).unwrap();
+    check_invariants("dumbbell", &m, &t, &s);
+    let l1 = &s.levels[0];
+    assert!(s.parts(0) >= 2, "{} parts", s.parts(0));
+    let top = (0..m.n_faces())
+        .find(|&f| m.corners(f).iter().all(|p| p.z > 3.0))
+        .unwrap();
+    let bottom = (0..m.n_faces())
+        .find(|&f| m.corners(f).iter().all(|p| p.z < -3.0))
+        .unwrap();
+    assert_ne!(l1[top], l1[bottom], "the two bulbs are different parts");
+}
+
+#[test]
+fn invariants_hold_on_benchmark_meshes() {
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    for id in [1, 61, 121, 181, 381] {
+        let l = read_mesh(&dir.join(format!("psb/off/{id}.off"))).unwrap();
+        let t = Topology::new(&l.mesh);
+        let s = segment::segment(&l.mesh, &t, None, &Params::default()).unwrap();
+        println!(
+            "psb {id}: parts per level {:?}",
+            (0..s.levels.len()).map(|i| s.parts(i)).collect::<Vec<_>>()
+        );
+        check_invariants(&format!("psb {id}"), &l.mesh, &t, &s);
+    }
+}
+
+/// Fraction of the area whose label matches after the best one-to-one
+/// assignment of labels (greedy on overlap area).
+fn matched_fraction(m: &Mesh, a: &[u32], b: &[u32]) -> f64 {
+    let area = geometry::face_areas(m);
+    let total: f64 = area.iter().sum();
+    let mut overlap: HashMap<(u32, u32), f64> = HashMap::new();
+    for f in 0..a.len() {
+        *overlap.entry((a[f], b[f])).or_insert(0.0) += area[f];
+    }
+    let mut pairs: Vec<((u32, u32), f64)> = overlap.into_iter().collect();
+    pairs.sort_by(|x, y| y.1.total_cmp(&x.1).then(x.0.cmp(&y.0)));
+    let (mut ua, mut ub, mut sum) = (HashSet::new(), HashSet::new(), 0.0);
+    for ((x, y), w) in pairs {
+        if !ua.contains(&x) && !ub.contains(&y) {
+            ua.insert(x);
+            ub.insert(y);
+            sum += w;
+        }
+    }
+    sum / total
+}
+
+#[test]
+fn poses_get_similar_parts() {
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    let set = dir.join("poses/sumner_lion");
+    let reference = read_mesh(&set.join("lion-reference.obj.gz")).unwrap().mesh;
+    let params = Params {
+        levels: 1,
+        ..Default::default()
+    };
+    let t = Topology::new(&reference);
+    let r = segment::segment(&reference, &t, None, &params).unwrap();
+    let mut fractions = Vec::new();
+    let mut counts = vec![r.parts(0)];
+    for i in 1..=9 {
+        let m = read_mesh(&set.join(format!("lion-0{i}.obj.gz")))
+            .unwrap()
+            .mesh;
+        let tm = Topology::new(&m);
+        let s = segment::segment(&m, &tm, None, &params).unwrap();
+        counts.push(s.parts(0));
+        fractions.push(matched_fraction(&reference, &r.levels[0], &s.levels[0]));
+    }
+    let mean = fractions.iter().sum::<f64>() / fractions.len() as f64;
+    println!("lion poses: level-1 part counts {counts:?}; matched area after best assignment {fractions:.3?}, mean {mean:.3}");
+    assert!(mean > 0.6, "mean matched fraction {mean}");
+}
