@@ -1,4 +1,5 @@
 //! Segmentation invariants on real and synthetic meshes, and pose consistency.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 
