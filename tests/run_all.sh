@@ -11,6 +11,6 @@ cargo clippy --workspace --all-targets -q -- -D warnings
 echo "== reference peers (CGAL)"
 bash tests/peers/build.sh
 echo "== cargo test"
-cargo test --workspace
+cargo test --workspace -- --show-output
 echo "== C ABI: C test (plain, valgrind, ASan), C++ wrapper"
 bash tests/c/run.sh
