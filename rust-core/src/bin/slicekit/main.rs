@@ -14,6 +14,7 @@ mod info;
 mod input;
 mod msp_cmd;
 mod peers;
+mod render;
 mod seg_cmd;
 
 use clap::{Parser, Subcommand};
@@ -46,6 +47,8 @@ enum Command {
     Segment(seg_cmd::SegmentArgs),
     /// Benchmark metrics (Chen et al. 2009) of a segmentation against human ones.
     EvalSeg(seg_cmd::EvalArgs),
+    /// A PNG preview of a mesh with its colours (e.g. an `msp -o x.ply` output).
+    Render(render::RenderArgs),
     /// Run everything on the bundled triceratops (CC0, from CGAL's data).
     Demo(demo::DemoArgs),
     /// Benchmarks: our numbers and the peers' from the same run.
@@ -61,6 +64,7 @@ fn main() -> ExitCode {
         Command::Sdf(a) => msp_cmd::run_sdf(a),
         Command::EvalSeg(a) => seg_cmd::eval(a),
         Command::Segment(a) => seg_cmd::run_segment(a),
+        Command::Render(a) => render::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Bench(a) => bench::run(a),
     };

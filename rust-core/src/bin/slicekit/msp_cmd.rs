@@ -84,6 +84,33 @@ fn is_csv(p: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
 }
 
+/// The MSP field as vertex properties (with a blue → red ramp).
+pub fn field_attributes(field: &MspField, value_name: &str) -> Attributes {
+    let col = |name: &str, f: &dyn Fn(&msp::VertexMsp) -> f64| {
+        Property::new(
+            name,
+            ScalarType::F64,
+            field.vertices.iter().map(f).collect(),
+        )
+    };
+    let mut attrs = Attributes::default();
+    attrs.vertex.push(col(value_name, &|v| v.msp));
+    attrs.vertex.push(col("msp_dev", &|v| v.dev));
+    attrs.vertex.push(col("msp_nx", &|v| v.normal.x));
+    attrs.vertex.push(col("msp_ny", &|v| v.normal.y));
+    attrs.vertex.push(col("msp_nz", &|v| v.normal.z));
+    attrs.vertex.push(col("msp_cx", &|v| v.centroid.x));
+    attrs.vertex.push(col("msp_cy", &|v| v.centroid.y));
+    attrs.vertex.push(col("msp_cz", &|v| v.centroid.z));
+    attrs.vertex.push(Property::new(
+        "msp_open",
+        ScalarType::U8,
+        field.vertices.iter().map(|v| v.open as u8 as f64).collect(),
+    ));
+    attrs.vertex.extend(color_ramp(&field.values()));
+    attrs
+}
+
 /// Writes the MSP field: CSV rows or a mesh with vertex properties.
 pub fn write_field(out: &Path, mesh: &Mesh, field: &MspField, value_name: &str) -> CliResult {
     if is_csv(out) {
@@ -108,29 +135,7 @@ pub fn write_field(out: &Path, mesh: &Mesh, field: &MspField, value_name: &str) 
         return Ok(());
     }
     io::Format::from_path(out)?;
-    let col = |name: &str, f: &dyn Fn(&msp::VertexMsp) -> f64| {
-        Property::new(
-            name,
-            ScalarType::F64,
-            field.vertices.iter().map(f).collect(),
-        )
-    };
-    let values = field.values();
-    let mut attrs = Attributes::default();
-    attrs.vertex.push(col(value_name, &|v| v.msp));
-    attrs.vertex.push(col("msp_dev", &|v| v.dev));
-    attrs.vertex.push(col("msp_nx", &|v| v.normal.x));
-    attrs.vertex.push(col("msp_ny", &|v| v.normal.y));
-    attrs.vertex.push(col("msp_nz", &|v| v.normal.z));
-    attrs.vertex.push(col("msp_cx", &|v| v.centroid.x));
-    attrs.vertex.push(col("msp_cy", &|v| v.centroid.y));
-    attrs.vertex.push(col("msp_cz", &|v| v.centroid.z));
-    attrs.vertex.push(Property::new(
-        "msp_open",
-        ScalarType::U8,
-        field.vertices.iter().map(|v| v.open as u8 as f64).collect(),
-    ));
-    attrs.vertex.extend(color_ramp(&values));
+    let attrs = field_attributes(field, value_name);
     io::write_mesh(out, mesh, &attrs)?;
     Ok(())
 }

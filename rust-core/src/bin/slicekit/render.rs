@@ -1,0 +1,169 @@
+//! `slicekit render`: a quick PNG preview of a mesh with its vertex or face
+//! colours (the `red`/`green`/`blue` properties our PLY outputs carry).
+//! Orthographic view along the bounding box's thinnest axis, z-buffer,
+//! Lambert shading, 2× supersampling.
+
+use crate::input::load;
+use crate::CliResult;
+use clap::Args;
+use slicekit_core::mesh::{geometry, Vec3};
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct RenderArgs {
+    /// Mesh (a .ply with colours from `msp`, `sdf` or `segment`; grey otherwise).
+    pub mesh: PathBuf,
+    /// Output PNG.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Image width in pixels (height follows the mesh's aspect).
+    #[arg(long, default_value_t = 800)]
+    pub width: u32,
+    /// View axis: x, y, z, or the negation (-x …); default: the thinnest axis.
+    #[arg(long)]
+    pub view: Option<String>,
+}
+
+pub fn run(a: RenderArgs) -> CliResult {
+    let l = load(&a.mesh)?;
+    let bytes = render_png(&l.mesh, &l.attributes, a.width, a.view.as_deref())?;
+    slicekit_core::io::write_atomic(&a.output, &bytes)?;
+    Ok(())
+}
+
+/// Renders a mesh with its colour properties to PNG bytes.
+pub fn render_png(
+    m: &slicekit_core::Mesh,
+    attributes: &slicekit_core::io::Attributes,
+    width: u32,
+    view: Option<&str>,
+) -> CliResult<Vec<u8>> {
+    if !(16..=8192).contains(&width) {
+        return Err("--width must be in 16..=8192".into());
+    }
+    let (lo, hi) = geometry::bounds(&m.positions);
+    let ext = hi - lo;
+    let (axis, sign) = match view {
+        None => (
+            if ext.x <= ext.y && ext.x <= ext.z {
+                0
+            } else if ext.y <= ext.z {
+                1
+            } else {
+                2
+            },
+            1.0,
+        ),
+        Some(v) => {
+            let s = if v.starts_with('-') { -1.0 } else { 1.0 };
+            match v.trim_start_matches('-') {
+                "x" => (0, s),
+                "y" => (1, s),
+                "z" => (2, s),
+                _ => return Err(format!("--view {v}: use x, y, z, -x, -y or -z").into()),
+            }
+        }
+    };
+    // screen axes: the other two, with "up" the larger-index one
+    let (u_ax, v_ax) = match axis {
+        0 => (2, 1),
+        1 => (0, 2),
+        _ => (0, 1),
+    };
+    let (uw, vh) = (ext[u_ax].max(1e-12), ext[v_ax].max(1e-12));
+    let ss = 2u32;
+    let w = width * ss;
+    let h = ((width as f64 * vh / uw).round() as u32).clamp(16, 8192) * ss;
+    let scale = 0.92 * (w as f64 / uw).min(h as f64 / vh);
+    let (cu, cv) = (0.5 * (lo[u_ax] + hi[u_ax]), 0.5 * (lo[v_ax] + hi[v_ax]));
+    let proj = |p: Vec3| {
+        let x = (p[u_ax] - cu) * scale * sign + w as f64 / 2.0;
+        let y = h as f64 / 2.0 - (p[v_ax] - cv) * scale;
+        (x, y, p[axis] * sign)
+    };
+    let color = |name: &str| attributes.vertex_property(name).map(|p| &p.values);
+    let (vr, vg, vb) = (color("red"), color("green"), color("blue"));
+    let face = |name: &str| attributes.face_property(name).map(|p| &p.values);
+    let (fr, fg, fb) = (face("red"), face("green"), face("blue"));
+    let mut depth = vec![f64::NEG_INFINITY; (w * h) as usize];
+    let mut img = vec![[255u8, 255, 255]; (w * h) as usize];
+    let mut view_dir = Vec3::ZERO;
+    view_dir[axis] = sign;
+    for (f, t) in m.triangles.iter().enumerate() {
+        let p = t.map(|v| proj(m.positions[v as usize]));
+        let n = geometry::face_normal_raw(m, f).normalize_or_zero();
+        let shade = 0.3 + 0.7 * n.dot(view_dir).abs();
+        let base = |v: usize| -> [f64; 3] {
+            if let (Some(r), Some(g), Some(b)) = (fr, fg, fb) {
+                [r[f], g[f], b[f]]
+            } else if let (Some(r), Some(g), Some(b)) = (vr, vg, vb) {
+                [r[v], g[v], b[v]]
+            } else {
+                [200.0, 200.0, 205.0]
+            }
+        };
+        let c = t.map(|v| base(v as usize));
+        let (minx, maxx) = (
+            p.iter().map(|q| q.0).fold(f64::INFINITY, f64::min),
+            p.iter().map(|q| q.0).fold(f64::NEG_INFINITY, f64::max),
+        );
+        let (miny, maxy) = (
+            p.iter().map(|q| q.1).fold(f64::INFINITY, f64::min),
+            p.iter().map(|q| q.1).fold(f64::NEG_INFINITY, f64::max),
+        );
+        let area = (p[1].0 - p[0].0) * (p[2].1 - p[0].1) - (p[2].0 - p[0].0) * (p[1].1 - p[0].1);
+        if area.abs() < 1e-12 {
+            continue;
+        }
+        for y in (miny.floor().max(0.0) as u32)..=(maxy.ceil().min(h as f64 - 1.0) as u32) {
+            for x in (minx.floor().max(0.0) as u32)..=(maxx.ceil().min(w as f64 - 1.0) as u32) {
+                let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+                let e = |a: (f64, f64, f64), b: (f64, f64, f64)| {
+                    (b.0 - a.0) * (py - a.1) - (px - a.0) * (b.1 - a.1)
+                };
+                let (w0, w1, w2) = (
+                    e(p[1], p[2]) / area,
+                    e(p[2], p[0]) / area,
+                    e(p[0], p[1]) / area,
+                );
+                if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
+                    continue;
+                }
+                let z = w0 * p[0].2 + w1 * p[1].2 + w2 * p[2].2;
+                let i = (y * w + x) as usize;
+                if z > depth[i] {
+                    depth[i] = z;
+                    let mix = |k: usize| {
+                        ((w0 * c[0][k] + w1 * c[1][k] + w2 * c[2][k]) * shade).clamp(0.0, 255.0)
+                            as u8
+                    };
+                    img[i] = [mix(0), mix(1), mix(2)];
+                }
+            }
+        }
+    }
+    // 2×2 box filter
+    let (ow, oh) = (w / ss, h / ss);
+    let mut out = Vec::with_capacity((ow * oh * 3) as usize);
+    for y in 0..oh {
+        for x in 0..ow {
+            for k in 0..3 {
+                let mut s = 0u32;
+                for dy in 0..ss {
+                    for dx in 0..ss {
+                        s += img[((y * ss + dy) * w + x * ss + dx) as usize][k] as u32;
+                    }
+                }
+                out.push((s / (ss * ss)) as u8);
+            }
+        }
+    }
+    let mut bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut bytes, ow, oh);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.write_header()?.write_image_data(&out)?;
+    }
+    Ok(bytes)
+}
