@@ -32,6 +32,7 @@ pub fn run(a: RenderArgs) -> CliResult {
 }
 
 /// Renders a mesh with its colour properties to PNG bytes.
+#[allow(clippy::needless_range_loop)]
 pub fn render_png(
     m: &slicekit_core::Mesh,
     attributes: &slicekit_core::io::Attributes,
