@@ -37,6 +37,8 @@ pub struct Params {
     pub max_parts: Option<usize>,
     /// MSP slices (default 8).
     pub slices: usize,
+    /// Drop boundaries below the largest gap in log-salience (default true).
+    pub salience_gap: bool,
 }
 
 impl Default for Params {
@@ -48,6 +50,7 @@ impl Default for Params {
             min_part: 0.005,
             max_parts: None,
             slices: 8,
+            salience_gap: true,
         }
     }
 }
@@ -452,7 +455,7 @@ fn split_part(
     // Faces still unassigned (a blob touching no part): nearest labelled neighbour.
     fill_unassigned(topo, mask, &mut part);
     let labels = clean_labels(topo, field, mask, &part, min_area);
-    let labels = drop_weak_boundaries(topo, field, mask, &labels);
+    let labels = if params.salience_gap { drop_weak_boundaries(topo, field, mask, &labels) } else { labels };
     for f in 0..nf {
         if mask[f] {
             out[f] = labels[f];

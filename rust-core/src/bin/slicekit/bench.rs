@@ -43,8 +43,8 @@ pub enum BenchWhat {
     Segment {
         /// Folder with off/<id>.off and seg/<id>/*.seg.
         dir: PathBuf,
-        #[arg(long, default_value_t = 3)]
-        levels: usize,
+        #[command(flatten)]
+        params: crate::seg_cmd::SegParamArgs,
         #[arg(long)]
         json: bool,
     },
@@ -80,7 +80,7 @@ pub fn time<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 pub fn run(a: BenchArgs) -> CliResult {
     match a.what {
         BenchWhat::Io { meshes, reps, json } => bench_io(meshes, reps, json),
-        BenchWhat::Segment { dir, levels, json } => crate::bench_seg::run(dir, levels, json),
+        BenchWhat::Segment { dir, params, json } => crate::bench_seg::run(dir, params.params(), json),
         BenchWhat::Msp {
             meshes,
             reps,

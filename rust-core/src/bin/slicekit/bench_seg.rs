@@ -58,7 +58,7 @@ fn gts(dir: &Path, id: &str) -> Vec<PathBuf> {
     v
 }
 
-pub fn run(dir: PathBuf, levels: usize, as_json: bool) -> CliResult {
+pub fn run(dir: PathBuf, params: segment::Params, as_json: bool) -> CliResult {
     let mut ids: Vec<(u32, String)> = std::fs::read_dir(dir.join("off"))
         .map_err(|e| format!("{}: {e}", dir.join("off").display()))?
         .filter_map(|e| e.ok())
@@ -80,10 +80,6 @@ pub fn run(dir: PathBuf, levels: usize, as_json: bool) -> CliResult {
         let path = dir.join("off").join(name);
         let l = read_mesh(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         let topo = Topology::new(&l.mesh);
-        let params = segment::Params {
-            levels,
-            ..Default::default()
-        };
         let (secs, seg) = time(1, || segment::segment(&l.mesh, &topo, None, &params));
         let seg = seg.map_err(|e| format!("{}: {e}", path.display()))?;
         let pred: Vec<i64> = seg.finest().iter().map(|&x| x as i64).collect();

@@ -88,16 +88,49 @@ pub fn eval(a: EvalArgs) -> CliResult {
     }))
 }
 
-#[derive(Args)]
-pub struct SegmentArgs {
-    /// Mesh file (manifold).
-    pub mesh: PathBuf,
+/// Segmentation parameters shared by `segment` and `bench segment`.
+#[derive(Args, Clone)]
+pub struct SegParamArgs {
     /// Levels of the hierarchy.
     #[arg(long, default_value_t = 3)]
     pub levels: usize,
     /// Do not add a level with more parts than this.
     #[arg(long)]
     pub max_parts: Option<usize>,
+    /// Fraction of the area above the gradient threshold τ.
+    #[arg(long, default_value_t = 0.15)]
+    pub area_fraction: f64,
+    /// Parts below this fraction of the mesh area merge into a neighbour.
+    #[arg(long, default_value_t = 0.005)]
+    pub min_part: f64,
+    /// Gradient radius, in mean edge lengths.
+    #[arg(long, default_value_t = 3.0)]
+    pub radius: f64,
+    /// Keep every boundary (no largest-gap selection on salience).
+    #[arg(long)]
+    pub no_salience_gap: bool,
+}
+
+impl SegParamArgs {
+    pub fn params(&self) -> segment::Params {
+        segment::Params {
+            levels: self.levels,
+            max_parts: self.max_parts,
+            area_fraction: self.area_fraction,
+            min_part: self.min_part,
+            radius: self.radius,
+            salience_gap: !self.no_salience_gap,
+            ..Default::default()
+        }
+    }
+}
+
+#[derive(Args)]
+pub struct SegmentArgs {
+    /// Mesh file (manifold).
+    pub mesh: PathBuf,
+    #[command(flatten)]
+    pub params: SegParamArgs,
     /// Output: .seg (finest level, one label per line in face order) or a mesh
     /// (.ply: face property `segment` and a colour per segment).
     #[arg(short, long)]
@@ -160,11 +193,7 @@ pub fn label_colors(labels: &[u32]) -> [Property; 3] {
 }
 
 pub fn run_segment(a: SegmentArgs) -> CliResult {
-    let params = segment::Params {
-        levels: a.levels,
-        max_parts: a.max_parts,
-        ..Default::default()
-    };
+    let params = a.params.params();
     if let Some(o) = &a.output {
         if o.extension().and_then(|e| e.to_str()) != Some("seg") {
             io::Format::from_path(o)?;
