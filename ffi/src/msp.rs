@@ -110,6 +110,17 @@ impl Callback {
     }
 }
 
+/// Runs `run` with the C callback (if any) as the core's progress closure.
+fn with_progress<R>(
+    f: SkProgressFn,
+    user: *mut c_void,
+    run: impl FnOnce(Option<msp::Progress>) -> R,
+) -> R {
+    let cb = Callback { f, user };
+    let progress = |x: f32| cb.call(x);
+    run(if f.is_some() { Some(&progress) } else { None })
+}
+
 fn check_len(len: usize, n: usize, what: &str) -> Result<(), Error> {
     if len != n {
         return Err(Error::new(
@@ -129,17 +140,9 @@ fn run_msp(m: &SkMesh, params: *const SkMspParams) -> Result<msp::MspField, Erro
         refine: p.refine != 0,
         ..Default::default()
     };
-    let cb = Callback {
-        f: p.progress,
-        user: p.progress_user,
-    };
-    let progress = |f: f32| cb.call(f);
-    let prog: Option<msp::Progress> = if p.progress.is_some() {
-        Some(&progress)
-    } else {
-        None
-    };
-    Ok(msp::compute(&m.mesh, &m.topo, &core, prog)?)
+    Ok(with_progress(p.progress, p.progress_user, |prog| {
+        msp::compute(&m.mesh, &m.topo, &core, prog)
+    })?)
 }
 
 /// MSP per vertex into `out_msp[0..out_len]`; `out_len` must equal the
@@ -233,21 +236,13 @@ pub unsafe extern "C" fn sk_sdf(
         let p = read_params(params, sk_sdf_params_default(), "SkSdfParams", |d| {
             d.struct_size
         })?;
-        let cb = Callback {
-            f: p.progress,
-            user: p.progress_user,
-        };
-        let progress = |f: f32| cb.call(f);
-        let prog: Option<msp::Progress> = if p.progress.is_some() {
-            Some(&progress)
-        } else {
-            None
-        };
         let core = sdf::Params {
             rays: p.rays as usize,
             cone_deg: p.cone_degrees,
         };
-        let values = sdf::compute(&m.mesh, &m.topo, &core, prog)?;
+        let values = with_progress(p.progress, p.progress_user, |prog| {
+            sdf::compute(&m.mesh, &m.topo, &core, prog)
+        })?;
         // SAFETY: non-NULL, and the caller provides out_len (= n_vertices) doubles.
         unsafe { std::slice::from_raw_parts_mut(out_sdf, out_len) }.copy_from_slice(&values);
         Ok(())

@@ -455,7 +455,11 @@ fn split_part(
     // Faces still unassigned (a blob touching no part): nearest labelled neighbour.
     fill_unassigned(topo, mask, &mut part);
     let labels = clean_labels(topo, field, mask, &part, min_area);
-    let labels = if params.salience_gap { drop_weak_boundaries(topo, field, mask, &labels) } else { labels };
+    let labels = if params.salience_gap {
+        drop_weak_boundaries(topo, field, mask, &labels)
+    } else {
+        labels
+    };
     for f in 0..nf {
         if mask[f] {
             out[f] = labels[f];

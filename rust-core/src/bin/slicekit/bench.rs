@@ -80,7 +80,9 @@ pub fn time<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 pub fn run(a: BenchArgs) -> CliResult {
     match a.what {
         BenchWhat::Io { meshes, reps, json } => bench_io(meshes, reps, json),
-        BenchWhat::Segment { dir, params, json } => crate::bench_seg::run(dir, params.params(), json),
+        BenchWhat::Segment { dir, params, json } => {
+            crate::bench_seg::run(dir, params.params(), json)
+        }
         BenchWhat::Msp {
             meshes,
             reps,

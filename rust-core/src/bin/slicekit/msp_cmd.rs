@@ -78,6 +78,14 @@ pub fn color_ramp(values: &[f64]) -> [Property; 3] {
     ]
 }
 
+/// Fails early (before any work) when the output extension is unknown.
+fn check_output(o: Option<&Path>) -> CliResult {
+    match o {
+        Some(o) if !is_csv(o) => io::Format::from_path(o).map(|_| ()).map_err(Into::into),
+        _ => Ok(()),
+    }
+}
+
 fn is_csv(p: &Path) -> bool {
     p.extension()
         .and_then(|e| e.to_str())
@@ -147,11 +155,7 @@ pub fn run(a: MspArgs) -> CliResult {
         ..Default::default()
     };
     params.validate()?;
-    if let Some(o) = &a.output {
-        if !is_csv(o) {
-            io::Format::from_path(o)?;
-        }
-    }
+    check_output(a.output.as_deref())?;
     let l = load(&a.mesh)?;
     let t0 = Instant::now();
     let topo = Topology::new(&l.mesh);
@@ -202,11 +206,7 @@ pub fn run_sdf(a: SdfArgs) -> CliResult {
         rays: a.rays,
         cone_deg: a.cone,
     };
-    if let Some(o) = &a.output {
-        if !is_csv(o) {
-            io::Format::from_path(o)?;
-        }
-    }
+    check_output(a.output.as_deref())?;
     let l = load(&a.mesh)?;
     let t0 = Instant::now();
     let topo = Topology::new(&l.mesh);
