@@ -14,3 +14,7 @@ echo "== cargo test"
 cargo test --workspace -- --show-output
 echo "== C ABI: C test (plain, valgrind, ASan), C++ wrapper"
 bash tests/c/run.sh
+echo "== Python package slicekit (ctypes over the C ABI), pytest"
+[ -x target/pyenv/bin/python ] || python3 -m venv target/pyenv
+target/pyenv/bin/pip install -q --disable-pip-version-check numpy pytest
+(cd blender_addon/python && ../../target/pyenv/bin/python -m pytest -q tests)

@@ -1,0 +1,26 @@
+"""SliceKit for Python: ctypes over the C ABI (``libslicekit``), numpy in and out.
+
+bpy-free: usable from plain Python, trimesh, pymeshlab or Blender.
+
+    import numpy as np, slicekit
+    mesh = slicekit.Mesh(vertices, faces)          # (n, 3) float, (m, 3) int
+    r = slicekit.msp(mesh, slices=8, refine=False) # dict of numpy arrays
+    r["msp"], r["deviation"], r["normals"], r["centroids"], r["open"]
+
+Errors raise :class:`SliceKitError` carrying the library's message and code.
+"""
+
+from ._ffi import SliceKitError, abi_version, library_path, version
+from ._api import Mesh, msp, sdf, slice_polyline
+
+__all__ = [
+    "Mesh",
+    "SliceKitError",
+    "abi_version",
+    "library_path",
+    "msp",
+    "sdf",
+    "slice_polyline",
+    "version",
+]
+__version__ = "0.1.0"

@@ -1,0 +1,152 @@
+"""The Pythonic layer: Mesh handles and algorithms returning numpy arrays."""
+
+import ctypes
+
+import numpy as np
+
+from . import _ffi as f
+
+
+def _dptr(a):
+    return a.ctypes.data_as(f.c_double_p)
+
+
+class Mesh:
+    """A validated triangle mesh held by the library.
+
+    ``Mesh(vertices, faces)`` takes an (n, 3) array of coordinates and an (m, 3)
+    array of vertex indices; ``Mesh.load(path)`` reads .obj/.ply/.off/.stl(.gz).
+    Invalid input (empty, NaN, indices out of range, duplicate faces…) raises
+    SliceKitError with the element ids in the message.
+    """
+
+    def __init__(self, vertices, faces):
+        v = np.ascontiguousarray(vertices, dtype=np.float64)
+        t = np.asarray(faces)
+        if v.ndim != 2 or v.shape[1] != 3 or t.ndim != 2 or t.shape[1] != 3:
+            raise f.SliceKitError(f.SK_ERR_INVALID_ARGUMENT, "vertices must be (n, 3) and faces (m, 3)")
+        if t.size and (t.min() < 0 or t.max() >= 2**32):
+            bad = int(np.argmax((t < 0).any(axis=1) | (t >= 2**32).any(axis=1)))
+            raise f.SliceKitError(f.SK_ERR_INVALID_MESH, f"face {bad} has an index outside 0..2^32")
+        t = np.ascontiguousarray(t, dtype=np.uint32)
+        h = ctypes.c_void_p()
+        f.check(f.sk_mesh_from_arrays(_dptr(v), v.shape[0], t.ctypes.data_as(f.c_u32_p), t.shape[0], ctypes.byref(h)))
+        self._h = h
+
+    @classmethod
+    def load(cls, path):
+        m = cls.__new__(cls)
+        h = ctypes.c_void_p()
+        f.check(f.sk_mesh_load(str(path).encode(), ctypes.byref(h)))
+        m._h = h
+        return m
+
+    def __del__(self):
+        h = getattr(self, "_h", None)
+        if h:
+            f.sk_mesh_free(h)
+            self._h = None
+
+    @property
+    def n_vertices(self):
+        return int(f.sk_mesh_vertex_count(self._h))
+
+    @property
+    def n_faces(self):
+        return int(f.sk_mesh_face_count(self._h))
+
+    def topology(self):
+        """dict: components, boundary_edges, non_manifold_edges, genus (None if open)."""
+        c, b, n = ctypes.c_size_t(), ctypes.c_size_t(), ctypes.c_size_t()
+        g = ctypes.c_int64()
+        f.check(f.sk_mesh_topology(self._h, ctypes.byref(c), ctypes.byref(b), ctypes.byref(n), ctypes.byref(g)))
+        return {
+            "components": c.value,
+            "boundary_edges": b.value,
+            "non_manifold_edges": n.value,
+            "genus": None if g.value < 0 else g.value,
+        }
+
+
+def _progress(callback):
+    """A ctypes callback from a Python callable(fraction) -> bool (False cancels)."""
+    if callback is None:
+        return f.PROGRESS()
+    errors = []
+
+    def call(_user, fraction):
+        try:
+            return 1 if callback(float(fraction)) is not False else 0
+        except BaseException as e:  # never unwind into the library
+            errors.append(e)
+            return 0
+
+    cb = f.PROGRESS(call)
+    cb.errors = errors
+    return cb
+
+
+def msp(mesh, slices=8, refine=False, progress=None):
+    """Minimum slice perimeter per vertex.
+
+    Returns a dict of numpy arrays: ``msp`` (n,), ``deviation`` (n,, radians),
+    ``normals`` (n, 3) slice plane normals, ``centroids`` (n, 3), ``open`` (n,) bool.
+    ``progress(fraction) -> bool`` may return False to cancel (raises Cancelled).
+    """
+    p = f.sk_msp_params_default()
+    p.slices = int(slices)
+    p.refine = 1 if refine else 0
+    cb = _progress(progress)
+    p.progress = cb
+    n = mesh.n_vertices
+    out = {
+        "msp": np.empty(n),
+        "deviation": np.empty(n),
+        "normals": np.empty((n, 3)),
+        "centroids": np.empty((n, 3)),
+        "open": np.empty(n, dtype=np.uint8),
+    }
+    rc = f.sk_msp_full(
+        mesh._h,
+        ctypes.byref(p),
+        n,
+        _dptr(out["msp"]),
+        _dptr(out["deviation"]),
+        _dptr(out["normals"]),
+        _dptr(out["centroids"]),
+        out["open"].ctypes.data_as(f.c_u8_p),
+    )
+    if getattr(cb, "errors", None):
+        raise cb.errors[0]
+    f.check(rc)
+    out["open"] = out["open"].astype(bool)
+    return out
+
+
+def sdf(mesh, rays=30, cone_degrees=120.0, progress=None):
+    """Shape Diameter Function per vertex (NaN where no ray found the far side)."""
+    p = f.sk_sdf_params_default()
+    p.rays = int(rays)
+    p.cone_degrees = float(cone_degrees)
+    cb = _progress(progress)
+    p.progress = cb
+    out = np.empty(mesh.n_vertices)
+    rc = f.sk_sdf(mesh._h, ctypes.byref(p), _dptr(out), out.size)
+    if getattr(cb, "errors", None):
+        raise cb.errors[0]
+    f.check(rc)
+    return out
+
+
+def slice_polyline(mesh, vertex, normal):
+    """The slice of the plane through ``vertex`` with ``normal``: (k, 3) points,
+    starting and ending at the vertex, and whether it was open."""
+    nrm = np.ascontiguousarray(normal, dtype=np.float64).reshape(3)
+    count = ctypes.c_size_t()
+    is_open = ctypes.c_uint8()
+    rc = f.sk_slice_polyline(mesh._h, int(vertex), _dptr(nrm), None, 0, ctypes.byref(count), ctypes.byref(is_open))
+    if rc != f.SK_ERR_BUFFER_TOO_SMALL:
+        f.check(rc)
+    pts = np.empty((count.value, 3))
+    f.check(f.sk_slice_polyline(mesh._h, int(vertex), _dptr(nrm), _dptr(pts), count.value, ctypes.byref(count), ctypes.byref(is_open)))
+    return pts, bool(is_open.value)

@@ -1,0 +1,149 @@
+"""Loading libslicekit and declaring the C signatures of slicekit.h."""
+
+import ctypes
+import os
+import sys
+from pathlib import Path
+
+ABI_VERSION = 1
+
+SK_OK = 0
+SK_ERR_NULL_POINTER = 1
+SK_ERR_INVALID_ARGUMENT = 2
+SK_ERR_INVALID_MESH = 3
+SK_ERR_NON_MANIFOLD = 4
+SK_ERR_CANCELLED = 5
+SK_ERR_BUFFER_TOO_SMALL = 6
+SK_ERR_IO = 7
+SK_ERR_INTERNAL = 99
+
+
+class SliceKitError(RuntimeError):
+    """An error reported by the SliceKit library: ``code`` and message."""
+
+    def __init__(self, code, message):
+        super().__init__(message)
+        self.code = code
+
+
+class Cancelled(SliceKitError):
+    """The progress callback asked to stop."""
+
+
+PROGRESS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_float)
+
+
+class MspParams(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", ctypes.c_uint32),
+        ("slices", ctypes.c_uint32),
+        ("refine", ctypes.c_int),
+        ("progress", PROGRESS),
+        ("progress_user", ctypes.c_void_p),
+    ]
+
+
+class SdfParams(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", ctypes.c_uint32),
+        ("rays", ctypes.c_uint32),
+        ("cone_degrees", ctypes.c_double),
+        ("progress", PROGRESS),
+        ("progress_user", ctypes.c_void_p),
+    ]
+
+
+def _candidates():
+    env = os.environ.get("SLICEKIT_LIB")
+    if env:
+        yield Path(env)
+    here = Path(__file__).resolve().parent
+    yield here / "_lib" / "libslicekit.so"
+    # a source checkout: blender_addon/python/slicekit -> target/release
+    for up in here.parents:
+        yield up / "target" / "release" / "libslicekit.so"
+
+
+def _load():
+    tried = []
+    for p in _candidates():
+        if p.is_file():
+            lib = ctypes.CDLL(str(p))
+            return lib, p
+        tried.append(str(p))
+    raise ImportError("libslicekit.so not found (set SLICEKIT_LIB); tried: " + ", ".join(tried[:4]))
+
+
+_lib, _path = _load()
+
+c_double_p = ctypes.POINTER(ctypes.c_double)
+c_u32_p = ctypes.POINTER(ctypes.c_uint32)
+c_u8_p = ctypes.POINTER(ctypes.c_uint8)
+c_size_p = ctypes.POINTER(ctypes.c_size_t)
+
+
+def _sig(name, restype, *argtypes):
+    f = getattr(_lib, name)
+    f.restype = restype
+    f.argtypes = list(argtypes)
+    return f
+
+
+sk_abi_version = _sig("sk_abi_version", ctypes.c_uint32)
+sk_version = _sig("sk_version", ctypes.c_char_p)
+sk_last_error = _sig("sk_last_error", ctypes.c_char_p)
+sk_mesh_from_arrays = _sig(
+    "sk_mesh_from_arrays", ctypes.c_int, c_double_p, ctypes.c_size_t, c_u32_p, ctypes.c_size_t, ctypes.POINTER(ctypes.c_void_p)
+)
+sk_mesh_load = _sig("sk_mesh_load", ctypes.c_int, ctypes.c_char_p, ctypes.POINTER(ctypes.c_void_p))
+sk_mesh_free = _sig("sk_mesh_free", None, ctypes.c_void_p)
+sk_mesh_vertex_count = _sig("sk_mesh_vertex_count", ctypes.c_size_t, ctypes.c_void_p)
+sk_mesh_face_count = _sig("sk_mesh_face_count", ctypes.c_size_t, ctypes.c_void_p)
+sk_mesh_topology = _sig(
+    "sk_mesh_topology", ctypes.c_int, ctypes.c_void_p, c_size_p, c_size_p, c_size_p, ctypes.POINTER(ctypes.c_int64)
+)
+sk_msp_params_default = _sig("sk_msp_params_default", MspParams)
+sk_sdf_params_default = _sig("sk_sdf_params_default", SdfParams)
+sk_msp = _sig("sk_msp", ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(MspParams), c_double_p, ctypes.c_size_t)
+sk_msp_full = _sig(
+    "sk_msp_full",
+    ctypes.c_int,
+    ctypes.c_void_p,
+    ctypes.POINTER(MspParams),
+    ctypes.c_size_t,
+    c_double_p,
+    c_double_p,
+    c_double_p,
+    c_double_p,
+    c_u8_p,
+)
+sk_sdf = _sig("sk_sdf", ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(SdfParams), c_double_p, ctypes.c_size_t)
+sk_slice_polyline = _sig(
+    "sk_slice_polyline", ctypes.c_int, ctypes.c_void_p, ctypes.c_uint32, c_double_p, c_double_p, ctypes.c_size_t, c_size_p, c_u8_p
+)
+
+if sk_abi_version() != ABI_VERSION:
+    raise ImportError(f"{_path}: ABI version {sk_abi_version()}, this package needs {ABI_VERSION}")
+
+
+def check(rc):
+    """Raises the library's error for a nonzero status."""
+    if rc != SK_OK:
+        msg = (sk_last_error() or b"").decode("utf-8", "replace")
+        raise (Cancelled if rc == SK_ERR_CANCELLED else SliceKitError)(rc, msg)
+
+
+def abi_version():
+    return int(sk_abi_version())
+
+
+def version():
+    return sk_version().decode()
+
+
+def library_path():
+    return str(_path)
+
+
+if sys.platform != "linux":  # pragma: no cover
+    pass

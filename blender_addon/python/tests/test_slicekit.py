@@ -1,0 +1,100 @@
+"""pytest for the bpy-free slicekit package (needs target/release/libslicekit.so)."""
+
+import math
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import slicekit
+
+ROOT = Path(__file__).resolve().parents[3]
+TRICERATOPS = ROOT / "rust-core" / "assets" / "triceratops.off"
+CLI = ROOT / "target" / "release" / "slicekit"
+
+
+def torus(nu=60, nv=30, big=3.0, small=1.0):
+    u = np.linspace(0, 2 * np.pi, nu, endpoint=False)[:, None]
+    v = np.linspace(0, 2 * np.pi, nv, endpoint=False)[None, :]
+    r = big + small * np.cos(v) + 0 * u
+    pts = np.stack([r * np.cos(u), r * np.sin(u), np.broadcast_to(small * np.sin(v), r.shape)], -1).reshape(-1, 3)
+    i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
+    a, b = i * nv + j, ((i + 1) % nu) * nv + j
+    c, d = ((i + 1) % nu) * nv + (j + 1) % nv, i * nv + (j + 1) % nv
+    faces = np.concatenate([np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)])
+    return pts, faces
+
+
+def test_version_and_library():
+    assert slicekit.abi_version() == 1
+    assert slicekit.version()
+    assert Path(slicekit.library_path()).is_file()
+
+
+def test_torus_msp_is_tube_circumference():
+    v, f = torus(120, 40)
+    m = slicekit.Mesh(v, f)
+    assert (m.n_vertices, m.n_faces) == (4800, 9600)
+    assert m.topology()["genus"] == 1
+    r = slicekit.msp(m)
+    assert r["msp"].shape == (4800,) and r["normals"].shape == (4800, 3)
+    assert np.all(np.abs(r["msp"] - 2 * math.pi) / (2 * math.pi) < 0.02)
+    assert not r["open"].any()
+    pts, is_open = slicekit.slice_polyline(m, 0, r["normals"][0])
+    assert not is_open and np.allclose(pts[0], pts[-1])
+    assert abs(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum() - r["msp"][0]) < 1e-9
+
+
+def test_equals_the_cli(tmp_path):
+    if not CLI.exists():
+        pytest.skip("target/release/slicekit not built")
+    csv = tmp_path / "msp.csv"
+    subprocess.run([str(CLI), "msp", str(TRICERATOPS), "-o", str(csv)], check=True)
+    cli = np.loadtxt(csv, delimiter=",", skiprows=1)
+    r = slicekit.msp(slicekit.Mesh.load(TRICERATOPS))
+    assert np.array_equal(cli[:, 1], r["msp"])
+    assert np.array_equal(cli[:, 2], r["deviation"])
+    assert np.array_equal(cli[:, 3:6], r["normals"])
+
+
+def test_bad_input_raises_with_the_library_message():
+    v, f = torus(10, 8)
+    with pytest.raises(slicekit.SliceKitError, match="empty"):
+        slicekit.Mesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=int))
+    bad = v.copy()
+    bad[3, 1] = np.nan
+    with pytest.raises(slicekit.SliceKitError, match="vertex 3 has a non-finite"):
+        slicekit.Mesh(bad, f)
+    with pytest.raises(slicekit.SliceKitError, match="references vertex 999"):
+        slicekit.Mesh(v, np.vstack([f, [[0, 1, 999]]]))
+    with pytest.raises(slicekit.SliceKitError, match="outside"):
+        slicekit.Mesh(v, np.vstack([f, [[0, 1, -1]]]))
+    with pytest.raises(slicekit.SliceKitError) as e:
+        slicekit.msp(slicekit.Mesh(v, f), slices=0)
+    assert e.value.code == 2
+    with pytest.raises(slicekit.SliceKitError, match="No such file"):
+        slicekit.Mesh.load("/nonexistent.off")
+
+
+def test_progress_and_cancel():
+    m = slicekit.Mesh(*torus(200, 100))
+    seen = []
+    slicekit.msp(m, progress=lambda x: seen.append(x) or True)
+    assert seen and seen[-1] == 1.0 and seen == sorted(seen)
+    with pytest.raises(slicekit.SliceKitError) as e:
+        slicekit.msp(m, progress=lambda x: x < 0.2)
+    assert e.value.code == 5
+
+    def boom(_x):
+        raise KeyError("from the callback")
+
+    with pytest.raises(KeyError):
+        slicekit.msp(m, progress=boom)
+
+
+def test_sdf_of_a_sphere_like_torus_tube():
+    m = slicekit.Mesh(*torus(120, 40))
+    s = slicekit.sdf(m)
+    assert np.isfinite(s).mean() > 0.95
+    assert 1.5 < np.nanmedian(s) < 2.3  # the tube diameter is 2
