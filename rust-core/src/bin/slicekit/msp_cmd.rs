@@ -30,6 +30,25 @@ pub struct MspArgs {
     pub json: bool,
 }
 
+/// A progress bar on stderr when it is a terminal (nothing otherwise), fed by
+/// the core's progress callback.
+pub fn progress_bar(what: &str) -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg:>8} [{bar:40}] {percent:>3}% {elapsed_precise}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar.set_message(what.to_string());
+    Some(bar)
+}
+
 /// Summary statistics of a per-vertex field.
 pub fn stats(values: &[f64]) -> serde_json::Value {
     let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
@@ -159,8 +178,24 @@ pub fn run(a: MspArgs) -> CliResult {
     let l = load(&a.mesh)?;
     let t0 = Instant::now();
     let topo = Topology::new(&l.mesh);
-    let field = msp::compute(&l.mesh, &topo, &params, None)
-        .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
+    let bar = progress_bar("MSP");
+    let tick = |f: f32| {
+        if let Some(b) = &bar {
+            b.set_position((f * 1000.0) as u64);
+        }
+        true
+    };
+    let field = msp::compute(
+        &l.mesh,
+        &topo,
+        &params,
+        bar.as_ref().map(|_| &tick as msp::Progress),
+    )
+    .map_err(|e| format!("{}: {e}", a.mesh.display()));
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let field = field?;
     let secs = t0.elapsed().as_secs_f64();
     if let Some(o) = &a.output {
         write_field(o, &l.mesh, &field, "msp")?;
@@ -210,8 +245,24 @@ pub fn run_sdf(a: SdfArgs) -> CliResult {
     let l = load(&a.mesh)?;
     let t0 = Instant::now();
     let topo = Topology::new(&l.mesh);
-    let sdf = slicekit_core::sdf::compute(&l.mesh, &topo, &params, None)
-        .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
+    let bar = progress_bar("SDF");
+    let tick = |f: f32| {
+        if let Some(b) = &bar {
+            b.set_position((f * 1000.0) as u64);
+        }
+        true
+    };
+    let sdf = slicekit_core::sdf::compute(
+        &l.mesh,
+        &topo,
+        &params,
+        bar.as_ref().map(|_| &tick as msp::Progress),
+    )
+    .map_err(|e| format!("{}: {e}", a.mesh.display()));
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let sdf = sdf?;
     let secs = t0.elapsed().as_secs_f64();
     if let Some(o) = &a.output {
         if is_csv(o) {
