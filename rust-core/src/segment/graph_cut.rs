@@ -1,7 +1,9 @@
 //! Max-flow / min-cut (Dinic) on a small undirected face graph, with the
 //! hybrid capacity of Eq. 4.4.
 
-use std::collections::VecDeque;
+use super::Field;
+use crate::mesh::{Mesh, Topology, NONE};
+use std::collections::{HashMap, VecDeque};
 
 /// An undirected graph with capacities, plus terminal links.
 pub struct FlowGraph {
@@ -112,6 +114,95 @@ impl FlowGraph {
         }
         0.0
     }
+}
+
+/// Hybrid capacity between adjacent faces (Eq. 4.4).
+fn capacity(
+    mesh: &Mesh,
+    field: &Field,
+    f: usize,
+    g: usize,
+    edge_len: f64,
+    avg: (f64, f64, f64),
+) -> f64 {
+    let (theta_avg, dmsp_avg, e_avg) = avg;
+    let theta = dihedral(mesh, field, f, g);
+    let dmsp = (field.face_msp[f] - field.face_msp[g]).abs();
+    1.0 / (1.0 + (theta / theta_avg).powi(2) + dmsp / dmsp_avg + 2.0 * edge_len / e_avg)
+}
+
+/// Angle between face normals, full for concave edges and damped (×0.2) for
+/// convex ones, so cuts prefer concave creases.
+fn dihedral(mesh: &Mesh, field: &Field, f: usize, g: usize) -> f64 {
+    let (nf, ng) = (field.normals[f], field.normals[g]);
+    let angle = nf.dot(ng).clamp(-1.0, 1.0).acos();
+    let [a, b, c] = mesh.corners(g);
+    let cg = (a + b + c) / 3.0;
+    let [p, q, r] = mesh.corners(f);
+    let cf = (p + q + r) / 3.0;
+    let concave = (cg - cf).dot(nf) > 0.0;
+    if concave {
+        angle
+    } else {
+        0.2 * angle
+    }
+}
+
+pub(crate) fn averages(
+    mesh: &Mesh,
+    topo: &Topology,
+    field: &Field,
+    mask: &[bool],
+) -> (f64, f64, f64) {
+    let (mut t, mut d, mut e, mut n) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for (ei, ends) in topo.edges.iter().enumerate() {
+        let fs = topo.edge_faces(ei);
+        if fs.len() != 2 || !mask[fs[0] as usize] || !mask[fs[1] as usize] {
+            continue;
+        }
+        t += dihedral(mesh, field, fs[0] as usize, fs[1] as usize);
+        d += (field.face_msp[fs[0] as usize] - field.face_msp[fs[1] as usize]).abs();
+        e += (mesh.positions[ends[0] as usize] - mesh.positions[ends[1] as usize]).length();
+        n += 1.0;
+    }
+    let n = n.max(1.0);
+    ((t / n).max(1e-9), (d / n).max(1e-12), (e / n).max(1e-12))
+}
+
+/// Min cut of `faces` between part `p` (source) and all other parts (sink).
+pub(crate) fn cut(
+    mesh: &Mesh,
+    topo: &Topology,
+    field: &Field,
+    faces: &[usize],
+    part: &[u32],
+    p: u32,
+    avg: (f64, f64, f64),
+) -> Vec<bool> {
+    let index: HashMap<usize, usize> = faces.iter().enumerate().map(|(i, &f)| (f, i)).collect();
+    let mut g = FlowGraph::new(faces.len());
+    let (s, t) = (g.source(), g.sink());
+    for (i, &f) in faces.iter().enumerate() {
+        for side in 0..3 {
+            let nb = topo.face_neighbors[f][side];
+            if nb == NONE {
+                continue;
+            }
+            let e = topo.edges[topo.face_edges[f][side] as usize];
+            let len = (mesh.positions[e[0] as usize] - mesh.positions[e[1] as usize]).length();
+            let c = capacity(mesh, field, f, nb as usize, len, avg);
+            if let Some(&j) = index.get(&(nb as usize)) {
+                if i < j {
+                    g.edge(i, j, c);
+                }
+            } else if part[nb as usize] == p {
+                g.terminal(s, i, f64::INFINITY);
+            } else if part[nb as usize] != NONE {
+                g.terminal(i, t, f64::INFINITY);
+            }
+        }
+    }
+    g.min_cut()
 }
 
 #[cfg(test)]

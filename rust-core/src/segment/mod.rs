@@ -13,13 +13,15 @@
 //! of level k, ignoring faces near earlier cuts when choosing τ, so levels
 //! nest by construction and the number of parts is found automatically.
 
+mod cleanup;
 pub mod graph_cut;
 pub mod metrics;
 pub mod regions;
+mod salience;
 
 use crate::mesh::{geometry, Mesh, MeshError, Topology, Vec3, NONE};
 use crate::msp;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashSet;
 
 /// Parameters, with the defaults of METHOD.md §2.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -104,13 +106,13 @@ pub enum SegError {
 }
 
 /// Per-face quantities shared by all levels.
-struct Field {
-    grad: Vec<f64>,
-    area: Vec<f64>,
-    face_msp: Vec<f64>,
-    face_k: Vec<f64>,
-    normals: Vec<Vec3>,
-    total_area: f64,
+pub(crate) struct Field {
+    pub(crate) grad: Vec<f64>,
+    pub(crate) area: Vec<f64>,
+    pub(crate) face_msp: Vec<f64>,
+    pub(crate) face_k: Vec<f64>,
+    pub(crate) normals: Vec<Vec3>,
+    pub(crate) total_area: f64,
 }
 
 fn laplacian_smooth(mesh: &Mesh, topo: &Topology, v: &[f64], iterations: usize) -> Vec<f64> {
@@ -132,35 +134,6 @@ fn laplacian_smooth(mesh: &Mesh, topo: &Topology, v: &[f64], iterations: usize) 
             .collect();
     }
     cur
-}
-
-/// Gaussian curvature per face: angle defect over barycentric area at each
-/// vertex, averaged onto the face.
-fn face_gaussian_curvature(mesh: &Mesh, area: &[f64]) -> Vec<f64> {
-    let nv = mesh.n_vertices();
-    let (mut defect, mut varea) = (vec![std::f64::consts::TAU; nv], vec![0.0; nv]);
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        let p = mesh.corners(f);
-        for i in 0..3 {
-            let e1 = (p[(i + 1) % 3] - p[i]).normalize_or_zero();
-            let e2 = (p[(i + 2) % 3] - p[i]).normalize_or_zero();
-            defect[t[i] as usize] -= e1.dot(e2).clamp(-1.0, 1.0).acos();
-            varea[t[i] as usize] += area[f] / 3.0;
-        }
-    }
-    let kv: Vec<f64> = (0..nv)
-        .map(|v| {
-            if varea[v] > 0.0 {
-                defect[v] / varea[v]
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    mesh.triangles
-        .iter()
-        .map(|t| t.iter().map(|&v| kv[v as usize]).sum::<f64>() / 3.0)
-        .collect()
 }
 
 /// Segments the mesh. `msp_values` = the MSP per vertex (computed when `None`).
@@ -215,7 +188,7 @@ pub fn segment(
             .iter()
             .map(|t| t.iter().map(|&v| smooth[v as usize]).sum::<f64>() / 3.0)
             .collect(),
-        face_k: face_gaussian_curvature(mesh, &area),
+        face_k: salience::face_gaussian_curvature(mesh, &area),
         normals: geometry::face_normals(mesh),
         total_area: area.iter().sum(),
         area,
@@ -326,38 +299,6 @@ fn near_boundaries(mesh: &Mesh, topo: &Topology, labels: &[u32], radius: f64) ->
     near
 }
 
-/// Hybrid capacity between adjacent faces (Eq. 4.4).
-fn capacity(
-    mesh: &Mesh,
-    field: &Field,
-    f: usize,
-    g: usize,
-    edge_len: f64,
-    avg: (f64, f64, f64),
-) -> f64 {
-    let (theta_avg, dmsp_avg, e_avg) = avg;
-    let theta = dihedral(mesh, field, f, g);
-    let dmsp = (field.face_msp[f] - field.face_msp[g]).abs();
-    1.0 / (1.0 + (theta / theta_avg).powi(2) + dmsp / dmsp_avg + 2.0 * edge_len / e_avg)
-}
-
-/// Angle between face normals, full for concave edges and damped (×0.2) for
-/// convex ones, so cuts prefer concave creases.
-fn dihedral(mesh: &Mesh, field: &Field, f: usize, g: usize) -> f64 {
-    let (nf, ng) = (field.normals[f], field.normals[g]);
-    let angle = nf.dot(ng).clamp(-1.0, 1.0).acos();
-    let [a, b, c] = mesh.corners(g);
-    let cg = (a + b + c) / 3.0;
-    let [p, q, r] = mesh.corners(f);
-    let cf = (p + q + r) / 3.0;
-    let concave = (cg - cf).dot(nf) > 0.0;
-    if concave {
-        angle
-    } else {
-        0.2 * angle
-    }
-}
-
 /// Splits one part (the faces where `mask`) into sub-parts; returns a dense
 /// sub-label per face (meaningful where `mask`).
 fn split_part(
@@ -410,7 +351,7 @@ fn split_part(
     // cut it between the parts it touches, smallest part first.
     let unassigned: Vec<bool> = (0..nf).map(|f| mask[f] && part[f] == NONE).collect();
     let (blob, nb) = regions::components(topo, &unassigned);
-    let avg = averages(mesh, topo, field, mask);
+    let avg = graph_cut::averages(mesh, topo, field, mask);
     for b in 0..nb as u32 {
         let faces: Vec<usize> = (0..nf).filter(|&f| blob[f] == b).collect();
         let mut touching: Vec<u32> = faces
@@ -440,7 +381,7 @@ fn split_part(
                 }
                 break;
             }
-            let side = cut(mesh, topo, field, &remaining, &part, p, avg);
+            let side = graph_cut::cut(mesh, topo, field, &remaining, &part, p, avg);
             let mut rest = Vec::new();
             for (i, &f) in remaining.iter().enumerate() {
                 if side[i] {
@@ -453,266 +394,16 @@ fn split_part(
         }
     }
     // Faces still unassigned (a blob touching no part): nearest labelled neighbour.
-    fill_unassigned(topo, mask, &mut part);
-    let labels = clean_labels(topo, field, mask, &part, min_area);
+    cleanup::fill_unassigned(topo, mask, &mut part);
+    let labels = cleanup::clean_labels(topo, field, mask, &part, min_area);
     let labels = if params.salience_gap {
-        drop_weak_boundaries(topo, field, mask, &labels)
+        salience::drop_weak_boundaries(topo, field, mask, &labels)
     } else {
         labels
     };
     for f in 0..nf {
         if mask[f] {
             out[f] = labels[f];
-        }
-    }
-    out
-}
-
-fn averages(mesh: &Mesh, topo: &Topology, field: &Field, mask: &[bool]) -> (f64, f64, f64) {
-    let (mut t, mut d, mut e, mut n) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    for (ei, ends) in topo.edges.iter().enumerate() {
-        let fs = topo.edge_faces(ei);
-        if fs.len() != 2 || !mask[fs[0] as usize] || !mask[fs[1] as usize] {
-            continue;
-        }
-        t += dihedral(mesh, field, fs[0] as usize, fs[1] as usize);
-        d += (field.face_msp[fs[0] as usize] - field.face_msp[fs[1] as usize]).abs();
-        e += (mesh.positions[ends[0] as usize] - mesh.positions[ends[1] as usize]).length();
-        n += 1.0;
-    }
-    let n = n.max(1.0);
-    ((t / n).max(1e-9), (d / n).max(1e-12), (e / n).max(1e-12))
-}
-
-/// Min cut of `faces` between part `p` (source) and all other parts (sink).
-fn cut(
-    mesh: &Mesh,
-    topo: &Topology,
-    field: &Field,
-    faces: &[usize],
-    part: &[u32],
-    p: u32,
-    avg: (f64, f64, f64),
-) -> Vec<bool> {
-    let index: HashMap<usize, usize> = faces.iter().enumerate().map(|(i, &f)| (f, i)).collect();
-    let mut g = graph_cut::FlowGraph::new(faces.len());
-    let (s, t) = (g.source(), g.sink());
-    for (i, &f) in faces.iter().enumerate() {
-        for side in 0..3 {
-            let nb = topo.face_neighbors[f][side];
-            if nb == NONE {
-                continue;
-            }
-            let e = topo.edges[topo.face_edges[f][side] as usize];
-            let len = (mesh.positions[e[0] as usize] - mesh.positions[e[1] as usize]).length();
-            let c = capacity(mesh, field, f, nb as usize, len, avg);
-            if let Some(&j) = index.get(&(nb as usize)) {
-                if i < j {
-                    g.edge(i, j, c);
-                }
-            } else if part[nb as usize] == p {
-                g.terminal(s, i, f64::INFINITY);
-            } else if part[nb as usize] != NONE {
-                g.terminal(i, t, f64::INFINITY);
-            }
-        }
-    }
-    g.min_cut()
-}
-
-fn fill_unassigned(topo: &Topology, mask: &[bool], part: &mut [u32]) {
-    loop {
-        let mut changed = false;
-        for f in 0..part.len() {
-            if !mask[f] || part[f] != NONE {
-                continue;
-            }
-            if let Some(&g) = topo.face_neighbors[f]
-                .iter()
-                .find(|&&g| g != NONE && mask[g as usize] && part[g as usize] != NONE)
-            {
-                part[f] = part[g as usize];
-                changed = true;
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
-    for f in 0..part.len() {
-        if mask[f] && part[f] == NONE {
-            part[f] = 0;
-        }
-    }
-}
-
-/// Every label one connected patch of at least `min_area` (and 3 faces):
-/// smaller pieces join the neighbour they share the longest border with.
-fn clean_labels(
-    topo: &Topology,
-    field: &Field,
-    mask: &[bool],
-    part: &[u32],
-    min_area: f64,
-) -> Vec<u32> {
-    let nf = part.len();
-    let mut lab = part.to_vec();
-    loop {
-        // components of equal labels
-        let mut comp = vec![NONE; nf];
-        let mut n = 0u32;
-        let mut sizes: Vec<(f64, usize)> = Vec::new();
-        for s in 0..nf {
-            if !mask[s] || comp[s] != NONE {
-                continue;
-            }
-            let mut stack = vec![s];
-            comp[s] = n;
-            let (mut a, mut c) = (0.0, 0);
-            while let Some(f) = stack.pop() {
-                a += field.area[f];
-                c += 1;
-                for &g in &topo.face_neighbors[f] {
-                    if g != NONE
-                        && mask[g as usize]
-                        && comp[g as usize] == NONE
-                        && lab[g as usize] == lab[f]
-                    {
-                        comp[g as usize] = n;
-                        stack.push(g as usize);
-                    }
-                }
-            }
-            sizes.push((a, c));
-            n += 1;
-        }
-        // the smallest offending component merges into its best neighbour
-        let worst = (0..n as usize)
-            .filter(|&c| sizes[c].0 < min_area || sizes[c].1 < 3)
-            .min_by(|&a, &b| sizes[a].0.total_cmp(&sizes[b].0));
-        let Some(w) = worst.filter(|_| n > 1) else {
-            let mut dense: HashMap<u32, u32> = HashMap::new();
-            let mut out = vec![0u32; nf];
-            for f in 0..nf {
-                if mask[f] {
-                    let k = dense.len() as u32;
-                    out[f] = *dense.entry(comp[f]).or_insert(k);
-                }
-            }
-            return out;
-        };
-        let mut border: HashMap<u32, usize> = HashMap::new();
-        for f in 0..nf {
-            if comp[f] == w as u32 {
-                for &g in &topo.face_neighbors[f] {
-                    if g != NONE && mask[g as usize] && comp[g as usize] != w as u32 {
-                        *border.entry(comp[g as usize]).or_insert(0) += 1;
-                    }
-                }
-            }
-        }
-        let Some((&target, _)) = border.iter().max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
-        else {
-            let mut out = vec![0u32; nf];
-            for f in 0..nf {
-                if mask[f] {
-                    out[f] = comp[f];
-                }
-            }
-            return out;
-        };
-        // relabel by component (pieces of one old label stay apart), the
-        // offending piece taking its neighbour's
-        for f in 0..nf {
-            if mask[f] && comp[f] != w as u32 {
-                lab[f] = comp[f];
-            }
-        }
-        for f in 0..nf {
-            if comp[f] == w as u32 {
-                lab[f] = target;
-            }
-        }
-    }
-}
-
-/// Salience of segmentation pairs (Eq. 4.3) and the largest gap in log S:
-/// boundaries between pairs below the gap are removed (their parts merge).
-fn drop_weak_boundaries(topo: &Topology, field: &Field, mask: &[bool], labels: &[u32]) -> Vec<u32> {
-    let nf = labels.len();
-    let k = (0..nf)
-        .filter(|&f| mask[f])
-        .map(|f| labels[f])
-        .max()
-        .map_or(0, |m| m as usize + 1);
-    if k < 3 {
-        return labels.to_vec();
-    }
-    let (mut area, mut msp_sum, mut sal) = (vec![0.0; k], vec![0.0; k], vec![0.0; k]);
-    let mut pairs: HashSet<(u32, u32)> = HashSet::new();
-    for f in 0..nf {
-        if !mask[f] {
-            continue;
-        }
-        let l = labels[f] as usize;
-        area[l] += field.area[f];
-        msp_sum[l] += field.area[f] * field.face_msp[f];
-        sal[l] += field.area[f] * field.face_k[f].abs().powi(3);
-        for &g in &topo.face_neighbors[f] {
-            if g != NONE && mask[g as usize] && labels[g as usize] != labels[f] {
-                let (a, b) = (
-                    labels[f].min(labels[g as usize]),
-                    labels[f].max(labels[g as usize]),
-                );
-                pairs.insert((a, b));
-            }
-        }
-    }
-    let rmsp: Vec<f64> = (0..k)
-        .map(|i| msp_sum[i] / area[i].max(f64::MIN_POSITIVE))
-        .collect();
-    let mut scored: Vec<(f64, (u32, u32))> = pairs
-        .into_iter()
-        .map(|(a, b)| {
-            let (a_, b_) = (a as usize, b as usize);
-            let s = rmsp[a_].min(rmsp[b_]) * sal[a_].min(sal[b_]) * (rmsp[a_] - rmsp[b_]).abs();
-            (s.max(1e-300).ln(), (a, b))
-        })
-        .collect();
-    scored.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
-    if scored.len() < 2 {
-        return labels.to_vec();
-    }
-    let (mut gap, mut at) = (0.0, scored.len());
-    for i in 0..scored.len() - 1 {
-        let d = scored[i].0 - scored[i + 1].0;
-        if d > gap {
-            gap = d;
-            at = i + 1;
-        }
-    }
-    // Merge pairs below the gap (union-find on labels).
-    let mut parent: Vec<u32> = (0..k as u32).collect();
-    fn find(p: &mut [u32], x: u32) -> u32 {
-        if p[x as usize] != x {
-            let r = find(p, p[x as usize]);
-            p[x as usize] = r;
-        }
-        p[x as usize]
-    }
-    for &(_, (a, b)) in &scored[at..] {
-        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
-        if ra != rb {
-            parent[ra.max(rb) as usize] = ra.min(rb);
-        }
-    }
-    let mut dense: HashMap<u32, u32> = HashMap::new();
-    let mut out = labels.to_vec();
-    for f in 0..nf {
-        if mask[f] {
-            let r = find(&mut parent, labels[f]);
-            let n = dense.len() as u32;
-            out[f] = *dense.entry(r).or_insert(n);
         }
     }
     out
