@@ -98,7 +98,7 @@ pub struct SegParamArgs {
     #[arg(long)]
     pub max_parts: Option<usize>,
     /// Fraction of the area above the gradient threshold τ.
-    #[arg(long, default_value_t = 0.15)]
+    #[arg(long, default_value_t = 0.20)]
     pub area_fraction: f64,
     /// Parts below this fraction of the mesh area merge into a neighbour.
     #[arg(long, default_value_t = 0.005)]
@@ -106,9 +106,9 @@ pub struct SegParamArgs {
     /// Gradient radius, in mean edge lengths.
     #[arg(long, default_value_t = 3.0)]
     pub radius: f64,
-    /// Keep every boundary (no largest-gap selection on salience).
+    /// Drop boundaries below the largest gap in log-salience (Eq. 4.3).
     #[arg(long)]
-    pub no_salience_gap: bool,
+    pub salience_gap: bool,
 }
 
 impl SegParamArgs {
@@ -119,7 +119,7 @@ impl SegParamArgs {
             area_fraction: self.area_fraction,
             min_part: self.min_part,
             radius: self.radius,
-            salience_gap: !self.no_salience_gap,
+            salience_gap: self.salience_gap,
             ..Default::default()
         }
     }
