@@ -40,6 +40,9 @@
 // An immutable, validated triangle mesh with its connectivity (opaque).
 typedef struct SkMesh SkMesh;
 
+// A segmentation result (opaque): levels of per-face labels and the part tree.
+typedef struct SkSegmentation SkSegmentation;
+
 // Progress callback: `fraction` in [0, 1]; return 0 to cancel (the call then
 // returns SK_ERR_CANCELLED promptly), nonzero to go on. Called on the thread
 // that made the call.
@@ -71,6 +74,26 @@ typedef struct {
   SkProgressFn progress;
   void *progress_user;
 } SkSdfParams;
+
+// Parameters of `sk_segment`. Initialise with `sk_segment_params_default()`.
+typedef struct {
+  // `sizeof(SkSegmentParams)`, set by the initialiser.
+  uint32_t struct_size;
+  // Levels of the hierarchy, 1..=8 (default 3).
+  uint32_t levels;
+  // Do not add a level with more parts than this; 0 = no limit (default).
+  uint32_t max_parts;
+  // Area fraction above the gradient threshold (default 0.20).
+  double area_fraction;
+  // Parts below this fraction of the area merge into a neighbour (default 0.005).
+  double min_part;
+  // Gradient radius in mean edge lengths (default 3).
+  double radius;
+  // Nonzero: drop boundaries below the largest salience gap (default 0).
+  int salience_gap;
+  SkProgressFn progress;
+  void *progress_user;
+} SkSegmentParams;
 
 #ifdef __cplusplus
 extern "C" {
@@ -161,6 +184,30 @@ int sk_slice_polyline(const SkMesh *mesh,
                       size_t capacity,
                       size_t *out_count,
                       uint8_t *out_open);
+
+// Defaults of `SkSegmentParams`.
+SkSegmentParams sk_segment_params_default(void);
+
+// Segments a manifold mesh (MSP included). On success `*out` owns a new
+// handle: free it with `sk_segmentation_free`.
+int sk_segment(const SkMesh *mesh, const SkSegmentParams *params, SkSegmentation **out);
+
+// Frees a segmentation. NULL is a no-op.
+void sk_segmentation_free(SkSegmentation *seg);
+
+// Number of levels (0 for NULL).
+size_t sk_segmentation_level_count(const SkSegmentation *seg);
+
+// Number of parts at `level` (0-based; 0 for NULL or a level out of range).
+size_t sk_segmentation_part_count(const SkSegmentation *seg, size_t level);
+
+// Labels (0..parts−1) of every face at `level` into `out[0..out_len]`;
+// `out_len` must equal the face count.
+int sk_segmentation_labels(const SkSegmentation *seg, size_t level, uint32_t *out, size_t out_len);
+
+// The part tree as a JSON array of {label, level, parent, faces, area, rmsp,
+// salience} (parent = index into the array or null). Owned by the handle.
+const char *sk_segmentation_tree_json(const SkSegmentation *seg);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -34,6 +34,12 @@ struct MspResult {
   std::vector<std::uint8_t> open;
 };
 
+/// A hierarchical segmentation: per level a label per face, and the part tree.
+struct SegmentResult {
+  std::vector<std::vector<std::uint32_t>> levels;
+  std::string tree_json;
+};
+
 /// An owned, immutable mesh handle.
 class Mesh {
  public:
@@ -68,6 +74,19 @@ class Mesh {
     std::vector<double> out(vertices());
     check(sk_sdf(h_.get(), &p, out.data(), out.size()));
     return out;
+  }
+  SegmentResult segment(const SkSegmentParams& p = sk_segment_params_default()) const {
+    SkSegmentation* s = nullptr;
+    check(sk_segment(h_.get(), &p, &s));
+    std::unique_ptr<SkSegmentation, void (*)(SkSegmentation*)> own(s, [](SkSegmentation* x) { sk_segmentation_free(x); });
+    SegmentResult r;
+    for (std::size_t l = 0; l < sk_segmentation_level_count(s); l++) {
+      std::vector<std::uint32_t> lab(faces());
+      check(sk_segmentation_labels(s, l, lab.data(), lab.size()));
+      r.levels.push_back(std::move(lab));
+    }
+    r.tree_json = sk_segmentation_tree_json(s);
+    return r;
   }
   /// The slice through `vertex` with plane normal `n`, as xyz points.
   std::vector<std::array<double, 3>> slice(std::uint32_t vertex, const std::array<double, 3>& n) const {

@@ -16,10 +16,12 @@
 mod error;
 mod mesh;
 mod msp;
+mod segment;
 
 pub use error::*;
 pub use mesh::*;
 pub use msp::*;
+pub use segment::*;
 
 use std::ffi::c_char;
 

@@ -67,7 +67,7 @@ pub extern "C" fn sk_sdf_params_default() -> SkSdfParams {
 }
 
 /// Reads a params struct (NULL = defaults), checking its size field.
-fn read_params<T: Copy>(
+pub(crate) fn read_params<T: Copy>(
     p: *const T,
     default: T,
     name: &str,
@@ -111,7 +111,7 @@ impl Callback {
 }
 
 /// Runs `run` with the C callback (if any) as the core's progress closure.
-fn with_progress<R>(
+pub(crate) fn with_progress<R>(
     f: SkProgressFn,
     user: *mut c_void,
     run: impl FnOnce(Option<msp::Progress>) -> R,

@@ -229,11 +229,63 @@ static void against_cli(const char* mesh_path, const char* csv_path) {
   sk_mesh_free(m);
 }
 
+static int cancel_now(void* user, float fraction) {
+  (void)fraction;
+  ++*(int*)user;
+  return 0;
+}
+
+static void segment_test(const char* mesh_path, const char* seg_path) {
+  SkMesh* m = NULL;
+  CHECK(sk_mesh_load(mesh_path, &m) == SK_OK, "load for segment");
+  if (!m) return;
+  size_t nf = sk_mesh_face_count(m);
+  SkSegmentation* s = (SkSegmentation*)0x1;
+  CHECK(sk_segment(m, NULL, NULL) == SK_ERR_NULL_POINTER, "segment NULL out");
+  SkSegmentParams p = sk_segment_params_default();
+  p.levels = 0;
+  CHECK(sk_segment(m, &p, &s) == SK_ERR_INVALID_ARGUMENT && s == NULL, "levels = 0");
+  int calls = 0;
+  p = sk_segment_params_default();
+  p.progress = cancel_now;
+  p.progress_user = &calls;
+  CHECK(sk_segment(m, &p, &s) == SK_ERR_CANCELLED && calls == 1, "segment cancel (%d calls)", calls);
+  CHECK(sk_segment(m, NULL, &s) == SK_OK && s != NULL, "segment");
+  size_t levels = sk_segmentation_level_count(s);
+  CHECK(levels == 3, "3 levels (%zu)", levels);
+  uint32_t* lab = malloc(nf * sizeof *lab);
+  CHECK(sk_segmentation_labels(s, levels, lab, nf) == SK_ERR_INVALID_ARGUMENT, "level out of range");
+  CHECK(sk_segmentation_labels(s, 0, lab, nf - 1) == SK_ERR_INVALID_ARGUMENT, "labels wrong length");
+  CHECK(sk_segmentation_labels(s, levels - 1, lab, nf) == SK_OK, "finest labels");
+  size_t parts = sk_segmentation_part_count(s, levels - 1), bad = 0, maxl = 0;
+  for (size_t i = 0; i < nf; i++) maxl = lab[i] > maxl ? lab[i] : maxl;
+  CHECK(parts >= 2 && maxl + 1 == parts, "parts %zu, max label %zu", parts, maxl);
+  FILE* f = fopen(seg_path, "r");
+  CHECK(f != NULL, "open %s", seg_path);
+  if (f) {
+    size_t i = 0;
+    unsigned v;
+    while (fscanf(f, "%u", &v) == 1) {
+      if (i >= nf || v != lab[i]) bad++;
+      i++;
+    }
+    fclose(f);
+    CHECK(i == nf && bad == 0, "labels equal the CLI's .seg (%zu of %zu differ)", bad, nf);
+  }
+  const char* tree = sk_segmentation_tree_json(s);
+  CHECK(tree && tree[0] == '[' && strstr(tree, "\"parent\"") != NULL, "tree json");
+  free(lab);
+  sk_segmentation_free(s);
+  sk_segmentation_free(NULL);
+  sk_mesh_free(m);
+}
+
 int main(int argc, char** argv) {
   CHECK(sk_abi_version() == SK_ABI_VERSION, "abi version");
   CHECK(strlen(sk_version()) > 0, "version string");
   bad_input();
   if (argc > 2) against_cli(argv[1], argv[2]);
+  if (argc > 3) segment_test(argv[1], argv[3]);
   if (!getenv("SK_SKIP_CANCEL")) cancel_test();
   printf("c-abi: %d passed, %d failed\n", passed, failed);
   return failed != 0;

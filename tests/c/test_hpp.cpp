@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
       len += std::sqrt(std::pow(pts[i][0] - pts[i - 1][0], 2) + std::pow(pts[i][1] - pts[i - 1][1], 2) +
                        std::pow(pts[i][2] - pts[i - 1][2], 2));
     check(std::fabs(len - v[0]) < 1e-9 * v[0], "slice length = msp");
+    auto seg = m.segment();
+    check(seg.levels.size() == 3 && seg.levels.back().size() == m.faces() && seg.tree_json.front() == '[', "segment");
     auto s = m.sdf();
     check(s.size() == m.vertices(), "sdf size");
     try {

@@ -11,7 +11,7 @@ Errors raise :class:`SliceKitError` carrying the library's message and code.
 """
 
 from ._ffi import SliceKitError, abi_version, library_path, version
-from ._api import Mesh, msp, sdf, slice_polyline
+from ._api import Mesh, msp, sdf, segment, slice_polyline
 
 __all__ = [
     "Mesh",
@@ -20,6 +20,7 @@ __all__ = [
     "library_path",
     "msp",
     "sdf",
+    "segment",
     "slice_polyline",
     "version",
 ]

@@ -1,6 +1,7 @@
 """The Pythonic layer: Mesh handles and algorithms returning numpy arrays."""
 
 import ctypes
+import json
 
 import numpy as np
 
@@ -150,3 +151,33 @@ def slice_polyline(mesh, vertex, normal):
     pts = np.empty((count.value, 3))
     f.check(f.sk_slice_polyline(mesh._h, int(vertex), _dptr(nrm), _dptr(pts), count.value, ctypes.byref(count), ctypes.byref(is_open)))
     return pts, bool(is_open.value)
+
+
+def segment(mesh, levels=3, area_fraction=None, min_part=None, max_parts=None, progress=None):
+    """Hierarchical part segmentation: ``{"levels": [labels per face, …], "tree": [part, …]}``
+    (labels are uint32 arrays, one per level, coarsest first)."""
+    p = f.sk_segment_params_default()
+    p.levels = int(levels)
+    if area_fraction is not None:
+        p.area_fraction = float(area_fraction)
+    if min_part is not None:
+        p.min_part = float(min_part)
+    if max_parts is not None:
+        p.max_parts = int(max_parts)
+    cb = _progress(progress)
+    p.progress = cb
+    h = ctypes.c_void_p()
+    rc = f.sk_segment(mesh._h, ctypes.byref(p), ctypes.byref(h))
+    if getattr(cb, "errors", None):
+        raise cb.errors[0]
+    f.check(rc)
+    try:
+        out = []
+        for level in range(f.sk_segmentation_level_count(h)):
+            lab = np.empty(mesh.n_faces, dtype=np.uint32)
+            f.check(f.sk_segmentation_labels(h, level, lab.ctypes.data_as(f.c_u32_p), lab.size))
+            out.append(lab)
+        tree = json.loads(f.sk_segmentation_tree_json(h).decode())
+    finally:
+        f.sk_segmentation_free(h)
+    return {"levels": out, "tree": tree}

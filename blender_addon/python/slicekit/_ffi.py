@@ -53,6 +53,20 @@ class SdfParams(ctypes.Structure):
     ]
 
 
+class SegmentParams(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", ctypes.c_uint32),
+        ("levels", ctypes.c_uint32),
+        ("max_parts", ctypes.c_uint32),
+        ("area_fraction", ctypes.c_double),
+        ("min_part", ctypes.c_double),
+        ("radius", ctypes.c_double),
+        ("salience_gap", ctypes.c_int),
+        ("progress", PROGRESS),
+        ("progress_user", ctypes.c_void_p),
+    ]
+
+
 def _candidates():
     env = os.environ.get("SLICEKIT_LIB")
     if env:
@@ -121,6 +135,13 @@ sk_sdf = _sig("sk_sdf", ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(SdfParams)
 sk_slice_polyline = _sig(
     "sk_slice_polyline", ctypes.c_int, ctypes.c_void_p, ctypes.c_uint32, c_double_p, c_double_p, ctypes.c_size_t, c_size_p, c_u8_p
 )
+
+sk_segment_params_default = _sig("sk_segment_params_default", SegmentParams)
+sk_segment = _sig("sk_segment", ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(SegmentParams), ctypes.POINTER(ctypes.c_void_p))
+sk_segmentation_free = _sig("sk_segmentation_free", None, ctypes.c_void_p)
+sk_segmentation_level_count = _sig("sk_segmentation_level_count", ctypes.c_size_t, ctypes.c_void_p)
+sk_segmentation_labels = _sig("sk_segmentation_labels", ctypes.c_int, ctypes.c_void_p, ctypes.c_size_t, c_u32_p, ctypes.c_size_t)
+sk_segmentation_tree_json = _sig("sk_segmentation_tree_json", ctypes.c_char_p, ctypes.c_void_p)
 
 if sk_abi_version() != ABI_VERSION:
     raise ImportError(f"{_path}: ABI version {sk_abi_version()}, this package needs {ABI_VERSION}")

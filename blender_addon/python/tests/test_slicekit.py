@@ -98,3 +98,18 @@ def test_sdf_of_a_sphere_like_torus_tube():
     s = slicekit.sdf(m)
     assert np.isfinite(s).mean() > 0.95
     assert 1.5 < np.nanmedian(s) < 2.3  # the tube diameter is 2
+
+
+def test_segment_equals_the_cli(tmp_path):
+    if not CLI.exists():
+        pytest.skip("target/release/slicekit not built")
+    seg = tmp_path / "s.seg"
+    subprocess.run([str(CLI), "segment", str(TRICERATOPS), "-o", str(seg)], check=True)
+    r = slicekit.segment(slicekit.Mesh.load(TRICERATOPS))
+    assert len(r["levels"]) == 3
+    assert np.array_equal(np.loadtxt(seg, dtype=np.int64), r["levels"][-1].astype(np.int64))
+    # nesting: every finer part inside one coarser part
+    for a, b in zip(r["levels"], r["levels"][1:]):
+        for label in np.unique(b):
+            assert len(np.unique(a[b == label])) == 1
+    assert all(n["level"] >= 1 for n in r["tree"])

@@ -212,3 +212,8 @@ pub fn write_mesh(path: &Path, mesh: &Mesh, attrs: &Attributes) -> Result<(), Io
     let bytes = encode(mesh, attrs, format)?;
     write_atomic(path, &bytes)
 }
+
+/// A value as compact JSON text (for hosts that take JSON strings).
+pub fn json_string<T: serde::Serialize>(v: &T) -> String {
+    serde_json::to_string(v).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
+}

@@ -106,6 +106,8 @@ pub enum SegError {
     Msp(#[from] msp::MspError),
     #[error("invalid segmentation parameters: {0}")]
     InvalidParams(String),
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// Per-face quantities shared by all levels.
@@ -146,6 +148,18 @@ pub fn segment(
     msp_values: Option<&[f64]>,
     params: &Params,
 ) -> Result<Segmentation, SegError> {
+    segment_with_progress(mesh, topo, msp_values, params, None)
+}
+
+/// [`segment`] with a progress callback (fraction done; `false` cancels):
+/// the MSP takes the first 60 %, the levels the rest, reported part by part.
+pub fn segment_with_progress(
+    mesh: &Mesh,
+    topo: &Topology,
+    msp_values: Option<&[f64]>,
+    params: &Params,
+    progress: Option<msp::Progress>,
+) -> Result<Segmentation, SegError> {
     let ok = (1..=8).contains(&params.levels)
         && params.radius > 0.0
         && params.radius <= 50.0
@@ -163,16 +177,21 @@ pub fn segment(
     let values = match msp_values {
         Some(v) => v,
         None => {
-            owned = msp::compute(
-                mesh,
-                topo,
-                &msp::Params {
-                    slices: params.slices,
-                    ..Default::default()
-                },
-                None,
-            )?
-            .values();
+            let scaled = |f: f32| progress.is_none_or(|p| p(0.6 * f));
+            let prog: Option<msp::Progress> = progress.map(|_| &scaled as msp::Progress);
+            let mp = msp::Params {
+                slices: params.slices,
+                ..Default::default()
+            };
+            owned = msp::compute(mesh, topo, &mp, prog)
+                .map_err(|e| {
+                    if e == msp::MspError::Cancelled {
+                        SegError::Cancelled
+                    } else {
+                        e.into()
+                    }
+                })?
+                .values();
             &owned
         }
     };
@@ -214,6 +233,11 @@ pub fn segment(
         for part in 0..nparts as u32 {
             let mask: Vec<bool> = prev.iter().map(|&l| l == part).collect();
             let sub = split_part(mesh, topo, &field, &mask, &near_cut, params);
+            let done =
+                ((level - 1) as f32 + (part + 1) as f32 / nparts as f32) / params.levels as f32;
+            if progress.is_some_and(|p| !p(0.6 + 0.4 * done)) {
+                return Err(SegError::Cancelled);
+            }
             let base = next;
             for f in 0..nf {
                 if mask[f] {
