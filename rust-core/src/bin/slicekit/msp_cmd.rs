@@ -49,6 +49,22 @@ pub fn progress_bar(what: &str) -> Option<indicatif::ProgressBar> {
     Some(bar)
 }
 
+/// Runs `run` with a progress bar (on a terminal) as its progress callback.
+pub fn with_bar<T>(what: &str, run: impl FnOnce(Option<msp::Progress>) -> T) -> T {
+    let bar = progress_bar(what);
+    let tick = |f: f32| {
+        if let Some(b) = &bar {
+            b.set_position((f * 1000.0) as u64);
+        }
+        true
+    };
+    let r = run(bar.as_ref().map(|_| &tick as msp::Progress));
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    r
+}
+
 /// Summary statistics of a per-vertex field.
 pub fn stats(values: &[f64]) -> serde_json::Value {
     let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
@@ -178,24 +194,8 @@ pub fn run(a: MspArgs) -> CliResult {
     let l = load(&a.mesh)?;
     let t0 = Instant::now();
     let topo = Topology::new(&l.mesh);
-    let bar = progress_bar("MSP");
-    let tick = |f: f32| {
-        if let Some(b) = &bar {
-            b.set_position((f * 1000.0) as u64);
-        }
-        true
-    };
-    let field = msp::compute(
-        &l.mesh,
-        &topo,
-        &params,
-        bar.as_ref().map(|_| &tick as msp::Progress),
-    )
-    .map_err(|e| format!("{}: {e}", a.mesh.display()));
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
-    let field = field?;
+    let field = with_bar("MSP", |p| msp::compute(&l.mesh, &topo, &params, p))
+        .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
     let secs = t0.elapsed().as_secs_f64();
     if let Some(o) = &a.output {
         write_field(o, &l.mesh, &field, "msp")?;
@@ -245,24 +245,10 @@ pub fn run_sdf(a: SdfArgs) -> CliResult {
     let l = load(&a.mesh)?;
     let t0 = Instant::now();
     let topo = Topology::new(&l.mesh);
-    let bar = progress_bar("SDF");
-    let tick = |f: f32| {
-        if let Some(b) = &bar {
-            b.set_position((f * 1000.0) as u64);
-        }
-        true
-    };
-    let sdf = slicekit_core::sdf::compute(
-        &l.mesh,
-        &topo,
-        &params,
-        bar.as_ref().map(|_| &tick as msp::Progress),
-    )
-    .map_err(|e| format!("{}: {e}", a.mesh.display()));
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
-    let sdf = sdf?;
+    let sdf = with_bar("SDF", |p| {
+        slicekit_core::sdf::compute(&l.mesh, &topo, &params, p)
+    })
+    .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
     let secs = t0.elapsed().as_secs_f64();
     if let Some(o) = &a.output {
         if is_csv(o) {
