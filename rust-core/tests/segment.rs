@@ -167,3 +167,20 @@ fn poses_get_similar_parts() {
     println!("lion poses: level-1 part counts {counts:?}; matched area after best assignment {fractions:.3?}, mean {mean:.3}");
     assert!(mean > 0.6, "mean matched fraction {mean}");
 }
+
+#[test]
+fn separate_components_are_separate_parts() {
+    let a = shapes::icosphere(1.0, 3);
+    let n = a.n_vertices() as u32;
+    let mut pos = a.positions.clone();
+    pos.extend(a.positions.iter().map(|p| *p + Vec3::new(5.0, 0.0, 0.0)));
+    let mut tris = a.triangles.clone();
+    tris.extend(a.triangles.iter().map(|t| t.map(|v| v + n)));
+    let (m, _) = Mesh::from_triangles(pos, &tris).unwrap();
+    let t = Topology::new(&m);
+    assert_eq!(t.n_components, 2);
+    let s = segment::segment(&m, &t, None, &Params::default()).unwrap();
+    check_invariants("two spheres", &m, &t, &s);
+    assert!(s.parts(0) >= 2);
+    assert_ne!(s.levels[0][0], s.levels[0][a.n_faces()]);
+}

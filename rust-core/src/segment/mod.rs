@@ -218,8 +218,9 @@ pub fn segment_with_progress(
     let nf = mesh.n_faces();
     let mut levels: Vec<Vec<u32>> = Vec::new();
     let mut tree: Vec<PartNode> = Vec::new();
-    let mut prev: Vec<u32> = vec![0; nf];
-    let mut prev_nodes: Vec<Option<usize>> = vec![None];
+    // Level 1 starts from the connected components: each is split on its own.
+    let mut prev: Vec<u32> = topo.face_component.clone();
+    let mut prev_nodes: Vec<Option<usize>> = vec![None; topo.n_components];
     for level in 1..=params.levels {
         let near_cut = if level == 1 {
             vec![false; nf]
