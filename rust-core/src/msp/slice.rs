@@ -338,29 +338,6 @@ impl Walker {
     }
 }
 
-impl Walker {
-    /// Up to `run` steps, while the lower bound stays ≤ `stop` (at least one step).
-    #[inline]
-    pub fn advance<S: SliceSink>(
-        &mut self,
-        surf: &SliceSurface,
-        stop: f64,
-        bound: f64,
-        max_steps: usize,
-        run: usize,
-        sink: &mut S,
-    ) -> Step {
-        let mut r = self.step(surf, bound, max_steps, sink);
-        for _ in 1..run {
-            match r {
-                Step::Continue(lb) if lb <= stop => r = self.step(surf, bound, max_steps, sink),
-                _ => break,
-            }
-        }
-        r
-    }
-}
-
 /// Walks the slice of the plane through vertex `p` with unit normal `n` to
 /// its end. `None` when cut short (longer than `bound`, more than
 /// `max_steps` face steps) or the plane does not enter `p`'s one-ring.

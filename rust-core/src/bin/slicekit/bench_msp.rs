@@ -62,7 +62,6 @@ fn exponent(points: &[(f64, f64)]) -> f64 {
 }
 
 pub fn run(o: Opts) -> CliResult {
-    let threads = rayon::current_num_threads();
     let mut rows = Vec::new();
     if !o.json {
         println!(
@@ -110,7 +109,6 @@ pub fn run(o: Opts) -> CliResult {
             );
         }
     }
-    let _ = threads;
     if o.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
