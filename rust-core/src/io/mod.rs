@@ -152,7 +152,7 @@ pub fn read_mesh(path: &Path) -> Result<Loaded, IoError> {
 pub fn load_bytes(bytes: &[u8], format: Format) -> Result<Loaded, IoError> {
     let (soup, attrs) = parse(bytes, format)?;
     attrs.check_lengths(soup.positions.len(), soup.n_polygons())?;
-    let (mesh, report) = build(&soup)?;
+    let (mesh, report) = build(soup)?;
     let attributes = attrs.for_triangles(&mesh.face_origin);
     Ok(Loaded {
         mesh,

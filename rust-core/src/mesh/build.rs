@@ -57,7 +57,8 @@ pub const MAX_ELEMENTS: usize = u32::MAX as usize - 1;
 /// otherwise; `face_origin` keeps the source polygon), zero-area triangles are
 /// dropped. Manifoldness is checked by [`Topology`](super::Topology), since
 /// only some algorithms need it.
-pub fn build(soup: &PolygonSoup) -> Result<(Mesh, Report), MeshError> {
+/// The soup is consumed: its positions move into the mesh without a copy.
+pub fn build(soup: PolygonSoup) -> Result<(Mesh, Report), MeshError> {
     let nv = soup.positions.len();
     let np = soup.n_polygons();
     if nv == 0 || np == 0 {
@@ -188,7 +189,7 @@ pub fn build(soup: &PolygonSoup) -> Result<(Mesh, Report), MeshError> {
 
     Ok((
         Mesh {
-            positions: soup.positions.clone(),
+            positions: soup.positions,
             triangles,
             face_origin,
         },

@@ -60,6 +60,6 @@ impl Mesh {
         triangles: &[[u32; 3]],
     ) -> Result<(Mesh, Report), MeshError> {
         let soup = PolygonSoup::from_triangles(positions, triangles);
-        build(&soup)
+        build(soup)
     }
 }

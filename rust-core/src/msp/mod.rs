@@ -260,8 +260,7 @@ pub fn compute(
 ) -> Result<MspField, MspError> {
     params.validate()?;
     topo.require_manifold()?;
-    let surf = SliceSurface::new(mesh, topo);
-    compute_on(mesh, topo, &surf, params, progress)
+    run(mesh, topo, &SliceSurface::new(mesh, topo), params, progress)
 }
 
 /// [`compute`] on a prepared walking structure (any numbering).
@@ -274,6 +273,17 @@ pub fn compute_on(
 ) -> Result<MspField, MspError> {
     params.validate()?;
     topo.require_manifold()?;
+    run(mesh, topo, surf, params, progress)
+}
+
+/// The three passes, on validated input.
+fn run(
+    mesh: &Mesh,
+    topo: &Topology,
+    surf: &SliceSurface,
+    params: &Params,
+    progress: Option<Progress>,
+) -> Result<MspField, MspError> {
     let normals = geometry::vertex_normals_area(mesh, topo);
     let max_steps = params.max_steps.unwrap_or(4 * mesh.n_faces()).max(1);
     let diag = geometry::bbox_diagonal(mesh);

@@ -10,7 +10,7 @@
 
 pub mod bvh;
 
-use crate::mesh::{geometry, Mesh, MeshError, Topology};
+use crate::mesh::{geometry, Mesh, Topology};
 use crate::msp::{batched, frame, MspError, Progress};
 
 /// Parameters of [`compute`].
@@ -44,8 +44,7 @@ pub fn compute(
             params.rays, params.cone_deg
         )));
     }
-    topo.require_manifold()
-        .map_err(|e: MeshError| MspError::Mesh(e))?;
+    topo.require_manifold()?;
     let tree = bvh::Bvh::new(mesh);
     let normals = geometry::vertex_normals_area(mesh, topo);
     let face_n = geometry::face_normals(mesh);
