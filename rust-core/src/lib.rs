@@ -14,5 +14,6 @@ pub mod mesh;
 pub mod msp;
 pub mod sdf;
 pub mod segment;
+pub mod simplify;
 
 pub use mesh::{Mesh, MeshError, Report, Topology};
