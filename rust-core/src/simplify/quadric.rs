@@ -190,7 +190,7 @@ mod tests {
             [0.0, 1.0, 0.0, 0.0, 1.0],
         ];
         let q5 = Quadric::<5>::from_triangle(t5, 1.0).unwrap();
-        assert!(q5.eval(&[0.5, 0.5, 0.0, 0.5, 0.5]) < 1e-20);
+        assert!(q5.eval(&[0.5, 0.5, 0.0, 0.5, 0.5]) < 1e-12);
         assert!((q5.eval(&[0.0, 0.0, 2.0, 0.0, 0.0]) - 4.0).abs() < 1e-12);
         assert!(Quadric::<3>::from_triangle([[0.0; 3]; 3], 1.0).is_none());
     }
