@@ -17,3 +17,11 @@ if [ -f /usr/include/CGAL/mesh_segmentation.h ]; then
 else
   echo "peers: CGAL headers not found, cgal_peer not built (apt-get install libcgal-dev libeigen3-dev)"
 fi
+if [ -f /usr/include/OpenMesh/Tools/Decimater/DecimaterT.hh ]; then
+  if [ ! -x "$out/openmesh_peer" ] || [ tests/peers/openmesh_peer.cpp -nt "$out/openmesh_peer" ]; then
+    echo "peers: building openmesh_peer (OpenMesh $(dpkg-query -W -f='${Version}' libopenmesh-dev 2>/dev/null || echo '?'))"
+    $CXX -O2 -DNDEBUG -std=c++17 tests/peers/openmesh_peer.cpp -o "$out/openmesh_peer" -lOpenMeshTools -lOpenMeshCore
+  fi
+else
+  echo "peers: OpenMesh headers not found, openmesh_peer not built (apt-get install libopenmesh-dev)"
+fi

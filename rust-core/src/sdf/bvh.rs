@@ -1,6 +1,7 @@
-//! A compact bounding-volume hierarchy over triangles for ray queries:
-//! binned-SAH build (12 bins per axis), flat node array, stack traversal,
-//! Möller–Trumbore intersection.
+//! A compact bounding-volume hierarchy over triangles for ray queries and
+//! closest-point queries: binned-SAH build (12 bins per axis), flat node
+//! array, stack traversal, Möller–Trumbore intersection, Ericson's
+//! closest point on a triangle.
 
 use crate::mesh::{Mesh, Vec3};
 
@@ -96,6 +97,80 @@ impl Bvh {
         }
         best
     }
+}
+
+impl Bvh {
+    /// The squared distance from `p` to the nearest triangle and that
+    /// triangle (nearest child first, pruned by box distance).
+    pub fn closest(&self, p: Vec3) -> Option<(f64, u32)> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let box_d2 = |n: &Node| (n.lo - p).max(p - n.hi).max(Vec3::ZERO).length_squared();
+        let mut best = (f64::INFINITY, u32::MAX);
+        let mut stack = [0u32; 64];
+        let mut sp = 1;
+        while sp > 0 {
+            sp -= 1;
+            let node = &self.nodes[stack[sp] as usize];
+            if box_d2(node) >= best.0 {
+                continue;
+            }
+            if node.count > 0 {
+                for &f in &self.order[node.start as usize..(node.start + node.count) as usize] {
+                    let d2 = closest_on_triangle(&self.tris[f as usize], p).distance_squared(p);
+                    if d2 < best.0 {
+                        best = (d2, f);
+                    }
+                }
+            } else if sp + 2 <= stack.len() {
+                let (l, r) = (node.start, node.right);
+                let (dl, dr) = (box_d2(&self.nodes[l as usize]), box_d2(&self.nodes[r as usize]));
+                // Push the farther child first so the nearer is popped first.
+                let (first, second) = if dl <= dr { (r, l) } else { (l, r) };
+                stack[sp] = first;
+                stack[sp + 1] = second;
+                sp += 2;
+            }
+        }
+        (best.1 != u32::MAX).then_some(best)
+    }
+}
+
+/// The point of triangle `t` closest to `p` (Ericson, Real-Time Collision
+/// Detection §5.1.5).
+pub fn closest_on_triangle(t: &[Vec3; 3], p: Vec3) -> Vec3 {
+    let (a, b, c) = (t[0], t[1], t[2]);
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return a + ab * (d1 / (d1 - d3));
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return a + ac * (d2 / (d2 - d6));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let (v, w) = (vb * denom, vc * denom);
+    a + ab * v + ac * w
 }
 
 #[inline]
@@ -245,6 +320,22 @@ fn build(
 mod tests {
     use super::*;
     use crate::mesh::shapes;
+
+    #[test]
+    fn closest_point_matches_brute_force() {
+        let m = shapes::torus(2.0, 0.5, 40, 16);
+        let bvh = Bvh::new(&m);
+        for i in 0..300 {
+            let a = i as f64 * 0.377;
+            let p = Vec3::new(3.0 * a.cos(), 2.5 * (1.3 * a).sin(), (0.7 * a).cos());
+            let brute = (0..m.n_faces())
+                .map(|f| closest_on_triangle(&m.corners(f), p).distance_squared(p))
+                .fold(f64::INFINITY, f64::min);
+            let (d2, f) = bvh.closest(p).unwrap();
+            assert!((d2 - brute).abs() <= 1e-12 * (1.0 + brute), "{d2} vs {brute}");
+            assert!((closest_on_triangle(&m.corners(f as usize), p).distance_squared(p) - d2).abs() < 1e-15);
+        }
+    }
 
     #[test]
     fn rays_from_the_centre_hit_the_sphere_at_its_radius() {

@@ -47,6 +47,8 @@ pub(crate) enum Policy<'a> {
 pub(crate) struct Settings {
     pub preserve_boundary: bool,
     pub max_collapses: usize,
+    /// Stop once the mesh has at most this many faces (0: never).
+    pub stop_faces: usize,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -505,7 +507,8 @@ impl<'p, const N: usize> Engine<'p, N> {
         let mut since_rescan = 0usize;
         let mut nb = Vec::new();
         let limit = self.settings.max_collapses;
-        while self.seq.collapses.len() < limit {
+        let mut faces = self.faces.len();
+        while self.seq.collapses.len() < limit && faces > self.settings.stop_faces {
             let t = self.seq.collapses.len();
             if t % 4096 == 0 {
                 if let Some(cb) = progress {
@@ -556,6 +559,7 @@ impl<'p, const N: usize> Engine<'p, N> {
                 region_done += in_region[u as usize] as u32;
             }
             self.collapse(u, v, x, cost);
+            faces -= self.seq.faces_removed(self.seq.collapses.len() - 1);
             since_rescan += 1;
             self.neighbours(v, &mut nb);
             for &w in &nb {

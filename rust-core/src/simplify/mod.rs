@@ -246,13 +246,14 @@ fn run_dim<const N: usize>(
     params: &Params,
     scale: Option<&[f64]>,
     policy: Policy,
-    max_collapses: usize,
+    (max_collapses, stop_faces): (usize, usize),
     progress: Option<Progress>,
 ) -> Result<Sequence, SimplifyError> {
     let (states, q, on_boundary, attr_scale) = setup::<N>(input, params, scale);
     let settings = Settings {
         preserve_boundary: params.preserve_boundary,
         max_collapses,
+        stop_faces,
     };
     let mut seq = Engine::new(
         &input.mesh.triangles,
@@ -272,7 +273,7 @@ fn run(
     params: &Params,
     scale: Option<&[f64]>,
     policy: Policy,
-    max_collapses: usize,
+    limits: (usize, usize),
     progress: Option<Progress>,
 ) -> Result<Sequence, SimplifyError> {
     check(input, params)?;
@@ -289,10 +290,10 @@ fn run(
         *input
     };
     match dim {
-        0 => run_dim::<3>(&input, params, scale, policy, max_collapses, progress),
-        1 => run_dim::<4>(&input, params, scale, policy, max_collapses, progress),
-        2 => run_dim::<5>(&input, params, scale, policy, max_collapses, progress),
-        _ => run_dim::<6>(&input, params, scale, policy, max_collapses, progress),
+        0 => run_dim::<3>(&input, params, scale, policy, limits, progress),
+        1 => run_dim::<4>(&input, params, scale, policy, limits, progress),
+        2 => run_dim::<5>(&input, params, scale, policy, limits, progress),
+        _ => run_dim::<6>(&input, params, scale, policy, limits, progress),
     }
 }
 
@@ -302,7 +303,13 @@ pub fn build(
     params: &Params,
     progress: Option<Progress>,
 ) -> Result<Sequence, SimplifyError> {
-    run(input, params, None, Policy::Plain, usize::MAX, progress)
+    run(input, params, None, Policy::Plain, (usize::MAX, 0), progress)
+}
+
+/// A plain decimation that stops at `faces` faces (what a one-off
+/// simplifier does; [`build`] + [`Sequence::extract`] serves every target).
+pub fn decimate(input: &Input, params: &Params, faces: usize, progress: Option<Progress>) -> Result<Sequence, SimplifyError> {
+    run(input, params, None, Policy::Plain, (usize::MAX, faces), progress)
 }
 
 /// Kho & Garland 2003: the quadrics of vertex `v` multiplied by `weights[v]`.
@@ -318,7 +325,7 @@ pub fn kho_garland(
         params,
         Some(weights),
         Policy::Plain,
-        usize::MAX,
+        (usize::MAX, 0),
         progress,
     )
 }
@@ -386,7 +393,7 @@ pub fn uniform(
                 in_region,
                 quota: &q,
             };
-            let seq = run(input, params, None, policy, usize::MAX, progress)?;
+            let seq = run(input, params, None, policy, (usize::MAX, 0), progress)?;
             Ok((
                 seq,
                 UniformInfo {
@@ -404,7 +411,7 @@ pub fn uniform(
                 in_region,
                 quota: &quota,
             };
-            let seq = run(input, params, None, policy, t_end, progress)?;
+            let seq = run(input, params, None, policy, (t_end, 0), progress)?;
             Ok((
                 seq,
                 UniformInfo {
@@ -438,7 +445,7 @@ pub fn nonuniform(
         params,
         None,
         Policy::Release { release: &release },
-        usize::MAX,
+        (usize::MAX, 0),
         progress,
     )
 }

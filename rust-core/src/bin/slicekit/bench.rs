@@ -48,6 +48,27 @@ pub enum BenchWhat {
         #[arg(long)]
         json: bool,
     },
+    /// Simplification: our sequence build, fresh decimation and re-extraction vs OpenMesh
+    /// and meshoptimizer at the same face count, with two-sided surface distances.
+    Simplify {
+        /// Mesh files.
+        #[arg(required = true)]
+        meshes: Vec<PathBuf>,
+        /// Target as a fraction of the faces.
+        #[arg(long, default_value_t = 0.01)]
+        ratio: f64,
+        /// Also run midpoint subdivisions (1..=3 levels: 4×, 16×, 64× faces).
+        #[arg(long, default_value_t = 0)]
+        subdivide: u32,
+        /// Sample points per surface for the distance.
+        #[arg(long, default_value_t = 100_000)]
+        samples: usize,
+        /// Repetitions (the median is reported).
+        #[arg(long, default_value_t = 1)]
+        reps: usize,
+        #[arg(long)]
+        json: bool,
+    },
     /// Read speed: a generated 1.3 M-face binary PLY (and any meshes given).
     Io {
         /// Extra mesh files to time.
@@ -80,6 +101,9 @@ pub fn time<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 pub fn run(a: BenchArgs) -> CliResult {
     match a.what {
         BenchWhat::Io { meshes, reps, json } => bench_io(meshes, reps, json),
+        BenchWhat::Simplify { meshes, ratio, subdivide, samples, reps, json } => {
+            crate::bench_simplify::run(&meshes, ratio, subdivide.min(3), samples, reps, json)
+        }
         BenchWhat::Segment { dir, params, json } => {
             crate::bench_seg::run(dir, params.params(), json)
         }

@@ -9,6 +9,7 @@
 mod bench;
 mod bench_msp;
 mod bench_seg;
+mod bench_simplify;
 mod demo;
 mod info;
 mod input;
@@ -16,6 +17,7 @@ mod msp_cmd;
 mod peers;
 mod render;
 mod seg_cmd;
+mod simplify_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -47,6 +49,8 @@ enum Command {
     Segment(seg_cmd::SegmentArgs),
     /// Benchmark metrics (Chen et al. 2009) of a segmentation against human ones.
     EvalSeg(seg_cmd::EvalArgs),
+    /// User-controllable simplification: QEM progressive mesh, weights, refinement (thesis Ch. 6).
+    Simplify(simplify_cmd::SimplifyArgs),
     /// A PNG preview of a mesh with its colours (e.g. an `msp -o x.ply` output).
     Render(render::RenderArgs),
     /// Run everything on the bundled triceratops (CC0, from CGAL's data).
@@ -64,6 +68,7 @@ fn main() -> ExitCode {
         Command::Sdf(a) => msp_cmd::run_sdf(a),
         Command::EvalSeg(a) => seg_cmd::eval(a),
         Command::Segment(a) => seg_cmd::run_segment(a),
+        Command::Simplify(a) => simplify_cmd::run(a),
         Command::Render(a) => render::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Bench(a) => bench::run(a),
