@@ -90,7 +90,12 @@ pub fn run(a: DemoArgs) -> CliResult {
         io::write_atomic(&dir.join(name), &render_png(&l.mesh, &attrs, 700, None)?)?;
     }
 
+    let t = Instant::now();
+    let simp = simplify_demo(&l.mesh, &topo, dir)?;
+    let t_simp = t.elapsed().as_secs_f64();
+
     print_json(&json!({
+        "simplification": {"report": simp, "time_s": t_simp},
         "mesh": "triceratops (bundled, CC0, from CGAL's example data)",
         "info": info_json(&l, &topo),
         "msp": {"stats": stats(&field.values()), "time_s": t_msp, "file": dir.join("triceratops_msp.ply")},
@@ -98,7 +103,41 @@ pub fn run(a: DemoArgs) -> CliResult {
         "sdf": {"stats": stats(&sdf), "time_s": t_sdf},
         "segmentation": {"parts_per_level": (0..seg.levels.len()).map(|i| seg.parts(i)).collect::<Vec<_>>(), "time_s": t_seg,
             "file": dir.join("triceratops_segments.ply")},
-        "pictures": [dir.join("triceratops_msp.png"), dir.join("triceratops_msp_refined.png"), dir.join("triceratops_segments.png")],
+        "pictures": [dir.join("triceratops_msp.png"), dir.join("triceratops_msp_refined.png"), dir.join("triceratops_segments.png"),
+            dir.join("triceratops_simplified.png"), dir.join("triceratops_simplified_weighted.png")],
         "next": "look at the .png pictures, or open the .ply files in MeshLab or Blender: MSP colours run blue (thin) to red (thick)",
     }))
+}
+
+/// The 8 % QEM mesh, unweighted and with the front 20 % of the vertices
+/// (along x) weighted ω = 3 (exact schedule); region faces drawn red.
+fn simplify_demo(mesh: &slicekit_core::Mesh, topo: &Topology, dir: &std::path::Path) -> CliResult<serde_json::Value> {
+    use slicekit_core::simplify::{self, Input, Params, Schedule};
+    let input = Input::new(mesh, topo);
+    let params = Params::default();
+    let base = simplify::build(&input, &params, None)?;
+    let mut xs: Vec<f64> = mesh.positions.iter().map(|p| p.x).collect();
+    xs.sort_by(f64::total_cmp);
+    let cut = xs[xs.len() * 4 / 5];
+    let region: Vec<bool> = mesh.positions.iter().map(|p| p.x >= cut).collect();
+    let target = mesh.n_faces() / 12;
+    let (weighted, info) = simplify::uniform(&input, &params, &base, &region, 3.0, Schedule::Exact { faces: target }, None)?;
+    let plain = base.extract(base.steps_for_faces(target));
+    let heavy = weighted.extract(weighted.len());
+    let mut report = Vec::new();
+    for (name, ex) in [("triceratops_simplified", &plain), ("triceratops_simplified_weighted", &heavy)] {
+        let in_r: Vec<bool> = ex.orig_id.iter().map(|&v| region[v as usize]).collect();
+        let red: Vec<f64> = ex.mesh.triangles.iter().map(|t| if t.iter().all(|&v| in_r[v as usize]) { 220.0 } else { 170.0 }).collect();
+        let other: Vec<f64> = red.iter().map(|&r| if r > 200.0 { 60.0 } else { 170.0 }).collect();
+        let mut attrs = Attributes::default();
+        attrs.face.push(Property::new("red", ScalarType::U8, red));
+        attrs.face.push(Property::new("green", ScalarType::U8, other.clone()));
+        attrs.face.push(Property::new("blue", ScalarType::U8, other));
+        attrs.vertex.push(Property::new("orig_id", ScalarType::I32, ex.orig_id.iter().map(|&v| v as f64).collect()));
+        io::write_mesh(&dir.join(format!("{name}.ply")), &ex.mesh, &attrs)?;
+        io::write_atomic(&dir.join(format!("{name}.png")), &render_png(&ex.mesh, &attrs, 700, None)?)?;
+        report.push(json!({"file": dir.join(format!("{name}.ply")), "faces": ex.mesh.n_faces(), "vertices": ex.mesh.n_vertices(),
+            "region_vertices": in_r.iter().filter(|&&r| r).count()}));
+    }
+    Ok(json!({"target_faces": target, "omega": 3.0, "region": info, "meshes": report}))
 }
