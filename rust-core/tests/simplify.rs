@@ -164,9 +164,9 @@ fn open_mesh_replays_and_keeps_its_boundary_length_roughly() {
 }
 
 /// Forward simulation of the sequence, checking after every collapse that the
-/// faces it changed did not flip, and at sampled steps that the extracted mesh
-/// is manifold, consistently oriented, of unchanged genus, and equal to the
-/// simulated one.
+/// faces it changed did not flip, and at every step (cow) or 20 checkpoints
+/// (fertility) that the extracted mesh is manifold, consistently oriented, of
+/// unchanged genus, and equal to the simulated one.
 #[test]
 fn every_intermediate_mesh_is_manifold_and_unflipped() {
     for name in [
@@ -188,7 +188,13 @@ fn every_intermediate_mesh_is_manifold_and_unflipped() {
             let c = t.map(|v| pos[v as usize]);
             (c[1] - c[0]).cross(c[2] - c[0])
         };
-        let checkpoints: HashSet<usize> = (0..20).map(|i| i * seq.len() / 20).collect();
+        // The cow at every step, fertility at 20 checkpoints.
+        let every = if name.contains("cow") {
+            1
+        } else {
+            seq.len() / 20
+        };
+        let checkpoints: HashSet<usize> = (0..seq.len()).step_by(every.max(1)).collect();
         for (s, c) in seq.collapses.iter().enumerate() {
             if checkpoints.contains(&s) {
                 let ex = seq.extract(s);

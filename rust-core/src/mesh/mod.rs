@@ -3,6 +3,7 @@
 //! per-mesh geometric quantities ([`geometry`]).
 
 mod build;
+pub mod distance;
 mod error;
 pub mod geometry;
 mod report;

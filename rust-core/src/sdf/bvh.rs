@@ -125,7 +125,10 @@ impl Bvh {
                 }
             } else if sp + 2 <= stack.len() {
                 let (l, r) = (node.start, node.right);
-                let (dl, dr) = (box_d2(&self.nodes[l as usize]), box_d2(&self.nodes[r as usize]));
+                let (dl, dr) = (
+                    box_d2(&self.nodes[l as usize]),
+                    box_d2(&self.nodes[r as usize]),
+                );
                 // Push the farther child first so the nearer is popped first.
                 let (first, second) = if dl <= dr { (r, l) } else { (l, r) };
                 stack[sp] = first;
@@ -332,8 +335,14 @@ mod tests {
                 .map(|f| closest_on_triangle(&m.corners(f), p).distance_squared(p))
                 .fold(f64::INFINITY, f64::min);
             let (d2, f) = bvh.closest(p).unwrap();
-            assert!((d2 - brute).abs() <= 1e-12 * (1.0 + brute), "{d2} vs {brute}");
-            assert!((closest_on_triangle(&m.corners(f as usize), p).distance_squared(p) - d2).abs() < 1e-15);
+            assert!(
+                (d2 - brute).abs() <= 1e-12 * (1.0 + brute),
+                "{d2} vs {brute}"
+            );
+            assert!(
+                (closest_on_triangle(&m.corners(f as usize), p).distance_squared(p) - d2).abs()
+                    < 1e-15
+            );
         }
     }
 

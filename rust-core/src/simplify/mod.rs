@@ -303,13 +303,32 @@ pub fn build(
     params: &Params,
     progress: Option<Progress>,
 ) -> Result<Sequence, SimplifyError> {
-    run(input, params, None, Policy::Plain, (usize::MAX, 0), progress)
+    run(
+        input,
+        params,
+        None,
+        Policy::Plain,
+        (usize::MAX, 0),
+        progress,
+    )
 }
 
 /// A plain decimation that stops at `faces` faces (what a one-off
 /// simplifier does; [`build`] + [`Sequence::extract`] serves every target).
-pub fn decimate(input: &Input, params: &Params, faces: usize, progress: Option<Progress>) -> Result<Sequence, SimplifyError> {
-    run(input, params, None, Policy::Plain, (usize::MAX, faces), progress)
+pub fn decimate(
+    input: &Input,
+    params: &Params,
+    faces: usize,
+    progress: Option<Progress>,
+) -> Result<Sequence, SimplifyError> {
+    run(
+        input,
+        params,
+        None,
+        Policy::Plain,
+        (usize::MAX, faces),
+        progress,
+    )
 }
 
 /// Kho & Garland 2003: the quadrics of vertex `v` multiplied by `weights[v]`.

@@ -101,9 +101,14 @@ pub fn time<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 pub fn run(a: BenchArgs) -> CliResult {
     match a.what {
         BenchWhat::Io { meshes, reps, json } => bench_io(meshes, reps, json),
-        BenchWhat::Simplify { meshes, ratio, subdivide, samples, reps, json } => {
-            crate::bench_simplify::run(&meshes, ratio, subdivide.min(3), samples, reps, json)
-        }
+        BenchWhat::Simplify {
+            meshes,
+            ratio,
+            subdivide,
+            samples,
+            reps,
+            json,
+        } => crate::bench_simplify::run(&meshes, ratio, subdivide.min(3), samples, reps, json),
         BenchWhat::Segment { dir, params, json } => {
             crate::bench_seg::run(dir, params.params(), json)
         }

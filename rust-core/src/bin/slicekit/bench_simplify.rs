@@ -7,59 +7,11 @@
 use crate::bench::time;
 use crate::peers;
 use crate::CliResult;
-use rayon::prelude::*;
 use serde_json::json;
-use slicekit_core::mesh::{shapes, Mesh, Topology, Vec3};
-use slicekit_core::sdf::bvh::Bvh;
+use slicekit_core::mesh::distance::surface_distance;
+use slicekit_core::mesh::{shapes, Mesh, Topology};
 use slicekit_core::simplify::{self, Input, Params};
 use std::path::PathBuf;
-
-/// Area-weighted sample points, deterministic.
-fn samples(m: &Mesh, n: usize) -> Vec<Vec3> {
-    let mut cdf = Vec::with_capacity(m.n_faces());
-    let mut acc = 0.0;
-    for f in 0..m.n_faces() {
-        let c = m.corners(f);
-        acc += 0.5 * (c[1] - c[0]).cross(c[2] - c[0]).length();
-        cdf.push(acc);
-    }
-    let mut state = 0x9e3779b97f4a7c15u64;
-    let mut rnd = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..n)
-        .map(|_| {
-            let x = rnd() * acc;
-            let f = cdf.partition_point(|&c| c < x).min(m.n_faces() - 1);
-            let (mut u, mut v) = (rnd(), rnd());
-            if u + v > 1.0 {
-                u = 1.0 - u;
-                v = 1.0 - v;
-            }
-            let c = m.corners(f);
-            c[0] + (c[1] - c[0]) * u + (c[2] - c[0]) * v
-        })
-        .collect()
-}
-
-/// Mean and max of the two-sided distance between `a` and `b`.
-pub fn surface_distance(a: &Mesh, b: &Mesh, n: usize) -> (f64, f64) {
-    let one_side = |from: &Mesh, to: &Mesh| -> (f64, f64, usize) {
-        let bvh = Bvh::new(to);
-        let pts = samples(from, n);
-        let d: Vec<f64> = pts
-            .par_iter()
-            .map(|&p| bvh.closest(p).map_or(f64::INFINITY, |(d2, _)| d2.sqrt()))
-            .collect();
-        (d.iter().sum(), d.iter().copied().fold(0.0, f64::max), d.len())
-    };
-    let (s1, m1, n1) = one_side(a, b);
-    let (s2, m2, n2) = one_side(b, a);
-    ((s1 + s2) / (n1 + n2).max(1) as f64, m1.max(m2))
-}
 
 fn openmesh(mesh: &Mesh, faces: usize) -> Result<(f64, Mesh), String> {
     let dir = std::env::temp_dir();
@@ -69,7 +21,12 @@ fn openmesh(mesh: &Mesh, faces: usize) -> Result<(f64, Mesh), String> {
     slicekit_core::io::write_mesh(&inp, mesh, &Default::default()).map_err(|e| e.to_string())?;
     let kv = peers::run_peer(
         "openmesh_peer",
-        &["decimate", inp.to_str().unwrap_or_default(), &faces.to_string(), out.to_str().unwrap_or_default()],
+        &[
+            "decimate",
+            inp.to_str().unwrap_or_default(),
+            &faces.to_string(),
+            out.to_str().unwrap_or_default(),
+        ],
     );
     let _ = std::fs::remove_file(&inp);
     let kv = kv?;
@@ -78,20 +35,33 @@ fn openmesh(mesh: &Mesh, faces: usize) -> Result<(f64, Mesh), String> {
         .find(|(k, _)| k == "decimate_seconds")
         .and_then(|(_, v)| v.parse().ok())
         .ok_or("openmesh_peer printed no time")?;
-    let m = slicekit_core::io::read_mesh(&out).map_err(|e| e.to_string())?.mesh;
+    let m = slicekit_core::io::read_mesh(&out)
+        .map_err(|e| e.to_string())?
+        .mesh;
     let _ = std::fs::remove_file(&out);
     Ok((secs, m))
 }
 
 fn meshopt_run(mesh: &Mesh, faces: usize) -> (f64, Mesh) {
-    let pos: Vec<[f32; 3]> = mesh.positions.iter().map(|p| p.as_vec3().to_array()).collect();
+    let pos: Vec<[f32; 3]> = mesh
+        .positions
+        .iter()
+        .map(|p| p.as_vec3().to_array())
+        .collect();
     let idx: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
     let bytes: Vec<u8> = pos.iter().flatten().flat_map(|x| x.to_le_bytes()).collect();
     let (secs, out) = time(1, || {
         let Ok(adapter) = meshopt::VertexDataAdapter::new(&bytes, 12, 0) else {
             return Vec::new();
         };
-        meshopt::simplify(&idx, &adapter, faces * 3, 1.0, meshopt::SimplifyOptions::empty(), None)
+        meshopt::simplify(
+            &idx,
+            &adapter,
+            faces * 3,
+            1.0,
+            meshopt::SimplifyOptions::empty(),
+            None,
+        )
     });
     let tris: Vec<[u32; 3]> = out.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
     let m = Mesh {
@@ -102,7 +72,14 @@ fn meshopt_run(mesh: &Mesh, faces: usize) -> (f64, Mesh) {
     (secs, m)
 }
 
-pub fn run(meshes: &[PathBuf], ratio: f64, subdivide: u32, samples_n: usize, reps: usize, json_out: bool) -> CliResult {
+pub fn run(
+    meshes: &[PathBuf],
+    ratio: f64,
+    subdivide: u32,
+    samples_n: usize,
+    reps: usize,
+    json_out: bool,
+) -> CliResult {
     if !(ratio > 0.0 && ratio < 1.0) {
         return Err(format!("--ratio {ratio}: must be in (0, 1)").into());
     }
@@ -117,7 +94,11 @@ pub fn run(meshes: &[PathBuf], ratio: f64, subdivide: u32, samples_n: usize, rep
     }
     for path in meshes {
         let base = crate::input::load(path)?.mesh;
-        let mut variants = vec![(path.file_name().map_or("?".into(), |n| n.to_string_lossy().to_string()), base.clone())];
+        let mut variants = vec![(
+            path.file_name()
+                .map_or("?".into(), |n| n.to_string_lossy().to_string()),
+            base.clone(),
+        )];
         let mut m = base;
         for level in 1..=subdivide {
             m = shapes::subdivide_midpoint(&m);
@@ -133,7 +114,14 @@ pub fn run(meshes: &[PathBuf], ratio: f64, subdivide: u32, samples_n: usize, rep
     Ok(())
 }
 
-fn bench_one(name: &str, mesh: &Mesh, ratio: f64, samples_n: usize, reps: usize, json_out: bool) -> CliResult<serde_json::Value> {
+fn bench_one(
+    name: &str,
+    mesh: &Mesh,
+    ratio: f64,
+    samples_n: usize,
+    reps: usize,
+    json_out: bool,
+) -> CliResult<serde_json::Value> {
     let target = ((mesh.n_faces() as f64 * ratio).round() as usize).max(4);
     let topo = Topology::new(mesh);
     let input = Input::new(mesh, &topo);
@@ -162,8 +150,14 @@ fn bench_one(name: &str, mesh: &Mesh, ratio: f64, samples_n: usize, reps: usize,
         let (om_s, om_d, om_max) = match &om_row.get("seconds") {
             Some(_) => (
                 format!("{:.3}", om_row["seconds"].as_f64().unwrap_or(f64::NAN)),
-                format!("{:.2}", rel(om_row["mean_distance"].as_f64().unwrap_or(f64::NAN))),
-                format!("{:.1}", rel(om_row["max_distance"].as_f64().unwrap_or(f64::NAN))),
+                format!(
+                    "{:.2}",
+                    rel(om_row["mean_distance"].as_f64().unwrap_or(f64::NAN))
+                ),
+                format!(
+                    "{:.1}",
+                    rel(om_row["max_distance"].as_f64().unwrap_or(f64::NAN))
+                ),
             ),
             None => ("n/a".into(), "n/a".into(), "".into()),
         };

@@ -111,7 +111,11 @@ pub fn run(a: DemoArgs) -> CliResult {
 
 /// The 8 % QEM mesh, unweighted and with the front 20 % of the vertices
 /// (along x) weighted ω = 3 (exact schedule); region faces drawn red.
-fn simplify_demo(mesh: &slicekit_core::Mesh, topo: &Topology, dir: &std::path::Path) -> CliResult<serde_json::Value> {
+fn simplify_demo(
+    mesh: &slicekit_core::Mesh,
+    topo: &Topology,
+    dir: &std::path::Path,
+) -> CliResult<serde_json::Value> {
     use slicekit_core::simplify::{self, Input, Params, Schedule};
     let input = Input::new(mesh, topo);
     let params = Params::default();
@@ -121,21 +125,57 @@ fn simplify_demo(mesh: &slicekit_core::Mesh, topo: &Topology, dir: &std::path::P
     let cut = xs[xs.len() * 4 / 5];
     let region: Vec<bool> = mesh.positions.iter().map(|p| p.x >= cut).collect();
     let target = mesh.n_faces() / 12;
-    let (weighted, info) = simplify::uniform(&input, &params, &base, &region, 3.0, Schedule::Exact { faces: target }, None)?;
+    let (weighted, info) = simplify::uniform(
+        &input,
+        &params,
+        &base,
+        &region,
+        3.0,
+        Schedule::Exact { faces: target },
+        None,
+    )?;
     let plain = base.extract(base.steps_for_faces(target));
     let heavy = weighted.extract(weighted.len());
     let mut report = Vec::new();
-    for (name, ex) in [("triceratops_simplified", &plain), ("triceratops_simplified_weighted", &heavy)] {
+    for (name, ex) in [
+        ("triceratops_simplified", &plain),
+        ("triceratops_simplified_weighted", &heavy),
+    ] {
         let in_r: Vec<bool> = ex.orig_id.iter().map(|&v| region[v as usize]).collect();
-        let red: Vec<f64> = ex.mesh.triangles.iter().map(|t| if t.iter().all(|&v| in_r[v as usize]) { 220.0 } else { 170.0 }).collect();
-        let other: Vec<f64> = red.iter().map(|&r| if r > 200.0 { 60.0 } else { 170.0 }).collect();
+        let red: Vec<f64> = ex
+            .mesh
+            .triangles
+            .iter()
+            .map(|t| {
+                if t.iter().all(|&v| in_r[v as usize]) {
+                    220.0
+                } else {
+                    170.0
+                }
+            })
+            .collect();
+        let other: Vec<f64> = red
+            .iter()
+            .map(|&r| if r > 200.0 { 60.0 } else { 170.0 })
+            .collect();
         let mut attrs = Attributes::default();
         attrs.face.push(Property::new("red", ScalarType::U8, red));
-        attrs.face.push(Property::new("green", ScalarType::U8, other.clone()));
-        attrs.face.push(Property::new("blue", ScalarType::U8, other));
-        attrs.vertex.push(Property::new("orig_id", ScalarType::I32, ex.orig_id.iter().map(|&v| v as f64).collect()));
+        attrs
+            .face
+            .push(Property::new("green", ScalarType::U8, other.clone()));
+        attrs
+            .face
+            .push(Property::new("blue", ScalarType::U8, other));
+        attrs.vertex.push(Property::new(
+            "orig_id",
+            ScalarType::I32,
+            ex.orig_id.iter().map(|&v| v as f64).collect(),
+        ));
         io::write_mesh(&dir.join(format!("{name}.ply")), &ex.mesh, &attrs)?;
-        io::write_atomic(&dir.join(format!("{name}.png")), &render_png(&ex.mesh, &attrs, 700, None)?)?;
+        io::write_atomic(
+            &dir.join(format!("{name}.png")),
+            &render_png(&ex.mesh, &attrs, 700, None)?,
+        )?;
         report.push(json!({"file": dir.join(format!("{name}.ply")), "faces": ex.mesh.n_faces(), "vertices": ex.mesh.n_vertices(),
             "region_vertices": in_r.iter().filter(|&&r| r).count()}));
     }

@@ -92,9 +92,9 @@ fn read_numbers(path: &Path) -> CliResult<Vec<f64>> {
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
         .map(|(i, l)| {
-            l.trim()
-                .parse::<f64>()
-                .map_err(|_| format!("{}:{}: not a number: {:?}", path.display(), i + 1, l.trim()).into())
+            l.trim().parse::<f64>().map_err(|_| {
+                format!("{}:{}: not a number: {:?}", path.display(), i + 1, l.trim()).into()
+            })
         })
         .collect()
 }
@@ -104,7 +104,11 @@ pub fn read_indices(path: &Path, nv: usize) -> CliResult<Vec<u32>> {
     let mut out = Vec::new();
     for x in read_numbers(path)? {
         if x.fract() != 0.0 || x < 0.0 || x >= nv as f64 {
-            return Err(format!("{}: vertex index {x} out of range (mesh has {nv} vertices)", path.display()).into());
+            return Err(format!(
+                "{}: vertex index {x} out of range (mesh has {nv} vertices)",
+                path.display()
+            )
+            .into());
         }
         out.push(x as u32);
     }
@@ -116,7 +120,13 @@ fn uvs(attrs: &Attributes, nv: usize) -> Option<Vec<f64>> {
     for (a, b) in [("u", "v"), ("s", "t"), ("texture_u", "texture_v")] {
         if let (Some(u), Some(v)) = (attrs.vertex_property(a), attrs.vertex_property(b)) {
             if u.values.len() == nv && v.values.len() == nv {
-                return Some(u.values.iter().zip(&v.values).flat_map(|(&x, &y)| [x, y]).collect());
+                return Some(
+                    u.values
+                        .iter()
+                        .zip(&v.values)
+                        .flat_map(|(&x, &y)| [x, y])
+                        .collect(),
+                );
             }
         }
     }
@@ -173,7 +183,9 @@ pub fn run(a: SimplifyArgs) -> CliResult {
         Some(p) => {
             let w = read_numbers(p)?;
             if w.len() != nv {
-                return Err(format!("{}: {} weights for {nv} vertices", p.display(), w.len()).into());
+                return Err(
+                    format!("{}: {} weights for {nv} vertices", p.display(), w.len()).into(),
+                );
             }
             Some(w)
         }
@@ -183,7 +195,11 @@ pub fn run(a: SimplifyArgs) -> CliResult {
         Some(p) => Some(read_indices(p, nv)?),
         None => None,
     };
-    let scheme = a.scheme.unwrap_or(if weights.is_some() { SchemeArg::Nonuniform } else { SchemeArg::Uniform });
+    let scheme = a.scheme.unwrap_or(if weights.is_some() {
+        SchemeArg::Nonuniform
+    } else {
+        SchemeArg::Uniform
+    });
     if a.omega.is_some() && region.is_none() {
         return Err("--omega needs --region".into());
     }
@@ -220,7 +236,9 @@ pub fn run(a: SimplifyArgs) -> CliResult {
         }
         (Some(w), SchemeArg::Nonuniform) => {
             let base = build("base")?;
-            let s = with_bar("weighted", |p| simplify::nonuniform(&input, &params, &base, w, p))?;
+            let s = with_bar("weighted", |p| {
+                simplify::nonuniform(&input, &params, &base, w, p)
+            })?;
             let k = s.steps_for_faces(target);
             (s, k)
         }
@@ -232,7 +250,9 @@ pub fn run(a: SimplifyArgs) -> CliResult {
                 ScheduleArg::All => Schedule::AllResolutions,
             };
             let om = a.omega.unwrap_or(1.0);
-            let (s, ui) = with_bar("weighted", |p| simplify::uniform(&input, &params, &base, r, om, schedule, p))?;
+            let (s, ui) = with_bar("weighted", |p| {
+                simplify::uniform(&input, &params, &base, r, om, schedule, p)
+            })?;
             info = serde_json::to_value(&ui)?;
             let k = s.steps_for_faces(target);
             (s, k)
@@ -249,12 +269,20 @@ pub fn run(a: SimplifyArgs) -> CliResult {
         }
     };
     let total_s = t0.elapsed().as_secs_f64();
-    write(&a.output, &ex.mesh, &ex.orig_id, &ex.attributes, uv.is_some())?;
+    write(
+        &a.output,
+        &ex.mesh,
+        &ex.orig_id,
+        &ex.attributes,
+        uv.is_some(),
+    )?;
     if let Some(p) = &a.save_pm {
         io::write_atomic(p, &seq.to_bytes())?;
     }
     if a.json {
-        let in_region = region.as_ref().map(|r| ex.orig_id.iter().filter(|&&v| r[v as usize]).count());
+        let in_region = region
+            .as_ref()
+            .map(|r| ex.orig_id.iter().filter(|&&v| r[v as usize]).count());
         print_json(&json!({
             "faces": ex.mesh.n_faces(),
             "vertices": ex.mesh.n_vertices(),
@@ -280,8 +308,16 @@ fn write(path: &Path, mesh: &Mesh, orig_id: &[u32], attributes: &[f64], has_uv: 
             orig_id.iter().map(|&v| v as f64).collect(),
         ));
         if has_uv && attributes.len() == 2 * mesh.n_vertices() {
-            attrs.vertex.push(Property::new("u", ScalarType::F32, attributes.iter().step_by(2).copied().collect()));
-            attrs.vertex.push(Property::new("v", ScalarType::F32, attributes.iter().skip(1).step_by(2).copied().collect()));
+            attrs.vertex.push(Property::new(
+                "u",
+                ScalarType::F32,
+                attributes.iter().step_by(2).copied().collect(),
+            ));
+            attrs.vertex.push(Property::new(
+                "v",
+                ScalarType::F32,
+                attributes.iter().skip(1).step_by(2).copied().collect(),
+            ));
         }
     }
     io::write_mesh(path, mesh, &attrs)?;
