@@ -11,16 +11,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 fn cgal_peer() -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/peers/cgal_peer");
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!(
-            "SKIP: {} not built (bash tests/peers/build.sh)",
-            p.display()
-        );
-        None
-    }
+    common::peer("cgal_peer")
 }
 
 fn spearman(x: &[f64], y: &[f64]) -> f64 {

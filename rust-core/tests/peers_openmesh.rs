@@ -15,16 +15,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 fn openmesh_peer() -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/peers/openmesh_peer");
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!(
-            "SKIP: {} not built (bash tests/peers/build.sh)",
-            p.display()
-        );
-        None
-    }
+    common::peer("openmesh_peer")
 }
 
 #[test]

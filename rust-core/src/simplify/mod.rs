@@ -303,14 +303,7 @@ pub fn build(
     params: &Params,
     progress: Option<Progress>,
 ) -> Result<Sequence, SimplifyError> {
-    run(
-        input,
-        params,
-        None,
-        Policy::Plain,
-        (usize::MAX, 0),
-        progress,
-    )
+    decimate(input, params, 0, progress)
 }
 
 /// A plain decimation that stops at `faces` faces (what a one-off
@@ -385,6 +378,15 @@ fn check_region(in_region: &[bool], nv: usize, omega: f64) -> Result<(), Simplif
     Ok(())
 }
 
+fn check_base(input: &Input, base: &Sequence) -> Result<(), SimplifyError> {
+    if base.n_vertices() != input.mesh.n_vertices() || base.faces != input.mesh.triangles {
+        return Err(SimplifyError::Params(
+            "the base sequence is of another mesh".into(),
+        ));
+    }
+    Ok(())
+}
+
 /// The uniform weighting scheme: region `in_region` weighted by `omega`,
 /// re-running the simplification of `base` (the unweighted sequence of the
 /// same input and metric) under the schedule.
@@ -398,11 +400,7 @@ pub fn uniform(
     progress: Option<Progress>,
 ) -> Result<(Sequence, UniformInfo), SimplifyError> {
     check_region(in_region, input.mesh.n_vertices(), omega)?;
-    if base.n_vertices() != input.mesh.n_vertices() || base.faces != input.mesh.triangles {
-        return Err(SimplifyError::Params(
-            "the base sequence is of another mesh".into(),
-        ));
-    }
+    check_base(input, base)?;
     let orders = weighting::uniform_orders(base, in_region, omega);
     let q = weighting::quota_from_orders(&orders, base.len());
     let region = in_region.iter().filter(|&&r| r).count();
@@ -453,11 +451,7 @@ pub fn nonuniform(
     progress: Option<Progress>,
 ) -> Result<Sequence, SimplifyError> {
     check_weights(weights, input.mesh.n_vertices())?;
-    if base.n_vertices() != input.mesh.n_vertices() || base.faces != input.mesh.triangles {
-        return Err(SimplifyError::Params(
-            "the base sequence is of another mesh".into(),
-        ));
-    }
+    check_base(input, base)?;
     let release = weighting::nonuniform_release(base, weights);
     run(
         input,

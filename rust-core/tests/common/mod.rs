@@ -27,3 +27,19 @@ pub fn temp_dir(name: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// A reference harness built by tests/peers/build.sh into target/peers/, if built.
+pub fn peer(name: &str) -> Option<PathBuf> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../target/peers")
+        .join(name);
+    if p.exists() {
+        Some(p)
+    } else {
+        eprintln!(
+            "SKIP: {} not built (bash tests/peers/build.sh)",
+            p.display()
+        );
+        None
+    }
+}
