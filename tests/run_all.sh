@@ -8,7 +8,7 @@ echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets -q -- -D warnings
-echo "== reference peers (CGAL)"
+echo "== reference peers (CGAL, OpenMesh)"
 bash tests/peers/build.sh
 echo "== cargo test"
 cargo test --workspace -- --show-output
