@@ -15,5 +15,6 @@ pub mod msp;
 pub mod sdf;
 pub mod segment;
 pub mod simplify;
+pub mod skeleton;
 
 pub use mesh::{Mesh, MeshError, Report, Topology};

@@ -1,0 +1,280 @@
+//! Branch removal by salience (Eq. 5.6), the branch decomposition, and the
+//! surface-vertex → node map.
+//!
+//! A branch is a chain from a tip (degree 1) to the first junction
+//! (degree ≥ 3). Its salience is
+//! `S(b) = Σ_x MSP(t(x)) / (r(x)³ (c_dev(t(x)) + 1)) · dx` with
+//! `r(x) = MSP(t(x))² / (8π² |x − t(x)|) + |x − t(x)|/2`, all lengths
+//! divided by `r_M` (half the bounding-box diagonal). Branches below the
+//! threshold are removed, least salient first, as long as their junction
+//! keeps at least two other edges; their surface vertices map to the
+//! junction. Rounds repeat until nothing is removed, so a higher threshold
+//! removes a superset: the level of detail is monotone.
+
+use crate::mesh::Vec3;
+use std::collections::HashSet;
+
+/// Eq. 5.6's inscribed-ball radius for a node at `x` with surface point `t`.
+pub fn ball_radius(msp: f64, x: Vec3, t: Vec3) -> f64 {
+    let d = x.distance(t).max(1e-12);
+    msp * msp / (8.0 * std::f64::consts::PI.powi(2) * d) + d / 2.0
+}
+
+pub struct Graph {
+    pub adj: Vec<HashSet<u32>>,
+    pub alive: Vec<bool>,
+}
+
+impl Graph {
+    pub fn new(n: usize, edges: &[(u32, u32)]) -> Graph {
+        let mut adj = vec![HashSet::new(); n];
+        for &(a, b) in edges {
+            adj[a as usize].insert(b);
+            adj[b as usize].insert(a);
+        }
+        Graph {
+            adj,
+            alive: vec![true; n],
+        }
+    }
+
+    pub fn degree(&self, v: u32) -> usize {
+        self.adj[v as usize].len()
+    }
+
+    /// From tip `t`, the chain up to (not including) the first node of degree
+    /// ≠ 2, and that node; `None` if the walk ends at another tip.
+    fn chain(&self, t: u32) -> Option<(Vec<u32>, u32)> {
+        let mut chain = vec![t];
+        let mut prev = u32::MAX;
+        let mut cur = t;
+        loop {
+            let next = self.adj[cur as usize].iter().copied().find(|&w| w != prev)?;
+            let d = self.degree(next);
+            if d >= 3 {
+                return Some((chain, next));
+            }
+            if d == 1 || next == t {
+                return None;
+            }
+            chain.push(next);
+            prev = cur;
+            cur = next;
+        }
+    }
+
+    fn remove_node(&mut self, v: u32) {
+        let nb: Vec<u32> = self.adj[v as usize].drain().collect();
+        for w in nb {
+            self.adj[w as usize].remove(&v);
+        }
+        self.alive[v as usize] = false;
+    }
+}
+
+/// Per-node inputs of the salience.
+pub struct Salience<'a> {
+    pub pos: &'a [Vec3],
+    pub surface: &'a [Vec3],
+    pub msp: &'a [f64],
+    pub dev: &'a [f64],
+    /// r_M: half the bounding-box diagonal.
+    pub scale: f64,
+}
+
+impl Salience<'_> {
+    /// Eq. 5.6 over a chain ending at `junction`.
+    pub fn of_chain(&self, chain: &[u32], junction: u32) -> f64 {
+        let n = |v: u32| v as usize;
+        let mut s = 0.0;
+        for (i, &v) in chain.iter().enumerate() {
+            let next = chain.get(i + 1).copied().unwrap_or(junction);
+            let dx = self.pos[n(v)].distance(self.pos[n(next)]) / self.scale;
+            let msp = self.msp[n(v)] / self.scale;
+            let r = ball_radius(self.msp[n(v)], self.pos[n(v)], self.surface[n(v)]) / self.scale;
+            s += msp / (r.powi(3) * (self.dev[n(v)] + 1.0)) * dx;
+        }
+        s
+    }
+}
+
+/// Removes branches with salience below `threshold`; returns, for every node,
+/// the node its surface vertex maps to (itself if kept).
+pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
+    let n = g.adj.len();
+    let mut map: Vec<u32> = (0..n as u32).collect();
+    if threshold <= 0.0 {
+        return map;
+    }
+    loop {
+        let mut cands: Vec<(f64, Vec<u32>, u32)> = (0..n as u32)
+            .filter(|&v| g.alive[v as usize] && g.degree(v) == 1)
+            .filter_map(|t| g.chain(t))
+            .map(|(c, j)| (sal.of_chain(&c, j), c, j))
+            .filter(|x| x.0 < threshold)
+            .collect();
+        if cands.is_empty() {
+            break;
+        }
+        cands.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1[0].cmp(&b.1[0])));
+        let mut removed = 0;
+        for (_, chain, j) in cands {
+            // Still a branch of a junction with two other edges?
+            if g.degree(j) < 3 || !chain.iter().all(|&v| g.alive[v as usize]) {
+                continue;
+            }
+            if !g.adj[j as usize].contains(chain.last().copied().as_ref().unwrap_or(&u32::MAX)) {
+                continue;
+            }
+            for &v in &chain {
+                g.remove_node(v);
+                map[v as usize] = j;
+            }
+            removed += 1;
+        }
+        if removed == 0 {
+            break;
+        }
+    }
+    // Resolve chains of maps to live nodes.
+    for v in 0..n {
+        let mut x = map[v];
+        while !g.alive[x as usize] {
+            x = map[x as usize];
+        }
+        map[v] = x;
+    }
+    map
+}
+
+/// Chains between nodes of degree ≠ 2 (junction–junction, junction–tip);
+/// a cycle with no such node is one branch.
+pub fn decompose(g: &Graph) -> Vec<Vec<u32>> {
+    let n = g.adj.len();
+    let mut used: HashSet<(u32, u32)> = HashSet::new();
+    let mut out = Vec::new();
+    let nb_sorted = |v: u32| -> Vec<u32> {
+        let mut x: Vec<u32> = g.adj[v as usize].iter().copied().collect();
+        x.sort_unstable();
+        x
+    };
+    for v in 0..n as u32 {
+        if !g.alive[v as usize] || g.degree(v) == 2 || g.degree(v) == 0 {
+            continue;
+        }
+        for w in nb_sorted(v) {
+            if used.contains(&(v, w)) {
+                continue;
+            }
+            let mut chain = vec![v];
+            let (mut prev, mut cur) = (v, w);
+            loop {
+                used.insert((prev, cur));
+                used.insert((cur, prev));
+                chain.push(cur);
+                if g.degree(cur) != 2 {
+                    break;
+                }
+                let next = g.adj[cur as usize].iter().copied().find(|&x| x != prev);
+                match next {
+                    Some(x) => {
+                        prev = cur;
+                        cur = x;
+                    }
+                    None => break,
+                }
+            }
+            out.push(chain);
+        }
+    }
+    // Pure cycles.
+    for v in 0..n as u32 {
+        if !g.alive[v as usize] || g.degree(v) != 2 {
+            continue;
+        }
+        let w = nb_sorted(v)[0];
+        if used.contains(&(v, w)) {
+            continue;
+        }
+        let mut chain = vec![v];
+        let (mut prev, mut cur) = (v, w);
+        while cur != v {
+            used.insert((prev, cur));
+            used.insert((cur, prev));
+            chain.push(cur);
+            let next = g.adj[cur as usize].iter().copied().find(|&x| x != prev).unwrap_or(v);
+            prev = cur;
+            cur = next;
+        }
+        used.insert((prev, cur));
+        used.insert((cur, prev));
+        chain.push(v);
+        out.push(chain);
+    }
+    out
+}
+
+/// Makes every node's mapped surface vertices connected on the surface:
+/// a piece not containing the node's own vertex moves to the node of a
+/// surface neighbour outside it. `map[v]` = node of surface vertex v.
+pub fn connect_regions(map: &mut [u32], surface_adj: &[Vec<u32>]) {
+    for _round in 0..32 {
+        let mut changed = false;
+        let n = map.len();
+        let mut comp = vec![u32::MAX; n];
+        let mut pieces: Vec<(u32, Vec<u32>)> = Vec::new();
+        for s in 0..n {
+            if comp[s] != u32::MAX {
+                continue;
+            }
+            let node = map[s];
+            let id = pieces.len() as u32;
+            let mut stack = vec![s as u32];
+            comp[s] = id;
+            let mut verts = Vec::new();
+            while let Some(v) = stack.pop() {
+                verts.push(v);
+                for &w in &surface_adj[v as usize] {
+                    if comp[w as usize] == u32::MAX && map[w as usize] == node {
+                        comp[w as usize] = id;
+                        stack.push(w);
+                    }
+                }
+            }
+            pieces.push((node, verts));
+        }
+        for (node, verts) in &pieces {
+            // The node's own vertex anchors its region (nodes are surface vertices).
+            if verts.contains(node) {
+                continue;
+            }
+            // Is there a piece with this node that contains the node's vertex?
+            if map[*node as usize] != *node {
+                // the node's own vertex is mapped elsewhere: the largest piece stays
+                let biggest = pieces
+                    .iter()
+                    .filter(|(m, _)| m == node)
+                    .max_by_key(|(_, v)| (v.len(), std::cmp::Reverse(v[0])))
+                    .map(|(_, v)| v[0]);
+                if biggest == Some(verts[0]) {
+                    continue;
+                }
+            }
+            let outside = verts
+                .iter()
+                .flat_map(|&v| surface_adj[v as usize].iter().copied())
+                .filter(|&w| map[w as usize] != *node)
+                .map(|w| map[w as usize])
+                .min();
+            if let Some(target) = outside {
+                for &v in verts {
+                    map[v as usize] = target;
+                }
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+}

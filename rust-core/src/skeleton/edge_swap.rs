@@ -1,0 +1,421 @@
+//! Degeneration of the shrunk mesh to a 1-D graph by greedy, homotopy-guarded
+//! edge swaps (skeleton_degeneration.md §2, the validated rule set; thesis
+//! §5.2.2–5.2.4).
+//!
+//! The rules. A swap of edge ab needs exactly two triangles abc, abd on it,
+//! c ≠ d, and cd never removed before (not tabu). It is
+//! - a FLIP when cd is not an edge: abc, abd, ab → cd, acd, bcd, with
+//!   `w(cd) = w(ca) ⊕ w(ad)` (a homotopy equivalence);
+//! - a PEEL when cd exists and exactly one of acd / bcd exists, say xcd, and
+//!   one of xc / xd has no other triangle: abc, abd, xcd, ab and that edge go,
+//!   ycd appears (swap, then cancel the pillow; homotopy equivalence);
+//! - a CUT when cd exists, neither acd nor bcd exists, the loop a–c–d has a
+//!   nonzero word `s` with no solid bit (`s & A = 0`: it dies in the solid)
+//!   and more than g classes are alive: the class is killed in every word,
+//!   then the swap is made (b1 − 1, at most g times);
+//! - anything else is illegal (it would create a bubble, kill a handle
+//!   cycle, or leave a pillow with no free edge).
+//! We use the "puncture first" variant: one input triangle is deleted before
+//! the loop (b2: 1 → 0), so no PUNCTURE or DELETE is ever needed. When no
+//! swap is legal a triangle with a free edge is collapsed through it.
+//!
+//! Why it terminates: every move removes at least one edge, which becomes
+//! tabu; only FLIP creates an edge, and only one that never existed. So the
+//! number of moves is at most C(V, 2) + 1. Every vertex is kept, and the
+//! result has cycle rank g with the handle (not tube) cycles surviving.
+//!
+//! Priority: the highest cost C(e) of Eq. 5.3 first, PEEL/CUT ahead of FLIP
+//! (tiering, which halves the step count in the prototype). After each swap
+//! the new edge's end vertices are smoothed towards the swapped edge
+//! (Eq. 5.4–5.5).
+
+use super::complex::{key, unkey, Complex};
+use super::SkeletonError;
+use crate::mesh::Vec3;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Move {
+    Flip,
+    /// The endpoint whose triangle with cd exists.
+    Peel { x: u32 },
+    Cut { s: u64 },
+}
+
+/// Counts of what the loop did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Stats {
+    pub steps: usize,
+    pub flips: usize,
+    pub peels: usize,
+    pub cuts: usize,
+    pub collapses: usize,
+    pub punctures: usize,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    tier: u8,
+    cost: f64,
+    edge: u64,
+    version: u32,
+}
+impl PartialEq for Entry {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == Ordering::Equal
+    }
+}
+impl Eq for Entry {}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Entry {
+    fn cmp(&self, o: &Self) -> Ordering {
+        self.tier
+            .cmp(&o.tier)
+            .then(self.cost.total_cmp(&o.cost))
+            .then(o.edge.cmp(&self.edge))
+    }
+}
+
+/// Per-vertex inputs of the cost and the smoothing.
+pub struct Inputs<'a> {
+    /// Slice-deviation error c_dev per vertex (radians).
+    pub dev: &'a [f64],
+    /// Smooth after each swap (Eq. 5.4–5.5).
+    pub smoothing: bool,
+    /// Run an exact Betti check every this many steps (0 = never; tests).
+    pub check_every: usize,
+}
+
+pub struct Degenerator<'a> {
+    pub c: Complex,
+    genus: usize,
+    solid: u64,
+    alive_bits: usize,
+    inputs: Inputs<'a>,
+    e_max: f64,
+    versions: std::collections::HashMap<u64, u32>,
+    heap: BinaryHeap<Entry>,
+    pub stats: Stats,
+}
+
+fn third(t: [u32; 3], a: u32, b: u32) -> u32 {
+    t.into_iter().find(|&v| v != a && v != b).unwrap_or(u32::MAX)
+}
+
+fn seg_dist(p: Vec3, a: Vec3, b: Vec3) -> f64 {
+    let ab = b - a;
+    let l2 = ab.length_squared();
+    let t = if l2 > 0.0 { ((p - a).dot(ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    p.distance(a + ab * t)
+}
+
+fn area(a: Vec3, b: Vec3, c: Vec3) -> f64 {
+    0.5 * (b - a).cross(c - a).length()
+}
+
+impl<'a> Degenerator<'a> {
+    pub fn new(c: Complex, genus: usize, solid: u64, inputs: Inputs<'a>) -> Self {
+        let e_max = c
+            .edges()
+            .iter()
+            .map(|&(a, b)| c.pos[a as usize].distance(c.pos[b as usize]))
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
+        Degenerator {
+            c,
+            genus,
+            solid,
+            alive_bits: 2 * genus,
+            inputs,
+            e_max,
+            versions: Default::default(),
+            heap: BinaryHeap::new(),
+            stats: Stats::default(),
+        }
+    }
+
+    /// The swap's apexes c, d, if ab is a swap candidate at all.
+    fn apexes(&self, a: u32, b: u32) -> Option<(u32, u32, u32, u32)> {
+        let ts = self.c.edge_tris(a, b);
+        if ts.len() != 2 {
+            return None;
+        }
+        let (t1, t2) = (ts[0], ts[1]);
+        let c = third(self.c.tri(t1), a, b);
+        let d = third(self.c.tri(t2), a, b);
+        if c == d || self.c.tabu.contains(&key(c, d)) {
+            return None;
+        }
+        Some((c, d, t1, t2))
+    }
+
+    pub fn classify(&self, a: u32, b: u32) -> Option<Move> {
+        let (c, d, _, _) = self.apexes(a, b)?;
+        if !self.c.has_edge(c, d) {
+            return Some(Move::Flip);
+        }
+        let (acd, bcd) = (self.c.has_tri(a, c, d), self.c.has_tri(b, c, d));
+        match (acd, bcd) {
+            (true, true) => None,
+            (true, false) | (false, true) => {
+                let x = if acd { a } else { b };
+                let free = |y: u32| self.c.edge_tris(x, y).len() == 2;
+                (free(c) || free(d)).then_some(Move::Peel { x })
+            }
+            (false, false) => {
+                let s = self.c.word(a, c) ^ self.c.word(c, d) ^ self.c.word(a, d);
+                (s != 0 && s & self.solid == 0 && self.alive_bits > self.genus).then_some(Move::Cut { s })
+            }
+        }
+    }
+
+    fn sparseness(&self, v: u32) -> f64 {
+        let ts = self.c.vertex_tris(v);
+        if ts.is_empty() {
+            return 0.0;
+        }
+        let p = self.c.pos[v as usize];
+        let s: f64 = ts
+            .iter()
+            .map(|&t| {
+                let tr = self.c.tri(t);
+                let o: Vec<u32> = tr.into_iter().filter(|&w| w != v).collect();
+                seg_dist(p, self.c.pos[o[0] as usize], self.c.pos[o[1] as usize])
+            })
+            .sum();
+        s / ts.len() as f64
+    }
+
+    fn protrusion(&self, v: u32) -> f64 {
+        let ts = self.c.vertex_tris(v);
+        let mut nb: Vec<u32> = ts.iter().flat_map(|&t| self.c.tri(t)).filter(|&w| w != v).collect();
+        nb.sort_unstable();
+        nb.dedup();
+        if nb.is_empty() {
+            return 0.0;
+        }
+        let mean = nb.iter().map(|&w| self.c.pos[w as usize]).sum::<Vec3>() / nb.len() as f64;
+        self.c.pos[v as usize].distance(mean)
+    }
+
+    /// Eq. 5.3: `C(e) = c_dev(e)/π + (c_s(e) + c_p(e) + c_A(e)) / (3·|e_max|)`.
+    fn cost(&self, a: u32, b: u32, c: u32, d: u32) -> f64 {
+        let p = |v: u32| self.c.pos[v as usize];
+        let dev = 0.5 * (self.inputs.dev[a as usize] + self.inputs.dev[b as usize]);
+        let cs = 0.5 * (self.sparseness(a) + self.sparseness(b));
+        let cp = 0.5 * (self.protrusion(a) + self.protrusion(b));
+        let ca = (area(p(a), p(b), p(c)) + area(p(a), p(b), p(d)) - area(p(a), p(c), p(d)) - area(p(b), p(c), p(d))).abs();
+        dev / std::f64::consts::PI + (cs + cp + ca) / (3.0 * self.e_max)
+    }
+
+    fn push(&mut self, a: u32, b: u32) {
+        let k = key(a, b);
+        let Some((c, d, _, _)) = self.apexes(a, b) else { return };
+        let Some(m) = self.classify(a, b) else { return };
+        let tier = if matches!(m, Move::Flip) { 0 } else { 1 };
+        let cost = self.cost(a, b, c, d);
+        let v = self.versions.entry(k).or_insert(0);
+        *v = v.wrapping_add(1);
+        self.heap.push(Entry {
+            tier,
+            cost,
+            edge: k,
+            version: *v,
+        });
+    }
+
+    /// Re-examines every edge of every triangle at the given vertices.
+    fn dirty(&mut self, vs: &[u32]) {
+        let mut edges = Vec::new();
+        for &v in vs {
+            for &t in self.c.vertex_tris(v) {
+                let tr = self.c.tri(t);
+                for i in 0..3 {
+                    edges.push(key(tr[i], tr[(i + 1) % 3]));
+                }
+            }
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        for k in edges {
+            let (a, b) = unkey(k);
+            self.push(a, b);
+        }
+    }
+
+    fn push_all(&mut self) {
+        for (a, b) in self.c.edges() {
+            self.push(a, b);
+        }
+    }
+
+    /// Eq. 5.4–5.5: c and d move towards the weighted point v' of ab.
+    fn smooth(&mut self, a: u32, b: u32, c: u32, d: u32) {
+        const EPS: f64 = 1e-3;
+        let dev = |v: u32| self.inputs.dev[v as usize] + EPS;
+        let (da, db) = (dev(a), dev(b));
+        let (pa, pb) = (self.c.pos[a as usize], self.c.pos[b as usize]);
+        let vp = (pa * db + pb * da) / (da + db);
+        let dvp = 2.0 * da * db / (da + db);
+        for t in [c, d] {
+            let dt = dev(t);
+            let pt = self.c.pos[t as usize];
+            self.c.pos[t as usize] = (vp * dt + pt * dvp) / (dvp + dt);
+        }
+    }
+
+    fn apply(&mut self, a: u32, b: u32, m: Move) {
+        let Some((c, d, t1, t2)) = self.apexes(a, b) else { return };
+        match m {
+            Move::Flip => {
+                let w = self.c.word(c, a) ^ self.c.word(a, d);
+                self.c.remove_tri(t1);
+                self.c.remove_tri(t2);
+                self.c.remove_edge(a, b);
+                self.c.add_edge(c, d, w);
+                self.c.add_tri(a, c, d);
+                self.c.add_tri(b, c, d);
+                self.stats.flips += 1;
+            }
+            Move::Peel { x } => {
+                let y = if x == a { b } else { a };
+                self.c.remove_tri(t1);
+                self.c.remove_tri(t2);
+                self.c.remove_edge(a, b);
+                self.c.remove_tri_by_corners(x, c, d);
+                self.c.add_tri(y, c, d);
+                // Drop the longer of xc / xd that no triangle uses now.
+                let free: Vec<u32> = [c, d].into_iter().filter(|&z| self.c.edge_tris(x, z).is_empty()).collect();
+                let len = |z: u32| self.c.pos[x as usize].distance(self.c.pos[z as usize]);
+                if let Some(&z) = free.iter().max_by(|&&p, &&q| len(p).total_cmp(&len(q)).then(p.cmp(&q))) {
+                    self.c.remove_edge(x, z);
+                }
+                self.stats.peels += 1;
+            }
+            Move::Cut { s } => {
+                let j = s.trailing_zeros();
+                for w in self.c.words.values_mut() {
+                    if *w >> j & 1 == 1 {
+                        *w ^= s;
+                    }
+                }
+                self.alive_bits -= 1;
+                self.c.remove_tri(t1);
+                self.c.remove_tri(t2);
+                self.c.remove_edge(a, b);
+                self.c.add_tri(a, c, d);
+                self.c.add_tri(b, c, d);
+                self.stats.cuts += 1;
+            }
+        }
+        if self.inputs.smoothing {
+            self.smooth(a, b, c, d);
+        }
+        self.stats.steps += 1;
+        if matches!(m, Move::Cut { .. }) {
+            self.push_all();
+        } else {
+            self.dirty(&[a, b, c, d]);
+        }
+    }
+
+    /// A triangle with a free edge, collapsed through its longest free edge.
+    fn collapse_free(&mut self) -> bool {
+        let mut best: Option<(f64, u32, u32, u32)> = None;
+        for (a, b) in self.c.edges() {
+            let ts = self.c.edge_tris(a, b);
+            if ts.len() == 1 {
+                let l = self.c.pos[a as usize].distance(self.c.pos[b as usize]);
+                if best.is_none_or(|x| l > x.0) {
+                    best = Some((l, a, b, ts[0]));
+                }
+            }
+        }
+        let Some((_, a, b, t)) = best else { return false };
+        let tr = self.c.tri(t);
+        self.c.remove_tri(t);
+        self.c.remove_edge(a, b);
+        self.stats.collapses += 1;
+        self.stats.steps += 1;
+        let mut vs = tr.to_vec();
+        vs.push(a);
+        self.dirty(&vs);
+        true
+    }
+
+    fn check(&self) -> Result<(), SkeletonError> {
+        let (b0, b1, b2) = self.c.betti();
+        if b0 != 1 || b1 != self.alive_bits || b2 != 0 {
+            return Err(SkeletonError::Internal(format!(
+                "homology check failed after step {}: (b0, b1, b2) = ({b0}, {b1}, {b2}), expected (1, {}, 0)",
+                self.stats.steps, self.alive_bits
+            )));
+        }
+        Ok(())
+    }
+
+    /// Runs to a graph. `max_steps` guards against pathological inputs.
+    pub fn run(&mut self, max_steps: usize, progress: &mut dyn FnMut(usize) -> bool) -> Result<(), SkeletonError> {
+        // Puncture first: delete the largest triangle.
+        let first = self
+            .c
+            .triangles()
+            .iter()
+            .map(|t| {
+                let p = |v: u32| self.c.pos[v as usize];
+                (area(p(t[0]), p(t[1]), p(t[2])), *t)
+            })
+            .max_by(|x, y| x.0.total_cmp(&y.0))
+            .map(|x| x.1);
+        if let Some(t) = first {
+            self.c.remove_tri_by_corners(t[0], t[1], t[2]);
+            self.stats.punctures = 1;
+        }
+        self.push_all();
+        while self.c.n_tris > 0 {
+            if self.stats.steps >= max_steps {
+                return Err(SkeletonError::Internal(format!("no convergence after {max_steps} steps")));
+            }
+            if self.stats.steps % 1024 == 0 && !progress(self.stats.steps) {
+                return Err(SkeletonError::Cancelled);
+            }
+            let mut moved = false;
+            while let Some(e) = self.heap.pop() {
+                if self.versions.get(&e.edge) != Some(&e.version) {
+                    continue;
+                }
+                let (a, b) = unkey(e.edge);
+                let Some(m) = self.classify(a, b) else { continue };
+                let tier = if matches!(m, Move::Flip) { 0 } else { 1 };
+                if tier != e.tier {
+                    self.push(a, b);
+                    continue;
+                }
+                self.apply(a, b, m);
+                moved = true;
+                break;
+            }
+            if !moved {
+                self.push_all();
+                if self.heap.is_empty() && !self.collapse_free() {
+                    return Err(SkeletonError::Internal(format!(
+                        "stuck with {} triangles and no legal move",
+                        self.c.n_tris
+                    )));
+                }
+            }
+            if self.inputs.check_every > 0 && self.stats.steps % self.inputs.check_every == 0 {
+                self.check()?;
+            }
+        }
+        if self.inputs.check_every > 0 {
+            self.check()?;
+        }
+        Ok(())
+    }
+}

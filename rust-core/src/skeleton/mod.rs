@@ -1,0 +1,238 @@
+//! Curve skeletons by greedy edge-swap degeneration (thesis Ch. 5,
+//! METHOD.md §3, skeleton_degeneration.md).
+//!
+//! 1. Shrink: every vertex moves to the area centroid of its (unrefined) MSP
+//!    slice; connectivity is kept.
+//! 2. Degenerate the shrunk mesh to a graph by homotopy-guarded edge swaps,
+//!    highest cost C(e) (Eq. 5.3) first, smoothing after each swap (Eq. 5.4–5.5);
+//!    see [`edge_swap`] for the rules and why the loop terminates. Every
+//!    vertex survives: the graph is dense, and its cycle rank is the genus.
+//! 3. Remove branches whose salience (Eq. 5.6) is below the one user
+//!    threshold ([`branches`]); their surface vertices map to the junction.
+//!
+//! Each connected component is skeletonised on its own.
+
+pub mod branches;
+pub mod cocycle;
+pub mod complex;
+pub mod edge_swap;
+
+use crate::mesh::{Mesh, MeshError, Topology, Vec3};
+use crate::msp;
+
+#[derive(Debug, thiserror::Error)]
+pub enum SkeletonError {
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    #[error("skeleton: {0}")]
+    Input(String),
+    #[error(transparent)]
+    Msp(#[from] msp::MspError),
+    #[error("skeleton: internal error: {0}")]
+    Internal(String),
+    #[error("cancelled")]
+    Cancelled,
+}
+
+/// Parameters, with documented defaults.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Params {
+    /// Salience threshold of branch removal (Eq. 5.6); 0 keeps every node.
+    /// Default 2000 (chosen on the articulated models, see README).
+    pub salience: f64,
+    /// Path smoothing after each swap (Eq. 5.4–5.5), default true.
+    pub smoothing: bool,
+    /// MSP slices (default 8).
+    pub slices: usize,
+    /// Exact homology check every this many steps (0 = off; for tests).
+    pub check_every: usize,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            salience: 2000.0,
+            smoothing: true,
+            slices: 8,
+            check_every: 0,
+        }
+    }
+}
+
+/// A skeleton node.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Node {
+    /// Position.
+    pub p: [f64; 3],
+    /// Radius: Eq. 5.6's inscribed-ball estimate.
+    pub r: f64,
+    /// The MSP of the node's surface vertex.
+    pub msp: f64,
+    /// The surface vertices mapped to this node.
+    #[serde(skip)]
+    pub vertices: Vec<u32>,
+    /// The surface vertex this node came from.
+    #[serde(skip)]
+    pub origin: u32,
+}
+
+/// The curve skeleton.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Skeleton {
+    pub nodes: Vec<Node>,
+    pub edges: Vec<[u32; 2]>,
+    /// For each surface vertex, its node.
+    pub vertex_to_node: Vec<u32>,
+    /// Junction–junction and junction–tip chains of node ids.
+    pub branches: Vec<Vec<u32>>,
+    #[serde(skip)]
+    pub stats: edge_swap::Stats,
+}
+
+/// Progress callback: fraction in [0, 1]; `false` cancels.
+pub type Progress<'a> = &'a (dyn Fn(f32) -> bool + Sync);
+
+/// The skeleton of a closed, manifold, consistently oriented mesh.
+pub fn skeletonize(mesh: &Mesh, topo: &Topology, params: &Params, progress: Option<Progress>) -> Result<Skeleton, SkeletonError> {
+    topo.require_closed_manifold()?;
+    if !topo.inconsistent_edges.is_empty() {
+        return Err(SkeletonError::Input(format!(
+            "{} orientation-inconsistent edges (the solid's inside is undefined)",
+            topo.inconsistent_edges.len()
+        )));
+    }
+    if !(params.salience.is_finite() && params.salience >= 0.0) {
+        return Err(SkeletonError::Input(format!("salience {} must be finite and ≥ 0", params.salience)));
+    }
+    let field = msp::compute(
+        mesh,
+        topo,
+        &msp::Params {
+            slices: params.slices,
+            ..Default::default()
+        },
+        None,
+    )?;
+    let nv = mesh.n_vertices();
+    let mspv: Vec<f64> = field.vertices.iter().map(|v| v.msp).collect();
+    let dev: Vec<f64> = field.vertices.iter().map(|v| v.dev).collect();
+    let shrunk: Vec<Vec3> = field.vertices.iter().map(|v| v.centroid).collect();
+    // Components.
+    let mut comp_faces: Vec<Vec<[u32; 3]>> = vec![Vec::new(); topo.n_components];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        comp_faces[topo.face_component[f] as usize].push(*t);
+    }
+    let mut final_pos = shrunk.clone();
+    let mut edges: Vec<(u32, u32)> = Vec::new();
+    let mut stats = edge_swap::Stats::default();
+    let total_v = nv.max(1) as f32;
+    let mut done_v = 0usize;
+    for faces in &comp_faces {
+        // Local indices.
+        let mut local = std::collections::HashMap::new();
+        let mut global = Vec::new();
+        for t in faces {
+            for &v in t {
+                local.entry(v).or_insert_with(|| {
+                    global.push(v);
+                    (global.len() - 1) as u32
+                });
+            }
+        }
+        let tris: Vec<[u32; 3]> = faces.iter().map(|t| t.map(|v| local[&v])).collect();
+        let sub = Mesh {
+            positions: global.iter().map(|&v| mesh.positions[v as usize]).collect(),
+            face_origin: (0..tris.len() as u32).collect(),
+            triangles: tris.clone(),
+        };
+        let st = Topology::new(&sub);
+        let cc = cocycle::compute(&sub, &st);
+        if cc.genus > 32 {
+            return Err(SkeletonError::Input(format!("genus {} is above the supported 32", cc.genus)));
+        }
+        let mut cx = complex::Complex::new(global.iter().map(|&v| shrunk[v as usize]).collect(), &tris);
+        cx.words = cc.words;
+        let ldev: Vec<f64> = global.iter().map(|&v| dev[v as usize]).collect();
+        let inputs = edge_swap::Inputs {
+            dev: &ldev,
+            smoothing: params.smoothing,
+            check_every: params.check_every,
+        };
+        let mut d = edge_swap::Degenerator::new(cx, cc.genus, cc.solid_mask, inputs);
+        let n_local = global.len();
+        let base = done_v;
+        let mut tick = |steps: usize| {
+            progress.is_none_or(|cb| cb(((base as f32 + (steps as f32 / 8.0).min(n_local as f32)) / total_v).min(1.0)))
+        };
+        d.run(200 * n_local + 1000, &mut tick)?;
+        done_v += n_local;
+        for (i, &g) in global.iter().enumerate() {
+            final_pos[g as usize] = d.c.pos[i];
+        }
+        for (a, b) in d.c.edges() {
+            edges.push((global[a as usize], global[b as usize]));
+        }
+        let s = d.stats;
+        stats.steps += s.steps;
+        stats.flips += s.flips;
+        stats.peels += s.peels;
+        stats.cuts += s.cuts;
+        stats.collapses += s.collapses;
+        stats.punctures += s.punctures;
+    }
+    // Branch removal.
+    let mut g = branches::Graph::new(nv, &edges);
+    let diag = crate::mesh::geometry::bbox_diagonal(mesh);
+    let sal = branches::Salience {
+        pos: &final_pos,
+        surface: &mesh.positions,
+        msp: &mspv,
+        dev: &dev,
+        scale: (diag / 2.0).max(f64::MIN_POSITIVE),
+    };
+    let mut map = branches::prune(&mut g, &sal, params.salience);
+    // Unreferenced vertices have no node of their own: they stay isolated nodes.
+    let mut surface_adj: Vec<Vec<u32>> = vec![Vec::new(); nv];
+    for &[a, b] in &topo.edges {
+        surface_adj[a as usize].push(b);
+        surface_adj[b as usize].push(a);
+    }
+    branches::connect_regions(&mut map, &surface_adj);
+    // Compact node ids.
+    let mut id = vec![u32::MAX; nv];
+    let mut nodes = Vec::new();
+    for v in 0..nv {
+        if g.alive[v] {
+            id[v] = nodes.len() as u32;
+            let p = final_pos[v];
+            nodes.push(Node {
+                p: p.to_array(),
+                r: branches::ball_radius(mspv[v], p, mesh.positions[v]),
+                msp: mspv[v],
+                vertices: Vec::new(),
+                origin: v as u32,
+            });
+        }
+    }
+    let vertex_to_node: Vec<u32> = map.iter().map(|&m| id[m as usize]).collect();
+    for (v, &n) in vertex_to_node.iter().enumerate() {
+        nodes[n as usize].vertices.push(v as u32);
+    }
+    let mut out_edges: Vec<[u32; 2]> = Vec::new();
+    for v in 0..nv as u32 {
+        for &w in &g.adj[v as usize] {
+            if v < w {
+                out_edges.push([id[v as usize], id[w as usize]]);
+            }
+        }
+    }
+    out_edges.sort_unstable();
+    let branches = branches::decompose(&g).into_iter().map(|c| c.into_iter().map(|v| id[v as usize]).collect()).collect();
+    Ok(Skeleton {
+        nodes,
+        edges: out_edges,
+        vertex_to_node,
+        branches,
+        stats,
+    })
+}
