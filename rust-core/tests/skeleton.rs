@@ -25,7 +25,10 @@ fn components(n: usize, edges: &[[u32; 2]]) -> usize {
         r
     }
     for e in edges {
-        let (a, b) = (find(&mut parent, e[0] as usize), find(&mut parent, e[1] as usize));
+        let (a, b) = (
+            find(&mut parent, e[0] as usize),
+            find(&mut parent, e[1] as usize),
+        );
         if a != b {
             parent[a] = b;
         }
@@ -59,16 +62,28 @@ fn check_mapping(m: &Mesh, s: &Skeleton) {
                 }
             }
         }
-        assert_eq!(seen.len(), set.len(), "node {n}: mapped region not connected");
+        assert_eq!(
+            seen.len(),
+            set.len(),
+            "node {n}: mapped region not connected"
+        );
     }
 }
 
 #[test]
 fn sphere_and_torus_with_homology_checked_after_every_step() {
-    let exact = Params { check_every: 1, salience: 0.0, ..Params::default() };
+    let exact = Params {
+        check_every: 1,
+        salience: 0.0,
+        ..Params::default()
+    };
     let sphere = shapes::icosphere(1.0, 2);
     let s = skel(&sphere, &exact);
-    assert_eq!(s.nodes.len(), sphere.n_vertices(), "without branch removal every vertex survives");
+    assert_eq!(
+        s.nodes.len(),
+        sphere.n_vertices(),
+        "without branch removal every vertex survives"
+    );
     assert_eq!(cycle_rank(&s), 0);
     assert_eq!(components(s.nodes.len(), &s.edges), 1);
     println!("icosphere(2): {:?}", s.stats);
@@ -76,4 +91,206 @@ fn sphere_and_torus_with_homology_checked_after_every_step() {
     let t = skel(&torus, &exact);
     assert_eq!(cycle_rank(&t), 1);
     println!("torus: {:?}", t.stats);
+}
+
+/// The signed angle from a to b about the z axis, in (−π, π].
+fn angle_about_z(a: glam::DVec3, b: glam::DVec3) -> f64 {
+    let mut d = b.y.atan2(b.x) - a.y.atan2(a.x);
+    while d > std::f64::consts::PI {
+        d -= std::f64::consts::TAU;
+    }
+    while d <= -std::f64::consts::PI {
+        d += std::f64::consts::TAU;
+    }
+    d
+}
+
+/// The one cycle of a graph with cycle rank 1, as node ids in order.
+fn the_cycle(s: &Skeleton) -> Vec<u32> {
+    let n = s.nodes.len();
+    let mut adj: Vec<HashSet<u32>> = vec![HashSet::new(); n];
+    for e in &s.edges {
+        adj[e[0] as usize].insert(e[1]);
+        adj[e[1] as usize].insert(e[0]);
+    }
+    // Strip tips until only the cycle is left.
+    let mut stack: Vec<u32> = (0..n as u32)
+        .filter(|&v| adj[v as usize].len() == 1)
+        .collect();
+    while let Some(v) = stack.pop() {
+        if let Some(&w) = adj[v as usize].iter().next() {
+            adj[v as usize].clear();
+            adj[w as usize].remove(&v);
+            if adj[w as usize].len() == 1 {
+                stack.push(w);
+            }
+        }
+    }
+    let start = (0..n as u32)
+        .find(|&v| adj[v as usize].len() == 2)
+        .expect("a cycle");
+    let mut cyc = vec![start];
+    let (mut prev, mut cur) = (start, *adj[start as usize].iter().next().unwrap());
+    while cur != start {
+        cyc.push(cur);
+        let next = *adj[cur as usize].iter().find(|&&x| x != prev).unwrap();
+        prev = cur;
+        cur = next;
+    }
+    cyc
+}
+
+#[test]
+fn tori_keep_the_cycle_around_the_hole() {
+    // Fat, thin and coarse tori about the z axis: the surviving cycle must
+    // wind once around the axis (a longitude), never around the tube.
+    for (big, small, nu, nv) in [
+        (2.0, 0.6, 24, 10),
+        (2.0, 0.25, 40, 12),
+        (1.5, 0.9, 16, 8),
+        (3.0, 0.5, 48, 8),
+    ] {
+        let m = shapes::torus(big, small, nu, nv);
+        for smoothing in [true, false] {
+            let p = Params {
+                check_every: 5,
+                salience: 0.0,
+                smoothing,
+                transport: Some(angle_about_z),
+                ..Params::default()
+            };
+            let s = skel(&m, &p);
+            assert_eq!(cycle_rank(&s), 1);
+            // The angle about z, carried along every flip: its sum over the
+            // cycle is 2π × the cycle's winding around the hole.
+            let cyc = the_cycle(&s);
+            let mut total = 0.0;
+            for i in 0..cyc.len() {
+                let (a, b) = (cyc[i], cyc[(i + 1) % cyc.len()]);
+                let k = s
+                    .edges
+                    .iter()
+                    .position(|e| *e == [a.min(b), a.max(b)])
+                    .unwrap();
+                total += if a < b {
+                    s.transported[k]
+                } else {
+                    -s.transported[k]
+                };
+            }
+            let w = total / std::f64::consts::TAU;
+            assert!(
+                (w.abs() - 1.0).abs() < 1e-6,
+                "torus {big}/{small} smoothing {smoothing}: winding {w}"
+            );
+            check_mapping(&m, &s);
+        }
+    }
+}
+
+#[test]
+fn real_meshes_give_connected_graphs_of_the_right_cycle_rank() {
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    for (name, genus) in [
+        ("models/cow_6k_libigl.off.gz", 0),
+        ("models/fertility_9k_libigl.off.gz", 4),
+        ("models/elk_vhacd.off.gz", 1),
+        ("models/neptune_30k_vmas.off.gz", 3),
+        ("psb/off/107.off", 4),
+        ("psb/off/361.off", 5),
+        ("models/octopus_14k_vmas.off.gz", 0),
+    ] {
+        let m = read_mesh(&dir.join(name)).unwrap().mesh;
+        let t0 = std::time::Instant::now();
+        let raw = skel(
+            &m,
+            &Params {
+                salience: 0.0,
+                ..Params::default()
+            },
+        );
+        let secs = t0.elapsed().as_secs_f64();
+        assert_eq!(
+            raw.nodes.len(),
+            m.n_vertices(),
+            "{name}: every vertex survives"
+        );
+        assert_eq!(components(raw.nodes.len(), &raw.edges), 1, "{name}");
+        assert_eq!(cycle_rank(&raw), genus, "{name}");
+        let s = skel(&m, &Params::default());
+        assert_eq!(components(s.nodes.len(), &s.edges), 1, "{name}");
+        assert_eq!(cycle_rank(&s), genus, "{name} after branch removal");
+        check_mapping(&m, &s);
+        println!(
+            "{name}: V {} → {} nodes ({:.1} %), {} branches, {:.1} steps/vertex ({} flips, {} peels, {} cuts, {} collapses), {secs:.2} s",
+            m.n_vertices(),
+            s.nodes.len(),
+            100.0 * s.nodes.len() as f64 / m.n_vertices() as f64,
+            s.branches.len(),
+            raw.stats.steps as f64 / m.n_vertices() as f64,
+            raw.stats.flips,
+            raw.stats.peels,
+            raw.stats.cuts,
+            raw.stats.collapses
+        );
+    }
+}
+
+#[test]
+fn higher_threshold_never_gives_more_branches() {
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    let m = read_mesh(&dir.join("models/cow_6k_libigl.off.gz"))
+        .unwrap()
+        .mesh;
+    let mut last = usize::MAX;
+    for sal in [0.0, 10.0, 100.0, 1000.0, 5000.0, 20000.0, 1e6] {
+        let s = skel(
+            &m,
+            &Params {
+                salience: sal,
+                ..Params::default()
+            },
+        );
+        let tips = tip_count(&s);
+        println!(
+            "cow salience {sal}: {} nodes, {tips} tips, {} branches",
+            s.nodes.len(),
+            s.branches.len()
+        );
+        assert!(tips <= last, "salience {sal}: {tips} tips after {last}");
+        last = tips;
+    }
+}
+
+fn tip_count(s: &Skeleton) -> usize {
+    let mut deg = vec![0; s.nodes.len()];
+    for e in &s.edges {
+        deg[e[0] as usize] += 1;
+        deg[e[1] as usize] += 1;
+    }
+    deg.iter().filter(|&&d| d == 1).count()
+}
+
+#[test]
+fn bad_input_is_refused() {
+    let m = shapes::icosphere(1.0, 1);
+    let mut open = m.clone();
+    open.triangles.pop();
+    open.face_origin.pop();
+    let t = Topology::new(&open);
+    assert!(skeleton::skeletonize(&open, &t, &Params::default(), None).is_err());
+    let t = Topology::new(&m);
+    let bad = Params {
+        salience: f64::NAN,
+        ..Params::default()
+    };
+    assert!(skeleton::skeletonize(&m, &t, &bad, None).is_err());
+    assert!(matches!(
+        skeleton::skeletonize(&m, &t, &Params::default(), Some(&|_| false)),
+        Err(skeleton::SkeletonError::Cancelled)
+    ));
 }

@@ -49,7 +49,10 @@ impl Graph {
         let mut prev = u32::MAX;
         let mut cur = t;
         loop {
-            let next = self.adj[cur as usize].iter().copied().find(|&w| w != prev)?;
+            let next = self.adj[cur as usize]
+                .iter()
+                .copied()
+                .find(|&w| w != prev)?;
             let d = self.degree(next);
             if d >= 3 {
                 return Some((chain, next));
@@ -105,6 +108,40 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
     let mut map: Vec<u32> = (0..n as u32).collect();
     if threshold <= 0.0 {
         return map;
+    }
+    // Hairs first: a tip chain that stays inside its junction's inscribed
+    // ball is no branch at all (the peels leave one per vertex); it merges
+    // into the junction whatever the threshold.
+    loop {
+        let mut removed = 0;
+        for t in 0..n as u32 {
+            if !g.alive[t as usize] || g.degree(t) != 1 {
+                continue;
+            }
+            let Some((chain, j)) = g.chain(t) else {
+                continue;
+            };
+            let rj = ball_radius(
+                sal.msp[j as usize],
+                sal.pos[j as usize],
+                sal.surface[j as usize],
+            );
+            let pj = sal.pos[j as usize];
+            if g.degree(j) >= 3
+                && chain
+                    .iter()
+                    .all(|&v| sal.pos[v as usize].distance(pj) <= rj)
+            {
+                for &v in &chain {
+                    g.remove_node(v);
+                    map[v as usize] = j;
+                }
+                removed += 1;
+            }
+        }
+        if removed == 0 {
+            break;
+        }
     }
     loop {
         let mut cands: Vec<(f64, Vec<u32>, u32)> = (0..n as u32)
@@ -202,7 +239,11 @@ pub fn decompose(g: &Graph) -> Vec<Vec<u32>> {
             used.insert((prev, cur));
             used.insert((cur, prev));
             chain.push(cur);
-            let next = g.adj[cur as usize].iter().copied().find(|&x| x != prev).unwrap_or(v);
+            let next = g.adj[cur as usize]
+                .iter()
+                .copied()
+                .find(|&x| x != prev)
+                .unwrap_or(v);
             prev = cur;
             cur = next;
         }

@@ -155,26 +155,33 @@ pub fn compute(mesh: &Mesh, topo: &Topology) -> Cocycles {
         left
     };
     let loops: Vec<Vec<u32>> = leftover.iter().take(two_g).map(|&e| loop_of(e)).collect();
-    let inner: Vec<Vec<Vec3>> = loops.iter().map(|l| l.iter().map(|&v| mesh.positions[v as usize]).collect()).collect();
+    let inner: Vec<Vec<Vec3>> = loops
+        .iter()
+        .map(|l| l.iter().map(|&v| mesh.positions[v as usize]).collect())
+        .collect();
     let outer: Vec<Vec<Vec3>> = loops
         .iter()
         .map(|l| {
             l.iter()
-                .map(|&v| mesh.positions[v as usize] + normals[v as usize] * 0.2 * shortest[v as usize])
+                .map(|&v| {
+                    mesh.positions[v as usize] + normals[v as usize] * 0.2 * shortest[v as usize]
+                })
                 .collect()
         })
         .collect();
     // Columns of Lk mod 2 as coefficient vectors over the φ basis.
-    let mut columns = Vec::with_capacity(two_g);
-    for j in 0..two_g {
-        let mut col = 0u64;
-        for i in 0..two_g {
-            if linking_number(&inner[i], &outer[j]).rem_euclid(2) == 1 {
-                col |= 1 << i;
-            }
-        }
-        columns.push(col);
-    }
+    let columns: Vec<u64> = outer
+        .iter()
+        .map(|out_j| {
+            inner.iter().enumerate().fold(0u64, |col, (i, in_i)| {
+                if linking_number(in_i, out_j).rem_euclid(2) == 1 {
+                    col | 1 << i
+                } else {
+                    col
+                }
+            })
+        })
+        .collect();
     // Independent columns first, then unit vectors to complete the basis.
     let mut basis: Vec<u64> = Vec::new();
     let mut reduced: Vec<u64> = Vec::new(); // echelon copies for independence tests
@@ -224,7 +231,11 @@ pub fn compute(mesh: &Mesh, topo: &Topology) -> Cocycles {
         }
         words.insert(key(a, b), nw);
     }
-    let solid_mask = if n_solid >= 64 { u64::MAX } else { (1u64 << n_solid) - 1 };
+    let solid_mask = if n_solid >= 64 {
+        u64::MAX
+    } else {
+        (1u64 << n_solid) - 1
+    };
     Cocycles {
         words,
         genus,
@@ -261,8 +272,22 @@ mod tests {
         let c = compute(&m, &t);
         assert_eq!(c.genus, 1);
         assert_eq!(c.solid_mask, 1);
+        // The solid class is nonzero on the longitude (around the hole, the
+        // cycle that survives in the solid torus) and zero on the meridian.
+        let (nu, nv) = (24u32, 10u32);
+        let loop_word = |vs: Vec<u32>| {
+            (0..vs.len()).fold(0u64, |w, i| {
+                w ^ c.words[&key(vs[i], vs[(i + 1) % vs.len()])]
+            })
+        };
+        let longitude = loop_word((0..nu).map(|i| i * nv).collect());
+        let meridian = loop_word((0..nv).collect());
+        assert_eq!(longitude & c.solid_mask, 1, "longitude {longitude:b}");
+        assert_eq!(meridian & c.solid_mask, 0, "meridian {meridian:b}");
         for tri in &m.triangles {
-            let x = c.words[&key(tri[0], tri[1])] ^ c.words[&key(tri[1], tri[2])] ^ c.words[&key(tri[2], tri[0])];
+            let x = c.words[&key(tri[0], tri[1])]
+                ^ c.words[&key(tri[1], tri[2])]
+                ^ c.words[&key(tri[2], tri[0])];
             assert_eq!(x, 0);
         }
     }

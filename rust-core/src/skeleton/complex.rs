@@ -34,6 +34,9 @@ pub struct Complex {
     vtri: Vec<Vec<u32>>,
     pub tabu: HashSet<u64>,
     pub n_tris: usize,
+    /// An optional real 1-cochain carried along (tests: angle about an axis),
+    /// stored for the direction min → max of each key.
+    pub cochain: Option<HashMap<u64, f64>>,
 }
 
 impl Complex {
@@ -89,7 +92,10 @@ impl Complex {
         self.tri_alive.push(true);
         *self.tkey.entry(t).or_insert(0) += 1;
         for i in 0..3 {
-            self.etri.entry(key(t[i], t[(i + 1) % 3])).or_default().push(id);
+            self.etri
+                .entry(key(t[i], t[(i + 1) % 3]))
+                .or_default()
+                .push(id);
             self.vtri[t[i] as usize].push(id);
         }
         self.n_tris += 1;
@@ -143,7 +149,24 @@ impl Complex {
         let k = key(a, b);
         debug_assert!(self.edge_tris(a, b).is_empty());
         self.words.remove(&k);
+        if let Some(c) = self.cochain.as_mut() {
+            c.remove(&k);
+        }
         self.tabu.insert(k);
+    }
+
+    /// The carried cochain on the oriented edge a → b.
+    pub fn cochain_at(&self, a: u32, b: u32) -> f64 {
+        let v = self
+            .cochain
+            .as_ref()
+            .and_then(|c| c.get(&key(a, b)).copied())
+            .unwrap_or(0.0);
+        if a < b {
+            v
+        } else {
+            -v
+        }
     }
 
     pub fn add_edge(&mut self, a: u32, b: u32, word: u64) {
@@ -170,7 +193,8 @@ impl Complex {
     /// Exact Betti numbers over GF(2): (b0, b1, b2). For tests (O(F·E/64)).
     pub fn betti(&self) -> (usize, usize, usize) {
         let edges = self.edges();
-        let index: HashMap<(u32, u32), usize> = edges.iter().enumerate().map(|(i, &e)| (e, i)).collect();
+        let index: HashMap<(u32, u32), usize> =
+            edges.iter().enumerate().map(|(i, &e)| (e, i)).collect();
         let nv = self.n_vertices();
         // b0 by union-find over the edges.
         let mut parent: Vec<usize> = (0..nv).collect();
@@ -206,10 +230,12 @@ impl Complex {
                 let j = index[&(a, b)];
                 row[j / 64] ^= 1 << (j % 64);
             }
-            loop {
-                let Some(lead) = row.iter().enumerate().find(|(_, &w)| w != 0).map(|(i, w)| i * 64 + w.trailing_zeros() as usize) else {
-                    break;
-                };
+            while let Some(lead) = row
+                .iter()
+                .enumerate()
+                .find(|(_, &w)| w != 0)
+                .map(|(i, w)| i * 64 + w.trailing_zeros() as usize)
+            {
                 match pivots.get(&lead) {
                     Some(p) => {
                         for (x, y) in row.iter_mut().zip(p) {

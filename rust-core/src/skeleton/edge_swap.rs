@@ -15,6 +15,7 @@
 //!   then the swap is made (b1 − 1, at most g times);
 //! - anything else is illegal (it would create a bubble, kill a handle
 //!   cycle, or leave a pillow with no free edge).
+//!
 //! We use the "puncture first" variant: one input triangle is deleted before
 //! the loop (b2: 1 → 0), so no PUNCTURE or DELETE is ever needed. When no
 //! swap is legal a triangle with a free edge is collapsed through it.
@@ -39,8 +40,12 @@ use std::collections::BinaryHeap;
 pub enum Move {
     Flip,
     /// The endpoint whose triangle with cd exists.
-    Peel { x: u32 },
-    Cut { s: u64 },
+    Peel {
+        x: u32,
+    },
+    Cut {
+        s: u64,
+    },
 }
 
 /// Counts of what the loop did.
@@ -52,6 +57,8 @@ pub struct Stats {
     pub cuts: usize,
     pub collapses: usize,
     pub punctures: usize,
+    /// Full re-examinations of every edge (after a CUT or when the heap ran dry).
+    pub rescans: usize,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -100,17 +107,25 @@ pub struct Degenerator<'a> {
     e_max: f64,
     versions: std::collections::HashMap<u64, u32>,
     heap: BinaryHeap<Entry>,
+    /// c_s and c_p per vertex (Eq. 5.1–5.2), refreshed for the vertices a move touches.
+    shape: Vec<(f64, f64)>,
     pub stats: Stats,
 }
 
 fn third(t: [u32; 3], a: u32, b: u32) -> u32 {
-    t.into_iter().find(|&v| v != a && v != b).unwrap_or(u32::MAX)
+    t.into_iter()
+        .find(|&v| v != a && v != b)
+        .unwrap_or(u32::MAX)
 }
 
 fn seg_dist(p: Vec3, a: Vec3, b: Vec3) -> f64 {
     let ab = b - a;
     let l2 = ab.length_squared();
-    let t = if l2 > 0.0 { ((p - a).dot(ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if l2 > 0.0 {
+        ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     p.distance(a + ab * t)
 }
 
@@ -126,7 +141,8 @@ impl<'a> Degenerator<'a> {
             .map(|&(a, b)| c.pos[a as usize].distance(c.pos[b as usize]))
             .fold(0.0, f64::max)
             .max(f64::MIN_POSITIVE);
-        Degenerator {
+        let mut d = Degenerator {
+            shape: vec![(0.0, 0.0); c.n_vertices()],
             c,
             genus,
             solid,
@@ -136,7 +152,15 @@ impl<'a> Degenerator<'a> {
             versions: Default::default(),
             heap: BinaryHeap::new(),
             stats: Stats::default(),
+        };
+        for v in 0..d.c.n_vertices() as u32 {
+            d.refresh(v);
         }
+        d
+    }
+
+    fn refresh(&mut self, v: u32) {
+        self.shape[v as usize] = (self.sparseness(v), self.protrusion(v));
     }
 
     /// The swap's apexes c, d, if ab is a swap candidate at all.
@@ -169,7 +193,8 @@ impl<'a> Degenerator<'a> {
             }
             (false, false) => {
                 let s = self.c.word(a, c) ^ self.c.word(c, d) ^ self.c.word(a, d);
-                (s != 0 && s & self.solid == 0 && self.alive_bits > self.genus).then_some(Move::Cut { s })
+                (s != 0 && s & self.solid == 0 && self.alive_bits > self.genus)
+                    .then_some(Move::Cut { s })
             }
         }
     }
@@ -193,7 +218,11 @@ impl<'a> Degenerator<'a> {
 
     fn protrusion(&self, v: u32) -> f64 {
         let ts = self.c.vertex_tris(v);
-        let mut nb: Vec<u32> = ts.iter().flat_map(|&t| self.c.tri(t)).filter(|&w| w != v).collect();
+        let mut nb: Vec<u32> = ts
+            .iter()
+            .flat_map(|&t| self.c.tri(t))
+            .filter(|&w| w != v)
+            .collect();
         nb.sort_unstable();
         nb.dedup();
         if nb.is_empty() {
@@ -207,15 +236,21 @@ impl<'a> Degenerator<'a> {
     fn cost(&self, a: u32, b: u32, c: u32, d: u32) -> f64 {
         let p = |v: u32| self.c.pos[v as usize];
         let dev = 0.5 * (self.inputs.dev[a as usize] + self.inputs.dev[b as usize]);
-        let cs = 0.5 * (self.sparseness(a) + self.sparseness(b));
-        let cp = 0.5 * (self.protrusion(a) + self.protrusion(b));
-        let ca = (area(p(a), p(b), p(c)) + area(p(a), p(b), p(d)) - area(p(a), p(c), p(d)) - area(p(b), p(c), p(d))).abs();
+        let (sa, sb) = (self.shape[a as usize], self.shape[b as usize]);
+        let cs = 0.5 * (sa.0 + sb.0);
+        let cp = 0.5 * (sa.1 + sb.1);
+        let ca = (area(p(a), p(b), p(c)) + area(p(a), p(b), p(d))
+            - area(p(a), p(c), p(d))
+            - area(p(b), p(c), p(d)))
+        .abs();
         dev / std::f64::consts::PI + (cs + cp + ca) / (3.0 * self.e_max)
     }
 
     fn push(&mut self, a: u32, b: u32) {
         let k = key(a, b);
-        let Some((c, d, _, _)) = self.apexes(a, b) else { return };
+        let Some((c, d, _, _)) = self.apexes(a, b) else {
+            return;
+        };
         let Some(m) = self.classify(a, b) else { return };
         let tier = if matches!(m, Move::Flip) { 0 } else { 1 };
         let cost = self.cost(a, b, c, d);
@@ -231,10 +266,21 @@ impl<'a> Degenerator<'a> {
 
     /// Re-examines every edge of every triangle at the given vertices.
     fn dirty(&mut self, vs: &[u32]) {
+        for &v in vs {
+            self.refresh(v);
+        }
+        // Around a hub (high degree) only the triangles that hold a second
+        // moved vertex: the rest keep their classification, and anything
+        // missed is found by the rescan when the heap runs dry.
+        const HUB: usize = 48;
         let mut edges = Vec::new();
         for &v in vs {
+            let hub = self.c.vertex_tris(v).len() > HUB;
             for &t in self.c.vertex_tris(v) {
                 let tr = self.c.tri(t);
+                if hub && tr.iter().filter(|w| vs.contains(w)).count() < 2 {
+                    continue;
+                }
                 for i in 0..3 {
                     edges.push(key(tr[i], tr[(i + 1) % 3]));
                 }
@@ -249,6 +295,7 @@ impl<'a> Degenerator<'a> {
     }
 
     fn push_all(&mut self) {
+        self.stats.rescans += 1;
         for (a, b) in self.c.edges() {
             self.push(a, b);
         }
@@ -270,14 +317,20 @@ impl<'a> Degenerator<'a> {
     }
 
     fn apply(&mut self, a: u32, b: u32, m: Move) {
-        let Some((c, d, t1, t2)) = self.apexes(a, b) else { return };
+        let Some((c, d, t1, t2)) = self.apexes(a, b) else {
+            return;
+        };
         match m {
             Move::Flip => {
                 let w = self.c.word(c, a) ^ self.c.word(a, d);
+                let theta = self.c.cochain_at(c, a) + self.c.cochain_at(a, d);
                 self.c.remove_tri(t1);
                 self.c.remove_tri(t2);
                 self.c.remove_edge(a, b);
                 self.c.add_edge(c, d, w);
+                if let Some(ch) = self.c.cochain.as_mut() {
+                    ch.insert(key(c, d), if c < d { theta } else { -theta });
+                }
                 self.c.add_tri(a, c, d);
                 self.c.add_tri(b, c, d);
                 self.stats.flips += 1;
@@ -290,9 +343,15 @@ impl<'a> Degenerator<'a> {
                 self.c.remove_tri_by_corners(x, c, d);
                 self.c.add_tri(y, c, d);
                 // Drop the longer of xc / xd that no triangle uses now.
-                let free: Vec<u32> = [c, d].into_iter().filter(|&z| self.c.edge_tris(x, z).is_empty()).collect();
+                let free: Vec<u32> = [c, d]
+                    .into_iter()
+                    .filter(|&z| self.c.edge_tris(x, z).is_empty())
+                    .collect();
                 let len = |z: u32| self.c.pos[x as usize].distance(self.c.pos[z as usize]);
-                if let Some(&z) = free.iter().max_by(|&&p, &&q| len(p).total_cmp(&len(q)).then(p.cmp(&q))) {
+                if let Some(&z) = free
+                    .iter()
+                    .max_by(|&&p, &&q| len(p).total_cmp(&len(q)).then(p.cmp(&q)))
+                {
                     self.c.remove_edge(x, z);
                 }
                 self.stats.peels += 1;
@@ -336,7 +395,9 @@ impl<'a> Degenerator<'a> {
                 }
             }
         }
-        let Some((_, a, b, t)) = best else { return false };
+        let Some((_, a, b, t)) = best else {
+            return false;
+        };
         let tr = self.c.tri(t);
         self.c.remove_tri(t);
         self.c.remove_edge(a, b);
@@ -349,6 +410,14 @@ impl<'a> Degenerator<'a> {
     }
 
     fn check(&self) -> Result<(), SkeletonError> {
+        for t in self.c.triangles() {
+            if self.c.word(t[0], t[1]) ^ self.c.word(t[1], t[2]) ^ self.c.word(t[0], t[2]) != 0 {
+                return Err(SkeletonError::Internal(format!(
+                    "cocycle condition fails on triangle {t:?} after step {}",
+                    self.stats.steps
+                )));
+            }
+        }
         let (b0, b1, b2) = self.c.betti();
         if b0 != 1 || b1 != self.alive_bits || b2 != 0 {
             return Err(SkeletonError::Internal(format!(
@@ -360,7 +429,11 @@ impl<'a> Degenerator<'a> {
     }
 
     /// Runs to a graph. `max_steps` guards against pathological inputs.
-    pub fn run(&mut self, max_steps: usize, progress: &mut dyn FnMut(usize) -> bool) -> Result<(), SkeletonError> {
+    pub fn run(
+        &mut self,
+        max_steps: usize,
+        progress: &mut dyn FnMut(usize) -> bool,
+    ) -> Result<(), SkeletonError> {
         // Puncture first: delete the largest triangle.
         let first = self
             .c
@@ -379,7 +452,9 @@ impl<'a> Degenerator<'a> {
         self.push_all();
         while self.c.n_tris > 0 {
             if self.stats.steps >= max_steps {
-                return Err(SkeletonError::Internal(format!("no convergence after {max_steps} steps")));
+                return Err(SkeletonError::Internal(format!(
+                    "no convergence after {max_steps} steps"
+                )));
             }
             if self.stats.steps % 1024 == 0 && !progress(self.stats.steps) {
                 return Err(SkeletonError::Cancelled);
@@ -390,7 +465,9 @@ impl<'a> Degenerator<'a> {
                     continue;
                 }
                 let (a, b) = unkey(e.edge);
-                let Some(m) = self.classify(a, b) else { continue };
+                let Some(m) = self.classify(a, b) else {
+                    continue;
+                };
                 let tier = if matches!(m, Move::Flip) { 0 } else { 1 };
                 if tier != e.tier {
                     self.push(a, b);

@@ -35,10 +35,11 @@ pub enum SkeletonError {
 }
 
 /// Parameters, with documented defaults.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Params {
     /// Salience threshold of branch removal (Eq. 5.6); 0 keeps every node.
-    /// Default 2000 (chosen on the articulated models, see README).
+    /// Default 5000: on the cow, camel and armadillo it leaves the limbs,
+    /// head and tail as branches (see README).
     pub salience: f64,
     /// Path smoothing after each swap (Eq. 5.4–5.5), default true.
     pub smoothing: bool,
@@ -46,15 +47,22 @@ pub struct Params {
     pub slices: usize,
     /// Exact homology check every this many steps (0 = off; for tests).
     pub check_every: usize,
+    /// Tests: a real 1-cochain on the surface edges, `f(p_a, p_b)` for the
+    /// edge a → b, carried through the flips; returned per output edge in
+    /// [`Skeleton::transported`] (e.g. the angle about an axis, whose sum
+    /// over a cycle is 2π × its winding number).
+    #[serde(skip)]
+    pub transport: Option<fn(Vec3, Vec3) -> f64>,
 }
 
 impl Default for Params {
     fn default() -> Self {
         Params {
-            salience: 2000.0,
+            salience: 5000.0,
             smoothing: true,
             slices: 8,
             check_every: 0,
+            transport: None,
         }
     }
 }
@@ -87,13 +95,21 @@ pub struct Skeleton {
     pub branches: Vec<Vec<u32>>,
     #[serde(skip)]
     pub stats: edge_swap::Stats,
+    /// With [`Params::transport`]: the carried cochain on each edge `[i, j]`, i → j.
+    #[serde(skip)]
+    pub transported: Vec<f64>,
 }
 
 /// Progress callback: fraction in [0, 1]; `false` cancels.
 pub type Progress<'a> = &'a (dyn Fn(f32) -> bool + Sync);
 
 /// The skeleton of a closed, manifold, consistently oriented mesh.
-pub fn skeletonize(mesh: &Mesh, topo: &Topology, params: &Params, progress: Option<Progress>) -> Result<Skeleton, SkeletonError> {
+pub fn skeletonize(
+    mesh: &Mesh,
+    topo: &Topology,
+    params: &Params,
+    progress: Option<Progress>,
+) -> Result<Skeleton, SkeletonError> {
     topo.require_closed_manifold()?;
     if !topo.inconsistent_edges.is_empty() {
         return Err(SkeletonError::Input(format!(
@@ -102,7 +118,10 @@ pub fn skeletonize(mesh: &Mesh, topo: &Topology, params: &Params, progress: Opti
         )));
     }
     if !(params.salience.is_finite() && params.salience >= 0.0) {
-        return Err(SkeletonError::Input(format!("salience {} must be finite and ≥ 0", params.salience)));
+        return Err(SkeletonError::Input(format!(
+            "salience {} must be finite and ≥ 0",
+            params.salience
+        )));
     }
     let field = msp::compute(
         mesh,
@@ -125,6 +144,7 @@ pub fn skeletonize(mesh: &Mesh, topo: &Topology, params: &Params, progress: Opti
     let mut final_pos = shrunk.clone();
     let mut edges: Vec<(u32, u32)> = Vec::new();
     let mut stats = edge_swap::Stats::default();
+    let mut cochain: std::collections::HashMap<u64, f64> = Default::default();
     let total_v = nv.max(1) as f32;
     let mut done_v = 0usize;
     for faces in &comp_faces {
@@ -148,10 +168,27 @@ pub fn skeletonize(mesh: &Mesh, topo: &Topology, params: &Params, progress: Opti
         let st = Topology::new(&sub);
         let cc = cocycle::compute(&sub, &st);
         if cc.genus > 32 {
-            return Err(SkeletonError::Input(format!("genus {} is above the supported 32", cc.genus)));
+            return Err(SkeletonError::Input(format!(
+                "genus {} is above the supported 32",
+                cc.genus
+            )));
         }
-        let mut cx = complex::Complex::new(global.iter().map(|&v| shrunk[v as usize]).collect(), &tris);
+        let mut cx =
+            complex::Complex::new(global.iter().map(|&v| shrunk[v as usize]).collect(), &tris);
         cx.words = cc.words;
+        if let Some(f) = params.transport {
+            let ch = cx
+                .edges()
+                .into_iter()
+                .map(|(a, b)| {
+                    (
+                        complex::key(a, b),
+                        f(sub.positions[a as usize], sub.positions[b as usize]),
+                    )
+                })
+                .collect();
+            cx.cochain = Some(ch);
+        }
         let ldev: Vec<f64> = global.iter().map(|&v| dev[v as usize]).collect();
         let inputs = edge_swap::Inputs {
             dev: &ldev,
@@ -162,7 +199,9 @@ pub fn skeletonize(mesh: &Mesh, topo: &Topology, params: &Params, progress: Opti
         let n_local = global.len();
         let base = done_v;
         let mut tick = |steps: usize| {
-            progress.is_none_or(|cb| cb(((base as f32 + (steps as f32 / 8.0).min(n_local as f32)) / total_v).min(1.0)))
+            progress.is_none_or(|cb| {
+                cb(((base as f32 + (steps as f32 / 8.0).min(n_local as f32)) / total_v).min(1.0))
+            })
         };
         d.run(200 * n_local + 1000, &mut tick)?;
         done_v += n_local;
@@ -171,6 +210,14 @@ pub fn skeletonize(mesh: &Mesh, topo: &Topology, params: &Params, progress: Opti
         }
         for (a, b) in d.c.edges() {
             edges.push((global[a as usize], global[b as usize]));
+            cochain.insert(complex::key(global[a as usize], global[b as usize]), {
+                let v = d.c.cochain_at(a, b);
+                if global[a as usize] < global[b as usize] {
+                    v
+                } else {
+                    -v
+                }
+            });
         }
         let s = d.stats;
         stats.steps += s.steps;
@@ -179,6 +226,7 @@ pub fn skeletonize(mesh: &Mesh, topo: &Topology, params: &Params, progress: Opti
         stats.cuts += s.cuts;
         stats.collapses += s.collapses;
         stats.punctures += s.punctures;
+        stats.rescans += s.rescans;
     }
     // Branch removal.
     let mut g = branches::Graph::new(nv, &edges);
@@ -227,12 +275,33 @@ pub fn skeletonize(mesh: &Mesh, topo: &Topology, params: &Params, progress: Opti
         }
     }
     out_edges.sort_unstable();
-    let branches = branches::decompose(&g).into_iter().map(|c| c.into_iter().map(|v| id[v as usize]).collect()).collect();
+    let transported = if params.transport.is_some() {
+        let origin: Vec<u32> = nodes.iter().map(|n| n.origin).collect();
+        out_edges
+            .iter()
+            .map(|&[i, j]| {
+                let (a, b) = (origin[i as usize], origin[j as usize]);
+                let v = cochain.get(&complex::key(a, b)).copied().unwrap_or(0.0);
+                if a < b {
+                    v
+                } else {
+                    -v
+                }
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let branches = branches::decompose(&g)
+        .into_iter()
+        .map(|c| c.into_iter().map(|v| id[v as usize]).collect())
+        .collect();
     Ok(Skeleton {
         nodes,
         edges: out_edges,
         vertex_to_node,
         branches,
         stats,
+        transported,
     })
 }
