@@ -105,6 +105,7 @@ pub struct Degenerator<'a> {
     alive_bits: usize,
     inputs: Inputs<'a>,
     e_max: f64,
+    e_mean: f64,
     versions: std::collections::HashMap<u64, u32>,
     heap: BinaryHeap<Entry>,
     /// c_s and c_p per vertex (Eq. 5.1–5.2), refreshed for the vertices a move touches.
@@ -141,7 +142,14 @@ impl<'a> Degenerator<'a> {
             .map(|&(a, b)| c.pos[a as usize].distance(c.pos[b as usize]))
             .fold(0.0, f64::max)
             .max(f64::MIN_POSITIVE);
+        let all = c.edges();
+        let e_mean = all
+            .iter()
+            .map(|&(a, b)| c.pos[a as usize].distance(c.pos[b as usize]))
+            .sum::<f64>()
+            / all.len().max(1) as f64;
         let mut d = Degenerator {
+            e_mean,
             shape: vec![(0.0, 0.0); c.n_vertices()],
             c,
             genus,
@@ -312,6 +320,11 @@ impl<'a> Degenerator<'a> {
         for t in [c, d] {
             let dt = dev(t);
             let pt = self.c.pos[t as usize];
+            // Only a local swap smooths: flips far across the shape would
+            // drag vertices out of the solid.
+            if pt.distance(vp) > 2.0 * self.e_mean {
+                continue;
+            }
             self.c.pos[t as usize] = (vp * dt + pt * dvp) / (dvp + dt);
         }
     }
@@ -490,9 +503,81 @@ impl<'a> Degenerator<'a> {
                 self.check()?;
             }
         }
+        self.finish_cuts();
         if self.inputs.check_every > 0 {
             self.check()?;
         }
         Ok(())
+    }
+
+    /// The safety net of skeleton_degeneration.md §4, gap 1: the rules allow
+    /// g cuts but do not force them. While more than g classes are alive,
+    /// remove the longest non-bridge graph edge that carries a non-solid class
+    /// and no solid one, and kill that class.
+    fn finish_cuts(&mut self) {
+        while self.alive_bits > self.genus {
+            let mut cands: Vec<(f64, u32, u32)> = self
+                .c
+                .edges()
+                .into_iter()
+                .filter(|&(a, b)| {
+                    let w = self.c.word(a, b);
+                    w != 0 && w & self.solid == 0
+                })
+                .map(|(a, b)| {
+                    (
+                        self.c.pos[a as usize].distance(self.c.pos[b as usize]),
+                        a,
+                        b,
+                    )
+                })
+                .collect();
+            cands.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+            let mut done = false;
+            for (_, a, b) in cands {
+                if self.is_bridge(a, b) {
+                    continue;
+                }
+                let s = self.c.word(a, b);
+                let j = s.trailing_zeros();
+                self.c.remove_edge(a, b);
+                for w in self.c.words.values_mut() {
+                    if *w >> j & 1 == 1 {
+                        *w ^= s;
+                    }
+                }
+                self.alive_bits -= 1;
+                self.stats.cuts += 1;
+                done = true;
+                break;
+            }
+            if !done {
+                break;
+            }
+        }
+    }
+
+    /// Whether removing graph edge ab disconnects a from b.
+    fn is_bridge(&self, a: u32, b: u32) -> bool {
+        let mut adj: std::collections::HashMap<u32, Vec<u32>> = std::collections::HashMap::new();
+        for (x, y) in self.c.edges() {
+            if (x, y) != (a.min(b), a.max(b)) {
+                adj.entry(x).or_default().push(y);
+                adj.entry(y).or_default().push(x);
+            }
+        }
+        let mut seen = std::collections::HashSet::from([a]);
+        let mut stack = vec![a];
+        while let Some(v) = stack.pop() {
+            if v == b {
+                return false;
+            }
+            for &w in adj.get(&v).map_or(&[][..], |x| x.as_slice()) {
+                if seen.insert(w) {
+                    stack.push(w);
+                }
+            }
+        }
+        true
     }
 }

@@ -41,7 +41,10 @@ pub struct Params {
     /// Default 5000: on the cow, camel and armadillo it leaves the limbs,
     /// head and tail as branches (see README).
     pub salience: f64,
-    /// Path smoothing after each swap (Eq. 5.4–5.5), default true.
+    /// Path smoothing after each swap (Eq. 5.4–5.5), default false: our
+    /// flips are not local in space, and smoothing (even restricted to
+    /// swaps within two mean edge lengths) moved nodes out of the solid —
+    /// 86–99 % inside with it, 99–100 % without (README).
     pub smoothing: bool,
     /// MSP slices (default 8).
     pub slices: usize,
@@ -59,7 +62,7 @@ impl Default for Params {
     fn default() -> Self {
         Params {
             salience: 5000.0,
-            smoothing: true,
+            smoothing: false,
             slices: 8,
             check_every: 0,
             transport: None,

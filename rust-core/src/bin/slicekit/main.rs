@@ -18,6 +18,7 @@ mod peers;
 mod render;
 mod seg_cmd;
 mod simplify_cmd;
+mod skeleton_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -49,6 +50,8 @@ enum Command {
     Segment(seg_cmd::SegmentArgs),
     /// Benchmark metrics (Chen et al. 2009) of a segmentation against human ones.
     EvalSeg(seg_cmd::EvalArgs),
+    /// Curve skeleton by greedy edge-swap degeneration (thesis Ch. 5).
+    Skeleton(skeleton_cmd::SkeletonArgs),
     /// User-controllable simplification: QEM progressive mesh, weights, refinement (thesis Ch. 6).
     Simplify(simplify_cmd::SimplifyArgs),
     /// A PNG preview of a mesh with its colours (e.g. an `msp -o x.ply` output).
@@ -69,6 +72,7 @@ fn main() -> ExitCode {
         Command::EvalSeg(a) => seg_cmd::eval(a),
         Command::Segment(a) => seg_cmd::run_segment(a),
         Command::Simplify(a) => simplify_cmd::run(a),
+        Command::Skeleton(a) => skeleton_cmd::run(a),
         Command::Render(a) => render::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Bench(a) => bench::run(a),

@@ -1,0 +1,100 @@
+//! `slicekit skeleton`: curve skeleton by edge-swap degeneration (thesis Ch. 5).
+
+use crate::input::{load, print_json};
+use crate::CliResult;
+use clap::Args;
+use serde_json::json;
+use slicekit_core::io;
+use slicekit_core::mesh::Topology;
+use slicekit_core::skeleton::{self, Params, Skeleton};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Args)]
+pub struct SkeletonArgs {
+    /// Mesh file (closed, manifold, consistently oriented).
+    pub mesh: PathBuf,
+    /// Branch-removal salience threshold (Eq. 5.6); 0 keeps every vertex as a node.
+    #[arg(long, default_value_t = Params::default().salience)]
+    pub salience: f64,
+    /// Path smoothing after each swap (Eq. 5.4–5.5; off by default, see README).
+    #[arg(long)]
+    pub smoothing: bool,
+    /// Output JSON: nodes (p, r, msp), edges, vertex_to_node, branches.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Also write the skeleton as OBJ polylines (`v` / `l`), one per branch.
+    #[arg(long)]
+    pub obj: Option<PathBuf>,
+    /// Print a summary (nodes, edges, branches, steps, time) as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn obj_text(s: &Skeleton) -> String {
+    let mut out = String::from("# SliceKit curve skeleton: nodes as v, branches as l\n");
+    for n in &s.nodes {
+        out.push_str(&format!("v {} {} {}\n", n.p[0], n.p[1], n.p[2]));
+    }
+    let mut covered = std::collections::HashSet::new();
+    for b in &s.branches {
+        out.push('l');
+        for &v in b {
+            out.push_str(&format!(" {}", v + 1));
+        }
+        out.push('\n');
+        for w in b.windows(2) {
+            covered.insert((w[0].min(w[1]), w[0].max(w[1])));
+        }
+    }
+    for e in &s.edges {
+        if !covered.contains(&(e[0], e[1])) {
+            out.push_str(&format!("l {} {}\n", e[0] + 1, e[1] + 1));
+        }
+    }
+    out
+}
+
+pub fn run(a: SkeletonArgs) -> CliResult {
+    if a.output.is_none() && a.obj.is_none() && !a.json {
+        return Err("nothing to do: give -o OUT.json, --obj OUT.obj or --json".into());
+    }
+    let l = load(&a.mesh)?;
+    let t0 = Instant::now();
+    let topo = Topology::new(&l.mesh);
+    let params = Params {
+        salience: a.salience,
+        smoothing: a.smoothing,
+        ..Params::default()
+    };
+    let s = crate::msp_cmd::with_bar("skeleton", |p| {
+        skeleton::skeletonize(&l.mesh, &topo, &params, p)
+    })
+    .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
+    let secs = t0.elapsed().as_secs_f64();
+    if let Some(o) = &a.output {
+        io::write_atomic(o, serde_json::to_string(&s)?.as_bytes())?;
+    }
+    if let Some(o) = &a.obj {
+        write_obj(o, &s)?;
+    }
+    if a.json {
+        let nv = l.mesh.n_vertices().max(1);
+        print_json(&json!({
+            "nodes": s.nodes.len(),
+            "kept_fraction": s.nodes.len() as f64 / nv as f64,
+            "edges": s.edges.len(),
+            "branches": s.branches.len(),
+            "cycle_rank": s.edges.len() as i64 - s.nodes.len() as i64 + 1,
+            "steps": s.stats,
+            "steps_per_vertex": s.stats.steps as f64 / nv as f64,
+            "seconds": secs,
+        }))?;
+    }
+    Ok(())
+}
+
+fn write_obj(path: &Path, s: &Skeleton) -> CliResult {
+    io::write_atomic(path, obj_text(s).as_bytes())?;
+    Ok(())
+}
