@@ -143,6 +143,45 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
             break;
         }
     }
+    // Redundant strands: a tip chain whose tip lies inside the inscribed ball
+    // of a node elsewhere on the skeleton adds no shape (it runs alongside
+    // the rest); it merges into its junction, again whatever the threshold.
+    let radius: Vec<f64> = (0..n)
+        .map(|v| ball_radius(sal.msp[v], sal.pos[v], sal.surface[v]))
+        .collect();
+    let grid = Grid::new(sal.pos, &radius);
+    loop {
+        let mut removed = 0;
+        for t in 0..n as u32 {
+            if !g.alive[t as usize] || g.degree(t) != 1 {
+                continue;
+            }
+            let Some((chain, j)) = g.chain(t) else {
+                continue;
+            };
+            if g.degree(j) < 3 {
+                continue;
+            }
+            let tip = sal.pos[t as usize];
+            let in_chain: HashSet<u32> = chain.iter().copied().collect();
+            let covered = grid.any_covering(
+                tip,
+                |m| g.alive[m as usize] && !in_chain.contains(&m),
+                sal.pos,
+                &radius,
+            );
+            if covered {
+                for &v in &chain {
+                    g.remove_node(v);
+                    map[v as usize] = j;
+                }
+                removed += 1;
+            }
+        }
+        if removed == 0 {
+            break;
+        }
+    }
     loop {
         let mut cands: Vec<(f64, Vec<u32>, u32)> = (0..n as u32)
             .filter(|&v| g.alive[v as usize] && g.degree(v) == 1)
@@ -182,6 +221,111 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
         map[v] = x;
     }
     map
+}
+
+/// Dense nodes: pruned nodes that lie along a kept edge of their junction
+/// (projection inside the segment, within the junction's ball radius) are
+/// put back on that edge, at least `spacing` apart, at their projection; the
+/// surface vertices of the junction then go to the nearest node on it or its
+/// new edges. `map` (surface vertex → node) is updated. Returns nodes added.
+pub fn densify(
+    g: &mut Graph,
+    pos: &mut [Vec3],
+    radius: &[f64],
+    map: &mut [u32],
+    spacing: f64,
+) -> usize {
+    let n = g.adj.len();
+    // candidates per directed kept edge (J, w): (t, node)
+    let mut per_edge: std::collections::HashMap<(u32, u32), Vec<(f64, u32)>> = Default::default();
+    for v in 0..n as u32 {
+        if g.alive[v as usize] {
+            continue;
+        }
+        let j = map[v as usize];
+        if !g.alive[j as usize] {
+            continue;
+        }
+        let (pj, pv) = (pos[j as usize], pos[v as usize]);
+        let mut best: Option<(f64, f64, u32)> = None;
+        for &w in &g.adj[j as usize] {
+            let pw = pos[w as usize];
+            let d = pw - pj;
+            let l2 = d.length_squared();
+            if l2 <= 0.0 {
+                continue;
+            }
+            let t = (pv - pj).dot(d) / l2;
+            if t <= 0.0 || t >= 1.0 {
+                continue;
+            }
+            let dist = pv.distance(pj + d * t);
+            if dist <= radius[j as usize] && best.is_none_or(|b| dist < b.0) {
+                best = Some((dist, t, w));
+            }
+        }
+        if let Some((_, t, w)) = best {
+            // Store each undirected edge once, oriented from the smaller id.
+            let (a, b, t) = if j < w { (j, w, t) } else { (w, j, 1.0 - t) };
+            per_edge.entry((a, b)).or_default().push((t, v));
+        }
+    }
+    let mut keys: Vec<(u32, u32)> = per_edge.keys().copied().collect();
+    keys.sort_unstable();
+    let mut added = 0;
+    let mut inserted_at: std::collections::HashMap<u32, Vec<u32>> = Default::default();
+    for (a, b) in keys {
+        let mut c = per_edge.remove(&(a, b)).unwrap_or_default();
+        c.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let (pa, pb) = (pos[a as usize], pos[b as usize]);
+        let len = pa.distance(pb);
+        let mut chosen = Vec::new();
+        let mut last = 0.0;
+        for (t, v) in c {
+            if (t - last) * len >= spacing && (1.0 - t) * len >= spacing {
+                chosen.push((t, v));
+                last = t;
+            }
+        }
+        if chosen.is_empty() {
+            continue;
+        }
+        g.adj[a as usize].remove(&b);
+        g.adj[b as usize].remove(&a);
+        let mut prev = a;
+        for &(_, v) in &chosen {
+            g.alive[v as usize] = true;
+            // keep the node at its own (shrunk, inside) position
+            g.adj[prev as usize].insert(v);
+            g.adj[v as usize].insert(prev);
+            inserted_at.entry(a).or_default().push(v);
+            inserted_at.entry(b).or_default().push(v);
+            prev = v;
+            added += 1;
+        }
+        g.adj[prev as usize].insert(b);
+        g.adj[b as usize].insert(prev);
+    }
+    // Re-map the junctions' surface vertices to the nearest node nearby.
+    for s in 0..map.len() {
+        let j = map[s];
+        if g.alive[s] {
+            map[s] = s as u32;
+            continue;
+        }
+        if let Some(list) = inserted_at.get(&j) {
+            let p = pos[s];
+            let mut best = (pos[j as usize].distance(p), j);
+            for &v in list {
+                let d = pos[v as usize].distance(p);
+                if d < best.0 {
+                    best = (d, v);
+                }
+            }
+            map[s] = best.1;
+        }
+    }
+    added
 }
 
 /// Chains between nodes of degree ≠ 2 (junction–junction, junction–tip);
@@ -317,5 +461,93 @@ pub fn connect_regions(map: &mut [u32], surface_adj: &[Vec<u32>]) {
         if !changed {
             break;
         }
+    }
+}
+
+/// A uniform grid over node positions for "is p inside some node's ball" queries.
+struct Grid {
+    lo: Vec3,
+    cell: f64,
+    dims: [usize; 3],
+    cells: std::collections::HashMap<[usize; 3], Vec<u32>>,
+    r_max: f64,
+    big: Vec<u32>,
+}
+
+impl Grid {
+    fn new(pos: &[Vec3], radius: &[f64]) -> Grid {
+        let (lo, hi) = crate::mesh::geometry::bounds(pos);
+        let mut rs: Vec<f64> = radius.iter().copied().filter(|r| r.is_finite()).collect();
+        rs.sort_by(f64::total_cmp);
+        let median = rs.get(rs.len() / 2).copied().unwrap_or(1.0).max(1e-9);
+        let cell = median.max((hi - lo).max_element() / 128.0).max(1e-9);
+        let dims = [0, 1, 2].map(|i| (((hi - lo)[i] / cell) as usize + 1).min(4096));
+        let mut cells: std::collections::HashMap<[usize; 3], Vec<u32>> = Default::default();
+        let idx =
+            |p: Vec3| [0, 1, 2].map(|i| (((p - lo)[i] / cell).max(0.0) as usize).min(dims[i] - 1));
+        for (v, &p) in pos.iter().enumerate() {
+            cells.entry(idx(p)).or_default().push(v as u32);
+        }
+        // Searches reach the 95th-percentile radius; the few larger balls
+        // (poor slices) are checked one by one.
+        let r_max = rs.get(rs.len() * 95 / 100).copied().unwrap_or(0.0);
+        let big = (0..pos.len() as u32)
+            .filter(|&v| radius[v as usize] > r_max)
+            .collect();
+        Grid {
+            lo,
+            cell,
+            dims,
+            cells,
+            r_max,
+            big,
+        }
+    }
+
+    fn any_covering(
+        &self,
+        p: Vec3,
+        ok: impl Fn(u32) -> bool,
+        pos: &[Vec3],
+        radius: &[f64],
+    ) -> bool {
+        if self
+            .big
+            .iter()
+            .any(|&m| pos[m as usize].distance(p) <= radius[m as usize] && ok(m))
+        {
+            return true;
+        }
+        let reach = (self.r_max / self.cell).ceil() as i64;
+        let c = [0, 1, 2]
+            .map(|i| (((p - self.lo)[i] / self.cell).max(0.0) as i64).min(self.dims[i] as i64 - 1));
+        // Search outwards shell by shell; stop when no node can reach p.
+        for dx in -reach..=reach {
+            for dy in -reach..=reach {
+                for dz in -reach..=reach {
+                    let q = [c[0] + dx, c[1] + dy, c[2] + dz];
+                    if q.iter()
+                        .zip(self.dims)
+                        .any(|(&x, d)| x < 0 || x >= d as i64)
+                    {
+                        continue;
+                    }
+                    if let Some(list) =
+                        self.cells
+                            .get(&[q[0] as usize, q[1] as usize, q[2] as usize])
+                    {
+                        for &m in list {
+                            if radius[m as usize] <= self.r_max
+                                && pos[m as usize].distance(p) <= radius[m as usize]
+                                && ok(m)
+                            {
+                                return true;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        false
     }
 }

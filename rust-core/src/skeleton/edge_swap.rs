@@ -277,20 +277,20 @@ impl<'a> Degenerator<'a> {
         for &v in vs {
             self.refresh(v);
         }
-        // Around a hub (high degree) only the triangles that hold a second
-        // moved vertex: the rest keep their classification, and anything
-        // missed is found by the rescan when the heap runs dry.
-        const HUB: usize = 48;
+        // The spokes of the moved vertices (their cost terms changed) and
+        // every edge of a triangle holding two of them (their triangle sets
+        // changed). The rim edges of the fans keep their classification
+        // except in rare cases, which the rescan finds when the heap runs dry.
         let mut edges = Vec::new();
         for &v in vs {
-            let hub = self.c.vertex_tris(v).len() > HUB;
             for &t in self.c.vertex_tris(v) {
                 let tr = self.c.tri(t);
-                if hub && tr.iter().filter(|w| vs.contains(w)).count() < 2 {
-                    continue;
-                }
+                let two = tr.iter().filter(|w| vs.contains(w)).count() >= 2;
                 for i in 0..3 {
-                    edges.push(key(tr[i], tr[(i + 1) % 3]));
+                    let (x, y) = (tr[i], tr[(i + 1) % 3]);
+                    if two || x == v || y == v {
+                        edges.push(key(x, y));
+                    }
                 }
             }
         }
@@ -304,6 +304,8 @@ impl<'a> Degenerator<'a> {
 
     fn push_all(&mut self) {
         self.stats.rescans += 1;
+        // Every legal candidate is pushed again: the old entries are redundant.
+        self.heap.clear();
         for (a, b) in self.c.edges() {
             self.push(a, b);
         }
@@ -516,68 +518,94 @@ impl<'a> Degenerator<'a> {
     /// and no solid one, and kill that class.
     fn finish_cuts(&mut self) {
         while self.alive_bits > self.genus {
-            let mut cands: Vec<(f64, u32, u32)> = self
-                .c
-                .edges()
-                .into_iter()
-                .filter(|&(a, b)| {
+            let edges = self.c.edges();
+            let bridges = bridges(self.c.n_vertices(), &edges);
+            let best = edges
+                .iter()
+                .zip(&bridges)
+                .filter(|&(&(a, b), &br)| {
                     let w = self.c.word(a, b);
-                    w != 0 && w & self.solid == 0
+                    !br && w != 0 && w & self.solid == 0
                 })
-                .map(|(a, b)| {
+                .map(|(&(a, b), _)| {
                     (
                         self.c.pos[a as usize].distance(self.c.pos[b as usize]),
                         a,
                         b,
                     )
                 })
-                .collect();
-            cands.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
-            let mut done = false;
-            for (_, a, b) in cands {
-                if self.is_bridge(a, b) {
+                .max_by(|x, y| x.0.total_cmp(&y.0).then((y.1, y.2).cmp(&(x.1, x.2))));
+            let Some((_, a, b)) = best else { break };
+            let s = self.c.word(a, b);
+            let j = s.trailing_zeros();
+            self.c.remove_edge(a, b);
+            for w in self.c.words.values_mut() {
+                if *w >> j & 1 == 1 {
+                    *w ^= s;
+                }
+            }
+            self.alive_bits -= 1;
+            self.stats.cuts += 1;
+        }
+    }
+}
+
+/// Which edges of a graph are bridges (Tarjan's low-link, iterative).
+pub fn bridges(n: usize, edges: &[(u32, u32)]) -> Vec<bool> {
+    let mut adj: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n];
+    for (i, &(a, b)) in edges.iter().enumerate() {
+        adj[a as usize].push((b, i as u32));
+        adj[b as usize].push((a, i as u32));
+    }
+    let mut disc = vec![u32::MAX; n];
+    let mut low = vec![0u32; n];
+    let mut out = vec![false; edges.len()];
+    let mut time = 0u32;
+    for root in 0..n {
+        if disc[root] != u32::MAX {
+            continue;
+        }
+        // (vertex, edge it was reached by, next neighbour index)
+        let mut stack: Vec<(u32, u32, usize)> = vec![(root as u32, u32::MAX, 0)];
+        disc[root] = time;
+        low[root] = time;
+        time += 1;
+        while let Some(top) = stack.last_mut() {
+            let (v, pe) = (top.0, top.1);
+            if top.2 < adj[v as usize].len() {
+                let (w, e) = adj[v as usize][top.2];
+                top.2 += 1;
+                if e == pe {
                     continue;
                 }
-                let s = self.c.word(a, b);
-                let j = s.trailing_zeros();
-                self.c.remove_edge(a, b);
-                for w in self.c.words.values_mut() {
-                    if *w >> j & 1 == 1 {
-                        *w ^= s;
+                if disc[w as usize] == u32::MAX {
+                    disc[w as usize] = time;
+                    low[w as usize] = time;
+                    time += 1;
+                    stack.push((w, e, 0));
+                } else {
+                    low[v as usize] = low[v as usize].min(disc[w as usize]);
+                }
+            } else {
+                stack.pop();
+                if let Some(&(u, _, _)) = stack.last() {
+                    low[u as usize] = low[u as usize].min(low[v as usize]);
+                    if low[v as usize] > disc[u as usize] {
+                        out[pe as usize] = true;
                     }
                 }
-                self.alive_bits -= 1;
-                self.stats.cuts += 1;
-                done = true;
-                break;
-            }
-            if !done {
-                break;
             }
         }
     }
+    out
+}
 
-    /// Whether removing graph edge ab disconnects a from b.
-    fn is_bridge(&self, a: u32, b: u32) -> bool {
-        let mut adj: std::collections::HashMap<u32, Vec<u32>> = std::collections::HashMap::new();
-        for (x, y) in self.c.edges() {
-            if (x, y) != (a.min(b), a.max(b)) {
-                adj.entry(x).or_default().push(y);
-                adj.entry(y).or_default().push(x);
-            }
-        }
-        let mut seen = std::collections::HashSet::from([a]);
-        let mut stack = vec![a];
-        while let Some(v) = stack.pop() {
-            if v == b {
-                return false;
-            }
-            for &w in adj.get(&v).map_or(&[][..], |x| x.as_slice()) {
-                if seen.insert(w) {
-                    stack.push(w);
-                }
-            }
-        }
-        true
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn bridges_of_a_cycle_with_a_tail() {
+        // 0-1-2-0 cycle, 2-3 tail.
+        let b = super::bridges(4, &[(0, 1), (1, 2), (0, 2), (2, 3)]);
+        assert_eq!(b, vec![false, false, false, true]);
     }
 }

@@ -48,6 +48,12 @@ pub struct Params {
     pub smoothing: bool,
     /// MSP slices (default 8).
     pub slices: usize,
+    /// Put pruned nodes that lie along a kept edge back on it, one per mean
+    /// surface edge length (dense nodes, thesis §5.2.5); default true.
+    pub dense: bool,
+    /// Dense nodes' minimum spacing along an edge, in mean surface edge
+    /// lengths (default 0.25).
+    pub node_spacing: f64,
     /// Exact homology check every this many steps (0 = off; for tests).
     pub check_every: usize,
     /// Tests: a real 1-cochain on the surface edges, `f(p_a, p_b)` for the
@@ -64,6 +70,8 @@ impl Default for Params {
             salience: 5000.0,
             smoothing: false,
             slices: 8,
+            dense: true,
+            node_spacing: 0.25,
             check_every: 0,
             transport: None,
         }
@@ -242,6 +250,13 @@ pub fn skeletonize(
         scale: (diag / 2.0).max(f64::MIN_POSITIVE),
     };
     let mut map = branches::prune(&mut g, &sal, params.salience);
+    if params.dense && params.salience > 0.0 {
+        let radius: Vec<f64> = (0..nv)
+            .map(|v| branches::ball_radius(mspv[v], final_pos[v], mesh.positions[v]))
+            .collect();
+        let spacing = params.node_spacing * crate::mesh::geometry::mean_edge_length(mesh, topo);
+        branches::densify(&mut g, &mut final_pos, &radius, &mut map, spacing);
+    }
     // Unreferenced vertices have no node of their own: they stay isolated nodes.
     let mut surface_adj: Vec<Vec<u32>> = vec![Vec::new(); nv];
     for &[a, b] in &topo.edges {
