@@ -84,3 +84,18 @@ pub fn mean_edge_length(mesh: &Mesh, topo: &Topology) -> f64 {
         .sum();
     sum / topo.edges.len() as f64
 }
+
+/// Generalised winding number of `p` with respect to the mesh (Jacobson et
+/// al. 2013: the sum of signed solid angles / 4π): 1 inside a closed,
+/// outward-oriented surface, 0 outside.
+pub fn winding_number(mesh: &Mesh, p: Vec3) -> f64 {
+    let mut w = 0.0;
+    for t in &mesh.triangles {
+        let [a, b, c] = t.map(|v| mesh.positions[v as usize] - p);
+        let (la, lb, lc) = (a.length(), b.length(), c.length());
+        let num = a.dot(b.cross(c));
+        let den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+        w += 2.0 * num.atan2(den);
+    }
+    w / (4.0 * std::f64::consts::PI)
+}

@@ -69,6 +69,18 @@ pub enum BenchWhat {
         #[arg(long)]
         json: bool,
     },
+    /// Skeletons: ours (MSP included) vs CGAL's mean-curvature-flow skeleton, same run:
+    /// time, nodes, branches, fraction of nodes inside the surface.
+    Skeleton {
+        /// Mesh files.
+        #[arg(required = true)]
+        meshes: Vec<PathBuf>,
+        /// Skip CGAL.
+        #[arg(long)]
+        no_peer: bool,
+        #[arg(long)]
+        json: bool,
+    },
     /// Read speed: a generated 1.3 M-face binary PLY (and any meshes given).
     Io {
         /// Extra mesh files to time.
@@ -101,6 +113,7 @@ pub fn time<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 pub fn run(a: BenchArgs) -> CliResult {
     match a.what {
         BenchWhat::Io { meshes, reps, json } => bench_io(meshes, reps, json),
+        BenchWhat::Skeleton { meshes, no_peer, json } => crate::bench_skeleton::run(&meshes, no_peer, json),
         BenchWhat::Simplify {
             meshes,
             ratio,

@@ -10,6 +10,7 @@ mod bench;
 mod bench_msp;
 mod bench_seg;
 mod bench_simplify;
+mod bench_skeleton;
 mod demo;
 mod info;
 mod input;
