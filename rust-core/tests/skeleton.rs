@@ -351,3 +351,90 @@ fn centredness(m: &Mesh, s: &Skeleton) -> (f64, f64) {
         ratio / s.nodes.len() as f64,
     )
 }
+
+/// Tips and the sorted degrees of the junctions.
+fn structure(s: &Skeleton) -> (usize, Vec<usize>) {
+    let mut deg = vec![0; s.nodes.len()];
+    for e in &s.edges {
+        deg[e[0] as usize] += 1;
+        deg[e[1] as usize] += 1;
+    }
+    let mut j: Vec<usize> = deg.iter().copied().filter(|&d| d >= 3).collect();
+    j.sort_unstable();
+    (deg.iter().filter(|&&d| d == 1).count(), j)
+}
+
+#[test]
+fn consistency_across_resolutions_and_poses_is_reported() {
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    let report = |label: &str, names: &[&str]| {
+        let mut tips = Vec::new();
+        for n in names {
+            let m = read_mesh(&dir.join(n)).unwrap().mesh;
+            let t = Topology::new(&m);
+            if !t.inconsistent_edges.is_empty() {
+                println!(
+                    "{label}: {n} skipped ({} flipped edges)",
+                    t.inconsistent_edges.len()
+                );
+                continue;
+            }
+            let s = skeleton::skeletonize(&m, &t, &Params::default(), None).unwrap();
+            let (tp, j) = structure(&s);
+            println!(
+                "{label}: {n}: {} nodes, {} branches, {tp} tips, junction degrees {j:?}",
+                s.nodes.len(),
+                s.branches.len()
+            );
+            tips.push(tp);
+        }
+        tips
+    };
+    report(
+        "resolution",
+        &[
+            "models/fertility_9k_libigl.off.gz",
+            "models/fertility_36k_vmas.off.gz",
+        ],
+    );
+    report(
+        "resolution",
+        &[
+            "models/armadillo_29k_odedstein.obj.gz",
+            "models/armadillo_73k_vmas.off.gz",
+        ],
+    );
+    report(
+        "resolution",
+        &[
+            "models/horse_40k_vhacd.off.gz",
+            "models/horse_97k_cyberware.ply.gz",
+        ],
+    );
+    let cats: Vec<String> = std::fs::read_dir(dir.join("poses/sumner_cat"))
+        .unwrap()
+        .map(|e| {
+            format!(
+                "poses/sumner_cat/{}",
+                e.unwrap().file_name().to_string_lossy()
+            )
+        })
+        .collect();
+    let mut cats: Vec<&str> = cats.iter().map(|s| s.as_str()).collect();
+    cats.sort();
+    report("poses", &cats);
+    let horses: Vec<String> = std::fs::read_dir(dir.join("poses/tosca_horse"))
+        .unwrap()
+        .map(|e| {
+            format!(
+                "poses/tosca_horse/{}",
+                e.unwrap().file_name().to_string_lossy()
+            )
+        })
+        .collect();
+    let mut horses: Vec<&str> = horses.iter().map(|s| s.as_str()).collect();
+    horses.sort();
+    report("poses", &horses);
+}

@@ -14,10 +14,14 @@
 use crate::mesh::Vec3;
 use std::collections::HashSet;
 
-/// Eq. 5.6's inscribed-ball radius for a node at `x` with surface point `t`.
+/// Eq. 5.6's inscribed-ball radius for a node at `x` with surface point `t`,
+/// capped at `MSP/2π`: no ball inside a slice of perimeter MSP is larger
+/// (isoperimetric inequality), and the formula blows up when a poor slice
+/// puts `x` next to `t`.
 pub fn ball_radius(msp: f64, x: Vec3, t: Vec3) -> f64 {
     let d = x.distance(t).max(1e-12);
-    msp * msp / (8.0 * std::f64::consts::PI.powi(2) * d) + d / 2.0
+    let r = msp * msp / (8.0 * std::f64::consts::PI.powi(2) * d) + d / 2.0;
+    r.min(msp / std::f64::consts::TAU)
 }
 
 pub struct Graph {
@@ -101,117 +105,98 @@ impl Salience<'_> {
     }
 }
 
-/// Removes branches with salience below `threshold`; returns, for every node,
-/// the node its surface vertex maps to (itself if kept).
+/// Greedy lazy removal of tip chains, smallest `value` first, while it is
+/// at most `limit`. Removing a chain can only lengthen the chains through
+/// its junction, and every value used here only grows with the chain, so a
+/// popped value that is still current is the true minimum.
+fn remove_tips(
+    g: &mut Graph,
+    map: &mut [u32],
+    limit: f64,
+    mut value: impl FnMut(&Graph, &[u32], u32) -> f64,
+) {
+    use std::cmp::Reverse;
+    #[derive(PartialEq, PartialOrd)]
+    struct Key(f64);
+    impl Eq for Key {}
+    impl Ord for Key {
+        fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+            self.0.total_cmp(&o.0)
+        }
+    }
+    let n = g.adj.len();
+    let mut heap = std::collections::BinaryHeap::new();
+    for t in 0..n as u32 {
+        if g.alive[t as usize] && g.degree(t) == 1 {
+            if let Some((c, j)) = g.chain(t) {
+                heap.push(Reverse((Key(value(g, &c, j)), t)));
+            }
+        }
+    }
+    while let Some(Reverse((Key(v), t))) = heap.pop() {
+        if v > limit {
+            break;
+        }
+        if !g.alive[t as usize] || g.degree(t) != 1 {
+            continue;
+        }
+        let Some((chain, j)) = g.chain(t) else {
+            continue;
+        };
+        let now = value(g, &chain, j);
+        if now > v {
+            heap.push(Reverse((Key(now), t)));
+            continue;
+        }
+        for &x in &chain {
+            g.remove_node(x);
+            map[x as usize] = j;
+        }
+    }
+}
+
+/// Removes, first, hairs and redundant strands (a tip chain that stays
+/// within 1.5 ball radii of its junction, or whose tip lies inside the ball
+/// of a node beside or beyond it), then branches with salience below
+/// `threshold`; returns, for every node, the node its surface vertex maps to.
 pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
     let n = g.adj.len();
     let mut map: Vec<u32> = (0..n as u32).collect();
     if threshold <= 0.0 {
         return map;
     }
-    // Hairs first: a tip chain that stays inside its junction's inscribed
-    // ball is no branch at all (the peels leave one per vertex); it merges
-    // into the junction whatever the threshold.
-    loop {
-        let mut removed = 0;
-        for t in 0..n as u32 {
-            if !g.alive[t as usize] || g.degree(t) != 1 {
-                continue;
-            }
-            let Some((chain, j)) = g.chain(t) else {
-                continue;
-            };
-            let rj = ball_radius(
-                sal.msp[j as usize],
-                sal.pos[j as usize],
-                sal.surface[j as usize],
-            );
-            let pj = sal.pos[j as usize];
-            if g.degree(j) >= 3
-                && chain
-                    .iter()
-                    .all(|&v| sal.pos[v as usize].distance(pj) <= rj)
-            {
-                for &v in &chain {
-                    g.remove_node(v);
-                    map[v as usize] = j;
-                }
-                removed += 1;
-            }
-        }
-        if removed == 0 {
-            break;
-        }
-    }
-    // Redundant strands: a tip chain whose tip lies inside the inscribed ball
-    // of a node elsewhere on the skeleton adds no shape (it runs alongside
-    // the rest); it merges into its junction, again whatever the threshold.
     let radius: Vec<f64> = (0..n)
         .map(|v| ball_radius(sal.msp[v], sal.pos[v], sal.surface[v]))
         .collect();
     let grid = Grid::new(sal.pos, &radius);
-    loop {
-        let mut removed = 0;
-        for t in 0..n as u32 {
-            if !g.alive[t as usize] || g.degree(t) != 1 {
-                continue;
-            }
-            let Some((chain, j)) = g.chain(t) else {
-                continue;
-            };
-            if g.degree(j) < 3 {
-                continue;
-            }
-            let tip = sal.pos[t as usize];
-            let in_chain: HashSet<u32> = chain.iter().copied().collect();
-            let covered = grid.any_covering(
-                tip,
-                |m| g.alive[m as usize] && !in_chain.contains(&m),
-                sal.pos,
-                &radius,
-            );
-            if covered {
-                for &v in &chain {
-                    g.remove_node(v);
-                    map[v as usize] = j;
-                }
-                removed += 1;
-            }
+    remove_tips(g, &mut map, 1.5, |g, chain, j| {
+        let pj = sal.pos[j as usize];
+        let tip = sal.pos[chain[0] as usize];
+        let dir = (tip - pj).normalize_or_zero();
+        let in_chain: HashSet<u32> = chain.iter().copied().collect();
+        // Strands ending at the same place: near a limb's end the balls are
+        // tiny, so half the junction's radius is the least distance that counts.
+        let covered = grid.any_covering(
+            tip,
+            0.5 * radius[j as usize],
+            |m| {
+                g.alive[m as usize]
+                    && !in_chain.contains(&m)
+                    && (sal.pos[m as usize] - tip).dot(dir) >= -0.25 * radius[m as usize]
+            },
+            sal.pos,
+            &radius,
+        );
+        if covered {
+            return 0.0;
         }
-        if removed == 0 {
-            break;
-        }
-    }
-    loop {
-        let mut cands: Vec<(f64, Vec<u32>, u32)> = (0..n as u32)
-            .filter(|&v| g.alive[v as usize] && g.degree(v) == 1)
-            .filter_map(|t| g.chain(t))
-            .map(|(c, j)| (sal.of_chain(&c, j), c, j))
-            .filter(|x| x.0 < threshold)
-            .collect();
-        if cands.is_empty() {
-            break;
-        }
-        cands.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1[0].cmp(&b.1[0])));
-        let mut removed = 0;
-        for (_, chain, j) in cands {
-            // Still a branch of a junction with two other edges?
-            if g.degree(j) < 3 || !chain.iter().all(|&v| g.alive[v as usize]) {
-                continue;
-            }
-            if !g.adj[j as usize].contains(chain.last().copied().as_ref().unwrap_or(&u32::MAX)) {
-                continue;
-            }
-            for &v in &chain {
-                g.remove_node(v);
-                map[v as usize] = j;
-            }
-            removed += 1;
-        }
-        if removed == 0 {
-            break;
-        }
-    }
+        let extent = chain
+            .iter()
+            .map(|&v| sal.pos[v as usize].distance(pj))
+            .fold(0.0, f64::max);
+        extent / radius[j as usize].max(1e-12)
+    });
+    remove_tips(g, &mut map, threshold, |_, chain, j| sal.of_chain(chain, j));
     // Resolve chains of maps to live nodes.
     for v in 0..n {
         let mut x = map[v];
@@ -504,9 +489,11 @@ impl Grid {
         }
     }
 
+    /// Whether some node `m` with `ok(m)` has `p` within `max(r_m, floor)`.
     fn any_covering(
         &self,
         p: Vec3,
+        floor: f64,
         ok: impl Fn(u32) -> bool,
         pos: &[Vec3],
         radius: &[f64],
@@ -514,11 +501,11 @@ impl Grid {
         if self
             .big
             .iter()
-            .any(|&m| pos[m as usize].distance(p) <= radius[m as usize] && ok(m))
+            .any(|&m| pos[m as usize].distance(p) <= radius[m as usize].max(floor) && ok(m))
         {
             return true;
         }
-        let reach = (self.r_max / self.cell).ceil() as i64;
+        let reach = (self.r_max.max(floor) / self.cell).ceil().min(64.0) as i64;
         let c = [0, 1, 2]
             .map(|i| (((p - self.lo)[i] / self.cell).max(0.0) as i64).min(self.dims[i] as i64 - 1));
         // Search outwards shell by shell; stop when no node can reach p.
@@ -538,7 +525,7 @@ impl Grid {
                     {
                         for &m in list {
                             if radius[m as usize] <= self.r_max
-                                && pos[m as usize].distance(p) <= radius[m as usize]
+                                && pos[m as usize].distance(p) <= radius[m as usize].max(floor)
                                 && ok(m)
                             {
                                 return true;

@@ -113,7 +113,11 @@ pub fn time<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 pub fn run(a: BenchArgs) -> CliResult {
     match a.what {
         BenchWhat::Io { meshes, reps, json } => bench_io(meshes, reps, json),
-        BenchWhat::Skeleton { meshes, no_peer, json } => crate::bench_skeleton::run(&meshes, no_peer, json),
+        BenchWhat::Skeleton {
+            meshes,
+            no_peer,
+            json,
+        } => crate::bench_skeleton::run(&meshes, no_peer, json),
         BenchWhat::Simplify {
             meshes,
             ratio,

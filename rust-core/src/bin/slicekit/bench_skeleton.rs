@@ -12,7 +12,10 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 fn inside_fraction(mesh: &Mesh, pts: &[Vec3]) -> f64 {
-    let inside = pts.par_iter().filter(|&&p| geometry::winding_number(mesh, p) > 0.5).count();
+    let inside = pts
+        .par_iter()
+        .filter(|&&p| geometry::winding_number(mesh, p) > 0.5)
+        .count();
     inside as f64 / pts.len().max(1) as f64
 }
 
@@ -25,7 +28,11 @@ fn cgal(mesh: &Mesh) -> Result<(f64, Vec<Vec3>, usize), String> {
     slicekit_core::io::write_mesh(&inp, mesh, &Default::default()).map_err(|e| e.to_string())?;
     let kv = peers::run_peer(
         "cgal_peer",
-        &["skeleton", inp.to_str().unwrap_or_default(), out.to_str().unwrap_or_default()],
+        &[
+            "skeleton",
+            inp.to_str().unwrap_or_default(),
+            out.to_str().unwrap_or_default(),
+        ],
     );
     let _ = std::fs::remove_file(&inp);
     let kv = kv?;
@@ -58,25 +65,49 @@ pub fn run(meshes: &[PathBuf], no_peer: bool, json_out: bool) -> CliResult {
     let threads = rayon::current_num_threads();
     let mut rows = Vec::new();
     if !json_out {
-        println!("threads: {threads}; ours includes the MSP; inside = nodes with winding number > 0.5");
+        println!(
+            "threads: {threads}; ours includes the MSP; inside = nodes with winding number > 0.5"
+        );
         println!(
             "{:<30} {:>7} | {:>7} {:>6} {:>7} {:>6} {:>7} {:>6} | {:>8} {:>6} {:>6} | {:>6}",
-            "mesh", "faces", "ours s", "nodes", "kept %", "branch", "steps/V", "inside", "CGAL s", "nodes", "inside", "speed×"
+            "mesh",
+            "faces",
+            "ours s",
+            "nodes",
+            "kept %",
+            "branch",
+            "steps/V",
+            "inside",
+            "CGAL s",
+            "nodes",
+            "inside",
+            "speed×"
         );
     }
     for path in meshes {
         let mesh = crate::input::load(path)?.mesh;
-        let name = path.file_name().map_or("?".into(), |n| n.to_string_lossy().to_string());
+        let name = path
+            .file_name()
+            .map_or("?".into(), |n| n.to_string_lossy().to_string());
         let t0 = Instant::now();
         let topo = Topology::new(&mesh);
-        let s = skeleton::skeletonize(&mesh, &topo, &Params::default(), None).map_err(|e| format!("{name}: {e}"))?;
+        let s = skeleton::skeletonize(&mesh, &topo, &Params::default(), None)
+            .map_err(|e| format!("{name}: {e}"))?;
         let ours_s = t0.elapsed().as_secs_f64();
         let pts: Vec<Vec3> = s.nodes.iter().map(|n| Vec3::from_array(n.p)).collect();
         let inside = inside_fraction(&mesh, &pts);
         let nv = mesh.n_vertices().max(1);
-        let peer = if no_peer { Err("skipped".to_string()) } else { cgal(&mesh) };
+        let peer = if no_peer {
+            Err("skipped".to_string())
+        } else {
+            cgal(&mesh)
+        };
         let (c_s, c_n, c_in) = match &peer {
-            Ok((secs, p, _)) => (format!("{secs:.2}"), p.len().to_string(), format!("{:.1}", 100.0 * inside_fraction(&mesh, p))),
+            Ok((secs, p, _)) => (
+                format!("{secs:.2}"),
+                p.len().to_string(),
+                format!("{:.1}", 100.0 * inside_fraction(&mesh, p)),
+            ),
             Err(_) => ("n/a".into(), "".into(), "".into()),
         };
         let speedup = peer.as_ref().map_or(f64::NAN, |(secs, _, _)| secs / ours_s);
