@@ -116,9 +116,18 @@ fn remove_tips(
     mut value: impl FnMut(&Graph, &[u32], u32) -> f64,
 ) {
     use std::cmp::Reverse;
-    #[derive(PartialEq, PartialOrd)]
     struct Key(f64);
+    impl PartialEq for Key {
+        fn eq(&self, o: &Self) -> bool {
+            self.0.total_cmp(&o.0).is_eq()
+        }
+    }
     impl Eq for Key {}
+    impl PartialOrd for Key {
+        fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+            Some(self.cmp(o))
+        }
+    }
     impl Ord for Key {
         fn cmp(&self, o: &Self) -> std::cmp::Ordering {
             self.0.total_cmp(&o.0)
