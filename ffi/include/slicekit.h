@@ -37,11 +37,39 @@
 // A bug in SliceKit (a caught panic); the message says where.
 #define SK_ERR_INTERNAL 99
 
+// No weighting.
+#define SK_SCHEME_NONE 0
+
+// A region weighted by `omega` (thesis Eq. 6.1–6.2).
+#define SK_SCHEME_UNIFORM 1
+
+// Per-vertex weights through the vertex hierarchy (Eq. 6.3).
+#define SK_SCHEME_NONUNIFORM 2
+
+// Baseline: quadrics multiplied by the weights (Kho & Garland 2003).
+#define SK_SCHEME_KHO_GARLAND 3
+
+// Uniform scheme: exactly round(ω·n) region vertices at the target.
+#define SK_SCHEDULE_EXACT 0
+
+// Uniform scheme: one sequence for every size (≈ ω·n).
+#define SK_SCHEDULE_ALL 1
+
 // An immutable, validated triangle mesh with its connectivity (opaque).
 typedef struct SkMesh SkMesh;
 
+// A progressive mesh (opaque): the complete collapse sequence, and the
+// input it came from (needed by the weighting schemes).
+typedef struct SkPm SkPm;
+
+// A mesh taken from a progressive mesh (opaque).
+typedef struct SkPmMesh SkPmMesh;
+
 // A segmentation result (opaque): levels of per-face labels and the part tree.
 typedef struct SkSegmentation SkSegmentation;
+
+// A skeleton (opaque).
+typedef struct SkSkeleton SkSkeleton;
 
 // Progress callback: `fraction` in [0, 1]; return 0 to cancel (the call then
 // returns SK_ERR_CANCELLED promptly), nonzero to go on. Called on the thread
@@ -75,6 +103,39 @@ typedef struct {
   void *progress_user;
 } SkSdfParams;
 
+// Parameters of `sk_pm_build`.
+typedef struct {
+  // `sizeof(SkPmParams)`, set by the initialiser.
+  uint32_t struct_size;
+  // 0: QEM on positions (default); 1: position + UV quadric (needs `uvs`).
+  int metric;
+  // Nonzero: never move or remove boundary vertices (default 0).
+  int preserve_boundary;
+  SkProgressFn progress;
+  void *progress_user;
+} SkPmParams;
+
+// Parameters of `sk_pm_extract`.
+typedef struct {
+  // `sizeof(SkPmExtractParams)`, set by the initialiser.
+  uint32_t struct_size;
+  // Target face count (required, ≥ 1).
+  size_t target_faces;
+  // `SK_SCHEME_*` (default `SK_SCHEME_NONE`).
+  int scheme;
+  // `SK_SCHEDULE_*` for the uniform scheme (default exact).
+  int schedule;
+  // Nonuniform / Kho–Garland: one weight ≥ 1 per vertex (`weights_len` = vertex count).
+  const double *weights;
+  size_t weights_len;
+  // Uniform / Kho–Garland: the region's vertex indices and its weight.
+  const uint32_t *region;
+  size_t region_len;
+  double omega;
+  SkProgressFn progress;
+  void *progress_user;
+} SkPmExtractParams;
+
 // Parameters of `sk_segment`. Initialise with `sk_segment_params_default()`.
 typedef struct {
   // `sizeof(SkSegmentParams)`, set by the initialiser.
@@ -94,6 +155,18 @@ typedef struct {
   SkProgressFn progress;
   void *progress_user;
 } SkSegmentParams;
+
+// Parameters of `sk_skeleton`. Initialise with `sk_skeleton_params_default()`.
+typedef struct {
+  // `sizeof(SkSkeletonParams)`, set by the initialiser.
+  uint32_t struct_size;
+  // Branch-removal salience threshold (Eq. 5.6); 0 keeps every vertex (default 5000).
+  double salience;
+  // Nonzero: path smoothing after each swap (default 0).
+  int smoothing;
+  SkProgressFn progress;
+  void *progress_user;
+} SkSkeletonParams;
 
 #ifdef __cplusplus
 extern "C" {
@@ -185,6 +258,67 @@ int sk_slice_polyline(const SkMesh *mesh,
                       size_t *out_count,
                       uint8_t *out_open);
 
+SkPmParams sk_pm_params_default(void);
+
+SkPmExtractParams sk_pm_extract_params_default(void);
+
+// Builds the complete progressive mesh of a manifold mesh (the expensive
+// step). `uvs`: 2 values per vertex (`uv_len` = 2·vertices) or NULL/0; the
+// attribute metric needs them. Free the handle with `sk_pm_free`.
+int sk_pm_build(const SkMesh *mesh,
+                const SkPmParams *params,
+                const double *uvs,
+                size_t uv_len,
+                SkPm **out);
+
+// Frees a progressive mesh. NULL is a no-op.
+void sk_pm_free(SkPm *pm);
+
+// Number of collapses in the sequence (0 for NULL).
+size_t sk_pm_collapse_count(const SkPm *pm);
+
+// The mesh at `target_faces`, unweighted (a cheap re-extraction) or under a
+// weighting scheme (a re-run of the simplification). Free the result with
+// `sk_pm_mesh_free`.
+int sk_pm_extract(const SkPm *pm, const SkPmExtractParams *params, SkPmMesh **out);
+
+// Local refinement (thesis §6.5): the mesh at `target_faces`, then up to
+// `splits` vertex splits at the selected original vertices, keeping the
+// face count by collapsing elsewhere.
+int sk_pm_refine(const SkPm *pm,
+                 size_t target_faces,
+                 const uint32_t *selected,
+                 size_t n_selected,
+                 size_t splits,
+                 SkPmMesh **out);
+
+// Saves the sequence (compact binary) to `path`, atomically.
+int sk_pm_save(const SkPm *pm, const char *path);
+
+// Loads a sequence saved by `sk_pm_save`. `mesh` (may be NULL) is the
+// original mesh, needed for weighting; it must be the mesh the sequence
+// was built from.
+int sk_pm_load(const char *path, const SkMesh *mesh, SkPm **out);
+
+// Frees an extracted mesh. NULL is a no-op.
+void sk_pm_mesh_free(SkPmMesh *m);
+
+// Vertex count of an extracted mesh (0 for NULL).
+size_t sk_pm_mesh_vertex_count(const SkPmMesh *m);
+
+// Face count of an extracted mesh (0 for NULL).
+size_t sk_pm_mesh_face_count(const SkPmMesh *m);
+
+// Positions, `out_len` = 3 × vertex count.
+int sk_pm_mesh_positions(const SkPmMesh *m, double *out, size_t out_len);
+
+// Triangles, `out_len` = 3 × face count.
+int sk_pm_mesh_triangles(const SkPmMesh *m, uint32_t *out, size_t out_len);
+
+// For each output vertex, the original vertex it descends from
+// (`out_len` = vertex count): how hosts carry vertex groups across.
+int sk_pm_mesh_orig_ids(const SkPmMesh *m, uint32_t *out, size_t out_len);
+
 // Defaults of `SkSegmentParams`.
 SkSegmentParams sk_segment_params_default(void);
 
@@ -208,6 +342,40 @@ int sk_segmentation_labels(const SkSegmentation *seg, size_t level, uint32_t *ou
 // The part tree as a JSON array of {label, level, parent, faces, area, rmsp,
 // salience} (parent = index into the array or null). Owned by the handle.
 const char *sk_segmentation_tree_json(const SkSegmentation *seg);
+
+// Defaults of `SkSkeletonParams`.
+SkSkeletonParams sk_skeleton_params_default(void);
+
+// The curve skeleton of a closed manifold mesh (MSP included). On success
+// `*out` owns a new handle: free it with `sk_skeleton_free`.
+int sk_skeleton(const SkMesh *mesh, const SkSkeletonParams *params, SkSkeleton **out);
+
+// Frees a skeleton. NULL is a no-op.
+void sk_skeleton_free(SkSkeleton *s);
+
+// Number of nodes (0 for NULL).
+size_t sk_skeleton_node_count(const SkSkeleton *s);
+
+// Number of edges (0 for NULL).
+size_t sk_skeleton_edge_count(const SkSkeleton *s);
+
+// Node positions (`3·n`), radii and MSP (`n` each; either may be NULL);
+// `n` must equal the node count.
+int sk_skeleton_nodes(const SkSkeleton *s,
+                      double *out_positions,
+                      double *out_radius,
+                      double *out_msp,
+                      size_t n);
+
+// Edges as node-id pairs into `out[0..out_len]`, `out_len` = 2 × edge count.
+int sk_skeleton_edges(const SkSkeleton *s, uint32_t *out, size_t out_len);
+
+// The node of every surface vertex, `out_len` = the mesh's vertex count.
+int sk_skeleton_vertex_to_node(const SkSkeleton *s, uint32_t *out, size_t out_len);
+
+// Branches (junction–junction and junction–tip chains of node ids) as a
+// JSON array of arrays. Owned by the handle.
+const char *sk_skeleton_branches_json(const SkSkeleton *s);
 
 #ifdef __cplusplus
 }  // extern "C"

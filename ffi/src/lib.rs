@@ -16,12 +16,16 @@
 mod error;
 mod mesh;
 mod msp;
+mod pm;
 mod segment;
+mod skeleton;
 
 pub use error::*;
 pub use mesh::*;
 pub use msp::*;
+pub use pm::*;
 pub use segment::*;
+pub use skeleton::*;
 
 use std::ffi::c_char;
 

@@ -1,5 +1,6 @@
 /* C test of the SliceKit ABI: every entry point, bad input, cancellation,
- * and agreement with the CLI. Usage: test_ffi MESH CLI_MSP.csv
+ * and agreement with the CLI.
+ * Usage: test_ffi MESH CLI_MSP.csv [CLI.seg [CLI_SKELETON.json [CLI_500_FACES.off]]]
  * Prints "N passed, M failed" and exits nonzero on any failure. */
 #define _POSIX_C_SOURCE 199309L
 #include "slicekit.h"
@@ -280,12 +281,160 @@ static void segment_test(const char* mesh_path, const char* seg_path) {
   sk_mesh_free(m);
 }
 
+/* Reads the first integer after `key` in a text file (the CLI's JSON or OFF header). */
+static long read_number_after(const char* path, const char* key) {
+  FILE* f = fopen(path, "r");
+  if (!f) return -1;
+  static char buf[1 << 16];
+  size_t n = fread(buf, 1, sizeof buf - 1, f);
+  fclose(f);
+  buf[n] = 0;
+  char* at = strstr(buf, key);
+  return at ? strtol(at + strlen(key), NULL, 10) : -1;
+}
+
+static void skeleton_test(const char* mesh_path, const char* cli_json) {
+  SkMesh* m = NULL;
+  CHECK(sk_mesh_load(mesh_path, &m) == SK_OK, "load for skeleton");
+  if (!m) return;
+  size_t nv = sk_mesh_vertex_count(m);
+  SkSkeleton* s = (SkSkeleton*)0x1;
+  CHECK(sk_skeleton(m, NULL, NULL) == SK_ERR_NULL_POINTER, "skeleton NULL out");
+  CHECK(sk_skeleton(NULL, NULL, &s) == SK_ERR_NULL_POINTER && s == NULL, "skeleton NULL mesh");
+  SkSkeletonParams p = sk_skeleton_params_default();
+  p.salience = NAN;
+  CHECK(sk_skeleton(m, &p, &s) == SK_ERR_INVALID_ARGUMENT && s == NULL, "NaN salience");
+  int calls = 0;
+  p = sk_skeleton_params_default();
+  p.progress = cancel_now;
+  p.progress_user = &calls;
+  CHECK(sk_skeleton(m, &p, &s) == SK_ERR_CANCELLED && calls == 1, "skeleton cancel (%d calls)", calls);
+  CHECK(sk_skeleton(m, NULL, &s) == SK_OK && s != NULL, "skeleton");
+  size_t nn = sk_skeleton_node_count(s), ne = sk_skeleton_edge_count(s);
+  CHECK(nn > 1 && ne == nn - 1, "a tree on a genus-0 mesh: %zu nodes, %zu edges", nn, ne);
+  CHECK((long)nn == read_number_after(cli_json, "\"nodes\": "), "node count equals the CLI's");
+  double* pos = malloc(3 * nn * sizeof *pos);
+  double* r = malloc(nn * sizeof *r);
+  CHECK(sk_skeleton_nodes(s, pos, r, NULL, nn + 1) == SK_ERR_INVALID_ARGUMENT, "nodes wrong length");
+  CHECK(sk_skeleton_nodes(s, NULL, r, NULL, nn) == SK_ERR_NULL_POINTER, "nodes NULL");
+  CHECK(sk_skeleton_nodes(s, pos, r, NULL, nn) == SK_OK, "nodes");
+  int finite = 1;
+  for (size_t i = 0; i < nn; i++) finite &= isfinite(pos[3 * i]) && r[i] > 0;
+  CHECK(finite, "finite positions, positive radii");
+  uint32_t* e = malloc(2 * ne * sizeof *e);
+  CHECK(sk_skeleton_edges(s, e, 2 * ne) == SK_OK, "edges");
+  int in_range = 1;
+  for (size_t i = 0; i < 2 * ne; i++) in_range &= e[i] < nn;
+  CHECK(in_range, "edge ids in range");
+  uint32_t* map = malloc(nv * sizeof *map);
+  CHECK(sk_skeleton_vertex_to_node(s, map, nv - 1) == SK_ERR_INVALID_ARGUMENT, "map wrong length");
+  CHECK(sk_skeleton_vertex_to_node(s, map, nv) == SK_OK, "vertex to node");
+  in_range = 1;
+  for (size_t i = 0; i < nv; i++) in_range &= map[i] < nn;
+  CHECK(in_range, "every vertex maps to a node");
+  const char* b = sk_skeleton_branches_json(s);
+  CHECK(b && b[0] == '[', "branches json");
+  free(pos);
+  free(r);
+  free(e);
+  free(map);
+  sk_skeleton_free(s);
+  sk_skeleton_free(NULL);
+  sk_mesh_free(m);
+}
+
+static void pm_test(const char* mesh_path, const char* cli_off) {
+  SkMesh* m = NULL;
+  CHECK(sk_mesh_load(mesh_path, &m) == SK_OK, "load for pm");
+  if (!m) return;
+  size_t nv = sk_mesh_vertex_count(m), nf = sk_mesh_face_count(m);
+  SkPm* pm = (SkPm*)0x1;
+  CHECK(sk_pm_build(m, NULL, NULL, 0, NULL) == SK_ERR_NULL_POINTER, "pm NULL out");
+  SkPmParams bp = sk_pm_params_default();
+  bp.metric = 1;
+  CHECK(sk_pm_build(m, &bp, NULL, 0, &pm) == SK_ERR_INVALID_ARGUMENT && pm == NULL, "attr metric without UVs");
+  double uv[2] = {0, 0};
+  CHECK(sk_pm_build(m, NULL, uv, 2, &pm) == SK_ERR_INVALID_ARGUMENT, "uvs of the wrong length");
+  CHECK(sk_pm_build(m, NULL, NULL, 0, &pm) == SK_OK && pm != NULL, "pm build");
+  CHECK(sk_pm_collapse_count(pm) > nv / 2, "complete sequence (%zu collapses)", sk_pm_collapse_count(pm));
+  SkPmExtractParams ep = sk_pm_extract_params_default();
+  SkPmMesh* out = (SkPmMesh*)0x1;
+  CHECK(sk_pm_extract(pm, &ep, &out) == SK_ERR_INVALID_ARGUMENT && out == NULL, "target 0");
+  CHECK(sk_pm_extract(pm, NULL, &out) == SK_ERR_NULL_POINTER, "extract NULL params");
+  ep.target_faces = 500;
+  CHECK(sk_pm_extract(pm, &ep, &out) == SK_OK, "extract 500");
+  size_t ov = sk_pm_mesh_vertex_count(out), of = sk_pm_mesh_face_count(out);
+  CHECK(of == 500, "500 faces (%zu)", of);
+  CHECK((long)ov == read_number_after(cli_off, "OFF\n") && (long)of == 500, "same counts as the CLI (%zu)", ov);
+  double* pos = malloc(3 * ov * sizeof *pos);
+  uint32_t* tri = malloc(3 * of * sizeof *tri);
+  uint32_t* ids = malloc(ov * sizeof *ids);
+  CHECK(sk_pm_mesh_positions(out, pos, 3 * ov) == SK_OK, "positions");
+  CHECK(sk_pm_mesh_triangles(out, tri, 3 * of - 1) == SK_ERR_INVALID_ARGUMENT, "triangles wrong length");
+  CHECK(sk_pm_mesh_triangles(out, tri, 3 * of) == SK_OK, "triangles");
+  CHECK(sk_pm_mesh_orig_ids(out, ids, ov) == SK_OK, "orig ids");
+  int ok = 1;
+  for (size_t i = 0; i < 3 * of; i++) ok &= tri[i] < ov;
+  for (size_t i = 0; i < ov; i++) ok &= ids[i] < nv;
+  CHECK(ok, "indices in range");
+  free(pos);
+  free(tri);
+  free(ids);
+  sk_pm_mesh_free(out);
+  /* Uniform weighting of the first 200 vertices. */
+  uint32_t region[200];
+  for (uint32_t i = 0; i < 200; i++) region[i] = i;
+  ep.scheme = SK_SCHEME_UNIFORM;
+  ep.region = region;
+  ep.region_len = 200;
+  ep.omega = 0.5;
+  CHECK(sk_pm_extract(pm, &ep, &out) == SK_ERR_INVALID_ARGUMENT, "omega < 1");
+  ep.omega = 2;
+  region[7] = (uint32_t)nv;
+  CHECK(sk_pm_extract(pm, &ep, &out) == SK_ERR_INVALID_ARGUMENT, "region index out of range");
+  region[7] = 7;
+  CHECK(sk_pm_extract(pm, &ep, &out) == SK_OK && sk_pm_mesh_face_count(out) == 500, "uniform");
+  sk_pm_mesh_free(out);
+  double* w = malloc(nv * sizeof *w);
+  for (size_t i = 0; i < nv; i++) w[i] = 1 + (i % 3);
+  ep.scheme = SK_SCHEME_NONUNIFORM;
+  ep.weights = w;
+  ep.weights_len = nv;
+  CHECK(sk_pm_extract(pm, &ep, &out) == SK_OK, "nonuniform");
+  sk_pm_mesh_free(out);
+  w[3] = NAN;
+  CHECK(sk_pm_extract(pm, &ep, &out) == SK_ERR_INVALID_ARGUMENT, "NaN weight");
+  ep.weights_len = nv - 1;
+  CHECK(sk_pm_extract(pm, &ep, &out) == SK_ERR_INVALID_ARGUMENT, "weights of the wrong length");
+  free(w);
+  CHECK(sk_pm_refine(pm, 500, region, 200, 10, &out) == SK_OK && sk_pm_mesh_face_count(out) == 500, "refine keeps the face count");
+  sk_pm_mesh_free(out);
+  /* Save / load. */
+  const char* path = "target/c-tests/seq.skpm";
+  CHECK(sk_pm_save(pm, path) == SK_OK, "save");
+  SkPm* back = NULL;
+  CHECK(sk_pm_load("target/c-tests/missing.skpm", NULL, &back) == SK_ERR_IO && back == NULL, "load missing");
+  CHECK(sk_pm_load(path, m, &back) == SK_OK, "load");
+  CHECK(sk_pm_collapse_count(back) == sk_pm_collapse_count(pm), "same sequence");
+  ep = sk_pm_extract_params_default();
+  ep.target_faces = nf / 4;
+  CHECK(sk_pm_extract(back, &ep, &out) == SK_OK && sk_pm_mesh_face_count(out) <= nf / 4 + 1, "extract from loaded");
+  sk_pm_mesh_free(out);
+  sk_pm_free(back);
+  sk_pm_free(pm);
+  sk_pm_free(NULL);
+  sk_pm_mesh_free(NULL);
+  sk_mesh_free(m);
+}
+
 int main(int argc, char** argv) {
   CHECK(sk_abi_version() == SK_ABI_VERSION, "abi version");
   CHECK(strlen(sk_version()) > 0, "version string");
   bad_input();
   if (argc > 2) against_cli(argv[1], argv[2]);
   if (argc > 3) segment_test(argv[1], argv[3]);
+  if (argc > 4) skeleton_test(argv[1], argv[4]);
+  if (argc > 5) pm_test(argv[1], argv[5]);
   if (!getenv("SK_SKIP_CANCEL")) cancel_test();
   printf("c-abi: %d passed, %d failed\n", passed, failed);
   return failed != 0;

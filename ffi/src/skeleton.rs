@@ -1,0 +1,217 @@
+//! Curve skeletons: a result handle with nodes, edges, the vertex → node map
+//! and the branches.
+
+use crate::error::*;
+use crate::mesh::mesh_ref;
+use crate::msp::{read_params, with_progress, SkProgressFn};
+use crate::SkMesh;
+use slicekit_core::skeleton;
+use std::ffi::{c_char, c_int, c_void, CString};
+
+/// Parameters of `sk_skeleton`. Initialise with `sk_skeleton_params_default()`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct SkSkeletonParams {
+    /// `sizeof(SkSkeletonParams)`, set by the initialiser.
+    pub struct_size: u32,
+    /// Branch-removal salience threshold (Eq. 5.6); 0 keeps every vertex (default 5000).
+    pub salience: f64,
+    /// Nonzero: path smoothing after each swap (default 0).
+    pub smoothing: c_int,
+    pub progress: SkProgressFn,
+    pub progress_user: *mut c_void,
+}
+
+/// A skeleton (opaque).
+pub struct SkSkeleton {
+    sk: skeleton::Skeleton,
+    branches_json: CString,
+}
+
+/// Defaults of `SkSkeletonParams`.
+#[no_mangle]
+pub extern "C" fn sk_skeleton_params_default() -> SkSkeletonParams {
+    let d = skeleton::Params::default();
+    SkSkeletonParams {
+        struct_size: std::mem::size_of::<SkSkeletonParams>() as u32,
+        salience: d.salience,
+        smoothing: d.smoothing as c_int,
+        progress: None,
+        progress_user: std::ptr::null_mut(),
+    }
+}
+
+fn sk_ref<'a>(s: *const SkSkeleton) -> Result<&'a SkSkeleton, Error> {
+    non_null(s, "skeleton")?;
+    // SAFETY: non-NULL and, by contract, a live handle from sk_skeleton; only read.
+    Ok(unsafe { &*s })
+}
+
+/// The curve skeleton of a closed manifold mesh (MSP included). On success
+/// `*out` owns a new handle: free it with `sk_skeleton_free`.
+#[no_mangle]
+pub unsafe extern "C" fn sk_skeleton(
+    mesh: *const SkMesh,
+    params: *const SkSkeletonParams,
+    out: *mut *mut SkSkeleton,
+) -> c_int {
+    guard(|| {
+        non_null(out, "out")?;
+        // SAFETY: checked non-NULL just above.
+        unsafe { *out = std::ptr::null_mut() };
+        let m = mesh_ref(mesh)?;
+        let p = read_params(
+            params,
+            sk_skeleton_params_default(),
+            "SkSkeletonParams",
+            |d| d.struct_size,
+        )?;
+        let core = skeleton::Params {
+            salience: p.salience,
+            smoothing: p.smoothing != 0,
+            ..Default::default()
+        };
+        let sk = with_progress(p.progress, p.progress_user, |prog| {
+            skeleton::skeletonize(&m.mesh, &m.topo, &core, prog)
+        })
+        .map_err(|e| match e {
+            skeleton::SkeletonError::Mesh(e) => Error::from(e),
+            skeleton::SkeletonError::Msp(e) => Error::from(e),
+            skeleton::SkeletonError::Input(s) => Error::new(SK_ERR_INVALID_ARGUMENT, s),
+            skeleton::SkeletonError::Internal(s) => Error::new(SK_ERR_INTERNAL, s),
+            skeleton::SkeletonError::Cancelled => {
+                Error::new(SK_ERR_CANCELLED, "cancelled by the progress callback")
+            }
+        })?;
+        let json = slicekit_core::io::json_string(&sk.branches);
+        let branches_json = CString::new(json)
+            .map_err(|_| Error::new(SK_ERR_INTERNAL, "branch JSON has a NUL byte"))?;
+        // SAFETY: checked non-NULL above.
+        unsafe { *out = Box::into_raw(Box::new(SkSkeleton { sk, branches_json })) };
+        Ok(())
+    })
+}
+
+/// Frees a skeleton. NULL is a no-op.
+#[no_mangle]
+pub unsafe extern "C" fn sk_skeleton_free(s: *mut SkSkeleton) {
+    if !s.is_null() {
+        // SAFETY: non-NULL and, by contract, a handle from sk_skeleton not yet freed.
+        drop(unsafe { Box::from_raw(s) });
+    }
+}
+
+/// Number of nodes (0 for NULL).
+#[no_mangle]
+pub unsafe extern "C" fn sk_skeleton_node_count(s: *const SkSkeleton) -> usize {
+    sk_ref(s).map_or(0, |s| s.sk.nodes.len())
+}
+
+/// Number of edges (0 for NULL).
+#[no_mangle]
+pub unsafe extern "C" fn sk_skeleton_edge_count(s: *const SkSkeleton) -> usize {
+    sk_ref(s).map_or(0, |s| s.sk.edges.len())
+}
+
+/// Node positions (`3·n`), radii and MSP (`n` each; either may be NULL);
+/// `n` must equal the node count.
+#[no_mangle]
+pub unsafe extern "C" fn sk_skeleton_nodes(
+    s: *const SkSkeleton,
+    out_positions: *mut f64,
+    out_radius: *mut f64,
+    out_msp: *mut f64,
+    n: usize,
+) -> c_int {
+    guard(|| {
+        let s = sk_ref(s)?;
+        non_null(out_positions, "out_positions")?;
+        if n != s.sk.nodes.len() {
+            return Err(Error::new(
+                SK_ERR_INVALID_ARGUMENT,
+                format!("n is {n}, but the skeleton has {} nodes", s.sk.nodes.len()),
+            ));
+        }
+        // SAFETY: non-NULL; the caller provides 3·n doubles.
+        let pos = unsafe { std::slice::from_raw_parts_mut(out_positions, 3 * n) };
+        for (i, node) in s.sk.nodes.iter().enumerate() {
+            pos[3 * i..3 * i + 3].copy_from_slice(&node.p);
+        }
+        if !out_radius.is_null() {
+            // SAFETY: non-NULL; the caller provides n doubles.
+            let r = unsafe { std::slice::from_raw_parts_mut(out_radius, n) };
+            for (x, node) in r.iter_mut().zip(&s.sk.nodes) {
+                *x = node.r;
+            }
+        }
+        if !out_msp.is_null() {
+            // SAFETY: non-NULL; the caller provides n doubles.
+            let r = unsafe { std::slice::from_raw_parts_mut(out_msp, n) };
+            for (x, node) in r.iter_mut().zip(&s.sk.nodes) {
+                *x = node.msp;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// Edges as node-id pairs into `out[0..out_len]`, `out_len` = 2 × edge count.
+#[no_mangle]
+pub unsafe extern "C" fn sk_skeleton_edges(
+    s: *const SkSkeleton,
+    out: *mut u32,
+    out_len: usize,
+) -> c_int {
+    guard(|| {
+        let s = sk_ref(s)?;
+        non_null(out, "out")?;
+        if out_len != 2 * s.sk.edges.len() {
+            return Err(Error::new(
+                SK_ERR_INVALID_ARGUMENT,
+                format!(
+                    "out_len is {out_len}, expected 2 × {} edges",
+                    s.sk.edges.len()
+                ),
+            ));
+        }
+        // SAFETY: non-NULL; the caller provides out_len values.
+        let o = unsafe { std::slice::from_raw_parts_mut(out, out_len) };
+        for (i, e) in s.sk.edges.iter().enumerate() {
+            o[2 * i..2 * i + 2].copy_from_slice(e);
+        }
+        Ok(())
+    })
+}
+
+/// The node of every surface vertex, `out_len` = the mesh's vertex count.
+#[no_mangle]
+pub unsafe extern "C" fn sk_skeleton_vertex_to_node(
+    s: *const SkSkeleton,
+    out: *mut u32,
+    out_len: usize,
+) -> c_int {
+    guard(|| {
+        let s = sk_ref(s)?;
+        non_null(out, "out")?;
+        let v = &s.sk.vertex_to_node;
+        if out_len != v.len() {
+            return Err(Error::new(
+                SK_ERR_INVALID_ARGUMENT,
+                format!(
+                    "out_len is {out_len}, but the mesh has {} vertices",
+                    v.len()
+                ),
+            ));
+        }
+        // SAFETY: non-NULL; the caller provides out_len values.
+        unsafe { std::slice::from_raw_parts_mut(out, out_len) }.copy_from_slice(v);
+        Ok(())
+    })
+}
+
+/// Branches (junction–junction and junction–tip chains of node ids) as a
+/// JSON array of arrays. Owned by the handle.
+#[no_mangle]
+pub unsafe extern "C" fn sk_skeleton_branches_json(s: *const SkSkeleton) -> *const c_char {
+    sk_ref(s).map_or(c"".as_ptr(), |s| s.branches_json.as_ptr())
+}
