@@ -40,6 +40,19 @@ struct SegmentResult {
   std::string tree_json;
 };
 
+/// A curve skeleton: nodes (xyz, radius, MSP), edges, vertex → node, branches (JSON).
+struct SkeletonResult {
+  std::vector<double> positions, radius, msp;
+  std::vector<std::uint32_t> edges, vertex_to_node;
+  std::string branches_json;
+};
+
+/// A mesh taken from a progressive mesh, with the original vertex of each vertex.
+struct SimplifiedMesh {
+  std::vector<double> positions;
+  std::vector<std::uint32_t> triangles, orig_ids;
+};
+
 /// An owned, immutable mesh handle.
 class Mesh {
  public:
@@ -88,6 +101,19 @@ class Mesh {
     r.tree_json = sk_segmentation_tree_json(s);
     return r;
   }
+  SkeletonResult skeleton(const SkSkeletonParams& p = sk_skeleton_params_default()) const {
+    SkSkeleton* s = nullptr;
+    check(sk_skeleton(h_.get(), &p, &s));
+    std::unique_ptr<SkSkeleton, void (*)(SkSkeleton*)> own(s, [](SkSkeleton* x) { sk_skeleton_free(x); });
+    std::size_t n = sk_skeleton_node_count(s), e = sk_skeleton_edge_count(s);
+    SkeletonResult r{std::vector<double>(3 * n), std::vector<double>(n), std::vector<double>(n),
+                     std::vector<std::uint32_t>(2 * e), std::vector<std::uint32_t>(vertices()), ""};
+    check(sk_skeleton_nodes(s, r.positions.data(), r.radius.data(), r.msp.data(), n));
+    if (e) check(sk_skeleton_edges(s, r.edges.data(), r.edges.size()));
+    check(sk_skeleton_vertex_to_node(s, r.vertex_to_node.data(), r.vertex_to_node.size()));
+    r.branches_json = sk_skeleton_branches_json(s);
+    return r;
+  }
   /// The slice through `vertex` with plane normal `n`, as xyz points.
   std::vector<std::array<double, 3>> slice(std::uint32_t vertex, const std::array<double, 3>& n) const {
     std::size_t count = 0;
@@ -104,6 +130,49 @@ class Mesh {
     void operator()(SkMesh* m) const noexcept { sk_mesh_free(m); }
   };
   std::unique_ptr<SkMesh, Free> h_;
+};
+
+/// A progressive mesh: build once, extract at any size, weight, refine.
+class ProgressiveMesh {
+ public:
+  explicit ProgressiveMesh(const Mesh& m, const SkPmParams& p = sk_pm_params_default()) {
+    SkPm* pm = nullptr;
+    check(sk_pm_build(m.get(), &p, nullptr, 0, &pm));
+    h_.reset(pm);
+  }
+  std::size_t collapses() const { return sk_pm_collapse_count(h_.get()); }
+  /// `p.target_faces` must be set; the scheme fields select the weighting.
+  SimplifiedMesh extract(const SkPmExtractParams& p) const {
+    SkPmMesh* out = nullptr;
+    check(sk_pm_extract(h_.get(), &p, &out));
+    return take(out);
+  }
+  SimplifiedMesh extract(std::size_t target_faces) const {
+    SkPmExtractParams p = sk_pm_extract_params_default();
+    p.target_faces = target_faces;
+    return extract(p);
+  }
+  SimplifiedMesh refine(std::size_t target_faces, const std::vector<std::uint32_t>& selected, std::size_t splits) const {
+    SkPmMesh* out = nullptr;
+    check(sk_pm_refine(h_.get(), target_faces, selected.data(), selected.size(), splits, &out));
+    return take(out);
+  }
+  void save(const std::string& path) const { check(sk_pm_save(h_.get(), path.c_str())); }
+
+ private:
+  static SimplifiedMesh take(SkPmMesh* out) {
+    std::unique_ptr<SkPmMesh, void (*)(SkPmMesh*)> own(out, [](SkPmMesh* x) { sk_pm_mesh_free(x); });
+    std::size_t v = sk_pm_mesh_vertex_count(out), f = sk_pm_mesh_face_count(out);
+    SimplifiedMesh r{std::vector<double>(3 * v), std::vector<std::uint32_t>(3 * f), std::vector<std::uint32_t>(v)};
+    check(sk_pm_mesh_positions(out, r.positions.data(), r.positions.size()));
+    check(sk_pm_mesh_triangles(out, r.triangles.data(), r.triangles.size()));
+    check(sk_pm_mesh_orig_ids(out, r.orig_ids.data(), r.orig_ids.size()));
+    return r;
+  }
+  struct Free {
+    void operator()(SkPm* p) const { sk_pm_free(p); }
+  };
+  std::unique_ptr<SkPm, Free> h_;
 };
 
 }  // namespace slicekit

@@ -33,6 +33,15 @@ int main(int argc, char** argv) {
     check(std::fabs(len - v[0]) < 1e-9 * v[0], "slice length = msp");
     auto seg = m.segment();
     check(seg.levels.size() == 3 && seg.levels.back().size() == m.faces() && seg.tree_json.front() == '[', "segment");
+    auto sk = m.skeleton();
+    check(sk.radius.size() * 3 == sk.positions.size() && sk.edges.size() == 2 * (sk.radius.size() - 1) &&
+              sk.vertex_to_node.size() == m.vertices(),
+          "skeleton: a tree over the nodes, every vertex mapped");
+    slicekit::ProgressiveMesh pm(m);
+    auto small = pm.extract(500);
+    check(small.triangles.size() == 3 * 500 && small.orig_ids.size() * 3 == small.positions.size(), "pm extract");
+    auto refined = pm.refine(500, {0, 1, 2, 3}, 4);
+    check(refined.triangles.size() == 3 * 500, "pm refine keeps the face count");
     auto s = m.sdf();
     check(s.size() == m.vertices(), "sdf size");
     try {
