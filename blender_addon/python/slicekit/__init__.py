@@ -11,16 +11,18 @@ Errors raise :class:`SliceKitError` carrying the library's message and code.
 """
 
 from ._ffi import SliceKitError, abi_version, library_path, version
-from ._api import Mesh, msp, sdf, segment, slice_polyline
+from ._api import Mesh, ProgressiveMesh, msp, sdf, segment, skeleton, slice_polyline
 
 __all__ = [
     "Mesh",
+    "ProgressiveMesh",
     "SliceKitError",
     "abi_version",
     "library_path",
     "msp",
     "sdf",
     "segment",
+    "skeleton",
     "slice_polyline",
     "version",
 ]

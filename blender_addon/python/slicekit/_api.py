@@ -181,3 +181,125 @@ def segment(mesh, levels=3, area_fraction=None, min_part=None, max_parts=None, p
     finally:
         f.sk_segmentation_free(h)
     return {"levels": out, "tree": tree}
+
+
+def skeleton(mesh, salience=None, smoothing=False, progress=None):
+    """Curve skeleton: ``{"positions": (k, 3), "radius": (k,), "msp": (k,), "edges": (e, 2),
+    "vertex_to_node": (n,), "branches": [[node ids], …]}``."""
+    p = f.sk_skeleton_params_default()
+    if salience is not None:
+        p.salience = float(salience)
+    p.smoothing = int(bool(smoothing))
+    cb = _progress(progress)
+    p.progress = cb
+    h = ctypes.c_void_p()
+    rc = f.sk_skeleton(mesh._h, ctypes.byref(p), ctypes.byref(h))
+    if getattr(cb, "errors", None):
+        raise cb.errors[0]
+    f.check(rc)
+    try:
+        k, e = f.sk_skeleton_node_count(h), f.sk_skeleton_edge_count(h)
+        pos, rad, msp_ = np.empty((k, 3)), np.empty(k), np.empty(k)
+        f.check(f.sk_skeleton_nodes(h, _dptr(pos), _dptr(rad), _dptr(msp_), k))
+        edges = np.empty((e, 2), dtype=np.uint32)
+        if e:
+            f.check(f.sk_skeleton_edges(h, edges.ctypes.data_as(f.c_u32_p), edges.size))
+        v2n = np.empty(mesh.n_vertices, dtype=np.uint32)
+        f.check(f.sk_skeleton_vertex_to_node(h, v2n.ctypes.data_as(f.c_u32_p), v2n.size))
+        branches = json.loads(f.sk_skeleton_branches_json(h).decode())
+    finally:
+        f.sk_skeleton_free(h)
+    return {"positions": pos, "radius": rad, "msp": msp_, "edges": edges, "vertex_to_node": v2n, "branches": branches}
+
+
+def _take_pm_mesh(h):
+    try:
+        v, n = f.sk_pm_mesh_vertex_count(h), f.sk_pm_mesh_face_count(h)
+        pos = np.empty((v, 3))
+        tri = np.empty((n, 3), dtype=np.uint32)
+        ids = np.empty(v, dtype=np.uint32)
+        f.check(f.sk_pm_mesh_positions(h, _dptr(pos), pos.size))
+        f.check(f.sk_pm_mesh_triangles(h, tri.ctypes.data_as(f.c_u32_p), tri.size))
+        f.check(f.sk_pm_mesh_orig_ids(h, ids.ctypes.data_as(f.c_u32_p), ids.size))
+    finally:
+        f.sk_pm_mesh_free(h)
+    return {"vertices": pos, "faces": tri, "orig_id": ids}
+
+
+class ProgressiveMesh:
+    """QEM progressive mesh: build once (``ProgressiveMesh(mesh)``), then extract any size,
+    weighted or not, and refine locally. Results are dicts ``{"vertices", "faces", "orig_id"}``;
+    ``orig_id[i]`` is the original vertex output vertex ``i`` descends from."""
+
+    def __init__(self, mesh, progress=None, _handle=None):
+        self._mesh = mesh
+        if _handle is not None:
+            self._h = _handle
+            return
+        p = f.sk_pm_params_default()
+        cb = _progress(progress)
+        p.progress = cb
+        h = ctypes.c_void_p()
+        rc = f.sk_pm_build(mesh._h, ctypes.byref(p), None, 0, ctypes.byref(h))
+        if getattr(cb, "errors", None):
+            raise cb.errors[0]
+        f.check(rc)
+        self._h = h
+
+    def __del__(self):
+        h = getattr(self, "_h", None)
+        if h:
+            f.sk_pm_free(h)
+            self._h = None
+
+    @property
+    def collapses(self):
+        return int(f.sk_pm_collapse_count(self._h))
+
+    def extract(self, faces, scheme="none", weights=None, region=None, omega=1.0, schedule="exact", progress=None):
+        """The mesh with ``faces`` faces. ``scheme``: "none" (cheap re-extraction), "uniform"
+        (``region`` vertex ids weighted by ``omega``), "nonuniform" (``weights`` ≥ 1 per vertex)
+        or "kho-garland" (the quadric-scaling baseline)."""
+        if scheme not in f.SCHEMES or schedule not in f.SCHEDULES:
+            raise ValueError(f"scheme must be one of {sorted(f.SCHEMES)}, schedule one of {sorted(f.SCHEDULES)}")
+        p = f.sk_pm_extract_params_default()
+        p.target_faces = int(faces)
+        p.scheme = f.SCHEMES[scheme]
+        p.schedule = f.SCHEDULES[schedule]
+        p.omega = float(omega)
+        keep = []
+        if weights is not None:
+            w = np.ascontiguousarray(weights, dtype=np.float64)
+            keep.append(w)
+            p.weights, p.weights_len = _dptr(w), w.size
+        if region is not None:
+            r = np.ascontiguousarray(region, dtype=np.uint32)
+            keep.append(r)
+            p.region, p.region_len = r.ctypes.data_as(f.c_u32_p), r.size
+        cb = _progress(progress)
+        p.progress = cb
+        h = ctypes.c_void_p()
+        rc = f.sk_pm_extract(self._h, ctypes.byref(p), ctypes.byref(h))
+        if getattr(cb, "errors", None):
+            raise cb.errors[0]
+        f.check(rc)
+        return _take_pm_mesh(h)
+
+    def refine(self, faces, selected, splits=None):
+        """Local refinement: the mesh at ``faces`` faces with up to ``splits`` vertex splits at the
+        selected original vertices, the face count kept."""
+        sel = np.ascontiguousarray(selected, dtype=np.uint32)
+        h = ctypes.c_void_p()
+        n = sel.size if splits is None else int(splits)
+        f.check(f.sk_pm_refine(self._h, int(faces), sel.ctypes.data_as(f.c_u32_p), sel.size, n, ctypes.byref(h)))
+        return _take_pm_mesh(h)
+
+    def save(self, path):
+        f.check(f.sk_pm_save(self._h, str(path).encode()))
+
+    @classmethod
+    def load(cls, path, mesh):
+        """A sequence saved by :meth:`save`; ``mesh`` is the mesh it was built from."""
+        h = ctypes.c_void_p()
+        f.check(f.sk_pm_load(str(path).encode(), mesh._h, ctypes.byref(h)))
+        return cls(mesh, _handle=h)

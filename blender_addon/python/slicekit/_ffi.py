@@ -67,6 +67,46 @@ class SegmentParams(ctypes.Structure):
     ]
 
 
+class SkeletonParams(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", ctypes.c_uint32),
+        ("salience", ctypes.c_double),
+        ("smoothing", ctypes.c_int),
+        ("progress", PROGRESS),
+        ("progress_user", ctypes.c_void_p),
+    ]
+
+
+class PmParams(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", ctypes.c_uint32),
+        ("metric", ctypes.c_int),
+        ("preserve_boundary", ctypes.c_int),
+        ("progress", PROGRESS),
+        ("progress_user", ctypes.c_void_p),
+    ]
+
+
+class PmExtractParams(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", ctypes.c_uint32),
+        ("target_faces", ctypes.c_size_t),
+        ("scheme", ctypes.c_int),
+        ("schedule", ctypes.c_int),
+        ("weights", ctypes.POINTER(ctypes.c_double)),
+        ("weights_len", ctypes.c_size_t),
+        ("region", ctypes.POINTER(ctypes.c_uint32)),
+        ("region_len", ctypes.c_size_t),
+        ("omega", ctypes.c_double),
+        ("progress", PROGRESS),
+        ("progress_user", ctypes.c_void_p),
+    ]
+
+
+SCHEMES = {"none": 0, "uniform": 1, "nonuniform": 2, "kho-garland": 3}
+SCHEDULES = {"exact": 0, "all": 1}
+
+
 def _candidates():
     env = os.environ.get("SLICEKIT_LIB")
     if env:
@@ -142,6 +182,33 @@ sk_segmentation_free = _sig("sk_segmentation_free", None, ctypes.c_void_p)
 sk_segmentation_level_count = _sig("sk_segmentation_level_count", ctypes.c_size_t, ctypes.c_void_p)
 sk_segmentation_labels = _sig("sk_segmentation_labels", ctypes.c_int, ctypes.c_void_p, ctypes.c_size_t, c_u32_p, ctypes.c_size_t)
 sk_segmentation_tree_json = _sig("sk_segmentation_tree_json", ctypes.c_char_p, ctypes.c_void_p)
+
+VP = ctypes.POINTER(ctypes.c_void_p)
+sk_skeleton_params_default = _sig("sk_skeleton_params_default", SkeletonParams)
+sk_skeleton = _sig("sk_skeleton", ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(SkeletonParams), VP)
+sk_skeleton_free = _sig("sk_skeleton_free", None, ctypes.c_void_p)
+sk_skeleton_node_count = _sig("sk_skeleton_node_count", ctypes.c_size_t, ctypes.c_void_p)
+sk_skeleton_edge_count = _sig("sk_skeleton_edge_count", ctypes.c_size_t, ctypes.c_void_p)
+sk_skeleton_nodes = _sig("sk_skeleton_nodes", ctypes.c_int, ctypes.c_void_p, c_double_p, c_double_p, c_double_p, ctypes.c_size_t)
+sk_skeleton_edges = _sig("sk_skeleton_edges", ctypes.c_int, ctypes.c_void_p, c_u32_p, ctypes.c_size_t)
+sk_skeleton_vertex_to_node = _sig("sk_skeleton_vertex_to_node", ctypes.c_int, ctypes.c_void_p, c_u32_p, ctypes.c_size_t)
+sk_skeleton_branches_json = _sig("sk_skeleton_branches_json", ctypes.c_char_p, ctypes.c_void_p)
+
+sk_pm_params_default = _sig("sk_pm_params_default", PmParams)
+sk_pm_extract_params_default = _sig("sk_pm_extract_params_default", PmExtractParams)
+sk_pm_build = _sig("sk_pm_build", ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(PmParams), c_double_p, ctypes.c_size_t, VP)
+sk_pm_free = _sig("sk_pm_free", None, ctypes.c_void_p)
+sk_pm_collapse_count = _sig("sk_pm_collapse_count", ctypes.c_size_t, ctypes.c_void_p)
+sk_pm_extract = _sig("sk_pm_extract", ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(PmExtractParams), VP)
+sk_pm_refine = _sig("sk_pm_refine", ctypes.c_int, ctypes.c_void_p, ctypes.c_size_t, c_u32_p, ctypes.c_size_t, ctypes.c_size_t, VP)
+sk_pm_save = _sig("sk_pm_save", ctypes.c_int, ctypes.c_void_p, ctypes.c_char_p)
+sk_pm_load = _sig("sk_pm_load", ctypes.c_int, ctypes.c_char_p, ctypes.c_void_p, VP)
+sk_pm_mesh_free = _sig("sk_pm_mesh_free", None, ctypes.c_void_p)
+sk_pm_mesh_vertex_count = _sig("sk_pm_mesh_vertex_count", ctypes.c_size_t, ctypes.c_void_p)
+sk_pm_mesh_face_count = _sig("sk_pm_mesh_face_count", ctypes.c_size_t, ctypes.c_void_p)
+sk_pm_mesh_positions = _sig("sk_pm_mesh_positions", ctypes.c_int, ctypes.c_void_p, c_double_p, ctypes.c_size_t)
+sk_pm_mesh_triangles = _sig("sk_pm_mesh_triangles", ctypes.c_int, ctypes.c_void_p, c_u32_p, ctypes.c_size_t)
+sk_pm_mesh_orig_ids = _sig("sk_pm_mesh_orig_ids", ctypes.c_int, ctypes.c_void_p, c_u32_p, ctypes.c_size_t)
 
 if sk_abi_version() != ABI_VERSION:
     raise ImportError(f"{_path}: ABI version {sk_abi_version()}, this package needs {ABI_VERSION}")

@@ -113,3 +113,38 @@ def test_segment_equals_the_cli(tmp_path):
         for label in np.unique(b):
             assert len(np.unique(a[b == label])) == 1
     assert all(n["level"] >= 1 for n in r["tree"])
+
+
+def test_skeleton_of_a_torus_has_one_cycle_and_maps_every_vertex():
+    v, f = torus(48, 16)
+    m = slicekit.Mesh(v, f)
+    s = slicekit.skeleton(m, salience=0)
+    k = len(s["radius"])
+    assert k == m.n_vertices  # no branch removal: every vertex survives
+    assert len(s["edges"]) - k + 1 == 1  # cycle rank = genus
+    assert s["vertex_to_node"].max() < k
+    d = slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS))
+    assert len(d["edges"]) == len(d["radius"]) - 1 and d["branches"]
+
+
+def test_progressive_mesh_extract_weight_refine_and_cache(tmp_path):
+    m = slicekit.Mesh.load(TRICERATOPS)
+    pm = slicekit.ProgressiveMesh(m)
+    assert pm.collapses > m.n_vertices // 2
+    small = pm.extract(1000)
+    assert small["faces"].shape == (1000, 3) and small["orig_id"].max() < m.n_vertices
+    region = np.arange(300)
+    plain = np.isin(small["orig_id"], region).sum()
+    heavy = pm.extract(1000, scheme="uniform", region=region, omega=3)
+    got = np.isin(heavy["orig_id"], region).sum()
+    assert heavy["faces"].shape == (1000, 3)
+    assert abs(got - min(300, round(3 * plain))) <= 1
+    assert pm.refine(1000, region[:20], 10)["faces"].shape == (1000, 3)
+    path = tmp_path / "seq.skpm"
+    pm.save(path)
+    again = slicekit.ProgressiveMesh.load(path, m)
+    assert again.collapses == pm.collapses
+    with pytest.raises(slicekit.SliceKitError, match="weight"):
+        pm.extract(1000, scheme="nonuniform", weights=np.full(m.n_vertices, np.nan))
+    with pytest.raises(ValueError):
+        pm.extract(1000, scheme="bogus")
