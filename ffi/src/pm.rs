@@ -307,12 +307,14 @@ pub unsafe extern "C" fn sk_pm_extract(
                                     faces: p.target_faces,
                                 },
                                 SK_SCHEDULE_ALL => Schedule::AllResolutions,
-                                x => return Err(Error::new(
-                                    SK_ERR_INVALID_ARGUMENT,
-                                    format!(
+                                x => {
+                                    return Err(Error::new(
+                                        SK_ERR_INVALID_ARGUMENT,
+                                        format!(
                                         "schedule {x}: use SK_SCHEDULE_EXACT or SK_SCHEDULE_ALL"
                                     ),
-                                )),
+                                    ))
+                                }
                             };
                             simplify::uniform(
                                 &input, &pm.params, &pm.seq, &r, p.omega, schedule, prog,
