@@ -91,11 +91,30 @@ pub fn run(a: DemoArgs) -> CliResult {
     }
 
     let t = Instant::now();
+    let skel = slicekit_core::skeleton::skeletonize(&l.mesh, &topo, &Default::default(), None)?;
+    let t_skel = t.elapsed().as_secs_f64();
+    io::write_atomic(&dir.join("triceratops_skeleton.json"), serde_json::to_string(&skel)?.as_bytes())?;
+    // Surface coloured by the branch of each vertex's node.
+    let mut branch_of = vec![0u32; skel.nodes.len()];
+    for (b, chain) in skel.branches.iter().enumerate().rev() {
+        for &n in chain {
+            branch_of[n as usize] = b as u32;
+        }
+    }
+    let labels: Vec<u32> = skel.vertex_to_node.iter().map(|&n| branch_of[n as usize]).collect();
+    let mut sk_attrs = Attributes::default();
+    sk_attrs.vertex.extend(label_colors(&labels));
+    io::write_mesh(&dir.join("triceratops_skeleton_regions.ply"), &l.mesh, &sk_attrs)?;
+    io::write_atomic(&dir.join("triceratops_skeleton_regions.png"), &render_png(&l.mesh, &sk_attrs, 700, None)?)?;
+
+    let t = Instant::now();
     let simp = simplify_demo(&l.mesh, &topo, dir)?;
     let t_simp = t.elapsed().as_secs_f64();
 
     print_json(&json!({
         "simplification": {"report": simp, "time_s": t_simp},
+        "skeleton": {"nodes": skel.nodes.len(), "branches": skel.branches.len(), "time_s": t_skel,
+            "file": dir.join("triceratops_skeleton.json"), "regions": dir.join("triceratops_skeleton_regions.ply")},
         "mesh": "triceratops (bundled, CC0, from CGAL's example data)",
         "info": info_json(&l, &topo),
         "msp": {"stats": stats(&field.values()), "time_s": t_msp, "file": dir.join("triceratops_msp.ply")},
@@ -104,7 +123,8 @@ pub fn run(a: DemoArgs) -> CliResult {
         "segmentation": {"parts_per_level": (0..seg.levels.len()).map(|i| seg.parts(i)).collect::<Vec<_>>(), "time_s": t_seg,
             "file": dir.join("triceratops_segments.ply")},
         "pictures": [dir.join("triceratops_msp.png"), dir.join("triceratops_msp_refined.png"), dir.join("triceratops_segments.png"),
-            dir.join("triceratops_simplified.png"), dir.join("triceratops_simplified_weighted.png")],
+            dir.join("triceratops_simplified.png"), dir.join("triceratops_simplified_weighted.png"),
+            dir.join("triceratops_skeleton_regions.png")],
         "next": "look at the .png pictures, or open the .ply files in MeshLab or Blender: MSP colours run blue (thin) to red (thick)",
     }))
 }
