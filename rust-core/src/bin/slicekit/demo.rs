@@ -93,7 +93,10 @@ pub fn run(a: DemoArgs) -> CliResult {
     let t = Instant::now();
     let skel = slicekit_core::skeleton::skeletonize(&l.mesh, &topo, &Default::default(), None)?;
     let t_skel = t.elapsed().as_secs_f64();
-    io::write_atomic(&dir.join("triceratops_skeleton.json"), serde_json::to_string(&skel)?.as_bytes())?;
+    io::write_atomic(
+        &dir.join("triceratops_skeleton.json"),
+        serde_json::to_string(&skel)?.as_bytes(),
+    )?;
     // Surface coloured by the branch of each vertex's node.
     let mut branch_of = vec![0u32; skel.nodes.len()];
     for (b, chain) in skel.branches.iter().enumerate().rev() {
@@ -101,11 +104,22 @@ pub fn run(a: DemoArgs) -> CliResult {
             branch_of[n as usize] = b as u32;
         }
     }
-    let labels: Vec<u32> = skel.vertex_to_node.iter().map(|&n| branch_of[n as usize]).collect();
+    let labels: Vec<u32> = skel
+        .vertex_to_node
+        .iter()
+        .map(|&n| branch_of[n as usize])
+        .collect();
     let mut sk_attrs = Attributes::default();
     sk_attrs.vertex.extend(label_colors(&labels));
-    io::write_mesh(&dir.join("triceratops_skeleton_regions.ply"), &l.mesh, &sk_attrs)?;
-    io::write_atomic(&dir.join("triceratops_skeleton_regions.png"), &render_png(&l.mesh, &sk_attrs, 700, None)?)?;
+    io::write_mesh(
+        &dir.join("triceratops_skeleton_regions.ply"),
+        &l.mesh,
+        &sk_attrs,
+    )?;
+    io::write_atomic(
+        &dir.join("triceratops_skeleton_regions.png"),
+        &render_png(&l.mesh, &sk_attrs, 700, None)?,
+    )?;
 
     let t = Instant::now();
     let simp = simplify_demo(&l.mesh, &topo, dir)?;
