@@ -223,7 +223,7 @@ fn real_meshes_give_connected_graphs_of_the_right_cycle_rank() {
         assert_eq!(components(s.nodes.len(), &s.edges), 1, "{name}");
         assert_eq!(cycle_rank(&s), genus, "{name} after branch removal");
         check_mapping(&m, &s);
-        let (inside, ratio) = centredness(&m, &s);
+        let (inside, ratio, within) = centredness(&m, &s);
         let ns = skel(
             &m,
             &Params {
@@ -231,7 +231,7 @@ fn real_meshes_give_connected_graphs_of_the_right_cycle_rank() {
                 ..Params::default()
             },
         );
-        let (i2, r2) = centredness(&m, &ns);
+        let (i2, r2, _) = centredness(&m, &ns);
         println!(
             "{name}: with smoothing: {:.1} % inside, ratio {r2:.2}",
             100.0 * i2
@@ -242,8 +242,9 @@ fn real_meshes_give_connected_graphs_of_the_right_cycle_rank() {
             100.0 * inside
         );
         println!(
-            "{name}: centredness: {:.1} % of nodes inside, mean |node − mapped vertex| / r = {ratio:.2}",
-            100.0 * inside
+            "{name}: centredness: {:.1} % of nodes inside, mean |node − mapped vertex| / r = {ratio:.2}, {:.1} % of nodes within 25 %",
+            100.0 * inside,
+            100.0 * within
         );
         println!(
             "{name}: V {} → {} nodes ({:.1} %), {} branches, {:.1} steps/vertex ({} flips, {} peels, {} cuts, {} collapses), {secs:.2} s",
@@ -319,20 +320,11 @@ fn bad_input_is_refused() {
 
 /// Fraction of nodes inside the surface (generalised winding number > 0.5)
 /// and the mean over nodes of (mean distance to its mapped vertices) / r.
-fn centredness(m: &Mesh, s: &Skeleton) -> (f64, f64) {
-    let winding = |p: glam::DVec3| -> f64 {
-        let mut w = 0.0;
-        for t in &m.triangles {
-            let [a, b, c] = t.map(|v| m.positions[v as usize] - p);
-            let (la, lb, lc) = (a.length(), b.length(), c.length());
-            let num = a.dot(b.cross(c));
-            let den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
-            w += 2.0 * num.atan2(den);
-        }
-        w / (4.0 * std::f64::consts::PI)
-    };
+fn centredness(m: &Mesh, s: &Skeleton) -> (f64, f64, f64) {
+    let winding = |p: glam::DVec3| slicekit_core::mesh::geometry::winding_number(m, p);
     let mut inside = 0;
     let mut ratio = 0.0;
+    let mut within = 0;
     for n in &s.nodes {
         let p = glam::DVec3::from_array(n.p);
         if winding(p) > 0.5 {
@@ -344,12 +336,14 @@ fn centredness(m: &Mesh, s: &Skeleton) -> (f64, f64) {
             .map(|&v| m.positions[v as usize].distance(p))
             .sum::<f64>()
             / n.vertices.len() as f64;
-        ratio += d / n.r.max(1e-12);
+        let q = d / n.r.max(1e-12);
+        ratio += q;
+        if (q - 1.0).abs() <= 0.25 {
+            within += 1;
+        }
     }
-    (
-        inside as f64 / s.nodes.len() as f64,
-        ratio / s.nodes.len() as f64,
-    )
+    let k = s.nodes.len() as f64;
+    (inside as f64 / k, ratio / k, within as f64 / k)
 }
 
 /// Tips and the sorted degrees of the junctions.

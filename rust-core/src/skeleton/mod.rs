@@ -263,6 +263,32 @@ pub fn skeletonize(
         surface_adj[a as usize].push(b);
         surface_adj[b as usize].push(a);
     }
+    // Each pruned vertex goes to the kept node nearest its shrunk position
+    // (spatially coherent regions along the limbs), then regions are made
+    // connected on the surface.
+    {
+        use rayon::prelude::*;
+        let kept: Vec<u32> = (0..nv as u32).filter(|&v| g.alive[v as usize]).collect();
+        let nearest: Vec<Option<u32>> = (0..nv)
+            .into_par_iter()
+            .map(|v| {
+                if g.alive[v] || kept.is_empty() {
+                    return None;
+                }
+                let p = final_pos[v];
+                kept.iter().copied().min_by(|&a, &b| {
+                    final_pos[a as usize]
+                        .distance_squared(p)
+                        .total_cmp(&final_pos[b as usize].distance_squared(p))
+                })
+            })
+            .collect();
+        for (v, n) in nearest.into_iter().enumerate() {
+            if let Some(n) = n {
+                map[v] = n;
+            }
+        }
+    }
     branches::connect_regions(&mut map, &surface_adj);
     // Compact node ids.
     let mut id = vec![u32::MAX; nv];
