@@ -104,3 +104,35 @@ pub(crate) fn non_null<T>(p: *const T, name: &str) -> Result<(), Error> {
 pub extern "C" fn sk_last_error() -> *const c_char {
     LAST_ERROR.with(|e| e.borrow().as_ptr())
 }
+
+/// Frees a handle made by `Box::into_raw`; NULL is a no-op.
+pub(crate) fn free_box<T>(p: *mut T) {
+    if !p.is_null() {
+        // SAFETY: non-NULL and, by the caller's contract, a handle this
+        // library made with Box::into_raw and has not freed yet.
+        drop(unsafe { Box::from_raw(p) });
+    }
+}
+
+/// Copies `src` into the caller's buffer `out[0..out_len]`, which must hold
+/// exactly `src.len()` values.
+pub(crate) fn copy_out<T>(
+    out: *mut T,
+    out_len: usize,
+    src: impl ExactSizeIterator<Item = T>,
+    what: &str,
+) -> Result<(), Error> {
+    non_null(out, "out")?;
+    if out_len != src.len() {
+        return Err(Error::new(
+            SK_ERR_INVALID_ARGUMENT,
+            format!("out_len is {out_len}, expected {} ({what})", src.len()),
+        ));
+    }
+    // SAFETY: non-NULL; the caller provides out_len values.
+    let o = unsafe { std::slice::from_raw_parts_mut(out, out_len) };
+    for (d, s) in o.iter_mut().zip(src) {
+        *d = s;
+    }
+    Ok(())
+}

@@ -96,11 +96,7 @@ pub unsafe extern "C" fn sk_mesh_load(path: *const c_char, out_mesh: *mut *mut S
 /// undefined behaviour.
 #[no_mangle]
 pub unsafe extern "C" fn sk_mesh_free(mesh: *mut SkMesh) {
-    if mesh.is_null() {
-        return;
-    }
-    // SAFETY: non-NULL and, by contract, a handle from sk_mesh_* not yet freed.
-    drop(unsafe { Box::from_raw(mesh) });
+    free_box(mesh)
 }
 
 /// The mesh behind a handle, or SK_ERR_NULL_POINTER.

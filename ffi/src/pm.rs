@@ -138,27 +138,6 @@ fn slice<'a, T>(p: *const T, n: usize, name: &str) -> Result<&'a [T], Error> {
     Ok(unsafe { std::slice::from_raw_parts(p, n) })
 }
 
-fn put<T>(
-    out: *mut T,
-    out_len: usize,
-    src: impl ExactSizeIterator<Item = T>,
-    what: &str,
-) -> Result<(), Error> {
-    non_null(out, "out")?;
-    if out_len != src.len() {
-        return Err(Error::new(
-            SK_ERR_INVALID_ARGUMENT,
-            format!("out_len is {out_len}, expected {} ({what})", src.len()),
-        ));
-    }
-    // SAFETY: non-NULL; the caller provides out_len values.
-    let o = unsafe { std::slice::from_raw_parts_mut(out, out_len) };
-    for (d, s) in o.iter_mut().zip(src) {
-        *d = s;
-    }
-    Ok(())
-}
-
 /// Builds the complete progressive mesh of a manifold mesh (the expensive
 /// step). `uvs`: 2 values per vertex (`uv_len` = 2·vertices) or NULL/0; the
 /// attribute metric needs them. Free the handle with `sk_pm_free`.
@@ -226,10 +205,7 @@ pub unsafe extern "C" fn sk_pm_build(
 /// Frees a progressive mesh. NULL is a no-op.
 #[no_mangle]
 pub unsafe extern "C" fn sk_pm_free(pm: *mut SkPm) {
-    if !pm.is_null() {
-        // SAFETY: non-NULL and, by contract, a handle from sk_pm_build/sk_pm_load not yet freed.
-        drop(unsafe { Box::from_raw(pm) });
-    }
+    free_box(pm)
 }
 
 /// Number of collapses in the sequence (0 for NULL).
@@ -464,10 +440,7 @@ pub unsafe extern "C" fn sk_pm_load(
 /// Frees an extracted mesh. NULL is a no-op.
 #[no_mangle]
 pub unsafe extern "C" fn sk_pm_mesh_free(m: *mut SkPmMesh) {
-    if !m.is_null() {
-        // SAFETY: non-NULL and, by contract, a handle from sk_pm_extract/sk_pm_refine not yet freed.
-        drop(unsafe { Box::from_raw(m) });
-    }
+    free_box(m)
 }
 
 /// Vertex count of an extracted mesh (0 for NULL).
@@ -491,7 +464,7 @@ pub unsafe extern "C" fn sk_pm_mesh_positions(
 ) -> c_int {
     guard(|| {
         let m = pmm_ref(m)?;
-        put(
+        copy_out(
             out,
             out_len,
             m.ex.mesh
@@ -514,7 +487,7 @@ pub unsafe extern "C" fn sk_pm_mesh_triangles(
 ) -> c_int {
     guard(|| {
         let m = pmm_ref(m)?;
-        put(
+        copy_out(
             out,
             out_len,
             m.ex.mesh
@@ -539,6 +512,6 @@ pub unsafe extern "C" fn sk_pm_mesh_orig_ids(
 ) -> c_int {
     guard(|| {
         let m = pmm_ref(m)?;
-        put(out, out_len, m.ex.orig_id.iter().copied(), "vertices")
+        copy_out(out, out_len, m.ex.orig_id.iter().copied(), "vertices")
     })
 }

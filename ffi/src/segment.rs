@@ -115,10 +115,7 @@ pub unsafe extern "C" fn sk_segment(
 /// Frees a segmentation. NULL is a no-op.
 #[no_mangle]
 pub unsafe extern "C" fn sk_segmentation_free(seg: *mut SkSegmentation) {
-    if !seg.is_null() {
-        // SAFETY: non-NULL and, by contract, a handle from sk_segment not yet freed.
-        drop(unsafe { Box::from_raw(seg) });
-    }
+    free_box(seg)
 }
 
 /// Number of levels (0 for NULL).

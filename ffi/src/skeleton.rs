@@ -95,10 +95,7 @@ pub unsafe extern "C" fn sk_skeleton(
 /// Frees a skeleton. NULL is a no-op.
 #[no_mangle]
 pub unsafe extern "C" fn sk_skeleton_free(s: *mut SkSkeleton) {
-    if !s.is_null() {
-        // SAFETY: non-NULL and, by contract, a handle from sk_skeleton not yet freed.
-        drop(unsafe { Box::from_raw(s) });
-    }
+    free_box(s)
 }
 
 /// Number of nodes (0 for NULL).
@@ -164,22 +161,13 @@ pub unsafe extern "C" fn sk_skeleton_edges(
 ) -> c_int {
     guard(|| {
         let s = sk_ref(s)?;
-        non_null(out, "out")?;
-        if out_len != 2 * s.sk.edges.len() {
-            return Err(Error::new(
-                SK_ERR_INVALID_ARGUMENT,
-                format!(
-                    "out_len is {out_len}, expected 2 × {} edges",
-                    s.sk.edges.len()
-                ),
-            ));
-        }
-        // SAFETY: non-NULL; the caller provides out_len values.
-        let o = unsafe { std::slice::from_raw_parts_mut(out, out_len) };
-        for (i, e) in s.sk.edges.iter().enumerate() {
-            o[2 * i..2 * i + 2].copy_from_slice(e);
-        }
-        Ok(())
+        let e = &s.sk.edges;
+        copy_out(
+            out,
+            out_len,
+            e.iter().flatten().copied().collect::<Vec<_>>().into_iter(),
+            "2 × edges",
+        )
     })
 }
 
@@ -192,20 +180,12 @@ pub unsafe extern "C" fn sk_skeleton_vertex_to_node(
 ) -> c_int {
     guard(|| {
         let s = sk_ref(s)?;
-        non_null(out, "out")?;
-        let v = &s.sk.vertex_to_node;
-        if out_len != v.len() {
-            return Err(Error::new(
-                SK_ERR_INVALID_ARGUMENT,
-                format!(
-                    "out_len is {out_len}, but the mesh has {} vertices",
-                    v.len()
-                ),
-            ));
-        }
-        // SAFETY: non-NULL; the caller provides out_len values.
-        unsafe { std::slice::from_raw_parts_mut(out, out_len) }.copy_from_slice(v);
-        Ok(())
+        copy_out(
+            out,
+            out_len,
+            s.sk.vertex_to_node.iter().copied(),
+            "the mesh's vertex count",
+        )
     })
 }
 
