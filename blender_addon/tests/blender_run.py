@@ -1,0 +1,165 @@
+"""Headless Blender test of the SliceKit add-on: install the built zip into a
+fresh profile, run every operator from a script, check results and that bad
+input is reported and changes nothing.
+
+    HOME=$(mktemp -d) target/bpyenv/bin/python blender_addon/tests/blender_run.py \
+        target/blender/dist/slicekit_addon-0.1.0.zip rust-core/assets/triceratops.off [OUT_DIR]
+    blender -b --factory-startup --python-exit-code 1 --python blender_addon/tests/blender_run.py -- \
+        target/blender/dist/slicekit_addon-legacy-0.1.0.zip rust-core/assets/triceratops.off
+
+Exits nonzero on any failure; prints "blender-addon: N passed, M failed".
+"""
+
+import os
+import sys
+import time
+
+import bpy
+import numpy as np
+
+argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else sys.argv[1:]
+ZIP, MESH = argv[0], argv[1]
+OUT = argv[2] if len(argv) > 2 else None
+passed = failed = 0
+
+
+def check(cond, what):
+    global passed, failed
+    if cond:
+        passed += 1
+    else:
+        failed += 1
+        print("FAIL", what, file=sys.stderr)
+
+
+def install():
+    zip_path = os.path.abspath(ZIP)
+    if bpy.app.version >= (4, 2, 0) and not ZIP.endswith(tuple(f"legacy-{v}.zip" for v in ["0.1.0"])):
+        bpy.ops.extensions.package_install_files(filepath=zip_path, repo="user_default", enable_on_install=True)
+    else:
+        bpy.ops.preferences.addon_install(filepath=zip_path, overwrite=True)
+        bpy.ops.preferences.addon_enable(module="slicekit_addon")
+    check(hasattr(bpy.ops, "slicekit") and hasattr(bpy.ops.slicekit, "msp"), "operators registered")
+
+
+def load_off(path):
+    with open(path) as f:
+        toks = [l for l in f.read().split("\n") if l.strip() and not l.startswith("#")]
+    assert toks[0].strip() == "OFF"
+    nv, nf = map(int, toks[1].split()[:2])
+    verts = [tuple(map(float, l.split()[:3])) for l in toks[2:2 + nv]]
+    faces = [tuple(map(int, l.split()[1:])) for l in toks[2 + nv:2 + nv + nf]]
+    me = bpy.data.meshes.new("triceratops")
+    me.from_pydata(verts, [], faces)
+    me.update()
+    ob = bpy.data.objects.new("triceratops", me)
+    bpy.context.collection.objects.link(ob)
+    return ob
+
+
+def activate(ob):
+    for o in bpy.context.view_layer.objects:
+        o.select_set(False)
+    if ob is not None:
+        ob.select_set(True)
+    bpy.context.view_layer.objects.active = ob
+
+
+def scene_state():
+    return (len(bpy.data.objects), len(bpy.data.armatures), len(bpy.data.meshes))
+
+
+def run(op, **kw):
+    try:
+        return op(**kw)
+    except RuntimeError as e:  # operator reported an error
+        return {"CANCELLED", str(e)}
+
+
+install()
+bpy.ops.wm.read_homefile(use_empty=True)
+ob = load_off(MESH)
+nv, nf = len(ob.data.vertices), len(ob.data.polygons)
+
+# Bad input first: nothing selected, an empty mesh, an open mesh, a missing vertex group.
+activate(None)
+before = scene_state()
+check("CANCELLED" in run(bpy.ops.slicekit.msp), "no active object is refused")
+check("CANCELLED" in run(bpy.ops.slicekit.skeleton), "skeleton without an object is refused")
+check(scene_state() == before, "scene unchanged after refused calls")
+empty = bpy.data.objects.new("empty_mesh", bpy.data.meshes.new("empty_mesh"))
+bpy.context.collection.objects.link(empty)
+activate(empty)
+before = scene_state()
+check("CANCELLED" in run(bpy.ops.slicekit.segment), "empty mesh is refused")
+check("CANCELLED" in run(bpy.ops.slicekit.simplify, ratio=0.5), "empty mesh simplify is refused")
+check(scene_state() == before and len(empty.data.attributes) == 0, "empty mesh unchanged")
+bpy.ops.mesh.primitive_grid_add(x_subdivisions=4, y_subdivisions=4)  # open: skeleton needs closed
+grid = bpy.context.active_object
+before = scene_state()
+check("CANCELLED" in run(bpy.ops.slicekit.skeleton), "open mesh skeleton is refused")
+check(scene_state() == before and len(grid.vertex_groups) == 0, "open mesh unchanged")
+activate(ob)
+check("CANCELLED" in run(bpy.ops.slicekit.simplify, ratio=0.1, vertex_group="nope"), "missing vertex group is refused")
+
+# Every operator on the triceratops.
+t = time.time()
+check(bpy.ops.slicekit.msp() == {"FINISHED"}, "msp")
+a = ob.data.attributes.get("slicekit_msp")
+vals = np.empty(nv, dtype=np.float32)
+a.data.foreach_get("value", vals)
+check(a is not None and a.domain == "POINT" and np.all(vals > 0), "msp attribute, positive")
+check(ob.data.color_attributes.get("slicekit_msp_color") is not None, "msp colour attribute")
+check(bpy.ops.slicekit.segment(levels=3) == {"FINISHED"}, "segment")
+seg = np.empty(nf, dtype=np.int32)
+ob.data.attributes["slicekit_segment"].data.foreach_get("value", seg)
+check(seg.min() == 0 and seg.max() >= 1, f"segments 0..{seg.max()}")
+check(bpy.ops.slicekit.skeleton() == {"FINISHED"}, "skeleton")
+arm = bpy.data.objects.get("triceratops_skeleton")
+check(arm is not None and arm.type == "ARMATURE" and len(arm.data.bones) > 5, "armature with bones")
+check(any(m.type == "ARMATURE" for m in ob.modifiers) and len(ob.vertex_groups) > 0, "skinned")
+# Pose a bone: the evaluated mesh moves.
+bone = arm.pose.bones[len(arm.pose.bones) // 2]
+bone.rotation_mode = "XYZ"
+bone.rotation_euler = (0.8, 0.0, 0.0)
+dg = bpy.context.evaluated_depsgraph_get()
+dg.update()
+ev = ob.evaluated_get(dg).to_mesh()
+co0 = np.empty(3 * nv)
+co1 = np.empty(3 * nv)
+ob.data.vertices.foreach_get("co", co0)
+ev.vertices.foreach_get("co", co1)
+check(np.abs(co1 - co0).max() > 1e-3, "posing a bone deforms the mesh")
+ob.evaluated_get(dg).to_mesh_clear()
+bone.rotation_euler = (0.0, 0.0, 0.0)
+# Weighted simplification from a painted group (front 20 % along x, weight 1).
+x = co0.reshape(-1, 3)[:, 0]
+vg = ob.vertex_groups.new(name="detail")
+vg.add(np.nonzero(x >= np.percentile(x, 80))[0].tolist(), 1.0, "REPLACE")
+check(bpy.ops.slicekit.simplify(ratio=0.1) == {"FINISHED"}, "simplify")
+plain = bpy.data.objects["triceratops_simplified"]
+activate(ob)
+check(bpy.ops.slicekit.simplify(ratio=0.1, vertex_group="detail", omega=3.0) == {"FINISHED"}, "weighted simplify")
+heavy = [o for o in bpy.data.objects if o.name.startswith("triceratops_simplified") and o != plain][0]
+target = round(0.1 * sum(len(p.vertices) - 2 for p in ob.data.polygons))
+check(abs(len(plain.data.polygons) - target) <= 1 and abs(len(heavy.data.polygons) - target) <= 1, "target face count")
+
+
+def in_group(o, name):
+    gi = o.vertex_groups[name].index
+    return sum(1 for v in o.data.vertices if any(g.group == gi for g in v.groups))
+
+
+check(in_group(heavy, "detail") > 1.5 * in_group(plain, "detail"), f"weighted keeps more region vertices ({in_group(plain, 'detail')} → {in_group(heavy, 'detail')})")
+print(f"operators took {time.time() - t:.2f} s")
+
+# Undo-safe: the operators are registered with UNDO; save and reload keeps the results.
+if OUT:
+    os.makedirs(OUT, exist_ok=True)
+    path = os.path.join(os.path.abspath(OUT), "slicekit_test.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    bpy.ops.wm.open_mainfile(filepath=path)
+    check("slicekit_msp" in bpy.data.objects["triceratops"].data.attributes, "attributes survive save/reload")
+
+print(f"blender-addon ({bpy.app.version_string}): {passed} passed, {failed} failed")
+sys.exit(1 if failed else 0)
