@@ -18,3 +18,18 @@ echo "== Python package slicekit (ctypes over the C ABI), pytest"
 [ -x target/pyenv/bin/python ] || python3 -m venv target/pyenv
 target/pyenv/bin/pip install -q --disable-pip-version-check numpy pytest
 (cd blender_addon/python && ../../target/pyenv/bin/python -m pytest -q tests)
+echo "== Blender add-on: extension zip in a fresh bpy 4.5 profile, legacy zip in Debian's Blender 3.4"
+[ -x target/bpyenv/bin/python ] || python3 -m venv target/bpyenv
+target/bpyenv/bin/pip install -q --disable-pip-version-check 'bpy==4.5.*'
+bash blender_addon/build.sh
+mesh=rust-core/assets/triceratops.off
+HOME=$(mktemp -d) target/bpyenv/bin/python blender_addon/tests/blender_run.py \
+  target/blender/dist/slicekit_addon-0.1.0.zip "$mesh" target/blender/out
+if command -v blender >/dev/null; then
+  HOME=$(mktemp -d) blender -b --factory-startup --python-exit-code 1 --python blender_addon/tests/blender_run.py -- \
+    target/blender/dist/slicekit_addon-legacy-0.1.0.zip "$mesh" > target/blender/blender34.log 2>&1 \
+    || { cat target/blender/blender34.log; exit 1; }
+  grep -E "blender-addon" target/blender/blender34.log
+else
+  echo "SKIP: Debian blender not installed"
+fi
