@@ -145,6 +145,13 @@ class SLICEKIT_OT_segment(bpy.types.Operator):
             per_face[poly] = labels.astype(np.int32)  # a polygon takes its (last) triangle's label
             _set_attr(me, f"{PREFIX}segment_l{k + 1}", "INT", "FACE", per_face)
         _set_attr(me, PREFIX + "segment", "INT", "FACE", per_face)
+        # A colour per segment (face corners), shown by the viewport's Attribute colouring.
+        golden = (np.arange(int(per_face.max()) + 1) * 0.61803398875) % 1.0
+        pal = np.stack([0.3 + 0.7 * np.abs(np.sin(np.pi * (golden + k / 3))) for k in range(3)] + [np.ones_like(golden)], -1)
+        loop_poly = np.repeat(np.arange(npoly), [len(p.vertices) for p in me.polygons])
+        name = PREFIX + "segment_color"
+        ca = me.color_attributes.get(name) or me.color_attributes.new(name, "FLOAT_COLOR", "CORNER")
+        ca.data.foreach_set("color", pal[per_face[loop_poly]].astype(np.float32).ravel())
         if hasattr(ob, "face_maps"):  # Blender 3.x: face maps too
             for fm in [f for f in ob.face_maps if f.name.startswith(PREFIX)]:
                 ob.face_maps.remove(fm)

@@ -17,6 +17,9 @@ import time
 import bpy
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blender_run_util import load_off  # noqa: E402
+
 argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else sys.argv[1:]
 ZIP, MESH = argv[0], argv[1]
 OUT = argv[2] if len(argv) > 2 else None
@@ -40,21 +43,6 @@ def install():
         bpy.ops.preferences.addon_install(filepath=zip_path, overwrite=True)
         bpy.ops.preferences.addon_enable(module="slicekit_addon")
     check(hasattr(bpy.ops, "slicekit") and hasattr(bpy.ops.slicekit, "msp"), "operators registered")
-
-
-def load_off(path):
-    with open(path) as f:
-        toks = [l for l in f.read().split("\n") if l.strip() and not l.startswith("#")]
-    assert toks[0].strip() == "OFF"
-    nv, nf = map(int, toks[1].split()[:2])
-    verts = [tuple(map(float, l.split()[:3])) for l in toks[2:2 + nv]]
-    faces = [tuple(map(int, l.split()[1:])) for l in toks[2 + nv:2 + nv + nf]]
-    me = bpy.data.meshes.new("triceratops")
-    me.from_pydata(verts, [], faces)
-    me.update()
-    ob = bpy.data.objects.new("triceratops", me)
-    bpy.context.collection.objects.link(ob)
-    return ob
 
 
 def activate(ob):
@@ -99,6 +87,16 @@ grid = bpy.context.active_object
 before = scene_state()
 check("CANCELLED" in run(bpy.ops.slicekit.skeleton), "open mesh skeleton is refused")
 check(scene_state() == before and len(grid.vertex_groups) == 0, "open mesh unchanged")
+# A non-manifold mesh: three triangles on one edge.
+nm = bpy.data.meshes.new("fin")
+nm.from_pydata([(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1)], [], [(0, 1, 2), (0, 1, 3), (0, 1, 4)])
+nm_ob = bpy.data.objects.new("fin", nm)
+bpy.context.collection.objects.link(nm_ob)
+activate(nm_ob)
+before = scene_state()
+check("CANCELLED" in run(bpy.ops.slicekit.simplify, ratio=0.5), "non-manifold simplify is refused")
+check("CANCELLED" in run(bpy.ops.slicekit.skeleton), "non-manifold skeleton is refused")
+check(scene_state() == before and len(nm.attributes) == len(bpy.data.meshes["fin"].attributes), "non-manifold mesh unchanged")
 activate(ob)
 check("CANCELLED" in run(bpy.ops.slicekit.simplify, ratio=0.1, vertex_group="nope"), "missing vertex group is refused")
 

@@ -106,13 +106,12 @@ pub extern "C" fn sk_pm_extract_params_default() -> SkPmExtractParams {
 
 impl From<SimplifyError> for Error {
     fn from(e: SimplifyError) -> Self {
-        match e {
-            SimplifyError::NotManifold(s) => Error::new(SK_ERR_NON_MANIFOLD, s),
-            SimplifyError::Params(s) => Error::new(SK_ERR_INVALID_ARGUMENT, s),
-            SimplifyError::Cancelled => {
-                Error::new(SK_ERR_CANCELLED, "cancelled by the progress callback")
-            }
-        }
+        let code = match e {
+            SimplifyError::NotManifold(_) => SK_ERR_NON_MANIFOLD,
+            SimplifyError::Params(_) => SK_ERR_INVALID_ARGUMENT,
+            SimplifyError::Cancelled => SK_ERR_CANCELLED,
+        };
+        Error::new(code, e.to_string())
     }
 }
 
