@@ -7,7 +7,6 @@ import numpy as np
 
 from . import slicekit as sk
 
-PREFIX = "slicekit_"
 
 
 def _mesh_arrays(ob):
@@ -81,7 +80,7 @@ def _set_attr(me, name, kind, domain, values, key="value"):
 
 
 class SLICEKIT_OT_msp(bpy.types.Operator):
-    """Minimum slice perimeter per vertex: float attribute slicekit_msp and a blue→red colour"""
+    """Minimum slice perimeter per vertex: point attributes msp, msp_deviation, msp_slice_normal and the colour msp_color"""
 
     bl_idname = "slicekit.msp"
     bl_label = "SliceKit: MSP"
@@ -104,10 +103,10 @@ class SLICEKIT_OT_msp(bpy.types.Operator):
         finally:
             end()
         me = context.active_object.data
-        _set_attr(me, PREFIX + "msp", "FLOAT", "POINT", r["msp"].astype(np.float32))
-        _set_attr(me, PREFIX + "msp_dev", "FLOAT", "POINT", r["deviation"].astype(np.float32))
-        name = PREFIX + "msp_color"
-        ca = me.color_attributes.get(name) or me.color_attributes.new(name, "FLOAT_COLOR", "POINT")
+        _set_attr(me, "msp", "FLOAT", "POINT", r["msp"].astype(np.float32))
+        _set_attr(me, "msp_deviation", "FLOAT", "POINT", r["deviation"].astype(np.float32))
+        _set_attr(me, "msp_slice_normal", "FLOAT_VECTOR", "POINT", r["normals"].astype(np.float32).ravel(), key="vector")
+        ca = me.color_attributes.get("msp_color") or me.color_attributes.new("msp_color", "FLOAT_COLOR", "POINT")
         ca.data.foreach_set("color", _ramp(r["msp"]))
         me.color_attributes.active_color = ca
         me.update()
@@ -116,7 +115,7 @@ class SLICEKIT_OT_msp(bpy.types.Operator):
 
 
 class SLICEKIT_OT_segment(bpy.types.Operator):
-    """Hierarchical part segmentation: integer face attributes slicekit_segment (finest) and _l1…"""
+    """Hierarchical part segmentation: face attributes segment (finest), segment_level_<n>, segment_<k> (face maps on 3.x), face sets"""
 
     bl_idname = "slicekit.segment"
     bl_label = "SliceKit: Segment"
@@ -143,21 +142,28 @@ class SLICEKIT_OT_segment(bpy.types.Operator):
         for k, labels in enumerate(seg["levels"]):
             per_face = np.zeros(npoly, dtype=np.int32)
             per_face[poly] = labels.astype(np.int32)  # a polygon takes its (last) triangle's label
-            _set_attr(me, f"{PREFIX}segment_l{k + 1}", "INT", "FACE", per_face)
-        _set_attr(me, PREFIX + "segment", "INT", "FACE", per_face)
-        # A colour per segment (face corners), shown by the viewport's Attribute colouring.
-        golden = (np.arange(int(per_face.max()) + 1) * 0.61803398875) % 1.0
-        pal = np.stack([0.3 + 0.7 * np.abs(np.sin(np.pi * (golden + k / 3))) for k in range(3)] + [np.ones_like(golden)], -1)
-        loop_poly = np.repeat(np.arange(npoly), [len(p.vertices) for p in me.polygons])
-        name = PREFIX + "segment_color"
-        ca = me.color_attributes.get(name) or me.color_attributes.new(name, "FLOAT_COLOR", "CORNER")
-        ca.data.foreach_set("color", pal[per_face[loop_poly]].astype(np.float32).ravel())
-        if hasattr(ob, "face_maps"):  # Blender 3.x: face maps too
-            for fm in [f for f in ob.face_maps if f.name.startswith(PREFIX)]:
+            _set_attr(me, f"segment_level_{k + 1}", "INT", "FACE", per_face)
+        _set_attr(me, "segment", "INT", "FACE", per_face)
+        n_seg = int(per_face.max()) + 1
+        # Sculpt face sets (values ≥ 1).
+        _set_attr(me, ".sculpt_face_set", "INT", "FACE", per_face + 1)
+        if hasattr(ob, "face_maps"):  # Blender 3.x: real face maps segment_<k>
+            for fm in [f for f in ob.face_maps if f.name.startswith("segment_")]:
                 ob.face_maps.remove(fm)
-            for s in range(int(per_face.max()) + 1):
-                fm = ob.face_maps.new(name=f"{PREFIX}segment_{s}")
-                fm.add(np.nonzero(per_face == s)[0].tolist())
+            for k in range(n_seg):
+                fm = ob.face_maps.new(name=f"segment_{k}")
+                fm.add(np.nonzero(per_face == k)[0].tolist())
+        else:  # 4.0+: one BOOLEAN face attribute per segment (Select ▸ By Attribute)
+            for a in [a.name for a in me.attributes if a.name.startswith("segment_") and not a.name.startswith("segment_level_") and a.name != "segment_color"]:
+                me.attributes.remove(me.attributes[a])
+            for k in range(n_seg):
+                _set_attr(me, f"segment_{k}", "BOOLEAN", "FACE", per_face == k)
+        # A colour per segment (face corners), shown by the viewport's Attribute colouring.
+        golden = (np.arange(n_seg) * 0.61803398875) % 1.0
+        pal = np.stack([0.3 + 0.7 * np.abs(np.sin(np.pi * (golden + j / 3))) for j in range(3)] + [np.ones_like(golden)], -1)
+        loop_poly = np.repeat(np.arange(npoly), [len(p.vertices) for p in me.polygons])
+        ca = me.color_attributes.get("segment_color") or me.color_attributes.new("segment_color", "FLOAT_COLOR", "CORNER")
+        ca.data.foreach_set("color", pal[per_face[loop_poly]].astype(np.float32).ravel())
         me.update()
         self.report({"INFO"}, f"SliceKit: {int(per_face.max()) + 1} segments")
         return {"FINISHED"}
@@ -238,16 +244,105 @@ class SLICEKIT_OT_skeleton(bpy.types.Operator):
         return {"FINISHED"}
 
 
+_PM_CACHE = {}
+
+
+def _cached_pm(ob, m, metric, uvs, progress):
+    """The progressive mesh of `ob`'s current geometry (built once per geometry and metric)."""
+    co = np.empty(3 * len(ob.data.vertices))
+    ob.data.vertices.foreach_get("co", co)
+    key = (ob.name, metric, len(ob.data.vertices), len(ob.data.polygons), hash(co.tobytes()))
+    pm = _PM_CACHE.get(key)
+    if pm is None:
+        _PM_CACHE.clear()
+        pm = sk.ProgressiveMesh(m, progress=progress, uvs=uvs, metric=metric)
+        _PM_CACHE[key] = pm
+    return pm
+
+
+def _vertex_uvs(me):
+    """Per-vertex UVs (corner UVs averaged) of the active UV map, or None."""
+    uvl = me.uv_layers.active
+    if uvl is None:
+        return None
+    n = len(me.loops)
+    uv = np.empty(2 * n)
+    uvl.data.foreach_get("uv", uv)
+    vi = np.empty(n, dtype=np.int64)
+    me.loops.foreach_get("vertex_index", vi)
+    acc = np.zeros((len(me.vertices), 2))
+    cnt = np.zeros(len(me.vertices))
+    np.add.at(acc, vi, uv.reshape(-1, 2))
+    np.add.at(cnt, vi, 1)
+    return acc / np.maximum(cnt, 1)[:, None]
+
+
+def _group_weights(ob, name):
+    vg = ob.vertex_groups.get(name)
+    if vg is None:
+        return None
+    w = np.zeros(len(ob.data.vertices))
+    gi = vg.index
+    for v in ob.data.vertices:  # no bulk read for vertex groups
+        for g in v.groups:
+            if g.group == gi:
+                w[v.index] = g.weight
+    return w
+
+
+def _new_object(context, ob, out, suffix):
+    me = bpy.data.meshes.new(ob.name + suffix)
+    verts, faces = out["vertices"], out["faces"]
+    me.vertices.add(len(verts))
+    me.vertices.foreach_set("co", verts.astype(np.float32).ravel())
+    me.loops.add(3 * len(faces))
+    me.loops.foreach_set("vertex_index", faces.astype(np.int32).ravel())
+    me.polygons.add(len(faces))
+    me.polygons.foreach_set("loop_start", np.arange(0, 3 * len(faces), 3, dtype=np.int32))
+    me.polygons.foreach_set("loop_total", np.full(len(faces), 3, dtype=np.int32))
+    me.update(calc_edges=True)
+    me.validate()
+    _set_attr(me, "orig_id", "INT", "POINT", out["orig_id"].astype(np.int32))
+    new = bpy.data.objects.new(ob.name + suffix, me)
+    new.matrix_world = ob.matrix_world.copy()
+    context.collection.objects.link(new)
+    # Carry the vertex groups across through orig_id.
+    ids = out["orig_id"].astype(np.int64)
+    for vg in ob.vertex_groups:
+        w = _group_weights(ob, vg.name)
+        ng = new.vertex_groups.new(name=vg.name)
+        kept = w[ids]
+        for value in np.unique(kept[kept > 0]):
+            ng.add(np.nonzero(kept == value)[0].tolist(), float(value), "REPLACE")
+    return new
+
+
+WEIGHTING = [
+    ("NONE", "None", "Plain QEM"),
+    ("UNIFORM", "Uniform", "Group members keep about ω× their vertices (thesis Eq. 6.1–6.2)"),
+    ("PAINTED", "Painted", "Weight w keeps about 1 + w·(ω − 1) times the vertices (Eq. 6.3)"),
+    ("KHO_GARLAND", "Kho–Garland", "Baseline: quadrics × ω (what Decimate's vertex group does)"),
+]
+METRIC = [("QEM", "QEM", "Garland–Heckbert quadrics"), ("ATTRIBUTE", "Attribute", "Position + UV quadric (active UV map)")]
+
+
+def _target(op, tris):
+    return op.face_count if op.face_count > 0 else max(4, int(round(len(tris) * op.ratio)))
+
+
 class SLICEKIT_OT_simplify(bpy.types.Operator):
-    """QEM simplification into a new object; a vertex group paints where to keep detail (weight w → 1 + w·(ω−1) times the vertices)"""
+    """QEM simplification into a new object, with predictable detail where a vertex group says"""
 
     bl_idname = "slicekit.simplify"
     bl_label = "SliceKit: Simplify"
     bl_options = {"REGISTER", "UNDO"}
 
     ratio: bpy.props.FloatProperty(name="Ratio", default=0.1, min=0.001, max=1.0, description="Target faces / input triangles")
-    vertex_group: bpy.props.StringProperty(name="Vertex Group", default="", description="Detail weights (empty: none)")
-    omega: bpy.props.FloatProperty(name="ω", default=3.0, min=1.0, max=64.0, description="Weight 1 in the group keeps ω× the vertices")
+    face_count: bpy.props.IntProperty(name="Face Count", default=0, min=0, description="Target faces (0: use the ratio)")
+    vertex_group: bpy.props.StringProperty(name="Vertex Group", default="", description="Where to keep detail")
+    weighting: bpy.props.EnumProperty(name="Weighting", items=WEIGHTING, default="PAINTED")
+    omega: bpy.props.FloatProperty(name="ω", default=3.0, min=1.0, max=64.0, description="Detail multiple for weight 1")
+    metric: bpy.props.EnumProperty(name="Metric", items=METRIC, default="QEM")
 
     def execute(self, context):
         ob = context.active_object
@@ -255,62 +350,106 @@ class SLICEKIT_OT_simplify(bpy.types.Operator):
         if got is None:
             return {"CANCELLED"}
         m, _, tris, _ = got
-        weights = None
-        if self.vertex_group:
-            vg = ob.vertex_groups.get(self.vertex_group)
-            if vg is None:
+        w = None
+        if self.vertex_group and self.weighting != "NONE":
+            w = _group_weights(ob, self.vertex_group)
+            if w is None:
                 self.report({"ERROR"}, f"SliceKit: {ob.name} has no vertex group '{self.vertex_group}'")
                 return {"CANCELLED"}
-            w = np.zeros(len(ob.data.vertices))
-            gi = vg.index
-            for v in ob.data.vertices:  # no bulk read for vertex groups
-                for g in v.groups:
-                    if g.group == gi:
-                        w[v.index] = g.weight
-            weights = 1.0 + np.clip(w, 0, 1) * (self.omega - 1.0)
-        target = max(4, int(round(len(tris) * self.ratio)))
+        uvs = None
+        if self.metric == "ATTRIBUTE":
+            uvs = _vertex_uvs(ob.data)
+            if uvs is None:
+                self.report({"ERROR"}, f"SliceKit: {ob.name} has no UV map (the attribute metric needs one)")
+                return {"CANCELLED"}
+        target = _target(self, tris)
         tick, end = _progress(context)
         try:
-            pm = sk.ProgressiveMesh(m, progress=tick)
-            if weights is None:
+            pm = _cached_pm(ob, m, "attr" if uvs is not None else "qem", uvs, tick)
+            if w is None:
                 out = pm.extract(target)
+            elif self.weighting == "UNIFORM":
+                out = pm.extract(target, scheme="uniform", region=np.nonzero(w > 0)[0], omega=self.omega)
+            elif self.weighting == "PAINTED":
+                out = pm.extract(target, scheme="nonuniform", weights=1.0 + np.clip(w, 0, 1) * (self.omega - 1.0))
             else:
-                out = pm.extract(target, scheme="nonuniform", weights=weights)
+                out = pm.extract(target, scheme="kho-garland", weights=1.0 + np.clip(w, 0, 1) * (self.omega - 1.0))
         except sk.SliceKitError as e:
             self.report({"ERROR"}, f"SliceKit: {e}")
             return {"CANCELLED"}
         finally:
             end()
-        me = bpy.data.meshes.new(ob.name + "_simplified")
-        verts, faces = out["vertices"], out["faces"]
-        me.vertices.add(len(verts))
-        me.vertices.foreach_set("co", verts.astype(np.float32).ravel())
-        me.loops.add(3 * len(faces))
-        me.loops.foreach_set("vertex_index", faces.astype(np.int32).ravel())
-        me.polygons.add(len(faces))
-        me.polygons.foreach_set("loop_start", np.arange(0, 3 * len(faces), 3, dtype=np.int32))
-        me.polygons.foreach_set("loop_total", np.full(len(faces), 3, dtype=np.int32))
-        me.update(calc_edges=True)
-        me.validate()
-        _set_attr(me, PREFIX + "orig_id", "INT", "POINT", out["orig_id"].astype(np.int32))
-        new = bpy.data.objects.new(ob.name + "_simplified", me)
-        new.matrix_world = ob.matrix_world.copy()
-        context.collection.objects.link(new)
-        # Carry the vertex groups across through orig_id.
-        ids = out["orig_id"]
-        for vg in ob.vertex_groups:
-            gi = vg.index
-            src = {}
-            for v in ob.data.vertices:
-                for g in v.groups:
-                    if g.group == gi:
-                        src[v.index] = g.weight
-            ng = new.vertex_groups.new(name=vg.name)
-            for i, o in enumerate(ids):
-                wv = src.get(int(o))
-                if wv is not None:
-                    ng.add([i], wv, "REPLACE")
-        self.report({"INFO"}, f"SliceKit: {len(faces)} faces, {len(verts)} vertices")
+        _new_object(context, ob, out, "_simplified")
+        self.report({"INFO"}, f"SliceKit: {len(out['faces'])} faces, {len(out['vertices'])} vertices")
+        return {"FINISHED"}
+
+
+class SLICEKIT_OT_refine(bpy.types.Operator):
+    """Local refinement: the simplified mesh with vertex splits at the selected vertices, same face count"""
+
+    bl_idname = "slicekit.refine"
+    bl_label = "SliceKit: Refine Selected"
+    bl_options = {"REGISTER", "UNDO"}
+
+    ratio: bpy.props.FloatProperty(name="Ratio", default=0.1, min=0.001, max=1.0)
+    face_count: bpy.props.IntProperty(name="Face Count", default=0, min=0)
+    splits: bpy.props.IntProperty(name="Splits", default=0, min=0, description="Vertex splits (0: one per selected vertex)")
+
+    def execute(self, context):
+        ob = context.active_object
+        if ob is not None and ob.mode == "EDIT":
+            bpy.ops.object.mode_set(mode="OBJECT")
+        got = _core_mesh(self, ob)
+        if got is None:
+            return {"CANCELLED"}
+        m, _, tris, _ = got
+        sel = np.empty(len(ob.data.vertices), dtype=bool)
+        ob.data.vertices.foreach_get("select", sel)
+        idx = np.nonzero(sel)[0]
+        if idx.size == 0:
+            self.report({"ERROR"}, "SliceKit: select the vertices to refine")
+            return {"CANCELLED"}
+        tick, end = _progress(context)
+        try:
+            pm = _cached_pm(ob, m, "qem", None, tick)
+            out = pm.refine(_target(self, tris), idx, self.splits or idx.size)
+        except sk.SliceKitError as e:
+            self.report({"ERROR"}, f"SliceKit: {e}")
+            return {"CANCELLED"}
+        finally:
+            end()
+        _new_object(context, ob, out, "_refined")
+        self.report({"INFO"}, f"SliceKit: refined at {idx.size} vertices, {len(out['faces'])} faces")
+        return {"FINISHED"}
+
+
+class SLICEKIT_OT_sdf(bpy.types.Operator):
+    """Shape Diameter Function per vertex (for comparison with the MSP): point attribute sdf and colour sdf_color"""
+
+    bl_idname = "slicekit.sdf"
+    bl_label = "SliceKit: SDF"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context):
+        got = _core_mesh(self, context.active_object)
+        if got is None:
+            return {"CANCELLED"}
+        m, _, _, _ = got
+        tick, end = _progress(context)
+        try:
+            v = sk.sdf(m, progress=tick)
+        except sk.SliceKitError as e:
+            self.report({"ERROR"}, f"SliceKit: {e}")
+            return {"CANCELLED"}
+        finally:
+            end()
+        v = np.asarray(v, dtype=np.float64)
+        v = np.where(np.isfinite(v), v, np.nanmedian(v) if np.isfinite(v).any() else 0.0)
+        me = context.active_object.data
+        _set_attr(me, "sdf", "FLOAT", "POINT", v.astype(np.float32))
+        ca = me.color_attributes.get("sdf_color") or me.color_attributes.new("sdf_color", "FLOAT_COLOR", "POINT")
+        ca.data.foreach_set("color", _ramp(v))
+        me.update()
         return {"FINISHED"}
 
 
@@ -325,16 +464,26 @@ class SLICEKIT_PT_panel(bpy.types.Panel):
         col.operator(SLICEKIT_OT_msp.bl_idname)
         col.operator(SLICEKIT_OT_segment.bl_idname)
         col.operator(SLICEKIT_OT_skeleton.bl_idname)
+        col.operator(SLICEKIT_OT_sdf.bl_idname)
         col.operator(SLICEKIT_OT_simplify.bl_idname)
+        col.operator(SLICEKIT_OT_refine.bl_idname)
 
 
 def _menu(self, context):
     self.layout.separator()
-    for op in (SLICEKIT_OT_msp, SLICEKIT_OT_segment, SLICEKIT_OT_skeleton, SLICEKIT_OT_simplify):
+    for op in (SLICEKIT_OT_msp, SLICEKIT_OT_sdf, SLICEKIT_OT_segment, SLICEKIT_OT_skeleton, SLICEKIT_OT_simplify, SLICEKIT_OT_refine):
         self.layout.operator(op.bl_idname)
 
 
-CLASSES = (SLICEKIT_OT_msp, SLICEKIT_OT_segment, SLICEKIT_OT_skeleton, SLICEKIT_OT_simplify, SLICEKIT_PT_panel)
+CLASSES = (
+    SLICEKIT_OT_msp,
+    SLICEKIT_OT_sdf,
+    SLICEKIT_OT_segment,
+    SLICEKIT_OT_skeleton,
+    SLICEKIT_OT_simplify,
+    SLICEKIT_OT_refine,
+    SLICEKIT_PT_panel,
+)
 
 
 def register():

@@ -103,15 +103,29 @@ check("CANCELLED" in run(bpy.ops.slicekit.simplify, ratio=0.1, vertex_group="nop
 # Every operator on the triceratops.
 t = time.time()
 check(bpy.ops.slicekit.msp() == {"FINISHED"}, "msp")
-a = ob.data.attributes.get("slicekit_msp")
+a = ob.data.attributes.get("msp")
 vals = np.empty(nv, dtype=np.float32)
 a.data.foreach_get("value", vals)
 check(a is not None and a.domain == "POINT" and np.all(vals > 0), "msp attribute, positive")
-check(ob.data.color_attributes.get("slicekit_msp_color") is not None, "msp colour attribute")
+check(ob.data.color_attributes.get("msp_color") is not None, "msp colour attribute")
+nrm = np.empty(3 * nv, dtype=np.float32)
+ob.data.attributes["msp_slice_normal"].data.foreach_get("vector", nrm)
+check(np.allclose(np.linalg.norm(nrm.reshape(-1, 3), axis=1), 1, atol=1e-4), "unit slice normals")
+check(bpy.ops.slicekit.sdf() == {"FINISHED"} and "sdf" in ob.data.attributes, "sdf")
 check(bpy.ops.slicekit.segment(levels=3) == {"FINISHED"}, "segment")
 seg = np.empty(nf, dtype=np.int32)
-ob.data.attributes["slicekit_segment"].data.foreach_get("value", seg)
+ob.data.attributes["segment"].data.foreach_get("value", seg)
 check(seg.min() == 0 and seg.max() >= 1, f"segments 0..{seg.max()}")
+check(all(f"segment_level_{k}" in ob.data.attributes for k in (1, 2, 3)), "segment levels")
+if hasattr(ob, "face_maps"):
+    check(len(ob.face_maps) == seg.max() + 1, "face maps per segment (3.x)")
+else:
+    covered = np.zeros(nf, dtype=bool)
+    for k in range(seg.max() + 1):
+        b = np.empty(nf, dtype=bool)
+        ob.data.attributes[f"segment_{k}"].data.foreach_get("value", b)
+        covered |= b
+    check(covered.all(), "boolean segment attributes cover every face")
 check(bpy.ops.slicekit.skeleton() == {"FINISHED"}, "skeleton")
 arm = bpy.data.objects.get("triceratops_skeleton")
 check(arm is not None and arm.type == "ARMATURE" and len(arm.data.bones) > 5, "armature with bones")
@@ -137,7 +151,7 @@ vg.add(np.nonzero(x >= np.percentile(x, 80))[0].tolist(), 1.0, "REPLACE")
 check(bpy.ops.slicekit.simplify(ratio=0.1) == {"FINISHED"}, "simplify")
 plain = bpy.data.objects["triceratops_simplified"]
 activate(ob)
-check(bpy.ops.slicekit.simplify(ratio=0.1, vertex_group="detail", omega=3.0) == {"FINISHED"}, "weighted simplify")
+check(bpy.ops.slicekit.simplify(ratio=0.1, vertex_group="detail", omega=3.0, weighting="PAINTED") == {"FINISHED"}, "weighted simplify")
 heavy = [o for o in bpy.data.objects if o.name.startswith("triceratops_simplified") and o != plain][0]
 target = round(0.1 * sum(len(p.vertices) - 2 for p in ob.data.polygons))
 check(abs(len(plain.data.polygons) - target) <= 1 and abs(len(heavy.data.polygons) - target) <= 1, "target face count")
@@ -149,6 +163,17 @@ def in_group(o, name):
 
 
 check(in_group(heavy, "detail") > 1.5 * in_group(plain, "detail"), f"weighted keeps more region vertices ({in_group(plain, 'detail')} → {in_group(heavy, 'detail')})")
+for wt in ("UNIFORM", "KHO_GARLAND"):
+    activate(ob)
+    check(bpy.ops.slicekit.simplify(face_count=500, vertex_group="detail", weighting=wt) == {"FINISHED"}, f"simplify {wt}")
+activate(ob)
+check("CANCELLED" in run(bpy.ops.slicekit.simplify, ratio=0.1, metric="ATTRIBUTE"), "attribute metric without a UV map is refused")
+sel = np.zeros(nv, dtype=bool)
+sel[np.nonzero(x >= np.percentile(x, 90))[0]] = True
+ob.data.vertices.foreach_set("select", sel)
+check(bpy.ops.slicekit.refine(ratio=0.1, splits=20) == {"FINISHED"}, "refine")
+ref = bpy.data.objects["triceratops_refined"]
+check(abs(len(ref.data.polygons) - len(plain.data.polygons)) <= 2, "refine keeps the face count")
 print(f"operators took {time.time() - t:.2f} s")
 
 # Undo-safe: the operators are registered with UNDO; save and reload keeps the results.
@@ -157,7 +182,7 @@ if OUT:
     path = os.path.join(os.path.abspath(OUT), "slicekit_test.blend")
     bpy.ops.wm.save_as_mainfile(filepath=path)
     bpy.ops.wm.open_mainfile(filepath=path)
-    check("slicekit_msp" in bpy.data.objects["triceratops"].data.attributes, "attributes survive save/reload")
+    check("msp" in bpy.data.objects["triceratops"].data.attributes, "attributes survive save/reload")
 
 print(f"blender-addon ({bpy.app.version_string}): {passed} passed, {failed} failed")
 sys.exit(1 if failed else 0)

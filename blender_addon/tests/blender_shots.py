@@ -60,10 +60,10 @@ def shot(name):
 
 
 bpy.ops.slicekit.msp()
-ob.data.color_attributes.active_color = ob.data.color_attributes["slicekit_msp_color"]
+ob.data.color_attributes.active_color = ob.data.color_attributes["msp_color"]
 shot("blender_msp.png")
 bpy.ops.slicekit.segment()
-ob.data.color_attributes.active_color = ob.data.color_attributes["slicekit_segment_color"]
+ob.data.color_attributes.active_color = ob.data.color_attributes["segment_color"]
 shot("blender_segments.png")
 
 bpy.ops.slicekit.skeleton()

@@ -231,16 +231,20 @@ class ProgressiveMesh:
     weighted or not, and refine locally. Results are dicts ``{"vertices", "faces", "orig_id"}``;
     ``orig_id[i]`` is the original vertex output vertex ``i`` descends from."""
 
-    def __init__(self, mesh, progress=None, _handle=None):
+    def __init__(self, mesh, progress=None, uvs=None, metric="qem", _handle=None):
         self._mesh = mesh
         if _handle is not None:
             self._h = _handle
             return
+        if metric not in ("qem", "attr"):
+            raise ValueError("metric must be 'qem' or 'attr'")
         p = f.sk_pm_params_default()
+        p.metric = 1 if metric == "attr" else 0
         cb = _progress(progress)
         p.progress = cb
         h = ctypes.c_void_p()
-        rc = f.sk_pm_build(mesh._h, ctypes.byref(p), None, 0, ctypes.byref(h))
+        uv = None if uvs is None else np.ascontiguousarray(uvs, dtype=np.float64).ravel()
+        rc = f.sk_pm_build(mesh._h, ctypes.byref(p), None if uv is None else _dptr(uv), 0 if uv is None else uv.size, ctypes.byref(h))
         if getattr(cb, "errors", None):
             raise cb.errors[0]
         f.check(rc)
