@@ -25,6 +25,8 @@ bash blender_addon/build.sh
 mesh=rust-core/assets/triceratops.off
 HOME=$(mktemp -d) target/bpyenv/bin/python blender_addon/tests/blender_run.py \
   target/blender/dist/slicekit_addon-0.1.0.zip "$mesh" target/blender/out
+HOME=$(mktemp -d) target/bpyenv/bin/python blender_addon/cli.py -- segment --blend target/blender/out/slicekit_test.blend \
+  --object triceratops --addon-dir target/blender --levels 2 --save target/blender/out/cli.blend
 if command -v blender >/dev/null; then
   HOME=$(mktemp -d) blender -b --factory-startup --python-exit-code 1 --python blender_addon/tests/blender_run.py -- \
     target/blender/dist/slicekit_addon-legacy-0.1.0.zip "$mesh" > target/blender/blender34.log 2>&1 \
