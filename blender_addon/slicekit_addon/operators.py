@@ -59,6 +59,20 @@ def _progress(context):
     return tick, wm.progress_end
 
 
+def _run_core(op, context, fn):
+    """Runs `fn(progress)` with the window-manager progress bar; a core error
+    is reported in the UI and gives None (the caller then cancels, having
+    changed nothing)."""
+    tick, end = _progress(context)
+    try:
+        return fn(tick)
+    except sk.SliceKitError as e:
+        op.report({"ERROR"}, f"SliceKit: {e}")
+        return None
+    finally:
+        end()
+
+
 def _ramp(values):
     """Blue (low) → red (high) RGBA per value, robust to outliers (2–98 %)."""
     v = np.asarray(values, dtype=np.float64)
@@ -94,14 +108,9 @@ class SLICEKIT_OT_msp(bpy.types.Operator):
         if got is None:
             return {"CANCELLED"}
         m, _, _, _ = got
-        tick, end = _progress(context)
-        try:
-            r = sk.msp(m, slices=self.slices, refine=self.refine, progress=tick)
-        except sk.SliceKitError as e:
-            self.report({"ERROR"}, f"SliceKit: {e}")
+        r = _run_core(self, context, lambda tick: sk.msp(m, slices=self.slices, refine=self.refine, progress=tick))
+        if r is None:
             return {"CANCELLED"}
-        finally:
-            end()
         me = context.active_object.data
         _set_attr(me, "msp", "FLOAT", "POINT", r["msp"].astype(np.float32))
         _set_attr(me, "msp_deviation", "FLOAT", "POINT", r["deviation"].astype(np.float32))
@@ -128,14 +137,9 @@ class SLICEKIT_OT_segment(bpy.types.Operator):
         if got is None:
             return {"CANCELLED"}
         m, _, _, poly = got
-        tick, end = _progress(context)
-        try:
-            seg = sk.segment(m, levels=self.levels, progress=tick)
-        except sk.SliceKitError as e:
-            self.report({"ERROR"}, f"SliceKit: {e}")
+        seg = _run_core(self, context, lambda tick: sk.segment(m, levels=self.levels, progress=tick))
+        if seg is None:
             return {"CANCELLED"}
-        finally:
-            end()
         ob = context.active_object
         me = ob.data
         npoly = len(me.polygons)
@@ -185,14 +189,9 @@ class SLICEKIT_OT_skeleton(bpy.types.Operator):
         if got is None:
             return {"CANCELLED"}
         m, _, _, _ = got
-        tick, end = _progress(context)
-        try:
-            s = sk.skeleton(m, salience=self.salience, progress=tick)
-        except sk.SliceKitError as e:
-            self.report({"ERROR"}, f"SliceKit: {e}")
+        s = _run_core(self, context, lambda tick: sk.skeleton(m, salience=self.salience, progress=tick))
+        if s is None:
             return {"CANCELLED"}
-        finally:
-            end()
         pos, edges = s["positions"], s["edges"]
         # Root the tree at the thickest node; bones point away from it.
         k = len(pos)
@@ -363,22 +362,20 @@ class SLICEKIT_OT_simplify(bpy.types.Operator):
                 self.report({"ERROR"}, f"SliceKit: {ob.name} has no UV map (the attribute metric needs one)")
                 return {"CANCELLED"}
         target = _target(self, tris)
-        tick, end = _progress(context)
-        try:
+        scale = None if w is None else 1.0 + np.clip(w, 0, 1) * (self.omega - 1.0)
+
+        def work(tick):
             pm = _cached_pm(ob, m, "attr" if uvs is not None else "qem", uvs, tick)
             if w is None:
-                out = pm.extract(target)
-            elif self.weighting == "UNIFORM":
-                out = pm.extract(target, scheme="uniform", region=np.nonzero(w > 0)[0], omega=self.omega)
-            elif self.weighting == "PAINTED":
-                out = pm.extract(target, scheme="nonuniform", weights=1.0 + np.clip(w, 0, 1) * (self.omega - 1.0))
-            else:
-                out = pm.extract(target, scheme="kho-garland", weights=1.0 + np.clip(w, 0, 1) * (self.omega - 1.0))
-        except sk.SliceKitError as e:
-            self.report({"ERROR"}, f"SliceKit: {e}")
+                return pm.extract(target)
+            if self.weighting == "UNIFORM":
+                return pm.extract(target, scheme="uniform", region=np.nonzero(w > 0)[0], omega=self.omega)
+            scheme = "nonuniform" if self.weighting == "PAINTED" else "kho-garland"
+            return pm.extract(target, scheme=scheme, weights=scale)
+
+        out = _run_core(self, context, work)
+        if out is None:
             return {"CANCELLED"}
-        finally:
-            end()
         _new_object(context, ob, out, "_simplified")
         self.report({"INFO"}, f"SliceKit: {len(out['faces'])} faces, {len(out['vertices'])} vertices")
         return {"FINISHED"}
@@ -409,15 +406,11 @@ class SLICEKIT_OT_refine(bpy.types.Operator):
         if idx.size == 0:
             self.report({"ERROR"}, "SliceKit: select the vertices to refine")
             return {"CANCELLED"}
-        tick, end = _progress(context)
-        try:
-            pm = _cached_pm(ob, m, "qem", None, tick)
-            out = pm.refine(_target(self, tris), idx, self.splits or idx.size)
-        except sk.SliceKitError as e:
-            self.report({"ERROR"}, f"SliceKit: {e}")
+        out = _run_core(
+            self, context, lambda tick: _cached_pm(ob, m, "qem", None, tick).refine(_target(self, tris), idx, self.splits or idx.size)
+        )
+        if out is None:
             return {"CANCELLED"}
-        finally:
-            end()
         _new_object(context, ob, out, "_refined")
         self.report({"INFO"}, f"SliceKit: refined at {idx.size} vertices, {len(out['faces'])} faces")
         return {"FINISHED"}
@@ -435,14 +428,9 @@ class SLICEKIT_OT_sdf(bpy.types.Operator):
         if got is None:
             return {"CANCELLED"}
         m, _, _, _ = got
-        tick, end = _progress(context)
-        try:
-            v = sk.sdf(m, progress=tick)
-        except sk.SliceKitError as e:
-            self.report({"ERROR"}, f"SliceKit: {e}")
+        v = _run_core(self, context, lambda tick: sk.sdf(m, progress=tick))
+        if v is None:
             return {"CANCELLED"}
-        finally:
-            end()
         v = np.asarray(v, dtype=np.float64)
         v = np.where(np.isfinite(v), v, np.nanmedian(v) if np.isfinite(v).any() else 0.0)
         me = context.active_object.data
