@@ -174,13 +174,17 @@ class SLICEKIT_OT_segment(bpy.types.Operator):
 
 
 class SLICEKIT_OT_skeleton(bpy.types.Operator):
-    """Curve skeleton as an armature (one bone per skeleton edge), optionally skinning the mesh"""
+    """Curve skeleton as an armature: each branch a chain of bones of about the bone length, optionally skinning the mesh"""
 
     bl_idname = "slicekit.skeleton"
     bl_label = "SliceKit: Skeleton → Armature"
     bl_options = {"REGISTER", "UNDO"}
 
     salience: bpy.props.FloatProperty(name="Salience", default=5000.0, min=0.0, description="Branch removal threshold (Eq. 5.6); 0 keeps every node")
+    bone_length: bpy.props.FloatProperty(
+        name="Bone Length", default=0.0, min=0.0, description="Target bone length (0: a 25th of the object's size); junctions and tips always end a bone"
+    )
+    bone_per_edge: bpy.props.BoolProperty(name="Bone per Edge", default=False, description="One bone per skeleton edge (the raw skeleton)")
     skin: bpy.props.BoolProperty(name="Skin", default=True, description="Vertex groups from the skeleton-to-surface map and an Armature modifier")
 
     def execute(self, context):
@@ -188,17 +192,17 @@ class SLICEKIT_OT_skeleton(bpy.types.Operator):
         got = _core_mesh(self, ob)
         if got is None:
             return {"CANCELLED"}
-        m, _, _, _ = got
+        m, co, _, _ = got
         s = _run_core(self, context, lambda tick: sk.skeleton(m, salience=self.salience, progress=tick))
         if s is None:
             return {"CANCELLED"}
         pos, edges = s["positions"], s["edges"]
-        # Root the tree at the thickest node; bones point away from it.
         k = len(pos)
         adj = [[] for _ in range(k)]
         for a, b in edges:
             adj[int(a)].append(int(b))
             adj[int(b)].append(int(a))
+        # Root the tree at the thickest node; bones point away from it.
         root = int(np.argmax(s["radius"])) if k else 0
         parent = [-1] * k
         order, seen = [root], {root}
@@ -208,6 +212,16 @@ class SLICEKIT_OT_skeleton(bpy.types.Operator):
                     seen.add(w)
                     parent[w] = v
                     order.append(w)
+        # Key nodes end bones: junctions, tips, and every `length` along a chain.
+        length = 0.0 if self.bone_per_edge else (self.bone_length or float(np.linalg.norm(co.max(0) - co.min(0))) / 25.0)
+        is_key, acc, head = [False] * k, [0.0] * k, [-1] * k
+        is_key[root] = True
+        for v in order[1:]:
+            p = parent[v]
+            d = float(np.linalg.norm(pos[v] - pos[p]))
+            acc[v] = d if is_key[p] else acc[p] + d
+            head[v] = p if is_key[p] else head[p]
+            is_key[v] = length == 0.0 or len(adj[v]) != 2 or acc[v] >= length
         arm = bpy.data.armatures.new(ob.name + "_skeleton")
         arm_ob = bpy.data.objects.new(ob.name + "_skeleton", arm)
         arm_ob.matrix_world = ob.matrix_world.copy()
@@ -215,31 +229,43 @@ class SLICEKIT_OT_skeleton(bpy.types.Operator):
         prev_active = context.view_layer.objects.active
         context.view_layer.objects.active = arm_ob
         bpy.ops.object.mode_set(mode="EDIT")
-        bone_of_node = {}
+        bone_at = {}  # key node -> name of the bone ending there
         for v in order[1:]:
-            p = parent[v]
-            eb = arm.edit_bones.new(f"bone_{p}_{v}")
-            eb.head = tuple(pos[p])
+            if not is_key[v]:
+                continue
+            h = head[v]
+            eb = arm.edit_bones.new(f"bone_{h}_{v}")
+            eb.head = tuple(pos[h])
             eb.tail = tuple(pos[v])
             if eb.length < 1e-9:
                 eb.tail = (pos[v][0], pos[v][1], pos[v][2] + 1e-4)
-            if p in bone_of_node:
-                eb.parent = arm.edit_bones[bone_of_node[p]]
+            if h in bone_at:
+                eb.parent = arm.edit_bones[bone_at[h]]
                 eb.use_connect = True
-            bone_of_node[v] = eb.name
+            bone_at[v] = eb.name
         bpy.ops.object.mode_set(mode="OBJECT")
-        if self.skin and bone_of_node:
+        if self.skin and bone_at:
+            # Each node's bone: its own if it ends one, else the bone of the chain below it.
+            bone_of = [None] * k
+            for v in reversed(order):
+                if is_key[v] and v in bone_at:
+                    bone_of[v] = bone_at[v]
+                else:
+                    below = [w for w in adj[v] if parent[w] == v]
+                    bone_of[v] = next((bone_of[w] for w in below if bone_of[w]), None)
             v2n = s["vertex_to_node"]
+            groups = {}
             for node in np.unique(v2n):
-                bone = bone_of_node.get(int(node)) or bone_of_node.get(next((w for w in adj[int(node)] if parent[w] == int(node)), -1))
-                if bone is None:
-                    continue
+                bone = bone_of[int(node)]
+                if bone is not None:
+                    groups.setdefault(bone, []).append(np.nonzero(v2n == node)[0])
+            for bone, parts in groups.items():
                 vg = ob.vertex_groups.get(bone) or ob.vertex_groups.new(name=bone)
-                vg.add(np.nonzero(v2n == node)[0].tolist(), 1.0, "REPLACE")
+                vg.add(np.concatenate(parts).tolist(), 1.0, "REPLACE")
             mod = ob.modifiers.new("SliceKit skeleton", "ARMATURE")
             mod.object = arm_ob
         context.view_layer.objects.active = prev_active
-        self.report({"INFO"}, f"SliceKit: {len(bone_of_node)} bones, {len(s['branches'])} branches")
+        self.report({"INFO"}, f"SliceKit: {len(bone_at)} bones, {len(s['branches'])} branches")
         return {"FINISHED"}
 
 
