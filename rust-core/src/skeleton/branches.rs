@@ -322,6 +322,117 @@ pub fn densify(
     added
 }
 
+/// Re-embeds long edges along the shrunk surface: an edge `uv` longer than
+/// `factor` × the mean of its end radii (a flip chord that may cut across the
+/// shape) is replaced by the shortest path from `u` to `v` over the surface
+/// edges through pruned vertices only (each used once), which then become
+/// degree-2 nodes. The graph's topology is unchanged (a path replaces an
+/// edge); an edge without such a path within 6× its length stays. Returns
+/// the number of edges re-embedded.
+pub fn reembed(
+    g: &mut Graph,
+    pos: &[Vec3],
+    radius: &[f64],
+    surface_adj: &[Vec<u32>],
+    factor: f64,
+) -> usize {
+    use std::cmp::Reverse;
+    let n = g.adj.len();
+    let mut long: Vec<(u32, u32)> = Vec::new();
+    for u in 0..n as u32 {
+        if !g.alive[u as usize] {
+            continue;
+        }
+        for &v in &g.adj[u as usize] {
+            if u < v {
+                let l = pos[u as usize].distance(pos[v as usize]);
+                if l > factor * 0.5 * (radius[u as usize] + radius[v as usize]) {
+                    long.push((u, v));
+                }
+            }
+        }
+    }
+    long.sort_unstable();
+    let mut used = vec![false; n];
+    let mut dist = vec![f64::INFINITY; n];
+    let mut prev = vec![u32::MAX; n];
+    let mut touched: Vec<u32> = Vec::new();
+    let mut done = 0;
+    for (u, v) in long {
+        let budget = 6.0 * pos[u as usize].distance(pos[v as usize]);
+        for &t in &touched {
+            dist[t as usize] = f64::INFINITY;
+            prev[t as usize] = u32::MAX;
+        }
+        touched.clear();
+        let mut heap = std::collections::BinaryHeap::new();
+        dist[u as usize] = 0.0;
+        touched.push(u);
+        heap.push(Reverse((OrdF(0.0), u)));
+        let mut found = false;
+        while let Some(Reverse((OrdF(d), x))) = heap.pop() {
+            if d > dist[x as usize] || d > budget {
+                continue;
+            }
+            if x == v {
+                found = true;
+                break;
+            }
+            for &y in &surface_adj[x as usize] {
+                let ok = y == v || (!g.alive[y as usize] && !used[y as usize]);
+                if !ok {
+                    continue;
+                }
+                let nd = d + pos[x as usize].distance(pos[y as usize]);
+                if nd < dist[y as usize] {
+                    if dist[y as usize].is_infinite() {
+                        touched.push(y);
+                    }
+                    dist[y as usize] = nd;
+                    prev[y as usize] = x;
+                    heap.push(Reverse((OrdF(nd), y)));
+                }
+            }
+        }
+        if !found {
+            continue;
+        }
+        let mut path = vec![v];
+        while *path.last().unwrap_or(&u) != u {
+            let p = prev[*path.last().unwrap_or(&u) as usize];
+            if p == u32::MAX {
+                break;
+            }
+            path.push(p);
+        }
+        if path.last() != Some(&u) || path.len() < 3 {
+            continue;
+        }
+        g.adj[u as usize].remove(&v);
+        g.adj[v as usize].remove(&u);
+        for w in path.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            g.adj[a as usize].insert(b);
+            g.adj[b as usize].insert(a);
+        }
+        for &x in &path[1..path.len() - 1] {
+            g.alive[x as usize] = true;
+            used[x as usize] = true;
+        }
+        done += 1;
+    }
+    done
+}
+
+#[derive(Clone, Copy, PartialEq, PartialOrd)]
+struct OrdF(f64);
+impl Eq for OrdF {}
+impl Ord for OrdF {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0)
+    }
+}
+
 /// Chains between nodes of degree ≠ 2 (junction–junction, junction–tip);
 /// a cycle with no such node is one branch.
 pub fn decompose(g: &Graph) -> Vec<Vec<u32>> {

@@ -54,6 +54,9 @@ pub struct Params {
     /// Dense nodes' minimum spacing along an edge, in mean surface edge
     /// lengths (default 0.25).
     pub node_spacing: f64,
+    /// Re-embed long edges (flip chords) along the shrunk surface, through
+    /// pruned vertices (default true).
+    pub reembed: bool,
     /// Exact homology check every this many steps (0 = off; for tests).
     pub check_every: usize,
     /// Tests: a real 1-cochain on the surface edges, `f(p_a, p_b)` for the
@@ -72,6 +75,7 @@ impl Default for Params {
             slices: 8,
             dense: true,
             node_spacing: 0.25,
+            reembed: true,
             check_every: 0,
             transport: None,
         }
@@ -257,12 +261,18 @@ pub fn skeletonize(
         let spacing = params.node_spacing * crate::mesh::geometry::mean_edge_length(mesh, topo);
         branches::densify(&mut g, &mut final_pos, &radius, &mut map, spacing);
     }
-    // Unreferenced vertices have no node of their own: they stay isolated nodes.
     let mut surface_adj: Vec<Vec<u32>> = vec![Vec::new(); nv];
     for &[a, b] in &topo.edges {
         surface_adj[a as usize].push(b);
         surface_adj[b as usize].push(a);
     }
+    if params.reembed && params.salience > 0.0 {
+        let radius: Vec<f64> = (0..nv)
+            .map(|v| branches::ball_radius(mspv[v], final_pos[v], mesh.positions[v]))
+            .collect();
+        branches::reembed(&mut g, &final_pos, &radius, &surface_adj, 2.0);
+    }
+    // Unreferenced vertices have no node of their own: they stay isolated nodes.
     // Each pruned vertex goes to the kept node nearest its shrunk position
     // (spatially coherent regions along the limbs), then regions are made
     // connected on the surface.
@@ -284,9 +294,11 @@ pub fn skeletonize(
             })
             .collect();
         for (v, n) in nearest.into_iter().enumerate() {
-            if let Some(n) = n {
-                map[v] = n;
-            }
+            map[v] = if g.alive[v] {
+                v as u32
+            } else {
+                n.unwrap_or(map[v])
+            };
         }
     }
     branches::connect_regions(&mut map, &surface_adj);
