@@ -116,33 +116,16 @@ fn remove_tips(
     mut value: impl FnMut(&Graph, &[u32], u32) -> f64,
 ) {
     use std::cmp::Reverse;
-    struct Key(f64);
-    impl PartialEq for Key {
-        fn eq(&self, o: &Self) -> bool {
-            self.0.total_cmp(&o.0).is_eq()
-        }
-    }
-    impl Eq for Key {}
-    impl PartialOrd for Key {
-        fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-            Some(self.cmp(o))
-        }
-    }
-    impl Ord for Key {
-        fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-            self.0.total_cmp(&o.0)
-        }
-    }
     let n = g.adj.len();
     let mut heap = std::collections::BinaryHeap::new();
     for t in 0..n as u32 {
         if g.alive[t as usize] && g.degree(t) == 1 {
             if let Some((c, j)) = g.chain(t) {
-                heap.push(Reverse((Key(value(g, &c, j)), t)));
+                heap.push(Reverse((OrdF(value(g, &c, j)), t)));
             }
         }
     }
-    while let Some(Reverse((Key(v), t))) = heap.pop() {
+    while let Some(Reverse((OrdF(v), t))) = heap.pop() {
         if v > limit {
             break;
         }
@@ -154,7 +137,7 @@ fn remove_tips(
         };
         let now = value(g, &chain, j);
         if now > v {
-            heap.push(Reverse((Key(now), t)));
+            heap.push(Reverse((OrdF(now), t)));
             continue;
         }
         for &x in &chain {
@@ -424,9 +407,20 @@ pub fn reembed(
     done
 }
 
-#[derive(Clone, Copy, PartialEq, PartialOrd)]
+/// An f64 with the total order, as a heap key.
+#[derive(Clone, Copy, Debug)]
 struct OrdF(f64);
+impl PartialEq for OrdF {
+    fn eq(&self, o: &Self) -> bool {
+        self.0.total_cmp(&o.0).is_eq()
+    }
+}
 impl Eq for OrdF {}
+impl PartialOrd for OrdF {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
 impl Ord for OrdF {
     fn cmp(&self, o: &Self) -> std::cmp::Ordering {
         self.0.total_cmp(&o.0)
