@@ -107,6 +107,23 @@ a = ob.data.attributes.get("msp")
 vals = np.empty(nv, dtype=np.float32)
 a.data.foreach_get("value", vals)
 check(a is not None and a.domain == "POINT" and np.all(vals > 0), "msp attribute, positive")
+# The attribute equals the library's MSP on the same arrays (through the bundled package).
+import importlib  # noqa: E402
+
+skp = None
+for name in ("bl_ext.user_default.slicekit_addon.slicekit", "slicekit_addon.slicekit"):
+    try:
+        skp = importlib.import_module(name)
+        break
+    except (ImportError, ValueError):
+        continue
+co_ = np.empty(3 * nv)
+ob.data.vertices.foreach_get("co", co_)
+ob.data.calc_loop_triangles()
+tr_ = np.empty(3 * len(ob.data.loop_triangles), dtype=np.int32)
+ob.data.loop_triangles.foreach_get("vertices", tr_)
+ref = skp.msp(skp.Mesh(co_.reshape(-1, 3), tr_.reshape(-1, 3).astype(np.uint32)))["msp"]
+check(np.array_equal(vals, ref.astype(np.float32)), "msp attribute equals the C ABI's values")
 check(ob.data.color_attributes.get("msp_color") is not None, "msp colour attribute")
 nrm = np.empty(3 * nv, dtype=np.float32)
 ob.data.attributes["msp_slice_normal"].data.foreach_get("vector", nrm)
