@@ -272,10 +272,11 @@ impl<'p, const N: usize> Engine<'p, N> {
             if t.contains(&b) {
                 continue;
             }
-            let others: Vec<u32> = t.into_iter().filter(|&w| w != a).collect();
+            let i = t.iter().position(|&w| w == a).unwrap_or(0);
+            let (y, z) = (t[(i + 1) % 3], t[(i + 2) % 3]);
             for &g in &self.vf[bu] {
                 let s = self.faces[g as usize];
-                if s.contains(&others[0]) && s.contains(&others[1]) {
+                if s.contains(&y) && s.contains(&z) {
                     return false;
                 }
             }

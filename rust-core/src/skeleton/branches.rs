@@ -82,7 +82,8 @@ impl Graph {
 /// Per-node inputs of the salience.
 pub struct Salience<'a> {
     pub pos: &'a [Vec3],
-    pub surface: &'a [Vec3],
+    /// Per node, [`ball_radius`] of its position and surface vertex.
+    pub radius: &'a [f64],
     pub msp: &'a [f64],
     pub dev: &'a [f64],
     /// r_M: half the bounding-box diagonal.
@@ -98,7 +99,7 @@ impl Salience<'_> {
             let next = chain.get(i + 1).copied().unwrap_or(junction);
             let dx = self.pos[n(v)].distance(self.pos[n(next)]) / self.scale;
             let msp = self.msp[n(v)] / self.scale;
-            let r = ball_radius(self.msp[n(v)], self.pos[n(v)], self.surface[n(v)]) / self.scale;
+            let r = self.radius[n(v)] / self.scale;
             s += msp / (r.powi(3) * (self.dev[n(v)] + 1.0)) * dx;
         }
         s
@@ -157,10 +158,8 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
     if threshold <= 0.0 {
         return map;
     }
-    let radius: Vec<f64> = (0..n)
-        .map(|v| ball_radius(sal.msp[v], sal.pos[v], sal.surface[v]))
-        .collect();
-    let grid = Grid::new(sal.pos, &radius);
+    let radius = sal.radius;
+    let grid = Grid::new(sal.pos, radius);
     remove_tips(g, &mut map, 1.5, |g, chain, j| {
         let pj = sal.pos[j as usize];
         let tip = sal.pos[chain[0] as usize];
@@ -177,7 +176,7 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
                     && (sal.pos[m as usize] - tip).dot(dir) >= -0.25 * radius[m as usize]
             },
             sal.pos,
-            &radius,
+            radius,
         );
         if covered {
             return 0.0;
@@ -202,12 +201,12 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
 
 /// Dense nodes: pruned nodes that lie along a kept edge of their junction
 /// (projection inside the segment, within the junction's ball radius) are
-/// put back on that edge, at least `spacing` apart, at their projection; the
+/// put back on that edge, at least `spacing` apart, at their own positions; the
 /// surface vertices of the junction then go to the nearest node on it or its
 /// new edges. `map` (surface vertex → node) is updated. Returns nodes added.
 pub fn densify(
     g: &mut Graph,
-    pos: &mut [Vec3],
+    pos: &[Vec3],
     radius: &[f64],
     map: &mut [u32],
     spacing: f64,
@@ -272,7 +271,6 @@ pub fn densify(
         let mut prev = a;
         for &(_, v) in &chosen {
             g.alive[v as usize] = true;
-            // keep the node at its own (shrunk, inside) position
             g.adj[prev as usize].insert(v);
             g.adj[v as usize].insert(prev);
             inserted_at.entry(a).or_default().push(v);

@@ -48,6 +48,18 @@ pub enum Move {
     },
 }
 
+impl std::ops::AddAssign for Stats {
+    fn add_assign(&mut self, o: Stats) {
+        self.steps += o.steps;
+        self.flips += o.flips;
+        self.peels += o.peels;
+        self.cuts += o.cuts;
+        self.collapses += o.collapses;
+        self.punctures += o.punctures;
+        self.rescans += o.rescans;
+    }
+}
+
 /// Counts of what the loop did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct Stats {
@@ -217,8 +229,9 @@ impl<'a> Degenerator<'a> {
             .iter()
             .map(|&t| {
                 let tr = self.c.tri(t);
-                let o: Vec<u32> = tr.into_iter().filter(|&w| w != v).collect();
-                seg_dist(p, self.c.pos[o[0] as usize], self.c.pos[o[1] as usize])
+                let i = tr.iter().position(|&w| w == v).unwrap_or(0);
+                let (x, y) = (tr[(i + 1) % 3], tr[(i + 2) % 3]);
+                seg_dist(p, self.c.pos[x as usize], self.c.pos[y as usize])
             })
             .sum();
         s / ts.len() as f64

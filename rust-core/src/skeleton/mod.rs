@@ -234,32 +234,26 @@ pub fn skeletonize(
                 }
             });
         }
-        let s = d.stats;
-        stats.steps += s.steps;
-        stats.flips += s.flips;
-        stats.peels += s.peels;
-        stats.cuts += s.cuts;
-        stats.collapses += s.collapses;
-        stats.punctures += s.punctures;
-        stats.rescans += s.rescans;
+        stats += d.stats;
     }
-    // Branch removal.
+    // Branch removal. Node positions stay fixed from here on, so the
+    // inscribed-ball radii are computed once.
     let mut g = branches::Graph::new(nv, &edges);
     let diag = crate::mesh::geometry::bbox_diagonal(mesh);
+    let radius: Vec<f64> = (0..nv)
+        .map(|v| branches::ball_radius(mspv[v], final_pos[v], mesh.positions[v]))
+        .collect();
     let sal = branches::Salience {
         pos: &final_pos,
-        surface: &mesh.positions,
+        radius: &radius,
         msp: &mspv,
         dev: &dev,
         scale: (diag / 2.0).max(f64::MIN_POSITIVE),
     };
     let mut map = branches::prune(&mut g, &sal, params.salience);
     if params.dense && params.salience > 0.0 {
-        let radius: Vec<f64> = (0..nv)
-            .map(|v| branches::ball_radius(mspv[v], final_pos[v], mesh.positions[v]))
-            .collect();
         let spacing = params.node_spacing * crate::mesh::geometry::mean_edge_length(mesh, topo);
-        branches::densify(&mut g, &mut final_pos, &radius, &mut map, spacing);
+        branches::densify(&mut g, &final_pos, &radius, &mut map, spacing);
     }
     let mut surface_adj: Vec<Vec<u32>> = vec![Vec::new(); nv];
     for &[a, b] in &topo.edges {
@@ -267,12 +261,8 @@ pub fn skeletonize(
         surface_adj[b as usize].push(a);
     }
     if params.reembed && params.salience > 0.0 {
-        let radius: Vec<f64> = (0..nv)
-            .map(|v| branches::ball_radius(mspv[v], final_pos[v], mesh.positions[v]))
-            .collect();
         branches::reembed(&mut g, &final_pos, &radius, &surface_adj, 2.0);
     }
-    // Unreferenced vertices have no node of their own: they stay isolated nodes.
     // Each pruned vertex goes to the kept node nearest its shrunk position
     // (spatially coherent regions along the limbs), then regions are made
     // connected on the surface.
@@ -311,7 +301,7 @@ pub fn skeletonize(
             let p = final_pos[v];
             nodes.push(Node {
                 p: p.to_array(),
-                r: branches::ball_radius(mspv[v], p, mesh.positions[v]),
+                r: radius[v],
                 msp: mspv[v],
                 vertices: Vec::new(),
                 origin: v as u32,
