@@ -136,3 +136,12 @@ pub(crate) fn copy_out<T>(
     }
     Ok(())
 }
+
+/// Checks a result out-pointer and sets `*out` to NULL, so the caller sees
+/// NULL whenever the call then fails.
+pub(crate) fn reset_out<T>(out: *mut *mut T, name: &str) -> Result<(), Error> {
+    non_null(out, name)?;
+    // SAFETY: checked non-NULL just above; the caller provides the storage.
+    unsafe { *out = std::ptr::null_mut() };
+    Ok(())
+}

@@ -33,9 +33,7 @@ pub unsafe extern "C" fn sk_mesh_from_arrays(
     out_mesh: *mut *mut SkMesh,
 ) -> c_int {
     guard(|| {
-        non_null(out_mesh, "out_mesh")?;
-        // SAFETY: checked non-NULL just above; the caller provides storage.
-        unsafe { *out_mesh = std::ptr::null_mut() };
+        reset_out(out_mesh, "out_mesh")?;
         if n_vertices == 0 || n_triangles == 0 {
             return Err(Error::new(
                 SK_ERR_INVALID_MESH,
@@ -75,9 +73,7 @@ pub unsafe extern "C" fn sk_mesh_from_arrays(
 #[no_mangle]
 pub unsafe extern "C" fn sk_mesh_load(path: *const c_char, out_mesh: *mut *mut SkMesh) -> c_int {
     guard(|| {
-        non_null(out_mesh, "out_mesh")?;
-        // SAFETY: checked non-NULL just above.
-        unsafe { *out_mesh = std::ptr::null_mut() };
+        reset_out(out_mesh, "out_mesh")?;
         non_null(path, "path")?;
         // SAFETY: non-NULL; the caller passes a NUL-terminated string.
         let path = unsafe { CStr::from_ptr(path) }

@@ -149,9 +149,7 @@ pub unsafe extern "C" fn sk_pm_build(
     out: *mut *mut SkPm,
 ) -> c_int {
     guard(|| {
-        non_null(out, "out")?;
-        // SAFETY: checked non-NULL just above.
-        unsafe { *out = std::ptr::null_mut() };
+        reset_out(out, "out")?;
         let m = mesh_ref(mesh)?;
         let p = read_params(params, sk_pm_params_default(), "SkPmParams", |d| {
             d.struct_size
@@ -237,9 +235,7 @@ pub unsafe extern "C" fn sk_pm_extract(
     out: *mut *mut SkPmMesh,
 ) -> c_int {
     guard(|| {
-        non_null(out, "out")?;
-        // SAFETY: checked non-NULL just above.
-        unsafe { *out = std::ptr::null_mut() };
+        reset_out(out, "out")?;
         let pm = pm_ref(pm)?;
         non_null(params, "params")?;
         let p = read_params(
@@ -338,9 +334,7 @@ pub unsafe extern "C" fn sk_pm_refine(
     out: *mut *mut SkPmMesh,
 ) -> c_int {
     guard(|| {
-        non_null(out, "out")?;
-        // SAFETY: checked non-NULL just above.
-        unsafe { *out = std::ptr::null_mut() };
+        reset_out(out, "out")?;
         let pm = pm_ref(pm)?;
         if target_faces == 0 {
             return Err(Error::new(
@@ -395,9 +389,7 @@ pub unsafe extern "C" fn sk_pm_load(
     out: *mut *mut SkPm,
 ) -> c_int {
     guard(|| {
-        non_null(out, "out")?;
-        // SAFETY: checked non-NULL just above.
-        unsafe { *out = std::ptr::null_mut() };
+        reset_out(out, "out")?;
         let p = path_arg(path)?;
         let bytes = std::fs::read(&p)
             .map_err(|e| Error::new(SK_ERR_IO, format!("{}: {e}", p.display())))?;

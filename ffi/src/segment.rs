@@ -68,9 +68,7 @@ pub unsafe extern "C" fn sk_segment(
     out: *mut *mut SkSegmentation,
 ) -> c_int {
     guard(|| {
-        non_null(out, "out")?;
-        // SAFETY: checked non-NULL just above.
-        unsafe { *out = std::ptr::null_mut() };
+        reset_out(out, "out")?;
         let m = mesh_ref(mesh)?;
         let p = crate::msp::read_params(
             params,

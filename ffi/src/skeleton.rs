@@ -56,9 +56,7 @@ pub unsafe extern "C" fn sk_skeleton(
     out: *mut *mut SkSkeleton,
 ) -> c_int {
     guard(|| {
-        non_null(out, "out")?;
-        // SAFETY: checked non-NULL just above.
-        unsafe { *out = std::ptr::null_mut() };
+        reset_out(out, "out")?;
         let m = mesh_ref(mesh)?;
         let p = read_params(
             params,
