@@ -14,11 +14,8 @@ use slicekit_core::simplify::{self, Input, Params};
 use std::path::PathBuf;
 
 fn openmesh(mesh: &Mesh, faces: usize) -> Result<(f64, Mesh), String> {
-    let dir = std::env::temp_dir();
-    let tag = format!("{}-{}", std::process::id(), faces);
-    let inp = dir.join(format!("slicekit-om-in-{tag}.off"));
-    let out = dir.join(format!("slicekit-om-out-{tag}.off"));
-    slicekit_core::io::write_mesh(&inp, mesh, &Default::default()).map_err(|e| e.to_string())?;
+    let inp = peers::temp_off(mesh)?;
+    let out = peers::temp_path("off");
     let kv = peers::run_peer(
         "openmesh_peer",
         &[

@@ -21,11 +21,8 @@ fn inside_fraction(mesh: &Mesh, pts: &[Vec3]) -> f64 {
 
 /// CGAL's skeleton: (seconds, node positions, edge count).
 fn cgal(mesh: &Mesh) -> Result<(f64, Vec<Vec3>, usize), String> {
-    let dir = std::env::temp_dir();
-    let tag = std::process::id();
-    let inp = dir.join(format!("slicekit-mcf-in-{tag}.off"));
-    let out = dir.join(format!("slicekit-mcf-out-{tag}.obj"));
-    slicekit_core::io::write_mesh(&inp, mesh, &Default::default()).map_err(|e| e.to_string())?;
+    let inp = peers::temp_off(mesh)?;
+    let out = peers::temp_path("obj");
     let kv = peers::run_peer(
         "cgal_peer",
         &[

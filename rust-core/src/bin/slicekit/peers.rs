@@ -56,15 +56,25 @@ pub fn cgal_sdf_seconds(mesh: &Path) -> Result<f64, String> {
         .ok_or_else(|| "cgal_peer printed no sdf_seconds".to_string())
 }
 
-/// The mesh as a plain OFF file in the temp dir (peers read OFF only).
+/// The mesh file as a plain OFF file in the temp dir (peers read OFF only).
 pub fn plain_off(mesh: &Path) -> Result<PathBuf, String> {
     let l = slicekit_core::io::read_mesh(mesh).map_err(|e| e.to_string())?;
-    let p = std::env::temp_dir().join(format!(
-        "slicekit-peer-{}-{}.off",
+    temp_off(&l.mesh)
+}
+
+/// A fresh temp-dir path for a peer's file, e.g. `temp_path("off")`.
+pub fn temp_path(ext: &str) -> PathBuf {
+    std::env::temp_dir().join(format!(
+        "slicekit-peer-{}-{}.{ext}",
         std::process::id(),
         rand_suffix()
-    ));
-    slicekit_core::io::write_mesh(&p, &l.mesh, &Default::default()).map_err(|e| e.to_string())?;
+    ))
+}
+
+/// An in-memory mesh as a plain OFF file in the temp dir.
+pub fn temp_off(mesh: &slicekit_core::Mesh) -> Result<PathBuf, String> {
+    let p = temp_path("off");
+    slicekit_core::io::write_mesh(&p, mesh, &Default::default()).map_err(|e| e.to_string())?;
     Ok(p)
 }
 
