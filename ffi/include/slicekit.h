@@ -217,6 +217,11 @@ int sk_mesh_topology(const SkMesh *mesh,
 // Zero-area triangles dropped while building the mesh.
 size_t sk_mesh_dropped_faces(const SkMesh *mesh);
 
+// For each of the mesh's triangles, the input face it came from
+// (`out_len` = `sk_mesh_face_count`): how hosts map per-face results back
+// when zero-area faces were dropped or polygons triangulated.
+int sk_mesh_face_origin(const SkMesh *mesh, uint32_t *out, size_t out_len);
+
 // Defaults of `SkMspParams` (k = 8, no refinement, no callback).
 SkMspParams sk_msp_params_default(void);
 

@@ -69,6 +69,12 @@ class Mesh {
   }
   std::size_t vertices() const { return sk_mesh_vertex_count(h_.get()); }
   std::size_t faces() const { return sk_mesh_face_count(h_.get()); }
+  /// For each core triangle, the input face it came from (zero-area faces are dropped).
+  std::vector<std::uint32_t> face_origin() const {
+    std::vector<std::uint32_t> out(faces());
+    check(sk_mesh_face_origin(h_.get(), out.data(), out.size()));
+    return out;
+  }
   const SkMesh* get() const { return h_.get(); }
 
   std::vector<double> msp(const SkMspParams& p = sk_msp_params_default()) const {

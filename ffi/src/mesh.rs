@@ -152,3 +152,23 @@ pub unsafe extern "C" fn sk_mesh_topology(
 pub unsafe extern "C" fn sk_mesh_dropped_faces(mesh: *const SkMesh) -> usize {
     mesh_ref(mesh).map_or(0, |m| m.report.zero_area_faces_dropped)
 }
+
+/// For each of the mesh's triangles, the input face it came from
+/// (`out_len` = `sk_mesh_face_count`): how hosts map per-face results back
+/// when zero-area faces were dropped or polygons triangulated.
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_face_origin(
+    mesh: *const SkMesh,
+    out: *mut u32,
+    out_len: usize,
+) -> c_int {
+    guard(|| {
+        let m = mesh_ref(mesh)?;
+        copy_out(
+            out,
+            out_len,
+            m.mesh.face_origin.iter().copied(),
+            "the mesh's face count",
+        )
+    })
+}

@@ -56,6 +56,16 @@ class Mesh:
     def n_faces(self):
         return int(f.sk_mesh_face_count(self._h))
 
+    def face_origin(self):
+        """For each of the library's triangles, the input face it came from.
+
+        Equal to ``arange(len(faces))`` unless zero-area faces were dropped;
+        use it to map per-face results (segment labels) back to the input.
+        """
+        out = np.empty(self.n_faces, dtype=np.uint32)
+        f.check(f.sk_mesh_face_origin(self._h, out.ctypes.data_as(f.c_u32_p), out.size))
+        return out
+
     def topology(self):
         """dict: components, boundary_edges, non_manifold_edges, genus (None if open)."""
         c, b, n = ctypes.c_size_t(), ctypes.c_size_t(), ctypes.c_size_t()

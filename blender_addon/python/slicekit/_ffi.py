@@ -153,6 +153,7 @@ sk_mesh_load = _sig("sk_mesh_load", ctypes.c_int, ctypes.c_char_p, ctypes.POINTE
 sk_mesh_free = _sig("sk_mesh_free", None, ctypes.c_void_p)
 sk_mesh_vertex_count = _sig("sk_mesh_vertex_count", ctypes.c_size_t, ctypes.c_void_p)
 sk_mesh_face_count = _sig("sk_mesh_face_count", ctypes.c_size_t, ctypes.c_void_p)
+sk_mesh_face_origin = _sig("sk_mesh_face_origin", ctypes.c_int, ctypes.c_void_p, c_u32_p, ctypes.c_size_t)
 sk_mesh_topology = _sig(
     "sk_mesh_topology", ctypes.c_int, ctypes.c_void_p, c_size_p, c_size_p, c_size_p, ctypes.POINTER(ctypes.c_int64)
 )

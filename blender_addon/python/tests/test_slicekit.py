@@ -148,3 +148,15 @@ def test_progressive_mesh_extract_weight_refine_and_cache(tmp_path):
         pm.extract(1000, scheme="nonuniform", weights=np.full(m.n_vertices, np.nan))
     with pytest.raises(ValueError):
         pm.extract(1000, scheme="bogus")
+
+
+def test_face_origin_maps_triangles_past_dropped_zero_area_faces():
+    v, f = torus(40, 20)
+    # A zero-area sliver (three collinear points along an existing edge) in front.
+    extra = np.array([v[0], (v[0] + v[1]) / 2, v[1]])
+    v2 = np.concatenate([v, extra])
+    n = len(v)
+    f2 = np.concatenate([[[n, n + 1, n + 2]], f])
+    m = slicekit.Mesh(v2, f2)
+    assert m.n_faces == len(f)
+    assert np.array_equal(m.face_origin(), np.arange(1, len(f) + 1))
