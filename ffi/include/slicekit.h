@@ -324,6 +324,11 @@ int sk_pm_mesh_triangles(const SkPmMesh *m, uint32_t *out, size_t out_len);
 // (`out_len` = vertex count): how hosts carry vertex groups across.
 int sk_pm_mesh_orig_ids(const SkPmMesh *m, uint32_t *out, size_t out_len);
 
+// The UV of every output vertex (`out_len` = 2 × vertex count), carried
+// through the collapses (optimal with the attribute metric). Only for a
+// progressive mesh built with `uvs`; SK_ERR_INVALID_ARGUMENT otherwise.
+int sk_pm_mesh_uvs(const SkPmMesh *m, double *out, size_t out_len);
+
 // Defaults of `SkSegmentParams`.
 SkSegmentParams sk_segment_params_default(void);
 

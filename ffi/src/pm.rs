@@ -506,3 +506,29 @@ pub unsafe extern "C" fn sk_pm_mesh_orig_ids(
         copy_out(out, out_len, m.ex.orig_id.iter().copied(), "vertices")
     })
 }
+
+/// The UV of every output vertex (`out_len` = 2 × vertex count), carried
+/// through the collapses (optimal with the attribute metric). Only for a
+/// progressive mesh built with `uvs`; SK_ERR_INVALID_ARGUMENT otherwise.
+#[no_mangle]
+pub unsafe extern "C" fn sk_pm_mesh_uvs(
+    m: *const SkPmMesh,
+    out: *mut f64,
+    out_len: usize,
+) -> c_int {
+    guard(|| {
+        let m = pmm_ref(m)?;
+        if m.ex.attributes.len() != 2 * m.ex.orig_id.len() {
+            return Err(Error::new(
+                SK_ERR_INVALID_ARGUMENT,
+                "this progressive mesh was built without uvs",
+            ));
+        }
+        copy_out(
+            out,
+            out_len,
+            m.ex.attributes.iter().copied(),
+            "2 × vertices",
+        )
+    })
+}

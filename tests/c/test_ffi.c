@@ -103,6 +103,19 @@ static void bad_input(void) {
   CHECK(sk_mesh_load("/etc/hostname.off", &m) != SK_OK, "not a mesh");
   sk_mesh_free(NULL); /* no-op */
   passed++;
+  {
+    /* A zero-area face (a repeated corner position) is dropped; face_origin maps the rest back. */
+    double zpos[15] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0.5, 0, 0};
+    uint32_t ztri[15] = {0, 4, 1, 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+    SkMesh* z = NULL;
+    uint32_t origin[4] = {9, 9, 9, 9};
+    CHECK(sk_mesh_from_arrays(zpos, 5, ztri, 5, &z) == SK_OK && sk_mesh_face_count(z) == 4, "zero-area face dropped");
+    CHECK(sk_mesh_dropped_faces(z) == 1, "one dropped face");
+    CHECK(sk_mesh_face_origin(z, origin, 3) == SK_ERR_INVALID_ARGUMENT, "face_origin wrong length");
+    CHECK(sk_mesh_face_origin(z, NULL, 4) == SK_ERR_NULL_POINTER, "face_origin NULL");
+    CHECK(sk_mesh_face_origin(z, origin, 4) == SK_OK && origin[0] == 1 && origin[3] == 4, "face_origin skips the dropped face");
+    sk_mesh_free(z);
+  }
 
   /* a valid tetrahedron for the algorithm checks */
   CHECK(sk_mesh_from_arrays(pos, 4, tri, 4, &m) == SK_OK && m != NULL, "tetra");
@@ -377,10 +390,55 @@ static void pm_test(const char* mesh_path, const char* cli_off) {
   for (size_t i = 0; i < 3 * of; i++) ok &= tri[i] < ov;
   for (size_t i = 0; i < ov; i++) ok &= ids[i] < nv;
   CHECK(ok, "indices in range");
+  double* ouv = malloc(2 * ov * sizeof *ouv);
+  CHECK(sk_pm_mesh_uvs(out, ouv, 2 * ov) == SK_ERR_INVALID_ARGUMENT, "no uvs without uvs");
   free(pos);
   free(tri);
   free(ids);
+  free(ouv);
   sk_pm_mesh_free(out);
+  {
+    /* Attribute metric: UVs (here u = x, v = y of the input) travel with the collapses. */
+    double* vin = malloc(3 * nv * sizeof *vin);
+    double* uvin = malloc(2 * nv * sizeof *uvin);
+    SkPm* apm = NULL;
+    SkPmMesh* aout = NULL;
+    CHECK(sk_pm_build(m, NULL, NULL, 0, &apm) == SK_OK, "pm for positions");
+    ep.target_faces = nf;
+    CHECK(sk_pm_extract(apm, &ep, &aout) == SK_OK && sk_pm_mesh_vertex_count(aout) == nv, "full mesh");
+    CHECK(sk_pm_mesh_positions(aout, vin, 3 * nv) == SK_OK, "positions of the full mesh");
+    sk_pm_mesh_free(aout);
+    sk_pm_free(apm);
+    uint32_t* oid = malloc(nv * sizeof *oid);
+    for (size_t i = 0; i < nv; i++) {
+      uvin[2 * i] = vin[3 * i];
+      uvin[2 * i + 1] = vin[3 * i + 1];
+    }
+    CHECK(sk_pm_build(m, &bp, uvin, 2 * nv, &apm) == SK_OK, "attr pm build");
+    ep.target_faces = 500;
+    CHECK(sk_pm_extract(apm, &ep, &aout) == SK_OK, "attr extract");
+    size_t av = sk_pm_mesh_vertex_count(aout);
+    double* apos = malloc(3 * av * sizeof *apos);
+    double* auv = malloc(2 * av * sizeof *auv);
+    CHECK(sk_pm_mesh_uvs(aout, auv, 2 * av - 1) == SK_ERR_INVALID_ARGUMENT, "uvs wrong length");
+    CHECK(sk_pm_mesh_uvs(aout, auv, 2 * av) == SK_OK, "uvs");
+    CHECK(sk_pm_mesh_positions(aout, apos, 3 * av) == SK_OK, "attr positions");
+    double worst = 0, diag = 0;
+    for (size_t i = 0; i < av; i++) {
+      double du = fabs(auv[2 * i] - apos[3 * i]), dv = fabs(auv[2 * i + 1] - apos[3 * i + 1]);
+      worst = fmax(worst, fmax(du, dv));
+      diag = fmax(diag, fabs(apos[3 * i]));
+    }
+    CHECK(worst <= 0.05 * diag, "uv follows the linear field u=x, v=y (worst %g of %g)", worst, diag);
+    free(vin);
+    free(uvin);
+    free(oid);
+    free(apos);
+    free(auv);
+    sk_pm_mesh_free(aout);
+    sk_pm_free(apm);
+  }
+  ep.target_faces = 500;
   /* Uniform weighting of the first 200 vertices. */
   uint32_t region[200];
   for (uint32_t i = 0; i < 200; i++) region[i] = i;
