@@ -1,0 +1,416 @@
+// The five SliceKit filters over CMeshO (see slicekit_core.h).
+#include "slicekit_core.h"
+
+#include <vcg/complex/algorithms/update/color.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace slicekit_ml {
+
+namespace {
+
+const FilterInfo kInfo[kFilterCount] = {
+    {"Compute Minimum Slice Perimeter (MSP)", "compute_minimum_slice_perimeter",
+     "SliceKit: the Minimum Slice Perimeter of every vertex (slice-driven shape analysis, Ch. 3): the surface is cut "
+     "by <i>k</i> planes through the vertex that contain its normal and the shortest closed slice is kept. "
+     "Vertex quality = MSP (in mesh units; a quality colour ramp is applied); the per-vertex attributes "
+     "<tt>msp_slice_normal</tt> (the minimal slice's plane normal), <tt>msp_deviation</tt> (slice-deviation error, "
+     "radians) and <tt>msp_open</tt> (1 where the slice reached a boundary) are added. "
+     "Refined MSP (Eq. 3.3-3.4) is slower and smoother.",
+     Kind::Measure},
+    {"Shape Diameter Function (SliceKit)", "compute_shape_diameter_function_slicekit",
+     "SliceKit's Shape Diameter Function (Shapira et al. 2008: a cone of rays cast inside the surface, the "
+     "median-filtered weighted mean of their lengths) per vertex into vertex quality, for side-by-side comparison "
+     "with the MSP. Vertices whose rays found no opposite side get 0 (reported as <tt>no_hit</tt>).",
+     Kind::Measure},
+    {"MSP Hierarchical Segmentation", "msp_hierarchical_segmentation",
+     "SliceKit: hierarchical part segmentation from the MSP gradient (Ch. 4): automatic threshold, loop closing, "
+     "salience-ranked boundaries and a graph cut along concave creases. The number of parts per level is found "
+     "automatically. Face quality = the segment label at the chosen level (0 = the finest), one colour per segment; "
+     "per-face attributes <tt>segment_level_1</tt>... hold every level. Needs a manifold mesh.",
+     Kind::Segmentation},
+    {"MSP Curve Skeleton", "msp_curve_skeleton",
+     "SliceKit: the curve skeleton of a closed manifold mesh (Ch. 5), by shrinking to MSP slice centroids and greedy "
+     "edge-swap degeneration with salience-based branch removal. A new layer holds the skeleton as an edge mesh "
+     "(vertex quality = inscribed radius); the input's vertex quality becomes the id of the skeleton node each "
+     "vertex maps to. Higher salience removes more branches (0 keeps every node).",
+     Kind::Remeshing},
+    {"User-Controllable Simplification", "user_controllable_simplification",
+     "SliceKit: QEM simplification steered by weights (Ch. 6). A weight w gives about w times the vertices a region "
+     "would get otherwise. Schemes: none (plain QEM progressive mesh); uniform over the selected vertices (weight "
+     "Omega); per vertex from vertex quality (mapped linearly onto [1, Omega max]); Kho-Garland (weighted quadrics, "
+     "the baseline). The attribute metric also preserves UVs (per vertex or per wedge; seams are not kept).",
+     Kind::Remeshing},
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// SkProgressFn over MeshLab's callback. SliceKit calls it on the calling
+// thread; MeshLab's callbacks return "keep going" and are not a cancel
+// channel, so this never asks to stop.
+int on_progress(void* user, float fraction) {
+  auto* p = static_cast<Progress*>(user);
+  if (p->cb) p->cb(int(100 * fraction), p->what);
+  return 1;
+}
+
+template <class Params>
+void attach(Params& params, Progress& p) {
+  params.progress = &on_progress;
+  params.progress_user = &p;
+}
+
+double median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  auto mid = v.begin() + v.size() / 2;
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+void summary(Results& r, const std::vector<double>& x) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (double v : x)
+    if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  r.emplace_back("min", lo);
+  r.emplace_back("median", median(x));
+  r.emplace_back("max", hi);
+}
+
+// Quality ramp over the flat vertices only (unreferenced or deleted vertices
+// keep their colour).
+void quality_ramp(CMeshO& m, const Flat& f) {
+  Scalarm lo = std::numeric_limits<Scalarm>::max(), hi = std::numeric_limits<Scalarm>::lowest();
+  for (auto* v : f.verts) lo = std::min(lo, v->Q()), hi = std::max(hi, v->Q());
+  if (!(hi > lo)) hi = lo + 1;
+  vcg::tri::UpdateColor<CMeshO>::PerVertexQualityRamp(m, lo, hi);
+}
+
+}  // namespace
+
+const FilterInfo& info(FilterId id) { return kInfo[id]; }
+
+std::string format(const Results& r) {
+  std::ostringstream s;
+  for (std::size_t i = 0; i < r.size(); i++) s << (i ? ", " : "") << r[i].first << "=" << r[i].second;
+  return s.str();
+}
+
+Flat flatten(CMeshO& m) {
+  if (m.vn == 0) throw std::runtime_error("SliceKit: the mesh is empty");
+  if (m.fn == 0)
+    throw std::runtime_error("SliceKit: the mesh has no faces (a point cloud?); SliceKit needs a triangle mesh");
+  Flat f;
+  // Vertices keep their order (results then match the CLI's on the same
+  // file); deleted and unreferenced ones are left out: no surface to slice.
+  std::vector<std::uint32_t> remap(m.vert.size(), UINT32_MAX);
+  std::size_t n_faces = 0;
+  for (auto& face : m.face) {
+    if (face.IsD()) continue;
+    for (int k = 0; k < 3; k++) {
+      std::size_t vi = vcg::tri::Index(m, face.V(k));
+      if (vi >= m.vert.size() || face.V(k)->IsD())
+        throw std::runtime_error("SliceKit: face " + std::to_string(n_faces) + " references a deleted or invalid vertex");
+      remap[vi] = 0;
+    }
+    n_faces++;
+  }
+  for (std::size_t vi = 0; vi < m.vert.size(); vi++) {
+    if (remap[vi] == UINT32_MAX) continue;
+    remap[vi] = std::uint32_t(f.verts.size());
+    f.verts.push_back(&m.vert[vi]);
+  }
+  f.faces.reserve(n_faces);
+  f.triangles.reserve(3 * n_faces);
+  for (auto& face : m.face) {
+    if (face.IsD()) continue;
+    f.faces.push_back(&face);
+    for (int k = 0; k < 3; k++) f.triangles.push_back(remap[vcg::tri::Index(m, face.V(k))]);
+  }
+  f.positions.reserve(3 * f.verts.size());
+  for (auto* v : f.verts)
+    for (int k = 0; k < 3; k++) f.positions.push_back(double(v->P()[k]));
+  return f;
+}
+
+Results compute_msp(CMeshO& m, const MspOptions& o, Progress p) {
+  auto t0 = std::chrono::steady_clock::now();
+  Flat f = flatten(m);
+  slicekit::Mesh mesh(f.positions, f.triangles);
+  SkMspParams params = sk_msp_params_default();
+  params.slices = std::uint32_t(std::max(0, o.slices));
+  params.refine = o.refine ? 1 : 0;
+  attach(params, p);
+  slicekit::MspResult r = mesh.msp_full(params);
+  // Computed: now write.
+  auto normal = vcg::tri::Allocator<CMeshO>::GetPerVertexAttribute<Point3m>(m, std::string("msp_slice_normal"));
+  auto dev = vcg::tri::Allocator<CMeshO>::GetPerVertexAttribute<Scalarm>(m, std::string("msp_deviation"));
+  auto open = vcg::tri::Allocator<CMeshO>::GetPerVertexAttribute<Scalarm>(m, std::string("msp_open"));
+  std::size_t n_open = 0;
+  for (std::size_t i = 0; i < f.verts.size(); i++) {
+    CMeshO::VertexPointer v = f.verts[i];
+    v->Q() = Scalarm(r.msp[i]);
+    normal[v] = Point3m(Scalarm(r.normals[3 * i]), Scalarm(r.normals[3 * i + 1]), Scalarm(r.normals[3 * i + 2]));
+    dev[v] = Scalarm(r.deviation[i]);
+    open[v] = Scalarm(r.open[i]);
+    n_open += r.open[i];
+  }
+  quality_ramp(m, f);
+  Results out{{"vertices", double(f.verts.size())}, {"faces", double(mesh.faces())}};
+  summary(out, r.msp);
+  out.emplace_back("open_slices", double(n_open));
+  out.emplace_back("seconds", seconds_since(t0));
+  return out;
+}
+
+Results compute_sdf(CMeshO& m, const SdfOptions& o, Progress p) {
+  auto t0 = std::chrono::steady_clock::now();
+  Flat f = flatten(m);
+  slicekit::Mesh mesh(f.positions, f.triangles);
+  SkSdfParams params = sk_sdf_params_default();
+  params.rays = std::uint32_t(std::max(0, o.rays));
+  params.cone_degrees = o.cone_degrees;
+  attach(params, p);
+  std::vector<double> sdf = mesh.sdf(params);
+  std::size_t no_hit = 0;
+  for (std::size_t i = 0; i < f.verts.size(); i++) {
+    bool hit = std::isfinite(sdf[i]);
+    no_hit += !hit;
+    f.verts[i]->Q() = hit ? Scalarm(sdf[i]) : Scalarm(0);
+  }
+  quality_ramp(m, f);
+  Results out{{"vertices", double(f.verts.size())}};
+  summary(out, sdf);
+  out.emplace_back("no_hit", double(no_hit));
+  out.emplace_back("seconds", seconds_since(t0));
+  return out;
+}
+
+Results compute_segmentation(CMeshO& m, const SegmentOptions& o, Progress p) {
+  auto t0 = std::chrono::steady_clock::now();
+  if (o.level < 0 || o.level > o.levels)
+    throw std::runtime_error("SliceKit: Level must be 0 (the finest) .. Levels (" + std::to_string(o.levels) + ")");
+  Flat f = flatten(m);
+  slicekit::Mesh mesh(f.positions, f.triangles);
+  SkSegmentParams params = sk_segment_params_default();
+  params.levels = std::uint32_t(std::max(0, o.levels));
+  params.max_parts = std::uint32_t(std::max(0, o.max_parts));
+  attach(params, p);
+  slicekit::SegmentResult seg = mesh.segment(params);
+  std::vector<std::uint32_t> origin = mesh.face_origin();
+  const std::size_t n_levels = seg.levels.size();
+  // The chosen level; the core may return fewer levels than asked for.
+  std::size_t shown = o.level == 0 ? n_levels - 1 : std::min<std::size_t>(std::size_t(o.level), n_levels) - 1;
+  std::vector<std::uint32_t> parts(n_levels, 0);
+  for (std::size_t l = 0; l < n_levels; l++)
+    for (std::uint32_t x : seg.levels[l]) parts[l] = std::max(parts[l], x + 1);
+  // Computed: now write. Faces the core dropped (zero area) get -1 and grey.
+  for (std::size_t l = 0; l < n_levels; l++) {
+    auto attr = vcg::tri::Allocator<CMeshO>::GetPerFaceAttribute<Scalarm>(m, "segment_level_" + std::to_string(l + 1));
+    for (auto* face : f.faces) attr[face] = Scalarm(-1);
+    for (std::size_t t = 0; t < origin.size(); t++) attr[f.faces[origin[t]]] = Scalarm(seg.levels[l][t]);
+  }
+  for (auto* face : f.faces) {
+    face->Q() = Scalarm(-1);
+    face->C() = vcg::Color4b::Gray;
+  }
+  for (std::size_t t = 0; t < origin.size(); t++) {
+    std::uint32_t label = seg.levels[shown][t];
+    CMeshO::FacePointer face = f.faces[origin[t]];
+    face->Q() = Scalarm(label);
+    face->C() = vcg::Color4b::Scatter(int(std::max<std::uint32_t>(parts[shown], 2)), int(label));
+  }
+  Results out{{"parts", double(parts[shown])}, {"levels", double(n_levels)}, {"level_shown", double(shown + 1)}};
+  for (std::size_t l = 0; l < n_levels; l++) out.emplace_back("parts_level_" + std::to_string(l + 1), double(parts[l]));
+  out.emplace_back("unlabelled_faces", double(f.faces.size() - origin.size()));
+  out.emplace_back("seconds", seconds_since(t0));
+  return out;
+}
+
+slicekit::SkeletonResult compute_skeleton(CMeshO& m, const SkeletonOptions& o, Progress p, Results& out) {
+  auto t0 = std::chrono::steady_clock::now();
+  Flat f = flatten(m);
+  slicekit::Mesh mesh(f.positions, f.triangles);
+  SkSkeletonParams params = sk_skeleton_params_default();
+  params.salience = o.salience;
+  params.smoothing = o.smoothing ? 1 : 0;
+  attach(params, p);
+  slicekit::SkeletonResult s = mesh.skeleton(params);
+  for (std::size_t i = 0; i < f.verts.size(); i++) f.verts[i]->Q() = Scalarm(s.vertex_to_node[i]);
+  std::size_t branches = 0;
+  for (std::size_t i = 0; i + 1 < s.branches_json.size(); i++) branches += s.branches_json[i] == '[' && i > 0;
+  out = {{"nodes", double(s.radius.size())},
+         {"edges", double(s.edges.size() / 2)},
+         {"branches", double(branches)},
+         {"seconds", seconds_since(t0)}};
+  return s;
+}
+
+void fill_edge_mesh(CMeshO& out, const slicekit::SkeletonResult& s) {
+  const std::size_t n = s.radius.size(), e = s.edges.size() / 2;
+  auto vi = vcg::tri::Allocator<CMeshO>::AddVertices(out, n);
+  for (std::size_t i = 0; i < n; i++, ++vi) {
+    vi->P() = Point3m(Scalarm(s.positions[3 * i]), Scalarm(s.positions[3 * i + 1]), Scalarm(s.positions[3 * i + 2]));
+    vi->Q() = Scalarm(s.radius[i]);
+  }
+  if (e == 0) return;
+  auto ei = vcg::tri::Allocator<CMeshO>::AddEdges(out, e);
+  for (std::size_t k = 0; k < e; k++, ++ei) {
+    ei->V(0) = &out.vert[s.edges[2 * k]];
+    ei->V(1) = &out.vert[s.edges[2 * k + 1]];
+  }
+}
+
+Results simplify(CMeshO& m, const SimplifyOptions& o, Progress p) {
+  auto t0 = std::chrono::steady_clock::now();
+  Flat f = flatten(m);
+  const std::size_t nv = f.verts.size();
+  if (o.target_faces < 1) throw std::runtime_error("SliceKit: TargetFaceNum must be at least 1");
+  // UVs: per vertex, or the first wedge UV of each vertex.
+  const bool vert_uv = vcg::tri::HasPerVertexTexCoord(m), wedge_uv = vcg::tri::HasPerWedgeTexCoord(m);
+  std::vector<double> uvs;
+  short tex_index = 0;
+  if (vert_uv || wedge_uv) {
+    uvs.assign(2 * nv, 0.0);
+    std::vector<char> seen(nv, 0);
+    if (wedge_uv) {
+      for (std::size_t t = 0; t < f.faces.size(); t++)
+        for (int k = 0; k < 3; k++) {
+          std::uint32_t v = f.triangles[3 * t + k];
+          if (seen[v]) continue;
+          seen[v] = 1;
+          uvs[2 * v] = f.faces[t]->WT(k).U();
+          uvs[2 * v + 1] = f.faces[t]->WT(k).V();
+        }
+      tex_index = f.faces.empty() ? 0 : f.faces[0]->WT(0).N();
+    } else {
+      for (std::size_t i = 0; i < nv; i++) uvs[2 * i] = f.verts[i]->T().U(), uvs[2 * i + 1] = f.verts[i]->T().V();
+    }
+  }
+  if (o.attribute_metric && uvs.empty())
+    throw std::runtime_error("SliceKit: the attribute metric needs UVs (per-vertex or per-wedge texture coordinates)");
+
+  slicekit::Mesh mesh(f.positions, f.triangles);
+  SkPmParams bp = sk_pm_params_default();
+  bp.metric = o.attribute_metric ? 1 : 0;
+  bp.preserve_boundary = o.preserve_boundary ? 1 : 0;
+  Progress build_p{p.cb, "SliceKit: progressive mesh"};
+  attach(bp, build_p);
+  SkPm* raw = nullptr;
+  const bool pass_uvs = o.attribute_metric;
+  slicekit::check(sk_pm_build(mesh.get(), &bp, pass_uvs ? uvs.data() : nullptr, pass_uvs ? uvs.size() : 0, &raw));
+  std::unique_ptr<SkPm, void (*)(SkPm*)> pm(raw, [](SkPm* x) { sk_pm_free(x); });
+
+  SkPmExtractParams ep = sk_pm_extract_params_default();
+  ep.target_faces = std::size_t(o.target_faces);
+  std::vector<std::uint32_t> region;
+  std::vector<double> weights;
+  switch (o.scheme) {
+    case Scheme::None:
+      break;
+    case Scheme::UniformSelected:
+      for (std::size_t i = 0; i < nv; i++)
+        if (f.verts[i]->IsS()) region.push_back(std::uint32_t(i));
+      if (region.empty()) throw std::runtime_error("SliceKit: the uniform scheme weights the selected vertices: select some first");
+      ep.scheme = SK_SCHEME_UNIFORM;
+      ep.region = region.data();
+      ep.region_len = region.size();
+      ep.omega = o.omega;
+      break;
+    case Scheme::PerVertexQuality:
+    case Scheme::KhoGarlandQuality: {
+      if (!(o.omega_max >= 1) || !std::isfinite(o.omega_max))
+        throw std::runtime_error("SliceKit: Omega max must be a finite number >= 1");
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (auto* v : f.verts) {
+        double q = v->Q();
+        if (!std::isfinite(q)) throw std::runtime_error("SliceKit: vertex quality has NaN or infinite values");
+        lo = std::min(lo, q), hi = std::max(hi, q);
+      }
+      weights.resize(nv);
+      for (std::size_t i = 0; i < nv; i++)
+        weights[i] = hi > lo ? 1 + (o.omega_max - 1) * (double(f.verts[i]->Q()) - lo) / (hi - lo) : 1;
+      ep.scheme = o.scheme == Scheme::PerVertexQuality ? SK_SCHEME_NONUNIFORM : SK_SCHEME_KHO_GARLAND;
+      ep.weights = weights.data();
+      ep.weights_len = weights.size();
+      if (o.scheme == Scheme::KhoGarlandQuality) ep.omega = o.omega_max;
+      break;
+    }
+  }
+  Progress ex_p{p.cb, "SliceKit: weighted simplification"};
+  attach(ep, ex_p);
+  SkPmMesh* raw_out = nullptr;
+  slicekit::check(sk_pm_extract(pm.get(), &ep, &raw_out));
+  std::unique_ptr<SkPmMesh, void (*)(SkPmMesh*)> res(raw_out, [](SkPmMesh* x) { sk_pm_mesh_free(x); });
+  const std::size_t ov = sk_pm_mesh_vertex_count(raw_out), of = sk_pm_mesh_face_count(raw_out);
+  std::vector<double> pos(3 * ov), ouv;
+  std::vector<std::uint32_t> tri(3 * of), ids(ov);
+  slicekit::check(sk_pm_mesh_positions(raw_out, pos.data(), pos.size()));
+  slicekit::check(sk_pm_mesh_triangles(raw_out, tri.data(), tri.size()));
+  slicekit::check(sk_pm_mesh_orig_ids(raw_out, ids.data(), ids.size()));
+  if (!uvs.empty()) {
+    ouv.resize(2 * ov);
+    if (pass_uvs) {
+      slicekit::check(sk_pm_mesh_uvs(raw_out, ouv.data(), ouv.size()));
+    } else {  // QEM: a surviving vertex keeps its own UV
+      for (std::size_t i = 0; i < ov; i++) ouv[2 * i] = uvs[2 * ids[i]], ouv[2 * i + 1] = uvs[2 * ids[i] + 1];
+    }
+  }
+  std::size_t region_kept = 0;
+  if (!region.empty())
+    for (std::uint32_t id : ids) region_kept += f.verts[id]->IsS();
+
+  // Computed: rebuild the mesh in place (textures and the transform stay).
+  struct Keep {
+    vcg::Color4b c;
+    Scalarm q;
+    bool sel;
+  };
+  std::vector<Keep> keep(ov);
+  for (std::size_t i = 0; i < ov; i++) keep[i] = {f.verts[ids[i]]->C(), f.verts[ids[i]]->Q(), f.verts[ids[i]]->IsS()};
+  auto textures = m.textures;
+  auto normalmaps = m.normalmaps;
+  m.Clear();
+  m.textures = textures;
+  m.normalmaps = normalmaps;
+  auto vi = vcg::tri::Allocator<CMeshO>::AddVertices(m, ov);
+  for (std::size_t i = 0; i < ov; i++, ++vi) {
+    vi->P() = Point3m(Scalarm(pos[3 * i]), Scalarm(pos[3 * i + 1]), Scalarm(pos[3 * i + 2]));
+    vi->C() = keep[i].c;
+    vi->Q() = keep[i].q;
+    if (keep[i].sel) vi->SetS();
+    if (vert_uv) {
+      vi->T().U() = ouv[2 * i];
+      vi->T().V() = ouv[2 * i + 1];
+    }
+  }
+  auto fi = vcg::tri::Allocator<CMeshO>::AddFaces(m, of);
+  for (std::size_t t = 0; t < of; t++, ++fi) {
+    for (int k = 0; k < 3; k++) {
+      std::uint32_t v = tri[3 * t + k];
+      fi->V(k) = &m.vert[v];
+      if (wedge_uv) {
+        fi->WT(k).U() = ouv[2 * v];
+        fi->WT(k).V() = ouv[2 * v + 1];
+        fi->WT(k).N() = tex_index;
+      }
+    }
+  }
+  Results out{{"vertices", double(ov)}, {"faces", double(of)}, {"input_vertices", double(nv)},
+              {"input_faces", double(f.faces.size())}, {"collapses", double(sk_pm_collapse_count(pm.get()))}};
+  if (!region.empty()) {
+    out.emplace_back("region_vertices", double(region.size()));
+    out.emplace_back("region_kept", double(region_kept));
+  }
+  out.emplace_back("seconds", seconds_since(t0));
+  return out;
+}
+
+}  // namespace slicekit_ml

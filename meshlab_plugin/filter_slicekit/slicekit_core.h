@@ -1,0 +1,122 @@
+// The MeshLab-version-independent part of the SliceKit filter plugin: the
+// five filters as plain functions over CMeshO, calling SliceKit through
+// slicekit.hpp. Both adapters (filter_slicekit_2025.cpp for MeshLab 2022+ /
+// 2025.07, filter_slicekit_2020.cpp for Debian 12's 2020.09) compile this
+// same file against their own MeshLab tree; SLICEKIT_MESHLAB_2020 selects the
+// 2020.09 header layout.
+//
+// Every function validates and computes first, and only then writes into the
+// mesh: on an error (a slicekit::Error or std::runtime_error carrying the
+// core's message) the mesh is unchanged.
+#ifndef SLICEKIT_MESHLAB_CORE_H
+#define SLICEKIT_MESHLAB_CORE_H
+
+#ifdef SLICEKIT_MESHLAB_2020
+#include <common/ml_mesh_type.h>
+#else
+#include <common/ml_document/cmesh.h>
+#endif
+#include <vcg/complex/complex.h>
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "slicekit.hpp"
+
+namespace slicekit_ml {
+
+/// The filters, in menu order. The ids are stored in .mlx scripts: append only.
+enum FilterId { MSP = 0, SDF = 1, SEGMENT = 2, SKELETON = 3, SIMPLIFY = 4 };
+constexpr int kFilterCount = 5;
+
+/// What a filter is called and where it lives; the adapters map `kind` to
+/// their API's FilterClass.
+enum class Kind { Measure, Segmentation, Remeshing };
+struct FilterInfo {
+  const char* name;         // the menu entry and the .mlx filter name
+  const char* python_name;  // pymeshlab's name (fixed by the issue)
+  const char* info;         // the help text
+  Kind kind;
+};
+const FilterInfo& info(FilterId id);
+
+/// Numbers a filter reports: returned to pymeshlab as a dict, logged by both.
+using Results = std::vector<std::pair<std::string, double>>;
+
+/// A mesh as flat arrays (deleted elements skipped), and where each flat
+/// element came from.
+struct Flat {
+  std::vector<double> positions;
+  std::vector<std::uint32_t> triangles;
+  std::vector<CMeshO::VertexPointer> verts;  // flat vertex -> mesh vertex
+  std::vector<CMeshO::FacePointer> faces;    // flat face -> mesh face
+};
+
+/// Flattens `m`; throws a clear error for an empty mesh or a point cloud.
+Flat flatten(CMeshO& m);
+
+/// Reports progress to MeshLab's callback (which may be null) while the core runs.
+struct Progress {
+  vcg::CallBackPos* cb;
+  const char* what;
+};
+
+struct MspOptions {
+  int slices = 8;  // k, slice planes per vertex (thesis §3.1; 1..64)
+  bool refine = false;  // refined MSP, thesis Eq. 3.3-3.4
+};
+/// MSP per vertex → vertex quality, quality colour ramp, and the per-vertex
+/// attributes msp_slice_normal (Point3m), msp_deviation and msp_open (Scalarm).
+Results compute_msp(CMeshO& m, const MspOptions& o, Progress p);
+
+struct SdfOptions {
+  int rays = 30;
+  double cone_degrees = 120;
+};
+/// Shape Diameter Function per vertex → vertex quality (0 where no ray hit,
+/// counted in `no_hit`), quality colour ramp.
+Results compute_sdf(CMeshO& m, const SdfOptions& o, Progress p);
+
+struct SegmentOptions {
+  int levels = 3;  // hierarchy levels (thesis §4.3)
+  int level = 0;   // the level shown: 0 = finest, 1 = coarsest … levels
+  int max_parts = 0;  // 0 = no limit
+};
+/// Segments `m` → face quality = label at the chosen level, one colour per
+/// segment, per-face attributes segment_level_<n> (Scalarm) for every level.
+Results compute_segmentation(CMeshO& m, const SegmentOptions& o, Progress p);
+
+struct SkeletonOptions {
+  double salience = 5000;  // Eq. 5.6 threshold; 0 keeps every node
+  bool smoothing = false;  // path smoothing, Eq. 5.4-5.5
+};
+/// The curve skeleton of `m`; the input's vertex quality becomes the node id
+/// of each vertex. Fill a new layer with `fill_edge_mesh`.
+slicekit::SkeletonResult compute_skeleton(CMeshO& m, const SkeletonOptions& o, Progress p, Results& out);
+/// Writes the skeleton into `out` as an edge mesh (vertex quality = radius).
+void fill_edge_mesh(CMeshO& out, const slicekit::SkeletonResult& s);
+
+/// Weighting schemes of the simplification filter (thesis Ch. 6), in the
+/// order of the filter's enum parameter.
+enum class Scheme { None = 0, UniformSelected = 1, PerVertexQuality = 2, KhoGarlandQuality = 3 };
+struct SimplifyOptions {
+  long target_faces = 0;  // required
+  Scheme scheme = Scheme::None;
+  double omega = 4;      // uniform scheme: weight of the selected region
+  double omega_max = 4;  // per-vertex schemes: quality range → [1, omega_max]
+  bool attribute_metric = false;  // QEM on positions + UV (needs UVs)
+  bool preserve_boundary = false;
+};
+/// Replaces `m` by its simplification; vertex colour, quality and selection
+/// follow each vertex's original, UVs are carried (optimal with the attribute
+/// metric, per wedge where the input had wedge UVs).
+Results simplify(CMeshO& m, const SimplifyOptions& o, Progress p);
+
+/// "key=value, …" for the log.
+std::string format(const Results& r);
+
+}  // namespace slicekit_ml
+
+#endif  // SLICEKIT_MESHLAB_CORE_H

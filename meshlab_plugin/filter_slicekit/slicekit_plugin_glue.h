@@ -1,0 +1,145 @@
+// Parameters and the apply step shared by both plugin adapters. MeshLab's
+// RichParameterList, MeshModel and MeshDocument have the same calls in 2020.09
+// and 2022+ except for the few spelled out by the SK_* macros below. Include
+// after the adapter's MeshLab headers.
+#ifndef SLICEKIT_PLUGIN_GLUE_H
+#define SLICEKIT_PLUGIN_GLUE_H
+
+#include "slicekit_core.h"
+
+#include <QStringList>
+
+#include <algorithm>
+
+#ifdef SLICEKIT_MESHLAB_2020
+#define SK_UPDATE_BOX_AND_NORMALS(mm) (mm)->UpdateBoxAndNormals()
+#else
+#define SK_UPDATE_BOX_AND_NORMALS(mm) (mm)->updateBoxAndNormals()
+#endif
+
+namespace slicekit_ml {
+
+/// The parameters of filter `id` (names are what .mlx scripts and pymeshlab
+/// use: pymeshlab lower-cases them, e.g. TargetFaceNum → targetfacenum).
+inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par) {
+  switch (id) {
+    case MSP:
+      par.addParam(RichInt("Slices", 8, "Slices (k)", "Slice planes per vertex, 1..64 (thesis: 8)."));
+      par.addParam(RichBool("Refine", false, "Refined MSP", "The refined MSP of thesis Eq. 3.3-3.4 (slower, smoother)."));
+      break;
+    case SDF:
+      par.addParam(RichInt("Rays", 30, "Rays", "Rays per vertex in the cone."));
+      par.addParam(RichFloat("ConeAngle", 120, "Cone angle (degrees)", "Opening angle of the ray cone."));
+      break;
+    case SEGMENT:
+      par.addParam(RichInt("Levels", 3, "Levels", "Levels of the part hierarchy, 1..8; each level only splits parts of the previous one."));
+      par.addParam(RichInt("Level", 0, "Level shown", "The level written to face quality and colour: 0 = the finest, 1 = the coarsest."));
+      par.addParam(RichInt("MaxParts", 0, "Max parts", "Do not add a level with more parts than this (0 = no limit)."));
+      break;
+    case SKELETON:
+      par.addParam(RichFloat("Salience", 5000, "Salience threshold",
+                             "Branch-removal threshold (thesis Eq. 5.6): higher gives fewer branches; 0 keeps every node."));
+      par.addParam(RichBool("Smoothing", false, "Path smoothing", "Path smoothing after each swap (Eq. 5.4-5.5)."));
+      break;
+    case SIMPLIFY: {
+      par.addParam(RichInt("TargetFaceNum", std::max(1, m.fn / 2), "Target number of faces", "The face count of the result."));
+      par.addParam(RichEnum("Scheme", 0,
+                            QStringList() << "None (plain QEM)" << "Uniform over selected vertices" << "Per vertex from quality"
+                                          << "Kho-Garland from quality",
+                            "Weighting", "How vertex density is steered: by the selection (weight Omega) or by vertex quality "
+                                         "mapped linearly onto [1, Omega max]."));
+      par.addParam(RichFloat("Omega", 4, "Omega (selection weight)", "Uniform scheme: about Omega times the vertices in the selection."));
+      par.addParam(RichFloat("OmegaMax", 4, "Omega max (quality weights)", "Per-vertex schemes: the weight of the highest quality."));
+      par.addParam(RichEnum("Metric", 0, QStringList() << "QEM (positions)" << "Attribute (positions + UV)", "Metric",
+                            "The attribute metric also keeps UVs in place (needs per-vertex or per-wedge texture coordinates)."));
+      par.addParam(RichBool("PreserveBoundary", false, "Preserve boundary", "Never move or remove boundary vertices."));
+      break;
+    }
+  }
+}
+
+/// Mesh components a filter writes (enabled before it runs).
+inline int data_mask(FilterId id) {
+  switch (id) {
+    case MSP:
+    case SDF:
+      return MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR;
+    case SEGMENT:
+      return MeshModel::MM_FACEQUALITY | MeshModel::MM_FACECOLOR;
+    case SKELETON:
+      return MeshModel::MM_VERTQUALITY;
+    case SIMPLIFY:
+      return MeshModel::MM_NONE;
+  }
+  return MeshModel::MM_NONE;
+}
+
+/// Runs filter `id` on the current mesh of `md`. Throws on any error, with
+/// the mesh unchanged.
+inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par, vcg::CallBackPos* cb) {
+  MeshModel* mm = md.mm();
+  if (mm == nullptr) throw std::runtime_error("SliceKit: no current mesh");
+  Progress p{cb, info(id).name};
+  Results r;
+  switch (id) {
+    case MSP: {
+      MspOptions o;
+      o.slices = par.getInt("Slices");
+      o.refine = par.getBool("Refine");
+      flatten(mm->cm);  // refuse a point cloud before touching the masks
+      mm->updateDataMask(data_mask(id));
+      r = compute_msp(mm->cm, o, p);
+      break;
+    }
+    case SDF: {
+      SdfOptions o;
+      o.rays = par.getInt("Rays");
+      o.cone_degrees = par.getFloat("ConeAngle");
+      flatten(mm->cm);
+      mm->updateDataMask(data_mask(id));
+      r = compute_sdf(mm->cm, o, p);
+      break;
+    }
+    case SEGMENT: {
+      SegmentOptions o;
+      o.levels = par.getInt("Levels");
+      o.level = par.getInt("Level");
+      o.max_parts = par.getInt("MaxParts");
+      flatten(mm->cm);
+      mm->updateDataMask(data_mask(id));
+      r = compute_segmentation(mm->cm, o, p);
+      break;
+    }
+    case SKELETON: {
+      SkeletonOptions o;
+      o.salience = par.getFloat("Salience");
+      o.smoothing = par.getBool("Smoothing");
+      mm->updateDataMask(data_mask(id));
+      slicekit::SkeletonResult s = compute_skeleton(mm->cm, o, p, r);
+      MeshModel* layer = md.addNewMesh("", "Skeleton of " + mm->label(), false);
+      fill_edge_mesh(layer->cm, s);
+      SK_UPDATE_BOX_AND_NORMALS(layer);
+      r.emplace_back("skeleton_layer", double(layer->id()));
+      break;
+    }
+    case SIMPLIFY: {
+      SimplifyOptions o;
+      o.target_faces = par.getInt("TargetFaceNum");
+      int scheme = par.getEnum("Scheme");
+      if (scheme < 0 || scheme > 3) throw std::runtime_error("SliceKit: Scheme must be 0..3");
+      o.scheme = Scheme(scheme);
+      o.omega = par.getFloat("Omega");
+      o.omega_max = par.getFloat("OmegaMax");
+      o.attribute_metric = par.getEnum("Metric") == 1;
+      o.preserve_boundary = par.getBool("PreserveBoundary");
+      r = simplify(mm->cm, o, p);
+      SK_UPDATE_BOX_AND_NORMALS(mm);
+      break;
+    }
+  }
+  return r;
+}
+
+}  // namespace slicekit_ml
+
+#endif  // SLICEKIT_PLUGIN_GLUE_H
