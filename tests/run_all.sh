@@ -35,3 +35,7 @@ if command -v blender >/dev/null; then
 else
   echo "SKIP: Debian blender not installed"
 fi
+echo "== MeshLab plugin: built for 2025.07 and loaded into pymeshlab; built for 2020.09 and run by meshlabserver"
+[ -x target/mlenv/bin/python ] || python3 -m venv target/mlenv
+target/mlenv/bin/pip install -q --disable-pip-version-check 'pymeshlab==2025.7.post1' numpy pytest
+target/mlenv/bin/python -m pytest -q -rs meshlab_plugin/tests

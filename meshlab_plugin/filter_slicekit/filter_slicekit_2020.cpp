@@ -57,8 +57,9 @@ bool FilterSliceKitPlugin::applyFilter(QAction* a, MeshDocument& md, const RichP
     Log("%s: %s", slicekit_ml::info(id).name, slicekit_ml::format(r).c_str());
     return true;
   } catch (const std::exception& e) {  // slicekit::Error, std::runtime_error, std::bad_alloc
-    errorMessage = QString::fromUtf8(e.what());
-    Log("%s failed: %s", slicekit_ml::info(id).name, e.what());
+    const std::string msg = slicekit_ml::error_message(e);
+    errorMessage = QString::fromStdString(msg);
+    Log("%s failed: %s", slicekit_ml::info(id).name, msg.c_str());
     return false;
   }
 }

@@ -65,7 +65,7 @@ std::map<std::string, QVariant> FilterSliceKitPlugin::applyFilter(const QAction*
   try {
     r = slicekit_ml::apply(id, md, par, cb);
   } catch (const std::exception& e) {  // slicekit::Error, std::runtime_error, std::bad_alloc
-    throw MLException(QString::fromUtf8(e.what()));
+    throw MLException(QString::fromStdString(slicekit_ml::error_message(e)));
   }
   log("%s: %s", slicekit_ml::info(id).name, slicekit_ml::format(r).c_str());
   std::map<std::string, QVariant> out;

@@ -16,7 +16,7 @@ namespace {
 
 const FilterInfo kInfo[kFilterCount] = {
     {"Compute Minimum Slice Perimeter (MSP)", "compute_minimum_slice_perimeter",
-     "SliceKit: the Minimum Slice Perimeter of every vertex (slice-driven shape analysis, Ch. 3): the surface is cut "
+     "the Minimum Slice Perimeter of every vertex (slice-driven shape analysis, Ch. 3): the surface is cut "
      "by <i>k</i> planes through the vertex that contain its normal and the shortest closed slice is kept. "
      "Vertex quality = MSP (in mesh units; a quality colour ramp is applied); the per-vertex attributes "
      "<tt>msp_slice_normal</tt> (the minimal slice's plane normal), <tt>msp_deviation</tt> (slice-deviation error, "
@@ -29,19 +29,19 @@ const FilterInfo kInfo[kFilterCount] = {
      "with the MSP. Vertices whose rays found no opposite side get 0 (reported as <tt>no_hit</tt>).",
      Kind::Measure},
     {"MSP Hierarchical Segmentation", "msp_hierarchical_segmentation",
-     "SliceKit: hierarchical part segmentation from the MSP gradient (Ch. 4): automatic threshold, loop closing, "
+     "hierarchical part segmentation from the MSP gradient (Ch. 4): automatic threshold, loop closing, "
      "salience-ranked boundaries and a graph cut along concave creases. The number of parts per level is found "
      "automatically. Face quality = the segment label at the chosen level (0 = the finest), one colour per segment; "
      "per-face attributes <tt>segment_level_1</tt>... hold every level. Needs a manifold mesh.",
      Kind::Segmentation},
     {"MSP Curve Skeleton", "msp_curve_skeleton",
-     "SliceKit: the curve skeleton of a closed manifold mesh (Ch. 5), by shrinking to MSP slice centroids and greedy "
+     "the curve skeleton of a closed manifold mesh (Ch. 5), by shrinking to MSP slice centroids and greedy "
      "edge-swap degeneration with salience-based branch removal. A new layer holds the skeleton as an edge mesh "
      "(vertex quality = inscribed radius); the input's vertex quality becomes the id of the skeleton node each "
      "vertex maps to. Higher salience removes more branches (0 keeps every node).",
      Kind::Remeshing},
     {"User-Controllable Simplification", "user_controllable_simplification",
-     "SliceKit: QEM simplification steered by weights (Ch. 6). A weight w gives about w times the vertices a region "
+     "QEM simplification steered by weights (Ch. 6). A weight w gives about w times the vertices a region "
      "would get otherwise. Schemes: none (plain QEM progressive mesh); uniform over the selected vertices (weight "
      "Omega); per vertex from vertex quality (mapped linearly onto [1, Omega max]); Kho-Garland (weighted quadrics, "
      "the baseline). The attribute metric also preserves UVs (per vertex or per wedge; seams are not kept).",
@@ -57,7 +57,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // channel, so this never asks to stop.
 int on_progress(void* user, float fraction) {
   auto* p = static_cast<Progress*>(user);
-  if (p->cb) p->cb(int(100 * fraction), p->what);
+  const int percent = std::min(100, std::max(0, int(100 * fraction)));
+  if (p->cb && percent != p->last) p->cb(percent, p->what);
+  p->last = percent;
   return 1;
 }
 
@@ -97,6 +99,11 @@ void quality_ramp(CMeshO& m, const Flat& f) {
 
 const FilterInfo& info(FilterId id) { return kInfo[id]; }
 
+std::string error_message(const std::exception& e) {
+  std::string m = e.what();
+  return m.rfind("SliceKit", 0) == 0 ? m : "SliceKit: " + m;
+}
+
 std::string format(const Results& r) {
   std::ostringstream s;
   for (std::size_t i = 0; i < r.size(); i++) s << (i ? ", " : "") << r[i].first << "=" << r[i].second;
@@ -104,9 +111,9 @@ std::string format(const Results& r) {
 }
 
 Flat flatten(CMeshO& m) {
-  if (m.vn == 0) throw std::runtime_error("SliceKit: the mesh is empty");
+  if (m.vn == 0) throw std::runtime_error("the mesh is empty");
   if (m.fn == 0)
-    throw std::runtime_error("SliceKit: the mesh has no faces (a point cloud?); SliceKit needs a triangle mesh");
+    throw std::runtime_error("the mesh has no faces (a point cloud?); SliceKit needs a triangle mesh");
   Flat f;
   // Vertices keep their order (results then match the CLI's on the same
   // file); deleted and unreferenced ones are left out: no surface to slice.
@@ -117,7 +124,7 @@ Flat flatten(CMeshO& m) {
     for (int k = 0; k < 3; k++) {
       std::size_t vi = vcg::tri::Index(m, face.V(k));
       if (vi >= m.vert.size() || face.V(k)->IsD())
-        throw std::runtime_error("SliceKit: face " + std::to_string(n_faces) + " references a deleted or invalid vertex");
+        throw std::runtime_error("face " + std::to_string(n_faces) + " references a deleted or invalid vertex");
       remap[vi] = 0;
     }
     n_faces++;
@@ -196,7 +203,7 @@ Results compute_sdf(CMeshO& m, const SdfOptions& o, Progress p) {
 Results compute_segmentation(CMeshO& m, const SegmentOptions& o, Progress p) {
   auto t0 = std::chrono::steady_clock::now();
   if (o.level < 0 || o.level > o.levels)
-    throw std::runtime_error("SliceKit: Level must be 0 (the finest) .. Levels (" + std::to_string(o.levels) + ")");
+    throw std::runtime_error("Level must be 0 (the finest) .. Levels (" + std::to_string(o.levels) + ")");
   Flat f = flatten(m);
   slicekit::Mesh mesh(f.positions, f.triangles);
   SkSegmentParams params = sk_segment_params_default();
@@ -272,7 +279,7 @@ Results simplify(CMeshO& m, const SimplifyOptions& o, Progress p) {
   auto t0 = std::chrono::steady_clock::now();
   Flat f = flatten(m);
   const std::size_t nv = f.verts.size();
-  if (o.target_faces < 1) throw std::runtime_error("SliceKit: TargetFaceNum must be at least 1");
+  if (o.target_faces < 1) throw std::runtime_error("TargetFaceNum must be at least 1");
   // UVs: per vertex, or the first wedge UV of each vertex.
   const bool vert_uv = vcg::tri::HasPerVertexTexCoord(m), wedge_uv = vcg::tri::HasPerWedgeTexCoord(m);
   std::vector<double> uvs;
@@ -295,13 +302,13 @@ Results simplify(CMeshO& m, const SimplifyOptions& o, Progress p) {
     }
   }
   if (o.attribute_metric && uvs.empty())
-    throw std::runtime_error("SliceKit: the attribute metric needs UVs (per-vertex or per-wedge texture coordinates)");
+    throw std::runtime_error("the attribute metric needs UVs (per-vertex or per-wedge texture coordinates)");
 
   slicekit::Mesh mesh(f.positions, f.triangles);
   SkPmParams bp = sk_pm_params_default();
   bp.metric = o.attribute_metric ? 1 : 0;
   bp.preserve_boundary = o.preserve_boundary ? 1 : 0;
-  Progress build_p{p.cb, "SliceKit: progressive mesh"};
+  Progress build_p{p.cb, "SliceKit: progressive mesh", -1};
   attach(bp, build_p);
   SkPm* raw = nullptr;
   const bool pass_uvs = o.attribute_metric;
@@ -318,7 +325,7 @@ Results simplify(CMeshO& m, const SimplifyOptions& o, Progress p) {
     case Scheme::UniformSelected:
       for (std::size_t i = 0; i < nv; i++)
         if (f.verts[i]->IsS()) region.push_back(std::uint32_t(i));
-      if (region.empty()) throw std::runtime_error("SliceKit: the uniform scheme weights the selected vertices: select some first");
+      if (region.empty()) throw std::runtime_error("the uniform scheme weights the selected vertices: select some first");
       ep.scheme = SK_SCHEME_UNIFORM;
       ep.region = region.data();
       ep.region_len = region.size();
@@ -327,11 +334,11 @@ Results simplify(CMeshO& m, const SimplifyOptions& o, Progress p) {
     case Scheme::PerVertexQuality:
     case Scheme::KhoGarlandQuality: {
       if (!(o.omega_max >= 1) || !std::isfinite(o.omega_max))
-        throw std::runtime_error("SliceKit: Omega max must be a finite number >= 1");
+        throw std::runtime_error("Omega max must be a finite number >= 1");
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (auto* v : f.verts) {
         double q = v->Q();
-        if (!std::isfinite(q)) throw std::runtime_error("SliceKit: vertex quality has NaN or infinite values");
+        if (!std::isfinite(q)) throw std::runtime_error("vertex quality has NaN or infinite values");
         lo = std::min(lo, q), hi = std::max(hi, q);
       }
       weights.resize(nv);
@@ -344,7 +351,7 @@ Results simplify(CMeshO& m, const SimplifyOptions& o, Progress p) {
       break;
     }
   }
-  Progress ex_p{p.cb, "SliceKit: weighted simplification"};
+  Progress ex_p{p.cb, "SliceKit: weighted simplification", -1};
   attach(ep, ex_p);
   SkPmMesh* raw_out = nullptr;
   slicekit::check(sk_pm_extract(pm.get(), &ep, &raw_out));

@@ -61,6 +61,7 @@ Flat flatten(CMeshO& m);
 struct Progress {
   vcg::CallBackPos* cb;
   const char* what;
+  int last = -1;  // the last percentage passed on (each is passed once)
 };
 
 struct MspOptions {
@@ -113,6 +114,9 @@ struct SimplifyOptions {
 /// follow each vertex's original, UVs are carried (optimal with the attribute
 /// metric, per wedge where the input had wedge UVs).
 Results simplify(CMeshO& m, const SimplifyOptions& o, Progress p);
+
+/// The message MeshLab shows for a failed filter: "SliceKit: <the core's message>".
+std::string error_message(const std::exception& e);
 
 /// "key=value, …" for the log.
 std::string format(const Results& r);

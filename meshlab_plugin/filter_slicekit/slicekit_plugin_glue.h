@@ -78,8 +78,8 @@ inline int data_mask(FilterId id) {
 /// the mesh unchanged.
 inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par, vcg::CallBackPos* cb) {
   MeshModel* mm = md.mm();
-  if (mm == nullptr) throw std::runtime_error("SliceKit: no current mesh");
-  Progress p{cb, info(id).name};
+  if (mm == nullptr) throw std::runtime_error("no current mesh");
+  Progress p{cb, info(id).name, -1};
   Results r;
   switch (id) {
     case MSP: {
@@ -126,7 +126,7 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
       SimplifyOptions o;
       o.target_faces = par.getInt("TargetFaceNum");
       int scheme = par.getEnum("Scheme");
-      if (scheme < 0 || scheme > 3) throw std::runtime_error("SliceKit: Scheme must be 0..3");
+      if (scheme < 0 || scheme > 3) throw std::runtime_error("Scheme must be 0..3");
       o.scheme = Scheme(scheme);
       o.omega = par.getFloat("Omega");
       o.omega_max = par.getFloat("OmegaMax");

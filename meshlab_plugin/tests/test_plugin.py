@@ -1,0 +1,392 @@
+"""The SliceKit MeshLab plugin, headless: every filter inside pymeshlab 2025.7
+(MeshLab 2025.07) compared with the CLI on the same files, bad input, and one
+.mlx script through Debian 12's meshlabserver 2020.09 under Xvfb.
+
+Run: target/mlenv/bin/python -m pytest -q meshlab_plugin/tests (tests/run_all.sh does).
+Builds the plugins first (meshlab_plugin/build.sh; seconds when up to date).
+"""
+
+import csv
+import json
+import os
+import shutil
+import struct
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pymeshlab = pytest.importorskip("pymeshlab")
+
+ROOT = Path(__file__).resolve().parents[2]
+DATA = ROOT.parent / "shared" / "data"
+CLI = ROOT / "target" / "release" / "slicekit"
+TRICERATOPS = ROOT / "rust-core" / "assets" / "triceratops.off"
+HUMAN = DATA / "psb" / "off" / "1.off"  # closed, genus 0, 9408 faces
+CUP = DATA / "psb" / "off" / "21.off"  # closed, genus 1, 30396 faces
+
+
+def build(version):
+    out = subprocess.run(
+        ["bash", str(ROOT / "meshlab_plugin" / "build.sh"), version], capture_output=True, text=True, check=False
+    )
+    assert out.returncode == 0, out.stderr
+    return Path(out.stdout.strip().splitlines()[-1])
+
+
+@pytest.fixture(scope="session")
+def plugin():
+    so = build("2025.07")
+    before = pymeshlab.plugin_number()
+    pymeshlab.load_plugin(str(so))
+    assert pymeshlab.plugin_number() == before + 1
+    return so
+
+
+def cli(*args):
+    out = subprocess.run([str(CLI), *map(str, args)], capture_output=True, text=True, check=False)
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+def read_csv(path):
+    with open(path) as fh:
+        rows = list(csv.DictReader(fh))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def load(path):
+    if not Path(path).exists():
+        pytest.skip(f"SKIP: {path} missing (../shared/data beside the checkout)")
+    ms = pymeshlab.MeshSet()
+    ms.load_new_mesh(str(path))
+    return ms
+
+
+@pytest.mark.parametrize("mesh", [TRICERATOPS, HUMAN], ids=["triceratops", "psb-1"])
+def test_msp_equals_the_cli(plugin, mesh, tmp_path):
+    ms = load(mesh)
+    r = ms.apply_filter("compute_minimum_slice_perimeter", slices=8)
+    assert r["vertices"] == ms.current_mesh().vertex_number() and r["min"] > 0
+    q = ms.current_mesh().vertex_scalar_array()
+    normal = ms.current_mesh().vertex_custom_point_attribute_matrix("msp_slice_normal")
+    dev = ms.current_mesh().vertex_custom_scalar_attribute_array("msp_deviation")
+    cli("msp", mesh, "-o", tmp_path / "msp.csv")
+    ref = read_csv(tmp_path / "msp.csv")
+    assert len(ref["msp"]) == len(q)
+    assert np.max(np.abs(q - ref["msp"]) / ref["msp"]) <= 1e-6
+    assert np.max(np.abs(dev - ref["dev"])) <= 1e-6
+    assert np.max(np.abs(normal - np.stack([ref["nx"], ref["ny"], ref["nz"]], 1))) <= 1e-6
+    # The quality ramp coloured the vertices: the smallest MSP and the largest differ.
+    colors = ms.current_mesh().vertex_color_matrix()
+    assert not np.allclose(colors[np.argmin(q)], colors[np.argmax(q)])
+
+
+def test_refined_msp_equals_the_cli(plugin, tmp_path):
+    ms = load(TRICERATOPS)
+    ms.apply_filter("compute_minimum_slice_perimeter", slices=6, refine=True)
+    cli("msp", TRICERATOPS, "--slices", 6, "--refine", "-o", tmp_path / "msp.csv")
+    ref = read_csv(tmp_path / "msp.csv")["msp"]
+    assert np.max(np.abs(ms.current_mesh().vertex_scalar_array() - ref) / ref) <= 1e-6
+
+
+def test_sdf_equals_the_cli(plugin, tmp_path):
+    ms = load(HUMAN)
+    r = ms.apply_filter("compute_shape_diameter_function_slicekit")
+    q = ms.current_mesh().vertex_scalar_array()
+    cli("sdf", HUMAN, "-o", tmp_path / "sdf.csv")
+    ref = read_csv(tmp_path / "sdf.csv")["sdf"]
+    hit = np.isfinite(ref)
+    assert r["no_hit"] == np.count_nonzero(~hit)
+    assert np.max(np.abs(q[hit] - ref[hit]) / ref[hit]) <= 1e-6
+
+
+@pytest.mark.parametrize("mesh", [TRICERATOPS, HUMAN], ids=["triceratops", "psb-1"])
+def test_segmentation_equals_the_cli_at_every_level(plugin, mesh, tmp_path):
+    ms = load(mesh)
+    r = ms.apply_filter("msp_hierarchical_segmentation", levels=3)
+    m = ms.current_mesh()
+    finest = m.face_scalar_array().astype(int)
+    cli("segment", mesh, "--levels", 3, "--all-levels", tmp_path)
+    n_levels = int(r["levels"])
+    assert n_levels >= 1 and r["unlabelled_faces"] == 0
+    for level in range(1, n_levels + 1):
+        ref = np.loadtxt(tmp_path / f"level{level}.seg", dtype=int)
+        ours = m.face_custom_scalar_attribute_array(f"segment_level_{level}").astype(int)
+        assert np.array_equal(ours, ref), f"level {level}"
+        assert r[f"parts_level_{level}"] == ref.max() + 1
+    assert np.array_equal(finest, np.loadtxt(tmp_path / f"level{n_levels}.seg", dtype=int))
+    assert r["parts"] == finest.max() + 1
+    # One colour per segment.
+    colors = m.face_color_matrix()
+    firsts = [np.flatnonzero(finest == k)[0] for k in range(int(r["parts"]))]
+    assert len({tuple(np.round(colors[i], 4)) for i in firsts}) == len(firsts)
+    # A coarser level on request.
+    ms.apply_filter("msp_hierarchical_segmentation", levels=3, level=1)
+    assert np.array_equal(m.face_scalar_array().astype(int), np.loadtxt(tmp_path / "level1.seg", dtype=int))
+
+
+@pytest.mark.parametrize("mesh,genus", [(HUMAN, 0), (CUP, 1)], ids=["psb-1", "psb-21-cup"])
+def test_skeleton_layer_equals_the_cli(plugin, mesh, genus, tmp_path):
+    ms = load(mesh)
+    r = ms.apply_filter("msp_curve_skeleton")
+    assert ms.mesh_number() == 2
+    node_of = ms.current_mesh().vertex_scalar_array().astype(int)
+    cli("skeleton", mesh, "-o", tmp_path / "sk.json")
+    ref = json.loads((tmp_path / "sk.json").read_text())
+    assert np.array_equal(node_of, ref["vertex_to_node"])
+    assert (r["nodes"], r["edges"], r["branches"]) == (len(ref["nodes"]), len(ref["edges"]), len(ref["branches"]))
+    ms.set_current_mesh(int(r["skeleton_layer"]))
+    sk = ms.current_mesh()
+    assert (sk.vertex_number(), sk.edge_number(), sk.face_number()) == (len(ref["nodes"]), len(ref["edges"]), 0)
+    assert np.allclose(sk.vertex_matrix(), [n["p"] for n in ref["nodes"]], rtol=0, atol=1e-9)
+    assert np.allclose(sk.vertex_scalar_array(), [n["r"] for n in ref["nodes"]], rtol=1e-9)
+    edges = sk.edge_matrix()
+    assert np.array_equal(np.sort(edges, 1), np.sort(np.array(ref["edges"]), 1))
+    # Cycle rank of the skeleton graph = genus (E - V + components, one component).
+    assert sk.edge_number() - sk.vertex_number() + 1 == genus
+
+
+def test_simplification_equals_the_cli(plugin, tmp_path):
+    ms = load(HUMAN)
+    r = ms.apply_filter("user_controllable_simplification", targetfacenum=2000)
+    m = ms.current_mesh()
+    assert (m.face_number(), r["faces"]) == (2000, 2000)
+    cli("simplify", HUMAN, "--faces", 2000, "-o", tmp_path / "s.off")
+    ref_set = load(tmp_path / "s.off")  # keep the MeshSet alive: meshes are views into it
+    ref = ref_set.current_mesh()
+    assert m.vertex_number() == ref.vertex_number()
+    assert np.allclose(m.vertex_matrix(), ref.vertex_matrix(), rtol=0, atol=1e-6)
+    assert np.array_equal(m.face_matrix(), ref.face_matrix())
+
+
+def test_weighted_simplification_from_quality_equals_the_cli(plugin, tmp_path):
+    ms = load(HUMAN)
+    v = ms.current_mesh().vertex_matrix()
+    # Quality = height; weights 1 (feet) .. 4 (head), as the plugin maps them.
+    ms.apply_filter("compute_scalar_by_function_per_vertex", q="y")
+    q = ms.current_mesh().vertex_scalar_array()
+    w = 1 + (4 - 1) * (q - q.min()) / (q.max() - q.min())
+    (tmp_path / "w.txt").write_text("\n".join(repr(float(x)) for x in w))
+    r = ms.apply_filter("user_controllable_simplification", targetfacenum=1500, scheme=2, omegamax=4.0)
+    cli("simplify", HUMAN, "--faces", 1500, "--weights", tmp_path / "w.txt", "-o", tmp_path / "s.off")
+    ref_set = load(tmp_path / "s.off")  # keep the MeshSet alive: meshes are views into it
+    ref = ref_set.current_mesh()
+    m = ms.current_mesh()
+    assert r["faces"] == 1500 and m.vertex_number() == ref.vertex_number()
+    assert np.allclose(m.vertex_matrix(), ref.vertex_matrix(), rtol=0, atol=1e-6)
+    # Quality followed the vertices: the top fifth of the body got more vertices than the bottom fifth.
+    y = m.vertex_matrix()[:, 1]
+    lo, hi = np.quantile(v[:, 1], [0.2, 0.8])
+    assert np.count_nonzero(y > hi) > 1.5 * np.count_nonzero(y < lo)
+    assert m.vertex_scalar_array().min() >= q.min() and m.vertex_scalar_array().max() <= q.max()
+
+
+def test_uniform_selection_and_kho_garland(plugin, tmp_path):
+    cond = "z > 0.5"  # the top fifth of the body
+    plain = load(HUMAN)
+    plain.apply_filter("compute_selection_by_condition_per_vertex", condselect=cond)
+    plain.apply_filter("user_controllable_simplification", targetfacenum=1200)
+    unweighted = np.count_nonzero(plain.current_mesh().vertex_selection_array())
+    ms = load(HUMAN)
+    ms.apply_filter("compute_selection_by_condition_per_vertex", condselect=cond)
+    region = np.flatnonzero(ms.current_mesh().vertex_selection_array())
+    (tmp_path / "region.txt").write_text("\n".join(map(str, region)))
+    r = ms.apply_filter("user_controllable_simplification", targetfacenum=1200, scheme=1, omega=3.0)
+    cli("simplify", HUMAN, "--faces", 1200, "--region", tmp_path / "region.txt", "--omega", 3, "-o", tmp_path / "s.off")
+    ref_set = load(tmp_path / "s.off")  # keep the MeshSet alive: meshes are views into it
+    ref = ref_set.current_mesh()
+    m = ms.current_mesh()
+    assert m.vertex_number() == ref.vertex_number()
+    assert np.allclose(m.vertex_matrix(), ref.vertex_matrix(), rtol=0, atol=1e-6)
+    # The selection follows its vertices; omega = 3 gives about 3x the region's vertices.
+    assert r["region_kept"] == np.count_nonzero(m.vertex_selection_array())
+    assert 2.7 <= r["region_kept"] / unweighted <= 3.3, (r["region_kept"], unweighted)
+    ms2 = load(HUMAN)
+    ms2.apply_filter("compute_scalar_by_function_per_vertex", q="x")
+    r2 = ms2.apply_filter("user_controllable_simplification", targetfacenum=1200, scheme=3, omegamax=4.0)
+    assert r2["faces"] == 1200
+
+
+def test_attribute_metric_keeps_wedge_uvs(plugin):
+    ms = load(HUMAN)
+    v = ms.current_mesh().vertex_matrix()
+    scale = np.ptp(v, 0).max()
+    # A linear UV field u = x, v = y per vertex, copied onto the wedges.
+    ms.apply_filter("compute_texcoord_by_function_per_vertex", u="x", v="y")
+    ms.apply_filter("compute_texcoord_transfer_vertex_to_wedge")
+    r = ms.apply_filter("user_controllable_simplification", targetfacenum=1000, metric=1)
+    m = ms.current_mesh()
+    assert r["faces"] == 1000 and m.has_wedge_tex_coord()
+    wt = m.wedge_tex_coord_matrix().reshape(-1, 3, 2)
+    pos = m.vertex_matrix()[m.face_matrix()]
+    assert np.max(np.abs(wt - pos[:, :, :2])) <= 0.02 * scale
+
+
+def test_bad_input_is_a_clear_error_and_changes_nothing(plugin):
+    ms = load(TRICERATOPS)
+    v, f = ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
+    cases = [
+        ("open", pymeshlab.Mesh(v, f[1:]), "msp_curve_skeleton", "the mesh is open"),
+        ("point cloud", pymeshlab.Mesh(vertex_matrix=v), "compute_minimum_slice_perimeter", "no faces"),
+        ("empty", None, "compute_minimum_slice_perimeter", "empty"),
+        (
+            "non-manifold",
+            pymeshlab.Mesh(
+                np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]], float),
+                np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]]),
+            ),
+            "msp_hierarchical_segmentation",
+            "manifold",
+        ),
+        ("nan", pymeshlab.Mesh(np.where(np.arange(len(v))[:, None] == 5, np.nan, v), f), "compute_minimum_slice_perimeter", "non-finite"),
+        ("absurd k", pymeshlab.Mesh(v, f), "compute_minimum_slice_perimeter", "slices"),
+        ("no selection", pymeshlab.Mesh(v, f), "user_controllable_simplification", "select"),
+        ("attr without uv", pymeshlab.Mesh(v, f), "user_controllable_simplification", "UV"),
+    ]
+    kwargs = {"absurd k": {"slices": 1000}, "no selection": {"scheme": 1, "targetfacenum": 100}, "attr without uv": {"metric": 1}}
+    # pymeshlab 2025.7 crashes when a MeshSet whose filter raised is destroyed after
+    # another MeshSet was made (any filter: meshing_surface_subdivision_loop on a
+    # non-manifold mesh does it too), so every set lives until the end.
+    sets = []
+    for name, mesh, filt, words in cases:
+        bad = pymeshlab.MeshSet()
+        sets.append(bad)
+        if mesh is None:  # everything deleted
+            bad.load_new_mesh(str(TRICERATOPS))
+            bad.apply_filter("set_selection_all")
+            bad.apply_filter("meshing_remove_selected_vertices_and_faces")
+        else:
+            bad.add_mesh(mesh)
+        before = (bad.current_mesh().vertex_number(), bad.current_mesh().face_number())
+        q0 = bad.current_mesh().vertex_scalar_array().copy() if before[0] else None
+        with pytest.raises(pymeshlab.PyMeshLabException) as e:
+            bad.apply_filter(filt, **kwargs.get(name, {}))
+        assert words.lower() in str(e.value).lower(), (name, str(e.value))
+        assert "SliceKit: " in str(e.value), (name, str(e.value))
+        assert (bad.current_mesh().vertex_number(), bad.current_mesh().face_number()) == before, name
+        assert bad.mesh_number() == 1, name
+        if q0 is not None:
+            assert np.array_equal(bad.current_mesh().vertex_scalar_array(), q0, equal_nan=True), name
+    # MeshLab (this process) keeps running and the plugin still works.
+    assert ms.apply_filter("compute_minimum_slice_perimeter")["vertices"] == len(v)
+
+
+# ---- MeshLab 2020.09 (Debian 12): one .mlx through meshlabserver under Xvfb ----
+
+MLX = """<!DOCTYPE FilterScript>
+<FilterScript>
+ <filter name="Compute Minimum Slice Perimeter (MSP)">
+  <Param type="RichInt" name="Slices" value="8"/>
+  <Param type="RichBool" name="Refine" value="false"/>
+ </filter>
+ <filter name="MSP Hierarchical Segmentation">
+  <Param type="RichInt" name="Levels" value="3"/>
+  <Param type="RichInt" name="Level" value="0"/>
+  <Param type="RichInt" name="MaxParts" value="0"/>
+ </filter>
+ <filter name="MSP Curve Skeleton">
+  <Param type="RichFloat" name="Salience" value="5000"/>
+  <Param type="RichBool" name="Smoothing" value="false"/>
+ </filter>
+</FilterScript>
+"""
+
+
+def read_binary_ply(path):
+    """(vertex records, face records) of a binary little-endian PLY as dicts of arrays."""
+    data = Path(path).read_bytes()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    header = data[:end].decode().splitlines()
+    assert "format binary_little_endian 1.0" in header
+    types = {"float": "f4", "double": "f8", "uchar": "u1", "int": "i4", "uint": "u4", "char": "i1"}
+    elements, cur = [], None
+    for line in header:
+        w = line.split()
+        if w[0] == "element":
+            cur = [w[1], int(w[2]), []]
+            elements.append(cur)
+        elif w[0] == "property":
+            cur[2].append(("list", w[2], w[3], w[4]) if w[1] == "list" else (w[2], types[w[1]]))
+    off, out = end, {}
+    for name, count, props in elements:
+        if all(len(p) == 2 for p in props):
+            dt = np.dtype([(p[0], "<" + p[1]) for p in props])
+            out[name] = np.frombuffer(data, dt, count, off)
+            off += dt.itemsize * count
+        else:  # faces: uchar count + int indices, then scalar properties
+            recs = []
+            for _ in range(count):
+                rec = {}
+                for p in props:
+                    if p[0] == "list":
+                        (n,) = struct.unpack_from("<B", data, off)
+                        off += 1
+                        rec[p[3]] = struct.unpack_from(f"<{n}i", data, off)
+                        off += 4 * n
+                    else:
+                        dt = np.dtype("<" + p[1])
+                        rec[p[0]] = np.frombuffer(data, dt, 1, off)[0]
+                        off += dt.itemsize
+                recs.append(rec)
+            out[name] = recs
+    return out
+
+
+@pytest.mark.skipif(shutil.which("xvfb-run") is None or not Path("/usr/bin/meshlabserver").exists(), reason="needs meshlab and xvfb")
+def test_meshlabserver_2020_runs_an_mlx_script(tmp_path):
+    if not HUMAN.exists():
+        pytest.skip(f"SKIP: {HUMAN} missing")
+    build("2020.09")
+    prefix = tmp_path / "prefix"
+    out = subprocess.run(
+        ["bash", str(ROOT / "meshlab_plugin" / "install_2020.sh"), "--prefix", str(prefix)], capture_output=True, text=True, check=False
+    )
+    assert out.returncode == 0, out.stderr
+    server = prefix / "bin" / "meshlabserver"
+    (tmp_path / "s.mlx").write_text(MLX)
+    env = dict(os.environ)
+    env.pop("DISPLAY", None)
+    run = subprocess.run(
+        ["xvfb-run", "-a", str(server), "-i", str(HUMAN), "-o", str(tmp_path / "out.ply"), "-m", "vq", "fq", "fc", "-s", str(tmp_path / "s.mlx")],
+        capture_output=True, text=True, check=False, env=env, timeout=600,
+    )
+    log = run.stdout + run.stderr
+    assert run.returncode == 0, log
+    assert "MSP Curve Skeleton: nodes=" in log and "MSP Hierarchical Segmentation: parts=" in log
+    # MSP alone: vertex quality against the CLI (2020.09 stores float coordinates and quality).
+    (tmp_path / "msp.mlx").write_text(MLX[: MLX.index(" <filter name=\"MSP Hierarchical")] + "</FilterScript>\n")
+    msp_run = subprocess.run(
+        ["xvfb-run", "-a", str(server), "-i", str(HUMAN), "-o", str(tmp_path / "msp.ply"), "-m", "vq", "-s", str(tmp_path / "msp.mlx")],
+        capture_output=True, text=True, check=False, env=env, timeout=600,
+    )
+    assert msp_run.returncode == 0, msp_run.stdout + msp_run.stderr
+    cli("msp", HUMAN, "-o", tmp_path / "msp.csv")
+    ref_msp = read_csv(tmp_path / "msp.csv")["msp"]
+    got = read_binary_ply(tmp_path / "msp.ply")["vertex"]["quality"].astype(float)
+    rel = np.abs(got - ref_msp) / ref_msp
+    assert np.median(rel) <= 1e-6 and np.quantile(rel, 0.99) <= 1e-4, (np.median(rel), rel.max())
+    ply = read_binary_ply(tmp_path / "out.ply")
+    # The skeleton filter's node id went into vertex quality last; MSP and labels are compared
+    # through the log and the face quality (2020.09 is float: MSP to float precision).
+    cli("segment", HUMAN, "--levels", 3, "-o", tmp_path / "ref.seg")
+    ref = np.loadtxt(tmp_path / "ref.seg", dtype=int)
+    fq = np.array([r["quality"] for r in ply["face"]])
+    agree = np.mean(fq.astype(int) == ref)
+    print(f"2020.09 labels equal to the CLI's on {agree:.4f} of the faces; MSP relative error median {np.median(rel):.2e}, max {rel.max():.2e}")
+    assert agree >= 0.95, agree  # float input coordinates can move a few boundary faces
+    cli("skeleton", HUMAN, "-o", tmp_path / "sk.json")
+    nodes = len(json.loads((tmp_path / "sk.json").read_text())["nodes"])
+    vq = ply["vertex"]["quality"]
+    assert vq.min() >= 0 and vq.max() < nodes * 1.2
+    # An error is logged and reported by the exit code, and meshlabserver exits cleanly.
+    (tmp_path / "open.off").write_text(
+        "OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n"
+    )
+    bad = subprocess.run(
+        ["xvfb-run", "-a", str(server), "-i", str(tmp_path / "open.off"), "-o", str(tmp_path / "bad.ply"), "-s", str(tmp_path / "s.mlx")],
+        capture_output=True, text=True, check=False, env=env, timeout=120,
+    )
+    blog = bad.stdout + bad.stderr
+    assert bad.returncode == 255 and "failed: " in blog and "manifold" in blog, blog
