@@ -16,7 +16,7 @@ namespace {
 
 const FilterInfo kInfo[kFilterCount] = {
     {"Compute Minimum Slice Perimeter (MSP)", "compute_minimum_slice_perimeter",
-     "the Minimum Slice Perimeter of every vertex (slice-driven shape analysis, Ch. 3): the surface is cut "
+     "SliceKit: the Minimum Slice Perimeter of every vertex (slice-driven shape analysis, Ch. 3): the surface is cut "
      "by <i>k</i> planes through the vertex that contain its normal and the shortest closed slice is kept. "
      "Vertex quality = MSP (in mesh units; a quality colour ramp is applied); the per-vertex attributes "
      "<tt>msp_slice_normal</tt> (the minimal slice's plane normal), <tt>msp_deviation</tt> (slice-deviation error, "
@@ -29,19 +29,19 @@ const FilterInfo kInfo[kFilterCount] = {
      "with the MSP. Vertices whose rays found no opposite side get 0 (reported as <tt>no_hit</tt>).",
      Kind::Measure},
     {"MSP Hierarchical Segmentation", "msp_hierarchical_segmentation",
-     "hierarchical part segmentation from the MSP gradient (Ch. 4): automatic threshold, loop closing, "
+     "SliceKit: hierarchical part segmentation from the MSP gradient (Ch. 4): automatic threshold, loop closing, "
      "salience-ranked boundaries and a graph cut along concave creases. The number of parts per level is found "
      "automatically. Face quality = the segment label at the chosen level (0 = the finest), one colour per segment; "
      "per-face attributes <tt>segment_level_1</tt>... hold every level. Needs a manifold mesh.",
      Kind::Segmentation},
     {"MSP Curve Skeleton", "msp_curve_skeleton",
-     "the curve skeleton of a closed manifold mesh (Ch. 5), by shrinking to MSP slice centroids and greedy "
+     "SliceKit: the curve skeleton of a closed manifold mesh (Ch. 5), by shrinking to MSP slice centroids and greedy "
      "edge-swap degeneration with salience-based branch removal. A new layer holds the skeleton as an edge mesh "
      "(vertex quality = inscribed radius); the input's vertex quality becomes the id of the skeleton node each "
      "vertex maps to. Higher salience removes more branches (0 keeps every node).",
      Kind::Remeshing},
     {"User-Controllable Simplification", "user_controllable_simplification",
-     "QEM simplification steered by weights (Ch. 6). A weight w gives about w times the vertices a region "
+     "SliceKit: QEM simplification steered by weights (Ch. 6). A weight w gives about w times the vertices a region "
      "would get otherwise. Schemes: none (plain QEM progressive mesh); uniform over the selected vertices (weight "
      "Omega); per vertex from vertex quality (mapped linearly onto [1, Omega max]); Kho-Garland (weighted quadrics, "
      "the baseline). The attribute metric also preserves UVs (per vertex or per wedge; seams are not kept).",
