@@ -7,7 +7,7 @@
     python3 blender_addon/cli.py -- segment --blend in.blend --levels 3 --save out.blend   # bpy module
 
 The add-on must be enabled (installed zip) or its folder given with --addon-dir
-(a staged build, e.g. target/blender). Options after the operator name are the
+(a staged build: blender_addon/dist/addon). Options after the operator name are the
 operator's properties (dashes or underscores); exit code 1 on any error.
 """
 

@@ -18,18 +18,30 @@ echo "== Python package slicekit (ctypes over the C ABI), pytest"
 [ -x target/pyenv/bin/python ] || python3 -m venv target/pyenv
 target/pyenv/bin/pip install -q --disable-pip-version-check numpy pytest
 (cd blender_addon/python && ../../target/pyenv/bin/python -m pytest -q tests)
-echo "== Blender add-on: extension zip in a fresh bpy 4.5 profile, legacy zip in Debian's Blender 3.4"
+echo "== Blender add-on: built for glibc 2.28 (wheel, extension, legacy zip); pytest in bpy 4.5 and 5.x, Debian's Blender 3.4"
 [ -x target/bpyenv/bin/python ] || python3 -m venv target/bpyenv
-target/bpyenv/bin/pip install -q --disable-pip-version-check 'bpy==4.5.*'
-bash blender_addon/build.sh
+target/bpyenv/bin/pip install -q --disable-pip-version-check 'bpy==4.5.*' pytest
+python3 blender_addon/build.py
+ver=$(sed -n 's/^version = "\(.*\)"/\1/p' blender_addon/slicekit_addon/blender_manifest.toml)
+py313=$(ls -d "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.13*/bin/python3.13 2>/dev/null | head -1 || true)
+echo "== the slicekit wheel on its own ($("${py313:-python3}" -V)): the package tests against the installed wheel"
+[ -x target/wheelenv/bin/python ] || "${py313:-python3}" -m venv target/wheelenv
+target/wheelenv/bin/pip install -q --disable-pip-version-check --force-reinstall "blender_addon/dist/slicekit-$ver-py3-none-manylinux_2_28_x86_64.whl" pytest
+(cd target && SLICEKIT_EXPECT_WHEEL=1 wheelenv/bin/python -m pytest -q -p no:cacheprovider ../blender_addon/python/tests)
+export SLICEKIT_ADDON_ZIP=$PWD/blender_addon/dist/slicekit-$ver-linux-x64.zip
+target/bpyenv/bin/python -m pytest -q -rs blender_addon/tests/test_in_blender.py
+# bpy 5.x: the same wheel serves CPython 3.13 (bpy 5.3) when pyenv has it, else 5.0 on 3.11.
+if [ -n "$py313" ]; then bpy5=(5.3.*); else bpy5=(5.0.*); fi
+[ -x target/bpy5env/bin/python ] || "${py313:-python3}" -m venv target/bpy5env
+target/bpy5env/bin/pip install -q --disable-pip-version-check "bpy==${bpy5[0]}" pytest
+target/bpy5env/bin/python -m pytest -q -rs blender_addon/tests/test_in_blender.py
 mesh=rust-core/assets/triceratops.off
-HOME=$(mktemp -d) target/bpyenv/bin/python blender_addon/tests/blender_run.py \
-  target/blender/dist/slicekit_addon-0.1.0.zip "$mesh" target/blender/out
+HOME=$(mktemp -d) target/bpyenv/bin/python blender_addon/tests/blender_run.py "$SLICEKIT_ADDON_ZIP" "$mesh" target/blender/out > /dev/null
 HOME=$(mktemp -d) target/bpyenv/bin/python blender_addon/cli.py -- segment --blend target/blender/out/slicekit_test.blend \
-  --object triceratops --addon-dir target/blender --levels 2 --save target/blender/out/cli.blend
+  --object triceratops --addon-dir blender_addon/dist/addon --levels 2 --save target/blender/out/cli.blend
 if command -v blender >/dev/null; then
   HOME=$(mktemp -d) blender -b --factory-startup --python-exit-code 1 --python blender_addon/tests/blender_run.py -- \
-    target/blender/dist/slicekit_addon-legacy-0.1.0.zip "$mesh" > target/blender/blender34.log 2>&1 \
+    "blender_addon/dist/slicekit-$ver-legacy.zip" "$mesh" > target/blender/blender34.log 2>&1 \
     || { cat target/blender/blender34.log; exit 1; }
   grep -E "blender-addon" target/blender/blender34.log
 else

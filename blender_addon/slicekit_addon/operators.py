@@ -5,9 +5,10 @@ vertex-group reads and writes, which Blender has no bulk API for."""
 import bpy
 import numpy as np
 
-from . import slicekit as sk
-
-
+try:  # the legacy add-on zip bundles the package inside the add-on
+    from . import slicekit as sk
+except ImportError:  # the extension installs it from its wheel (wheels/ in the zip)
+    import slicekit as sk
 
 def _mesh_arrays(ob):
     """Vertex positions (object space) and triangles of a mesh object, plus
@@ -73,6 +74,98 @@ def _run_core(op, context, fn):
         end()
 
 
+class _Job:
+    """`work(tick)` on a worker thread. The core releases the GIL while it computes and
+    calls `tick` (on that thread) with its progress; `tick` returns False once Esc was
+    pressed, which makes the core stop promptly with SK_ERR_CANCELLED."""
+
+    def __init__(self, work):
+        import threading
+
+        self.fraction, self.cancel = 0.0, False
+        self.result = self.error = None
+        self.thread = threading.Thread(target=self._run, args=(work,), daemon=True)
+        self.thread.start()
+
+    def _tick(self, fraction):
+        self.fraction = fraction
+        return not self.cancel
+
+    def _run(self, work):
+        try:
+            self.result = work(self._tick)
+        except Exception as e:  # reported on the main thread
+            self.error = e
+
+
+class _CoreOperator:
+    """Operators whose core work can take long. A subclass implements `plan(context)`:
+    validate and read everything it needs from bpy, then return `(work, apply)` — or None
+    after reporting why not. `work(tick)` calls the core and must not touch bpy; `apply(result)`
+    (given the current context) writes into the scene on the main thread and returns {"FINISHED"}.
+
+    From scripts and `blender -b` (`execute`) the work runs in place with the progress bar.
+    From the UI (`invoke`) it runs on a worker thread while a modal timer shows progress in the
+    status bar and Esc cancels; the scene is changed only after the work succeeded, so a cancel
+    or an error leaves it as it was."""
+
+    def execute(self, context):
+        plan = self.plan(context)
+        if plan is None:
+            return {"CANCELLED"}
+        work, apply = plan
+        result = _run_core(self, context, work)
+        return {"CANCELLED"} if result is None else apply(result, context)
+
+    def invoke(self, context, event):
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        plan = self.plan(context)
+        if plan is None:
+            return {"CANCELLED"}
+        work, self._apply = plan
+        wm = context.window_manager
+        self._job = _Job(work)
+        self._timer = wm.event_timer_add(0.1, window=context.window)
+        wm.progress_begin(0, 1000)
+        _status(context, f"{self.bl_label}: working… (Esc to cancel)")
+        wm.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def modal(self, context, event):
+        job = self._job
+        if event.type == "ESC" and event.value == "PRESS":
+            job.cancel = True
+            _status(context, f"{self.bl_label}: cancelling…")
+        if event.type != "TIMER":
+            return {"RUNNING_MODAL"}  # the mesh must not change under the worker
+        wm = context.window_manager
+        wm.progress_update(int(1000 * min(max(job.fraction, 0.0), 1.0)))
+        if job.thread.is_alive():
+            return {"RUNNING_MODAL"}
+        wm.event_timer_remove(self._timer)
+        wm.progress_end()
+        _status(context, None)
+        if job.error is not None:
+            cancelled = isinstance(job.error, sk.SliceKitError) and getattr(job.error, "code", None) == _SK_ERR_CANCELLED
+            if cancelled or job.cancel:
+                self.report({"WARNING"}, "SliceKit: cancelled, nothing changed")
+            else:
+                self.report({"ERROR"}, f"SliceKit: {job.error}")
+            return {"CANCELLED"}
+        return self._apply(job.result, context)
+
+
+_SK_ERR_CANCELLED = 5
+
+
+def _status(context, text):
+    try:
+        context.workspace.status_text_set(text)
+    except Exception:  # no workspace (headless)
+        pass
+
+
 def _ramp(values):
     """Blue (low) → red (high) RGBA per value, robust to outliers (2–98 %)."""
     v = np.asarray(values, dtype=np.float64)
@@ -93,7 +186,128 @@ def _set_attr(me, name, kind, domain, values, key="value"):
     return a
 
 
-class SLICEKIT_OT_msp(bpy.types.Operator):
+class SLICEKIT_AP_preferences(bpy.types.AddonPreferences):
+    """Defaults the operators start from (a script that passes a value overrides them)."""
+
+    bl_idname = __package__
+
+    slices: bpy.props.IntProperty(name="MSP Slices", default=8, min=1, max=64, description="Slice planes per vertex (k)")
+    show_slice: bpy.props.BoolProperty(
+        name="Show Slice Preview", default=True, description="After MSP, show the minimum slice of the active vertex as a curve"
+    )
+    levels: bpy.props.IntProperty(name="Segment Levels", default=3, min=1, max=8)
+    salience: bpy.props.FloatProperty(name="Skeleton Salience", default=5000.0, min=0.0)
+    bone_fraction: bpy.props.FloatProperty(
+        name="Bone Length (of object size)", default=0.04, min=0.001, max=1.0, description="Default bone length as a fraction of the object's size"
+    )
+
+    def draw(self, context):
+        col = self.layout.column()
+        for name in ("slices", "show_slice", "levels", "salience", "bone_fraction"):
+            col.prop(self, name)
+
+
+def _prefs(context):
+    addon = context.preferences.addons.get(__package__)
+    return getattr(addon, "preferences", None)
+
+
+def _apply_prefs(op, context, names):
+    """Operator properties the caller left unset take the add-on preferences' values."""
+    prefs = _prefs(context)
+    if prefs is None:
+        return
+    for name in names:
+        if not op.properties.is_property_set(name) and hasattr(prefs, name):
+            setattr(op, name, getattr(prefs, name))
+
+
+def _active_vertex(me):
+    """The active vertex (selection history), else the first selected one, else None."""
+    import bmesh
+
+    bm = bmesh.new()
+    try:
+        bm.from_mesh(me)
+        act = bm.select_history.active
+        if isinstance(act, bmesh.types.BMVert):
+            return act.index
+    finally:
+        bm.free()
+    sel = np.empty(len(me.vertices), dtype=bool)
+    me.vertices.foreach_get("select", sel)
+    hit = np.flatnonzero(sel)
+    return int(hit[0]) if hit.size else None
+
+
+def _slice_curve(context, ob, m, vertex, normal):
+    """The slice of `ob` through `vertex` with plane `normal` as a curve object
+    `<ob>_msp_slice` (replacing the previous one); returns it and the slice length."""
+    pts, is_open = sk.slice_polyline(m, vertex, normal)
+    name = ob.name + "_msp_slice"
+    old = bpy.data.objects.get(name)
+    if old is not None and old.type == "CURVE":
+        data = old.data
+        bpy.data.objects.remove(old)
+        if data.users == 0:
+            bpy.data.curves.remove(data)
+    cu = bpy.data.curves.new(name, "CURVE")
+    cu.dimensions = "3D"
+    size = float(np.linalg.norm(np.ptp(pts, axis=0))) if len(pts) else 1.0
+    cu.bevel_depth = 0.01 * size
+    sp = cu.splines.new("POLY")
+    closed = pts if is_open or len(pts) < 2 else pts[:-1]  # the loop ends where it starts
+    sp.points.add(len(closed) - 1)
+    sp.points.foreach_set("co", np.c_[closed, np.ones(len(closed))].astype(np.float32).ravel())
+    sp.use_cyclic_u = not is_open
+    co = bpy.data.objects.new(name, cu)
+    co.matrix_world = ob.matrix_world.copy()
+    context.collection.objects.link(co)
+    length = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()) if len(pts) > 1 else 0.0
+    return co, length
+
+
+class SLICEKIT_OT_show_slice(bpy.types.Operator):
+    """Show the minimum slice of the active (or first selected) vertex as a curve object"""
+
+    bl_idname = "slicekit.show_slice"
+    bl_label = "SliceKit: Show Minimum Slice"
+    bl_options = {"REGISTER", "UNDO"}
+
+    vertex: bpy.props.IntProperty(name="Vertex", default=-1, min=-1, description="Vertex index (-1: the active or first selected vertex)")
+
+    def execute(self, context):
+        ob = context.active_object
+        if ob is not None and ob.mode == "EDIT":
+            bpy.ops.object.mode_set(mode="OBJECT")
+        got = _core_mesh(self, ob)
+        if got is None:
+            return {"CANCELLED"}
+        m = got[0]
+        v = self.vertex if self.vertex >= 0 else _active_vertex(ob.data)
+        if v is None or v >= len(ob.data.vertices):
+            self.report({"ERROR"}, "SliceKit: select a vertex (or give its index)")
+            return {"CANCELLED"}
+        a = ob.data.attributes.get("msp_slice_normal")
+        if a is not None and a.domain == "POINT":
+            nrm = np.empty(3 * len(ob.data.vertices), dtype=np.float32)
+            a.data.foreach_get("vector", nrm)
+            normal = nrm.reshape(-1, 3)[v].astype(np.float64)
+        else:
+            r = _run_core(self, context, lambda tick: sk.msp(m, progress=tick))
+            if r is None:
+                return {"CANCELLED"}
+            normal = r["normals"][v]
+        try:
+            _, length = _slice_curve(context, ob, m, v, normal)
+        except sk.SliceKitError as e:
+            self.report({"ERROR"}, f"SliceKit: {e}")
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"SliceKit: minimum slice of vertex {v}, length {length:.4g}")
+        return {"FINISHED"}
+
+
+class SLICEKIT_OT_msp(_CoreOperator, bpy.types.Operator):
     """Minimum slice perimeter per vertex: point attributes msp, msp_deviation, msp_slice_normal and the colour msp_color"""
 
     bl_idname = "slicekit.msp"
@@ -102,28 +316,42 @@ class SLICEKIT_OT_msp(bpy.types.Operator):
 
     slices: bpy.props.IntProperty(name="Slices", default=8, min=1, max=64)
     refine: bpy.props.BoolProperty(name="Refine", default=False, description="Refined MSP (thesis Eq. 3.3–3.4), slower")
+    show_slice: bpy.props.BoolProperty(
+        name="Show Slice", default=True, description="Show the minimum slice of the active (or first selected) vertex as a curve"
+    )
 
-    def execute(self, context):
+    def plan(self, context):
+        _apply_prefs(self, context, ("slices", "show_slice"))
         got = _core_mesh(self, context.active_object)
         if got is None:
-            return {"CANCELLED"}
+            return None
         m, _, _, _ = got
-        r = _run_core(self, context, lambda tick: sk.msp(m, slices=self.slices, refine=self.refine, progress=tick))
-        if r is None:
-            return {"CANCELLED"}
-        me = context.active_object.data
-        _set_attr(me, "msp", "FLOAT", "POINT", r["msp"].astype(np.float32))
-        _set_attr(me, "msp_deviation", "FLOAT", "POINT", r["deviation"].astype(np.float32))
-        _set_attr(me, "msp_slice_normal", "FLOAT_VECTOR", "POINT", r["normals"].astype(np.float32).ravel(), key="vector")
-        ca = me.color_attributes.get("msp_color") or me.color_attributes.new("msp_color", "FLOAT_COLOR", "POINT")
-        ca.data.foreach_set("color", _ramp(r["msp"]))
-        me.color_attributes.active_color = ca
-        me.update()
-        self.report({"INFO"}, f"SliceKit: MSP of {len(r['msp'])} vertices")
-        return {"FINISHED"}
+        slices, refine = self.slices, self.refine  # read here: work() runs off the main thread (no bpy there)
+
+        def work(tick):
+            return sk.msp(m, slices=slices, refine=refine, progress=tick)
+
+        def apply(r, context):  # the context of the call that applies
+            me = context.active_object.data
+            _set_attr(me, "msp", "FLOAT", "POINT", r["msp"].astype(np.float32))
+            _set_attr(me, "msp_deviation", "FLOAT", "POINT", r["deviation"].astype(np.float32))
+            _set_attr(me, "msp_slice_normal", "FLOAT_VECTOR", "POINT", r["normals"].astype(np.float32).ravel(), key="vector")
+            ca = me.color_attributes.get("msp_color") or me.color_attributes.new("msp_color", "FLOAT_COLOR", "POINT")
+            ca.data.foreach_set("color", _ramp(r["msp"]))
+            me.color_attributes.active_color = ca
+            me.update()
+            ob = context.active_object
+            v = _active_vertex(me) if self.show_slice else None
+            if v is not None:
+                _slice_curve(context, ob, m, v, r["normals"][v])
+                context.view_layer.objects.active = ob
+            self.report({"INFO"}, f"SliceKit: MSP of {len(r['msp'])} vertices")
+            return {"FINISHED"}
+
+        return work, apply
 
 
-class SLICEKIT_OT_segment(bpy.types.Operator):
+class SLICEKIT_OT_segment(_CoreOperator, bpy.types.Operator):
     """Hierarchical part segmentation: face attributes segment (finest), segment_level_<n>, segment_<k> (face maps on 3.x), face sets"""
 
     bl_idname = "slicekit.segment"
@@ -132,50 +360,56 @@ class SLICEKIT_OT_segment(bpy.types.Operator):
 
     levels: bpy.props.IntProperty(name="Levels", default=3, min=1, max=8)
 
-    def execute(self, context):
+    def plan(self, context):
+        _apply_prefs(self, context, ("levels",))
         got = _core_mesh(self, context.active_object)
         if got is None:
-            return {"CANCELLED"}
+            return None
         m, _, _, poly = got
-        seg = _run_core(self, context, lambda tick: sk.segment(m, levels=self.levels, progress=tick))
-        if seg is None:
-            return {"CANCELLED"}
-        ob = context.active_object
-        me = ob.data
-        npoly = len(me.polygons)
-        for k, labels in enumerate(seg["levels"]):
-            per_face = np.zeros(npoly, dtype=np.int32)
-            # A polygon takes its (last) triangle's label; zero-area triangles the
-            # library dropped keep 0 (face_origin maps its triangles to ours).
-            per_face[poly[m.face_origin()]] = labels.astype(np.int32)
-            _set_attr(me, f"segment_level_{k + 1}", "INT", "FACE", per_face)
-        _set_attr(me, "segment", "INT", "FACE", per_face)
-        n_seg = int(per_face.max()) + 1
-        # Sculpt face sets (values ≥ 1).
-        _set_attr(me, ".sculpt_face_set", "INT", "FACE", per_face + 1)
-        if hasattr(ob, "face_maps"):  # Blender 3.x: real face maps segment_<k>
-            for fm in [f for f in ob.face_maps if f.name.startswith("segment_")]:
-                ob.face_maps.remove(fm)
-            for k in range(n_seg):
-                fm = ob.face_maps.new(name=f"segment_{k}")
-                fm.add(np.nonzero(per_face == k)[0].tolist())
-        else:  # 4.0+: one BOOLEAN face attribute per segment (Select ▸ By Attribute)
-            for a in [a.name for a in me.attributes if a.name.startswith("segment_") and not a.name.startswith("segment_level_") and a.name != "segment_color"]:
-                me.attributes.remove(me.attributes[a])
-            for k in range(n_seg):
-                _set_attr(me, f"segment_{k}", "BOOLEAN", "FACE", per_face == k)
-        # A colour per segment (face corners), shown by the viewport's Attribute colouring.
-        golden = (np.arange(n_seg) * 0.61803398875) % 1.0
-        pal = np.stack([0.3 + 0.7 * np.abs(np.sin(np.pi * (golden + j / 3))) for j in range(3)] + [np.ones_like(golden)], -1)
-        loop_poly = np.repeat(np.arange(npoly), [len(p.vertices) for p in me.polygons])
-        ca = me.color_attributes.get("segment_color") or me.color_attributes.new("segment_color", "FLOAT_COLOR", "CORNER")
-        ca.data.foreach_set("color", pal[per_face[loop_poly]].astype(np.float32).ravel())
-        me.update()
-        self.report({"INFO"}, f"SliceKit: {int(per_face.max()) + 1} segments")
-        return {"FINISHED"}
+        levels = self.levels  # read here: work() runs off the main thread (no bpy there)
+
+        def work(tick):
+            return sk.segment(m, levels=levels, progress=tick)
+
+        def apply(seg, context):  # the context of the call that applies
+            ob = context.active_object
+            me = ob.data
+            npoly = len(me.polygons)
+            for k, labels in enumerate(seg["levels"]):
+                per_face = np.zeros(npoly, dtype=np.int32)
+                # A polygon takes its (last) triangle's label; zero-area triangles the
+                # library dropped keep 0 (face_origin maps its triangles to ours).
+                per_face[poly[m.face_origin()]] = labels.astype(np.int32)
+                _set_attr(me, f"segment_level_{k + 1}", "INT", "FACE", per_face)
+            _set_attr(me, "segment", "INT", "FACE", per_face)
+            n_seg = int(per_face.max()) + 1
+            # Sculpt face sets (values ≥ 1).
+            _set_attr(me, ".sculpt_face_set", "INT", "FACE", per_face + 1)
+            if hasattr(ob, "face_maps"):  # Blender 3.x: real face maps segment_<k>
+                for fm in [f for f in ob.face_maps if f.name.startswith("segment_")]:
+                    ob.face_maps.remove(fm)
+                for k in range(n_seg):
+                    fm = ob.face_maps.new(name=f"segment_{k}")
+                    fm.add(np.nonzero(per_face == k)[0].tolist())
+            else:  # 4.0+: one BOOLEAN face attribute per segment (Select ▸ By Attribute)
+                for a in [a.name for a in me.attributes if a.name.startswith("segment_") and not a.name.startswith("segment_level_") and a.name != "segment_color"]:
+                    me.attributes.remove(me.attributes[a])
+                for k in range(n_seg):
+                    _set_attr(me, f"segment_{k}", "BOOLEAN", "FACE", per_face == k)
+            # A colour per segment (face corners), shown by the viewport's Attribute colouring.
+            golden = (np.arange(n_seg) * 0.61803398875) % 1.0
+            pal = np.stack([0.3 + 0.7 * np.abs(np.sin(np.pi * (golden + j / 3))) for j in range(3)] + [np.ones_like(golden)], -1)
+            loop_poly = np.repeat(np.arange(npoly), [len(p.vertices) for p in me.polygons])
+            ca = me.color_attributes.get("segment_color") or me.color_attributes.new("segment_color", "FLOAT_COLOR", "CORNER")
+            ca.data.foreach_set("color", pal[per_face[loop_poly]].astype(np.float32).ravel())
+            me.update()
+            self.report({"INFO"}, f"SliceKit: {int(per_face.max()) + 1} segments")
+            return {"FINISHED"}
+
+        return work, apply
 
 
-class SLICEKIT_OT_skeleton(bpy.types.Operator):
+class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
     """Curve skeleton as an armature: each branch a chain of bones of about the bone length, optionally skinning the mesh"""
 
     bl_idname = "slicekit.skeleton"
@@ -184,101 +418,178 @@ class SLICEKIT_OT_skeleton(bpy.types.Operator):
 
     salience: bpy.props.FloatProperty(name="Salience", default=5000.0, min=0.0, description="Branch removal threshold (Eq. 5.6); 0 keeps every node")
     bone_length: bpy.props.FloatProperty(
-        name="Bone Length", default=0.0, min=0.0, description="Target bone length (0: a 25th of the object's size); junctions and tips always end a bone"
+        name="Bone Length", default=0.0, min=0.0, description="Target bone length (0: the preferences' fraction of the object's size, 4 %); junctions and tips always end a bone"
     )
     bone_per_edge: bpy.props.BoolProperty(name="Bone per Edge", default=False, description="One bone per skeleton edge (the raw skeleton)")
     skin: bpy.props.BoolProperty(name="Skin", default=True, description="Vertex groups from the skeleton-to-surface map and an Armature modifier")
+    blend: bpy.props.FloatProperty(
+        name="Joint Blend", default=0.25, min=0.0, max=0.5, description="Weights blend across each joint over this fraction of the bone length (0: rigid)"
+    )
+    edge_mesh: bpy.props.BoolProperty(name="Edge Mesh", default=False, description="Also add the raw skeleton as a mesh of vertices and edges")
 
-    def execute(self, context):
+    def plan(self, context):
+        _apply_prefs(self, context, ("salience",))
+        prefs = _prefs(context)
+        fraction = prefs.bone_fraction if prefs is not None else 0.04
         ob = context.active_object
         got = _core_mesh(self, ob)
         if got is None:
-            return {"CANCELLED"}
+            return None
         m, co, _, _ = got
-        s = _run_core(self, context, lambda tick: sk.skeleton(m, salience=self.salience, progress=tick))
-        if s is None:
-            return {"CANCELLED"}
-        pos, edges = s["positions"], s["edges"]
-        k = len(pos)
-        adj = [[] for _ in range(k)]
-        for a, b in edges:
-            adj[int(a)].append(int(b))
-            adj[int(b)].append(int(a))
-        # Root the tree at the thickest node; bones point away from it.
-        root = int(np.argmax(s["radius"])) if k else 0
-        parent = [-1] * k
-        order, seen = [root], {root}
-        for v in order:
-            for w in adj[v]:
-                if w not in seen:
-                    seen.add(w)
-                    parent[w] = v
-                    order.append(w)
-        # Key nodes end bones: junctions, tips, and every `length` along a chain.
-        length = 0.0 if self.bone_per_edge else (self.bone_length or float(np.linalg.norm(co.max(0) - co.min(0))) / 25.0)
-        is_key, acc, head = [False] * k, [0.0] * k, [-1] * k
-        is_key[root] = True
-        for v in order[1:]:
-            p = parent[v]
-            d = float(np.linalg.norm(pos[v] - pos[p]))
-            acc[v] = d if is_key[p] else acc[p] + d
-            head[v] = p if is_key[p] else head[p]
-            is_key[v] = length == 0.0 or len(adj[v]) != 2 or acc[v] >= length
-        arm = bpy.data.armatures.new(ob.name + "_skeleton")
-        arm_ob = bpy.data.objects.new(ob.name + "_skeleton", arm)
-        arm_ob.matrix_world = ob.matrix_world.copy()
-        context.collection.objects.link(arm_ob)
-        prev_active = context.view_layer.objects.active
-        context.view_layer.objects.active = arm_ob
-        bpy.ops.object.mode_set(mode="EDIT")
-        bone_at = {}  # key node -> name of the bone ending there
-        for v in order[1:]:
-            if not is_key[v]:
-                continue
-            h = head[v]
-            eb = arm.edit_bones.new(f"bone_{h}_{v}")
-            eb.head = tuple(pos[h])
-            eb.tail = tuple(pos[v])
-            if eb.length < 1e-9:
-                eb.tail = (pos[v][0], pos[v][1], pos[v][2] + 1e-4)
-            if h in bone_at:
-                eb.parent = arm.edit_bones[bone_at[h]]
-                eb.use_connect = True
-            bone_at[v] = eb.name
-        bpy.ops.object.mode_set(mode="OBJECT")
-        if self.skin and bone_at:
-            # Each node's bone: its own if it ends one, else the bone of the chain below it.
-            bone_of = [None] * k
-            for v in reversed(order):
-                if is_key[v] and v in bone_at:
-                    bone_of[v] = bone_at[v]
-                else:
-                    below = [w for w in adj[v] if parent[w] == v]
-                    bone_of[v] = next((bone_of[w] for w in below if bone_of[w]), None)
-            v2n = s["vertex_to_node"]
-            groups = {}
-            for node in np.unique(v2n):
-                bone = bone_of[int(node)]
-                if bone is not None:
-                    groups.setdefault(bone, []).append(np.nonzero(v2n == node)[0])
-            for bone, parts in groups.items():
-                vg = ob.vertex_groups.get(bone) or ob.vertex_groups.new(name=bone)
-                vg.add(np.concatenate(parts).tolist(), 1.0, "REPLACE")
-            mod = ob.modifiers.new("SliceKit skeleton", "ARMATURE")
-            mod.object = arm_ob
-        context.view_layer.objects.active = prev_active
-        self.report({"INFO"}, f"SliceKit: {len(bone_at)} bones, {len(s['branches'])} branches")
-        return {"FINISHED"}
+        salience = self.salience  # read here: work() runs off the main thread (no bpy there)
+
+        def work(tick):
+            return sk.skeleton(m, salience=salience, progress=tick)
+
+        def apply(s, context):  # the context of the call that applies
+            pos, edges = s["positions"], s["edges"]
+            k = len(pos)
+            adj = [[] for _ in range(k)]
+            for a, b in edges:
+                adj[int(a)].append(int(b))
+                adj[int(b)].append(int(a))
+            # Root the tree at the thickest node; bones point away from it. An armature is a
+            # tree: of a cycle (genus > 0) one edge stays without a bone.
+            root = int(np.argmax(s["radius"])) if k else 0
+            parent = [-1] * k
+            order, seen = [root], {root}
+            for v in order:
+                for w in adj[v]:
+                    if w not in seen:
+                        seen.add(w)
+                        parent[w] = v
+                        order.append(w)
+            # Key nodes end bones: junctions, tips, and every `length` along a chain.
+            length = 0.0 if self.bone_per_edge else (self.bone_length or float(np.linalg.norm(co.max(0) - co.min(0))) * fraction)
+            is_key, acc, head = [False] * k, [0.0] * k, [-1] * k
+            is_key[root] = True
+            for v in order[1:]:
+                p = parent[v]
+                d = float(np.linalg.norm(pos[v] - pos[p]))
+                acc[v] = d if is_key[p] else acc[p] + d
+                head[v] = p if is_key[p] else head[p]
+                # A tree leaf of degree 2 (where a cycle of a genus > 0 skeleton closes) ends a bone too.
+                leaf = not any(parent[w] == v for w in adj[v])
+                is_key[v] = length == 0.0 or len(adj[v]) != 2 or acc[v] >= length or leaf
+            arm = bpy.data.armatures.new(ob.name + "_skeleton")
+            arm_ob = bpy.data.objects.new(ob.name + "_skeleton", arm)
+            arm_ob.matrix_world = ob.matrix_world.copy()
+            context.collection.objects.link(arm_ob)
+            prev_active = context.view_layer.objects.active
+            context.view_layer.objects.active = arm_ob
+            bpy.ops.object.mode_set(mode="EDIT")
+            bone_at = {}  # key node -> name of the bone ending there
+            for v in order[1:]:
+                if not is_key[v]:
+                    continue
+                h = head[v]
+                eb = arm.edit_bones.new(f"bone_{h}_{v}")
+                eb.head = tuple(pos[h])
+                eb.tail = tuple(pos[v])
+                if eb.length < 1e-9:
+                    eb.tail = (pos[v][0], pos[v][1], pos[v][2] + 1e-4)
+                if h in bone_at:
+                    eb.parent = arm.edit_bones[bone_at[h]]
+                    eb.use_connect = True
+                bone_at[v] = eb.name
+            bpy.ops.object.mode_set(mode="OBJECT")
+            if self.skin and bone_at:
+                _skin(ob, arm_ob, s["vertex_to_node"], order, parent, adj, is_key, acc, head, bone_at, self.blend)
+            if self.edge_mesh:
+                _edge_mesh_object(context, ob, pos, edges)
+            context.view_layer.objects.active = prev_active
+            self.report({"INFO"}, f"SliceKit: {len(bone_at)} bones, {len(s['branches'])} branches")
+            return {"FINISHED"}
+
+        return work, apply
+
+
+def _bone_weights(order, parent, adj, is_key, acc, head, bone_at, blend):
+    """Per skeleton node, {bone: weight}: the node's own bone, blended across each joint
+    with the neighbouring bone (the parent bone near a bone's head, the single child bone
+    near its tail) over `blend` × the bone's length, 0.5 / 0.5 at the joint node itself."""
+    k = len(parent)
+    own = [None] * k  # the bone a node lies on: its own chain's, ending at the next key below
+    for v in reversed(order):
+        if is_key[v] and v in bone_at:
+            own[v] = bone_at[v]
+        else:
+            below = [w for w in adj[v] if parent[w] == v]
+            own[v] = next((own[w] for w in below if own[w]), None)
+    tail_of = {b: v for v, b in bone_at.items()}
+    head_of = {b: head[v] for v, b in bone_at.items()}
+    length = {b: max(acc[v], 1e-12) for v, b in bone_at.items()}
+    children = {}
+    for v, b in bone_at.items():
+        children.setdefault(head[v], []).append(b)
+    weights = []
+    for v in range(k):
+        b = own[v]
+        if b is None:
+            weights.append({})
+            continue
+        w = {b: 1.0}
+        if blend > 0:
+            L = length[b]
+            along = L if v == tail_of[b] else (0.0 if v == head_of[b] else acc[v])
+            up = bone_at.get(head_of[b])  # the parent bone, ending where b starts
+            if up is not None and along < blend * L:
+                t = 0.5 * (1.0 - along / (blend * L))
+                w[up] = w.get(up, 0.0) + t
+                w[b] -= t
+            down = children.get(tail_of[b], [])
+            if len(down) == 1 and L - along < blend * L:
+                t = 0.5 * (1.0 - (L - along) / (blend * L))
+                w[down[0]] = w.get(down[0], 0.0) + t
+                w[b] -= t
+        weights.append(w)
+    return weights
+
+
+def _skin(ob, arm_ob, v2n, order, parent, adj, is_key, acc, head, bone_at, blend):
+    """One vertex group per bone, weights from the skeleton-to-surface map smoothed across
+    joints (`_bone_weights`), and an Armature modifier."""
+    node_w = _bone_weights(order, parent, adj, is_key, acc, head, bone_at, blend)
+    per_bone = {}
+    for node in np.unique(v2n):
+        verts = np.nonzero(v2n == node)[0]
+        for bone, w in node_w[int(node)].items():
+            if w > 1e-3:
+                q = round(w * 64) / 64  # VertexGroup.add takes one weight per call: bucket them
+                per_bone.setdefault(bone, {}).setdefault(q, []).append(verts)
+    for bone, buckets in per_bone.items():
+        vg = ob.vertex_groups.get(bone) or ob.vertex_groups.new(name=bone)
+        for q, parts in buckets.items():
+            vg.add(np.concatenate(parts).tolist(), float(q), "REPLACE")
+    mod = ob.modifiers.new("SliceKit skeleton", "ARMATURE")
+    mod.object = arm_ob
+
+
+def _edge_mesh_object(context, ob, pos, edges):
+    """The raw skeleton as a mesh of vertices and edges (no faces)."""
+    me = bpy.data.meshes.new(ob.name + "_skeleton_edges")
+    me.from_pydata([tuple(p) for p in pos], [tuple(map(int, e)) for e in edges], [])
+    me.update()
+    eo = bpy.data.objects.new(ob.name + "_skeleton_edges", me)
+    eo.matrix_world = ob.matrix_world.copy()
+    context.collection.objects.link(eo)
+    return eo
 
 
 _PM_CACHE = {}
 
 
-def _cached_pm(ob, m, metric, uvs, progress):
-    """The progressive mesh of `ob`'s current geometry (built once per geometry and metric)."""
+def _pm_key(ob, metric, uvs):
+    """Identifies `ob`'s current geometry (and UVs) for the progressive-mesh cache."""
     co = np.empty(3 * len(ob.data.vertices))
     ob.data.vertices.foreach_get("co", co)
-    key = (ob.name, metric, len(ob.data.vertices), len(ob.data.polygons), hash(co.tobytes()))
+    uv_hash = None if uvs is None else hash(np.ascontiguousarray(uvs).tobytes())
+    return (ob.name, metric, len(ob.data.vertices), len(ob.data.polygons), hash(co.tobytes()), uv_hash)
+
+
+def _cached_pm(key, m, metric, uvs, progress):
+    """The progressive mesh for `key` (built once per geometry and metric; no bpy access,
+    so it may run off the main thread)."""
     pm = _PM_CACHE.get(key)
     if pm is None:
         _PM_CACHE.clear()
@@ -330,6 +641,15 @@ def _new_object(context, ob, out, suffix):
     me.update(calc_edges=True)
     me.validate()
     _set_attr(me, "orig_id", "INT", "POINT", out["orig_id"].astype(np.int32))
+    # UVs: carried by the collapses (attribute metric), else each vertex keeps its original's
+    # (corner UVs averaged per vertex: seams are not kept).
+    src = ob.data.uv_layers.active
+    if src is not None:
+        per_vertex = out.get("uvs")
+        if per_vertex is None:
+            per_vertex = _vertex_uvs(ob.data)[out["orig_id"].astype(np.int64)]
+        uvl = me.uv_layers.new(name=src.name)
+        uvl.data.foreach_set("uv", per_vertex[faces.astype(np.int64).ravel()].astype(np.float32).ravel())
     new = bpy.data.objects.new(ob.name + suffix, me)
     new.matrix_world = ob.matrix_world.copy()
     context.collection.objects.link(new)
@@ -357,7 +677,7 @@ def _target(op, tris):
     return op.face_count if op.face_count > 0 else max(4, int(round(len(tris) * op.ratio)))
 
 
-class SLICEKIT_OT_simplify(bpy.types.Operator):
+class SLICEKIT_OT_simplify(_CoreOperator, bpy.types.Operator):
     """QEM simplification into a new object, with predictable detail where a vertex group says"""
 
     bl_idname = "slicekit.simplify"
@@ -371,45 +691,49 @@ class SLICEKIT_OT_simplify(bpy.types.Operator):
     omega: bpy.props.FloatProperty(name="ω", default=3.0, min=1.0, max=64.0, description="Detail multiple for weight 1")
     metric: bpy.props.EnumProperty(name="Metric", items=METRIC, default="QEM")
 
-    def execute(self, context):
+    def plan(self, context):
         ob = context.active_object
         got = _core_mesh(self, ob)
         if got is None:
-            return {"CANCELLED"}
+            return None
         m, _, tris, _ = got
         w = None
         if self.vertex_group and self.weighting != "NONE":
             w = _group_weights(ob, self.vertex_group)
             if w is None:
                 self.report({"ERROR"}, f"SliceKit: {ob.name} has no vertex group '{self.vertex_group}'")
-                return {"CANCELLED"}
+                return None
         uvs = None
         if self.metric == "ATTRIBUTE":
             uvs = _vertex_uvs(ob.data)
             if uvs is None:
                 self.report({"ERROR"}, f"SliceKit: {ob.name} has no UV map (the attribute metric needs one)")
-                return {"CANCELLED"}
+                return None
         target = _target(self, tris)
         scale = None if w is None else 1.0 + np.clip(w, 0, 1) * (self.omega - 1.0)
 
+        metric = "attr" if uvs is not None else "qem"
+        key = _pm_key(ob, metric, uvs)
+        weighting, omega = self.weighting, self.omega  # read here: work() runs off the main thread
+
         def work(tick):
-            pm = _cached_pm(ob, m, "attr" if uvs is not None else "qem", uvs, tick)
+            pm = _cached_pm(key, m, metric, uvs, tick)
             if w is None:
                 return pm.extract(target)
-            if self.weighting == "UNIFORM":
-                return pm.extract(target, scheme="uniform", region=np.nonzero(w > 0)[0], omega=self.omega)
-            scheme = "nonuniform" if self.weighting == "PAINTED" else "kho-garland"
+            if weighting == "UNIFORM":
+                return pm.extract(target, scheme="uniform", region=np.nonzero(w > 0)[0], omega=omega)
+            scheme = "nonuniform" if weighting == "PAINTED" else "kho-garland"
             return pm.extract(target, scheme=scheme, weights=scale)
 
-        out = _run_core(self, context, work)
-        if out is None:
-            return {"CANCELLED"}
-        _new_object(context, ob, out, "_simplified")
-        self.report({"INFO"}, f"SliceKit: {len(out['faces'])} faces, {len(out['vertices'])} vertices")
-        return {"FINISHED"}
+        def apply(out, context):  # the context of the call that applies
+            _new_object(context, ob, out, "_simplified")
+            self.report({"INFO"}, f"SliceKit: {len(out['faces'])} faces, {len(out['vertices'])} vertices")
+            return {"FINISHED"}
+
+        return work, apply
 
 
-class SLICEKIT_OT_refine(bpy.types.Operator):
+class SLICEKIT_OT_refine(_CoreOperator, bpy.types.Operator):
     """Local refinement: the simplified mesh with vertex splits at the selected vertices, same face count"""
 
     bl_idname = "slicekit.refine"
@@ -420,53 +744,58 @@ class SLICEKIT_OT_refine(bpy.types.Operator):
     face_count: bpy.props.IntProperty(name="Face Count", default=0, min=0)
     splits: bpy.props.IntProperty(name="Splits", default=0, min=0, description="Vertex splits (0: one per selected vertex)")
 
-    def execute(self, context):
+    def plan(self, context):
         ob = context.active_object
         if ob is not None and ob.mode == "EDIT":
             bpy.ops.object.mode_set(mode="OBJECT")
         got = _core_mesh(self, ob)
         if got is None:
-            return {"CANCELLED"}
+            return None
         m, _, tris, _ = got
         sel = np.empty(len(ob.data.vertices), dtype=bool)
         ob.data.vertices.foreach_get("select", sel)
         idx = np.nonzero(sel)[0]
         if idx.size == 0:
             self.report({"ERROR"}, "SliceKit: select the vertices to refine")
-            return {"CANCELLED"}
-        out = _run_core(
-            self, context, lambda tick: _cached_pm(ob, m, "qem", None, tick).refine(_target(self, tris), idx, self.splits or idx.size)
-        )
-        if out is None:
-            return {"CANCELLED"}
-        _new_object(context, ob, out, "_refined")
-        self.report({"INFO"}, f"SliceKit: refined at {idx.size} vertices, {len(out['faces'])} faces")
-        return {"FINISHED"}
+            return None
+        key, target, splits = _pm_key(ob, "qem", None), _target(self, tris), self.splits or idx.size
+        def work(tick):  # off the main thread: no bpy
+            return _cached_pm(key, m, "qem", None, tick).refine(target, idx, splits)
+
+        def apply(out, context):  # the context of the call that applies
+            _new_object(context, ob, out, "_refined")
+            self.report({"INFO"}, f"SliceKit: refined at {idx.size} vertices, {len(out['faces'])} faces")
+            return {"FINISHED"}
+
+        return work, apply
 
 
-class SLICEKIT_OT_sdf(bpy.types.Operator):
+class SLICEKIT_OT_sdf(_CoreOperator, bpy.types.Operator):
     """Shape Diameter Function per vertex (for comparison with the MSP): point attribute sdf and colour sdf_color"""
 
     bl_idname = "slicekit.sdf"
     bl_label = "SliceKit: SDF"
     bl_options = {"REGISTER", "UNDO"}
 
-    def execute(self, context):
+    def plan(self, context):
         got = _core_mesh(self, context.active_object)
         if got is None:
-            return {"CANCELLED"}
+            return None
         m, _, _, _ = got
-        v = _run_core(self, context, lambda tick: sk.sdf(m, progress=tick))
-        if v is None:
-            return {"CANCELLED"}
-        v = np.asarray(v, dtype=np.float64)
-        v = np.where(np.isfinite(v), v, np.nanmedian(v) if np.isfinite(v).any() else 0.0)
-        me = context.active_object.data
-        _set_attr(me, "sdf", "FLOAT", "POINT", v.astype(np.float32))
-        ca = me.color_attributes.get("sdf_color") or me.color_attributes.new("sdf_color", "FLOAT_COLOR", "POINT")
-        ca.data.foreach_set("color", _ramp(v))
-        me.update()
-        return {"FINISHED"}
+        def work(tick):  # off the main thread: no bpy
+            return sk.sdf(m, progress=tick)
+
+        def apply(v, context):  # the context of the call that applies
+            v = np.asarray(v, dtype=np.float64)
+            v = np.where(np.isfinite(v), v, np.nanmedian(v) if np.isfinite(v).any() else 0.0)
+            me = context.active_object.data
+            _set_attr(me, "sdf", "FLOAT", "POINT", v.astype(np.float32))
+            ca = me.color_attributes.get("sdf_color") or me.color_attributes.new("sdf_color", "FLOAT_COLOR", "POINT")
+            ca.data.foreach_set("color", _ramp(v))
+            me.update()
+            return {"FINISHED"}
+
+        return work, apply
 
 
 class SLICEKIT_PT_panel(bpy.types.Panel):
@@ -478,6 +807,7 @@ class SLICEKIT_PT_panel(bpy.types.Panel):
     def draw(self, context):
         col = self.layout.column(align=True)
         col.operator(SLICEKIT_OT_msp.bl_idname)
+        col.operator(SLICEKIT_OT_show_slice.bl_idname)
         col.operator(SLICEKIT_OT_segment.bl_idname)
         col.operator(SLICEKIT_OT_skeleton.bl_idname)
         col.operator(SLICEKIT_OT_sdf.bl_idname)
@@ -492,6 +822,8 @@ def _menu(self, context):
 
 
 CLASSES = (
+    SLICEKIT_AP_preferences,
+    SLICEKIT_OT_show_slice,
     SLICEKIT_OT_msp,
     SLICEKIT_OT_sdf,
     SLICEKIT_OT_segment,

@@ -2,7 +2,7 @@
 the operator (foreach_get marshalling, attribute + colour writes) against the
 bundled slicekit package on the same arrays, same process, medians of 3.
 
-    HOME=$(mktemp -d) target/bpyenv/bin/python blender_addon/tests/blender_bench.py ZIP
+    HOME=$(mktemp -d) target/bpyenv/bin/python blender_addon/tests/blender_bench.py blender_addon/dist/slicekit-0.1.0-linux-x64.zip
 """
 
 import importlib
@@ -16,7 +16,7 @@ import numpy as np
 ZIP = sys.argv[1]
 bpy.ops.extensions.package_install_files(filepath=os.path.abspath(ZIP), repo="user_default", enable_on_install=True)
 bpy.ops.wm.read_homefile(use_empty=True)
-sk = importlib.import_module("bl_ext.user_default.slicekit_addon.slicekit")
+sk = importlib.import_module("bl_ext.user_default.slicekit_addon.operators").sk  # the package the add-on uses (its wheel)
 bpy.ops.mesh.primitive_uv_sphere_add(segments=320, ring_count=158, radius=1.0)
 ob = bpy.context.active_object
 me = ob.data

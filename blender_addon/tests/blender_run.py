@@ -3,9 +3,9 @@ fresh profile, run every operator from a script, check results and that bad
 input is reported and changes nothing.
 
     HOME=$(mktemp -d) target/bpyenv/bin/python blender_addon/tests/blender_run.py \
-        target/blender/dist/slicekit_addon-0.1.0.zip rust-core/assets/triceratops.off [OUT_DIR]
+        blender_addon/dist/slicekit-0.1.0-linux-x64.zip rust-core/assets/triceratops.off [OUT_DIR]
     blender -b --factory-startup --python-exit-code 1 --python blender_addon/tests/blender_run.py -- \
-        target/blender/dist/slicekit_addon-legacy-0.1.0.zip rust-core/assets/triceratops.off
+        blender_addon/dist/slicekit-0.1.0-legacy.zip ../shared/data/psb/off/1.off
 
 Exits nonzero on any failure; prints "blender-addon: N passed, M failed".
 """
@@ -37,12 +37,15 @@ def check(cond, what):
 
 def install():
     zip_path = os.path.abspath(ZIP)
-    if bpy.app.version >= (4, 2, 0) and not ZIP.endswith(tuple(f"legacy-{v}.zip" for v in ["0.1.0"])):
+    if bpy.app.version >= (4, 2, 0) and not ZIP.endswith("-legacy.zip"):
         bpy.ops.extensions.package_install_files(filepath=zip_path, repo="user_default", enable_on_install=True)
     else:
         bpy.ops.preferences.addon_install(filepath=zip_path, overwrite=True)
         bpy.ops.preferences.addon_enable(module="slicekit_addon")
     check(hasattr(bpy.ops, "slicekit") and hasattr(bpy.ops.slicekit, "msp"), "operators registered")
+    addon = [a for a in bpy.context.preferences.addons if a.module.endswith("slicekit_addon")]
+    check(len(addon) == 1 and getattr(addon[0].preferences, "slices", None) == 8, "add-on preferences registered")
+    return addon[0].module if addon else None
 
 
 def activate(ob):
@@ -64,7 +67,7 @@ def run(op, **kw):
         return {"CANCELLED", str(e)}
 
 
-install()
+module = install()
 bpy.ops.wm.read_homefile(use_empty=True)
 ob = load_off(MESH)
 nv, nf = len(ob.data.vertices), len(ob.data.polygons)
@@ -102,21 +105,18 @@ check("CANCELLED" in run(bpy.ops.slicekit.simplify, ratio=0.1, vertex_group="nop
 
 # Every operator on the triceratops.
 t = time.time()
+sel = np.zeros(nv, dtype=bool)
+sel[10] = True
+ob.data.vertices.foreach_set("select", sel)
 check(bpy.ops.slicekit.msp() == {"FINISHED"}, "msp")
 a = ob.data.attributes.get("msp")
 vals = np.empty(nv, dtype=np.float32)
 a.data.foreach_get("value", vals)
 check(a is not None and a.domain == "POINT" and np.all(vals > 0), "msp attribute, positive")
-# The attribute equals the library's MSP on the same arrays (through the bundled package).
-import importlib  # noqa: E402
-
-skp = None
-for name in ("bl_ext.user_default.slicekit_addon.slicekit", "slicekit_addon.slicekit"):
-    try:
-        skp = importlib.import_module(name)
-        break
-    except (ImportError, ValueError):
-        continue
+# The attribute equals the library's MSP on the same arrays, through the package the add-on
+# uses (bundled in the legacy zip, installed from the extension's wheel otherwise).
+skp = sys.modules[module + ".operators"].sk
+print("slicekit package:", skp.__file__, "library:", skp.library_path())
 co_ = np.empty(3 * nv)
 ob.data.vertices.foreach_get("co", co_)
 ob.data.calc_loop_triangles()
@@ -125,10 +125,32 @@ ob.data.loop_triangles.foreach_get("vertices", tr_)
 ref = skp.msp(skp.Mesh(co_.reshape(-1, 3), tr_.reshape(-1, 3).astype(np.uint32)))["msp"]
 check(np.array_equal(vals, ref.astype(np.float32)), "msp attribute equals the C ABI's values")
 check(ob.data.color_attributes.get("msp_color") is not None, "msp colour attribute")
+
+
+def curve_length(name):
+    cu = bpy.data.objects[name].data
+    sp = cu.splines[0]
+    pts = np.empty(4 * len(sp.points))
+    sp.points.foreach_get("co", pts)
+    pts = pts.reshape(-1, 4)[:, :3]
+    if sp.use_cyclic_u:
+        pts = np.vstack([pts, pts[:1]])
+    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()), sp.use_cyclic_u
+
+
+slice_name = f"{ob.name}_msp_slice"
+check(slice_name in bpy.data.objects and bpy.data.objects[slice_name].type == "CURVE", "slice preview curve of the selected vertex")
+length, closed = curve_length(slice_name)
+check(closed and abs(length - vals[10]) <= 1e-4 * vals[10], f"the preview is the closed minimum slice (length {length:.5g} = MSP {vals[10]:.5g})")
+activate(ob)
+check(bpy.ops.slicekit.show_slice(vertex=20) == {"FINISHED"}, "show_slice")
+length, _ = curve_length(slice_name)
+check(abs(length - vals[20]) <= 1e-4 * vals[20] and len([o for o in bpy.data.objects if o.name.startswith(slice_name)]) == 1, "show_slice replaces the preview")
+activate(ob)
 nrm = np.empty(3 * nv, dtype=np.float32)
 ob.data.attributes["msp_slice_normal"].data.foreach_get("vector", nrm)
 check(np.allclose(np.linalg.norm(nrm.reshape(-1, 3), axis=1), 1, atol=1e-4), "unit slice normals")
-check(bpy.ops.slicekit.sdf() == {"FINISHED"} and "sdf" in ob.data.attributes, "sdf")
+check(bpy.ops.slicekit.sdf("INVOKE_DEFAULT") == {"FINISHED"} and "sdf" in ob.data.attributes, "sdf (invoked: runs in place headless)")
 check(bpy.ops.slicekit.segment(levels=3) == {"FINISHED"}, "segment")
 seg = np.empty(nf, dtype=np.int32)
 ob.data.attributes["segment"].data.foreach_get("value", seg)
@@ -143,10 +165,23 @@ else:
         ob.data.attributes[f"segment_{k}"].data.foreach_get("value", b)
         covered |= b
     check(covered.all(), "boolean segment attributes cover every face")
-check(bpy.ops.slicekit.skeleton() == {"FINISHED"}, "skeleton")
-arm = bpy.data.objects.get("triceratops_skeleton")
+check(bpy.ops.slicekit.skeleton(edge_mesh=True) == {"FINISHED"}, "skeleton")
+arm = bpy.data.objects.get(f"{ob.name}_skeleton")
 check(arm is not None and arm.type == "ARMATURE" and len(arm.data.bones) > 5, "armature with bones")
 check(any(m.type == "ARMATURE" for m in ob.modifiers) and len(ob.vertex_groups) > 0, "skinned")
+edges_ob = bpy.data.objects.get(f"{ob.name}_skeleton_edges")
+genus = skp.Mesh(co_.reshape(-1, 3), tr_.reshape(-1, 3).astype(np.uint32)).topology()["genus"]
+check(edges_ob is not None and len(edges_ob.data.edges) - len(edges_ob.data.vertices) + 1 == genus and len(edges_ob.data.polygons) == 0,
+      f"raw skeleton edge mesh, cycle rank = genus {genus}")
+bone_names = {b.name for b in arm.data.bones}
+bone_groups = {g.index for g in ob.vertex_groups if g.name in bone_names}
+sums, multi = np.zeros(nv), 0
+for v in ob.data.vertices:
+    ws = [g.weight for g in v.groups if g.group in bone_groups]
+    sums[v.index] = sum(ws)
+    multi += len(ws) > 1
+check(np.all(np.abs(sums - 1) <= 0.05), f"bone weights sum to 1 at every vertex (worst {np.abs(sums - 1).max():.3f})")
+check(multi > 0.02 * nv, f"weights blend across joints ({multi} of {nv} vertices in two bones)")
 # Pose a bone: the evaluated mesh moves.
 bone = arm.pose.bones[len(arm.pose.bones) // 2]
 bone.rotation_mode = "XYZ"
@@ -166,10 +201,10 @@ x = co0.reshape(-1, 3)[:, 0]
 vg = ob.vertex_groups.new(name="detail")
 vg.add(np.nonzero(x >= np.percentile(x, 80))[0].tolist(), 1.0, "REPLACE")
 check(bpy.ops.slicekit.simplify(ratio=0.1) == {"FINISHED"}, "simplify")
-plain = bpy.data.objects["triceratops_simplified"]
+plain = bpy.data.objects[f"{ob.name}_simplified"]
 activate(ob)
 check(bpy.ops.slicekit.simplify(ratio=0.1, vertex_group="detail", omega=3.0, weighting="PAINTED") == {"FINISHED"}, "weighted simplify")
-heavy = [o for o in bpy.data.objects if o.name.startswith("triceratops_simplified") and o != plain][0]
+heavy = [o for o in bpy.data.objects if o.name.startswith(f"{ob.name}_simplified") and o != plain][0]
 target = round(0.1 * sum(len(p.vertices) - 2 for p in ob.data.polygons))
 check(abs(len(plain.data.polygons) - target) <= 1 and abs(len(heavy.data.polygons) - target) <= 1, "target face count")
 
@@ -185,11 +220,32 @@ for wt in ("UNIFORM", "KHO_GARLAND"):
     check(bpy.ops.slicekit.simplify(face_count=500, vertex_group="detail", weighting=wt) == {"FINISHED"}, f"simplify {wt}")
 activate(ob)
 check("CANCELLED" in run(bpy.ops.slicekit.simplify, ratio=0.1, metric="ATTRIBUTE"), "attribute metric without a UV map is refused")
+# A UV map holding a linear field (u, v) = (x, y) / size: the attribute metric keeps it.
+size = float(np.ptp(co0.reshape(-1, 3), axis=0).max())
+uvl = ob.data.uv_layers.new(name="UVMap")
+loop_v = np.empty(len(ob.data.loops), dtype=np.int64)
+ob.data.loops.foreach_get("vertex_index", loop_v)
+uvl.data.foreach_set("uv", (co0.reshape(-1, 3)[loop_v, :2] / size).astype(np.float32).ravel())
+for metric in ("ATTRIBUTE", "QEM"):
+    activate(ob)
+    before_names = set(bpy.data.objects.keys())
+    check(bpy.ops.slicekit.simplify(face_count=800, metric=metric) == {"FINISHED"}, f"simplify with UVs ({metric})")
+    new_ob = bpy.data.objects[(set(bpy.data.objects.keys()) - before_names).pop()]
+    me2 = new_ob.data
+    check(me2.uv_layers.get("UVMap") is not None, f"the simplified mesh keeps the UV map ({metric})")
+    uv2 = np.empty(2 * len(me2.loops))
+    me2.uv_layers["UVMap"].data.foreach_get("uv", uv2)
+    lv2 = np.empty(len(me2.loops), dtype=np.int64)
+    me2.loops.foreach_get("vertex_index", lv2)
+    co2 = np.empty(3 * len(me2.vertices))
+    me2.vertices.foreach_get("co", co2)
+    err = np.abs(uv2.reshape(-1, 2) - co2.reshape(-1, 3)[lv2, :2] / size).max()
+    check(err <= (0.02 if metric == "ATTRIBUTE" else 0.1), f"UVs follow the surface ({metric}: worst {err:.4f})")
 sel = np.zeros(nv, dtype=bool)
 sel[np.nonzero(x >= np.percentile(x, 90))[0]] = True
 ob.data.vertices.foreach_set("select", sel)
 check(bpy.ops.slicekit.refine(ratio=0.1, splits=20) == {"FINISHED"}, "refine")
-ref = bpy.data.objects["triceratops_refined"]
+ref = bpy.data.objects[f"{ob.name}_refined"]
 check(abs(len(ref.data.polygons) - len(plain.data.polygons)) <= 2, "refine keeps the face count")
 print(f"operators took {time.time() - t:.2f} s")
 
@@ -197,9 +253,10 @@ print(f"operators took {time.time() - t:.2f} s")
 if OUT:
     os.makedirs(OUT, exist_ok=True)
     path = os.path.join(os.path.abspath(OUT), "slicekit_test.blend")
+    ob_name = ob.name
     bpy.ops.wm.save_as_mainfile(filepath=path)
     bpy.ops.wm.open_mainfile(filepath=path)
-    check("msp" in bpy.data.objects["triceratops"].data.attributes, "attributes survive save/reload")
+    check("msp" in bpy.data.objects[ob_name].data.attributes, "attributes survive save/reload")
 
 print(f"blender-addon ({bpy.app.version_string}): {passed} passed, {failed} failed")
 sys.exit(1 if failed else 0)

@@ -222,7 +222,7 @@ def skeleton(mesh, salience=None, smoothing=False, progress=None):
     return {"positions": pos, "radius": rad, "msp": msp_, "edges": edges, "vertex_to_node": v2n, "branches": branches}
 
 
-def _take_pm_mesh(h):
+def _take_pm_mesh(h, with_uvs):
     try:
         v, n = f.sk_pm_mesh_vertex_count(h), f.sk_pm_mesh_face_count(h)
         pos = np.empty((v, 3))
@@ -231,18 +231,26 @@ def _take_pm_mesh(h):
         f.check(f.sk_pm_mesh_positions(h, _dptr(pos), pos.size))
         f.check(f.sk_pm_mesh_triangles(h, tri.ctypes.data_as(f.c_u32_p), tri.size))
         f.check(f.sk_pm_mesh_orig_ids(h, ids.ctypes.data_as(f.c_u32_p), ids.size))
+        out = {"vertices": pos, "faces": tri, "orig_id": ids}
+        if with_uvs:  # carried through the collapses (the attribute metric)
+            uv = np.empty((v, 2))
+            f.check(f.sk_pm_mesh_uvs(h, _dptr(uv), uv.size))
+            out["uvs"] = uv
     finally:
         f.sk_pm_mesh_free(h)
-    return {"vertices": pos, "faces": tri, "orig_id": ids}
+    return out
 
 
 class ProgressiveMesh:
     """QEM progressive mesh: build once (``ProgressiveMesh(mesh)``), then extract any size,
     weighted or not, and refine locally. Results are dicts ``{"vertices", "faces", "orig_id"}``;
-    ``orig_id[i]`` is the original vertex output vertex ``i`` descends from."""
+    ``orig_id[i]`` is the original vertex output vertex ``i`` descends from. With
+    ``metric="attr"`` (``uvs``: one (u, v) per vertex) they also hold ``"uvs"``, the UVs
+    carried through the collapses."""
 
     def __init__(self, mesh, progress=None, uvs=None, metric="qem", _handle=None):
         self._mesh = mesh
+        self._attr = metric == "attr"  # extracted meshes then carry "uvs"
         if _handle is not None:
             self._h = _handle
             return
@@ -297,7 +305,7 @@ class ProgressiveMesh:
         if getattr(cb, "errors", None):
             raise cb.errors[0]
         f.check(rc)
-        return _take_pm_mesh(h)
+        return _take_pm_mesh(h, self._attr)
 
     def refine(self, faces, selected, splits=None):
         """Local refinement: the mesh at ``faces`` faces with up to ``splits`` vertex splits at the
@@ -306,7 +314,7 @@ class ProgressiveMesh:
         h = ctypes.c_void_p()
         n = sel.size if splits is None else int(splits)
         f.check(f.sk_pm_refine(self._h, int(faces), sel.ctypes.data_as(f.c_u32_p), sel.size, n, ctypes.byref(h)))
-        return _take_pm_mesh(h)
+        return _take_pm_mesh(h, self._attr)
 
     def save(self, path):
         f.check(f.sk_pm_save(self._h, str(path).encode()))

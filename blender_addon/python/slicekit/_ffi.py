@@ -210,6 +210,7 @@ sk_pm_mesh_face_count = _sig("sk_pm_mesh_face_count", ctypes.c_size_t, ctypes.c_
 sk_pm_mesh_positions = _sig("sk_pm_mesh_positions", ctypes.c_int, ctypes.c_void_p, c_double_p, ctypes.c_size_t)
 sk_pm_mesh_triangles = _sig("sk_pm_mesh_triangles", ctypes.c_int, ctypes.c_void_p, c_u32_p, ctypes.c_size_t)
 sk_pm_mesh_orig_ids = _sig("sk_pm_mesh_orig_ids", ctypes.c_int, ctypes.c_void_p, c_u32_p, ctypes.c_size_t)
+sk_pm_mesh_uvs = _sig("sk_pm_mesh_uvs", ctypes.c_int, ctypes.c_void_p, c_double_p, ctypes.c_size_t)
 
 if sk_abi_version() != ABI_VERSION:
     raise ImportError(f"{_path}: ABI version {sk_abi_version()}, this package needs {ABI_VERSION}")

@@ -1,6 +1,7 @@
 """pytest for the bpy-free slicekit package (needs target/release/libslicekit.so)."""
 
 import math
+import os
 import subprocess
 from pathlib import Path
 
@@ -30,6 +31,8 @@ def test_version_and_library():
     assert slicekit.abi_version() == 1
     assert slicekit.version()
     assert Path(slicekit.library_path()).is_file()
+    if os.environ.get("SLICEKIT_EXPECT_WHEEL"):  # run against the installed wheel
+        assert "site-packages" in slicekit.__file__ and "site-packages" in slicekit.library_path()
 
 
 def test_torus_msp_is_tube_circumference():
@@ -160,3 +163,14 @@ def test_face_origin_maps_triangles_past_dropped_zero_area_faces():
     m = slicekit.Mesh(v2, f2)
     assert m.n_faces == len(f)
     assert np.array_equal(m.face_origin(), np.arange(1, len(f) + 1))
+
+
+def test_attribute_metric_carries_uvs():
+    v, f = torus(80, 40)
+    m = slicekit.Mesh(v, f)
+    uv = v[:, :2] / 4.0  # a linear field: u = x/4, v = y/4
+    pm = slicekit.ProgressiveMesh(m, uvs=uv, metric="attr")
+    out = pm.extract(1000)
+    assert out["uvs"].shape == (len(out["vertices"]), 2)
+    assert np.abs(out["uvs"] - out["vertices"][:, :2] / 4.0).max() < 0.02
+    assert "uvs" not in slicekit.ProgressiveMesh(m).extract(1000)
