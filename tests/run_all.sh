@@ -44,6 +44,13 @@ if command -v blender >/dev/null; then
     "blender_addon/dist/slicekit-$ver-legacy.zip" "$mesh" > target/blender/blender34.log 2>&1 \
     || { cat target/blender/blender34.log; exit 1; }
   grep -E "blender-addon" target/blender/blender34.log
+  # The extension's own folder also enables as a legacy add-on on 3.4 (its wheel unpacked on first import).
+  rm -rf target/blender/ext34 && mkdir -p target/blender/ext34/slicekit_addon
+  (cd target/blender/ext34/slicekit_addon && python3 -m zipfile -e "$SLICEKIT_ADDON_ZIP" .)
+  HOME=$(mktemp -d) blender -b --factory-startup --python-exit-code 1 --python blender_addon/cli.py -- msp --object Cube \
+    --addon-dir target/blender/ext34 --save target/blender/ext34/out.blend > target/blender/ext34.log 2>&1 \
+    || { cat target/blender/ext34.log; exit 1; }
+  grep -E "slicekit.msp: done" target/blender/ext34.log
 else
   echo "SKIP: Debian blender not installed"
 fi

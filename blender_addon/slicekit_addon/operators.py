@@ -5,10 +5,42 @@ vertex-group reads and writes, which Blender has no bulk API for."""
 import bpy
 import numpy as np
 
-try:  # the legacy add-on zip bundles the package inside the add-on
-    from . import slicekit as sk
-except ImportError:  # the extension installs it from its wheel (wheels/ in the zip)
-    import slicekit as sk
+
+def _import_slicekit():
+    """The ``slicekit`` package: bundled inside the add-on (legacy zip), installed by Blender
+    from the extension's wheel (4.2+), or — the extension folder enabled as a legacy add-on,
+    where Blender ignores ``wheels/`` — unpacked from that wheel into ``_vendor/`` once."""
+    import importlib
+
+    try:
+        return importlib.import_module(__package__ + ".slicekit")
+    except ImportError:
+        pass
+    try:
+        return importlib.import_module("slicekit")
+    except ImportError:
+        pass
+    import glob
+    import os
+    import sys
+    import zipfile
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    wheels = sorted(glob.glob(os.path.join(here, "wheels", "slicekit-*.whl")))
+    if not wheels:
+        raise ImportError("SliceKit: the slicekit package is missing (neither bundled nor a wheel in wheels/)")
+    vendor = os.path.join(here, "_vendor")
+    if not os.path.isdir(os.path.join(vendor, "slicekit")):
+        with zipfile.ZipFile(wheels[-1]) as z:
+            z.extractall(vendor)
+        lib = os.path.join(vendor, "slicekit", "_lib", "libslicekit.so")
+        if os.path.exists(lib):
+            os.chmod(lib, 0o755)
+    sys.path.insert(0, vendor)
+    return importlib.import_module("slicekit")
+
+
+sk = _import_slicekit()
 
 def _mesh_arrays(ob):
     """Vertex positions (object space) and triangles of a mesh object, plus
