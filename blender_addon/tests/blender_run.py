@@ -150,6 +150,17 @@ activate(ob)
 nrm = np.empty(3 * nv, dtype=np.float32)
 ob.data.attributes["msp_slice_normal"].data.foreach_get("vector", nrm)
 check(np.allclose(np.linalg.norm(nrm.reshape(-1, 3), axis=1), 1, atol=1e-4), "unit slice normals")
+# The worker used from the UI (modal operators): the core runs on a thread and Esc (cancel)
+# stops it with SK_ERR_CANCELLED, the scene untouched.
+ops_mod = sys.modules[module + ".operators"]
+mesh_ = skp.Mesh(co_.reshape(-1, 3), tr_.reshape(-1, 3).astype(np.uint32))
+job = ops_mod._Job(lambda tick: (time.sleep(0.3), skp.msp(mesh_, progress=tick))[1])
+job.cancel = True
+job.thread.join(60)
+check(isinstance(job.error, skp.SliceKitError) and job.error.code == 5 and job.result is None, f"worker cancels ({job.error!r})")
+job = ops_mod._Job(lambda tick: skp.msp(mesh_, progress=tick))
+job.thread.join(60)
+check(job.error is None and np.array_equal(job.result["msp"], ref) and job.fraction > 0.99, "worker result equals the direct call")
 check(bpy.ops.slicekit.sdf("INVOKE_DEFAULT") == {"FINISHED"} and "sdf" in ob.data.attributes, "sdf (invoked: runs in place headless)")
 check(bpy.ops.slicekit.segment(levels=3) == {"FINISHED"}, "segment")
 seg = np.empty(nf, dtype=np.int32)
