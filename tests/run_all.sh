@@ -31,9 +31,9 @@ target/wheelenv/bin/pip install -q --disable-pip-version-check --force-reinstall
 export SLICEKIT_ADDON_ZIP=$PWD/blender_addon/dist/slicekit-$ver-linux-x64.zip
 target/bpyenv/bin/python -m pytest -q -rs blender_addon/tests/test_in_blender.py
 # bpy 5.x: the same wheel serves CPython 3.13 (bpy 5.3) when pyenv has it, else 5.0 on 3.11.
-if [ -n "$py313" ]; then bpy5=(5.3.*); else bpy5=(5.0.*); fi
+if [ -n "$py313" ]; then bpy5="5.3.*"; else bpy5="5.0.*"; fi
 [ -x target/bpy5env/bin/python ] || "${py313:-python3}" -m venv target/bpy5env
-target/bpy5env/bin/pip install -q --disable-pip-version-check "bpy==${bpy5[0]}" pytest
+target/bpy5env/bin/pip install -q --disable-pip-version-check "bpy==$bpy5" pytest
 target/bpy5env/bin/python -m pytest -q -rs blender_addon/tests/test_in_blender.py
 mesh=rust-core/assets/triceratops.off
 HOME=$(mktemp -d) target/bpyenv/bin/python blender_addon/tests/blender_run.py "$SLICEKIT_ADDON_ZIP" "$mesh" target/blender/out > /dev/null
