@@ -51,6 +51,11 @@ if command -v blender >/dev/null; then
     --addon-dir target/blender/ext34 --save target/blender/ext34/out.blend > target/blender/ext34.log 2>&1 \
     || { cat target/blender/ext34.log; exit 1; }
   grep -E "slicekit.msp: done" target/blender/ext34.log
+  # The UI path: invoked from the 3D view in the 3.4 GUI under Xvfb, modal, Esc cancels.
+  HOME=$(mktemp -d) timeout 600 xvfb-run -a -s "-screen 0 1280x720x24" blender --factory-startup --enable-event-simulate \
+    --python blender_addon/tests/blender_gui_cancel.py -- "blender_addon/dist/slicekit-$ver-legacy.zip" > target/blender/gui34.log 2>&1 \
+    || { cat target/blender/gui34.log; exit 1; }
+  grep -E "blender-gui" target/blender/gui34.log
 else
   echo "SKIP: Debian blender not installed"
 fi

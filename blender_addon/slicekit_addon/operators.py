@@ -182,13 +182,17 @@ class _CoreOperator:
             cancelled = isinstance(job.error, sk.SliceKitError) and getattr(job.error, "code", None) == _SK_ERR_CANCELLED
             if cancelled or job.cancel:
                 self.report({"WARNING"}, "SliceKit: cancelled, nothing changed")
+                _LAST_MODAL["outcome"] = "cancelled"
             else:
                 self.report({"ERROR"}, f"SliceKit: {job.error}")
+                _LAST_MODAL["outcome"] = "error"
             return {"CANCELLED"}
+        _LAST_MODAL["outcome"] = "finished"
         return self._apply(job.result, context)
 
 
 _SK_ERR_CANCELLED = 5
+_LAST_MODAL = {"outcome": None}  # how the last modal run ended (for tests and diagnostics)
 
 
 def _status(context, text):
