@@ -12,6 +12,7 @@ operator's properties (dashes or underscores); exit code 1 on any error.
 """
 
 import argparse
+import os
 import sys
 
 import bpy
@@ -28,11 +29,11 @@ def main(argv):
     ap.add_argument("--addon-dir", help="enable slicekit_addon from this folder (its parent is put on sys.path)")
     args, rest = ap.parse_known_args(argv)
     if args.blend:
-        bpy.ops.wm.open_mainfile(filepath=args.blend)
+        bpy.ops.wm.open_mainfile(filepath=os.path.abspath(args.blend))
     if args.addon_dir:
         import addon_utils
 
-        sys.path.insert(0, args.addon_dir)
+        sys.path.insert(0, os.path.abspath(args.addon_dir))
         addon_utils.enable("slicekit_addon", default_set=True)
     if not hasattr(bpy.ops, "slicekit") or not hasattr(bpy.ops.slicekit, args.op):
         print("error: the SliceKit add-on is not enabled (install the zip or pass --addon-dir)", file=sys.stderr)
@@ -76,7 +77,7 @@ def main(argv):
     if "FINISHED" not in result:
         return 1
     if args.save:
-        bpy.ops.wm.save_as_mainfile(filepath=args.save)
+        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save))  # relative paths are refused by 3.4
     print(f"slicekit.{args.op}: done on {ob.name}")
     return 0
 
