@@ -367,6 +367,12 @@ def test_meshlabserver_2020_runs_an_mlx_script(tmp_path):
     got = read_binary_ply(tmp_path / "msp.ply")["vertex"]["quality"].astype(float)
     rel = np.abs(got - ref_msp) / ref_msp
     assert np.median(rel) <= 1e-6 and np.quantile(rel, 0.99) <= 1e-4, (np.median(rel), rel.max())
+    # On the same input — the float coordinates MeshLab 2020.09 holds, as it saved them — the
+    # MSP equals the CLI's to 1e-6 relative (quality is stored as float: ~6e-8).
+    cli("msp", tmp_path / "msp.ply", "-o", tmp_path / "msp_same.csv")
+    same = read_csv(tmp_path / "msp_same.csv")["msp"]
+    rel_same = np.abs(got - same) / same
+    assert rel_same.max() <= 1e-6, rel_same.max()
     ply = read_binary_ply(tmp_path / "out.ply")
     # The skeleton filter's node id went into vertex quality last; MSP and labels are compared
     # through the log and the face quality (2020.09 is float: MSP to float precision).
@@ -374,7 +380,8 @@ def test_meshlabserver_2020_runs_an_mlx_script(tmp_path):
     ref = np.loadtxt(tmp_path / "ref.seg", dtype=int)
     fq = np.array([r["quality"] for r in ply["face"]])
     agree = np.mean(fq.astype(int) == ref)
-    print(f"2020.09 labels equal to the CLI's on {agree:.4f} of the faces; MSP relative error median {np.median(rel):.2e}, max {rel.max():.2e}")
+    print(f"2020.09 labels equal to the CLI's on {agree:.4f} of the faces; MSP relative error median {np.median(rel):.2e}, "
+          f"max {rel.max():.2e} (double input), max {rel_same.max():.2e} (the same float input)")
     assert agree >= 0.95, agree  # float input coordinates can move a few boundary faces
     cli("skeleton", HUMAN, "-o", tmp_path / "sk.json")
     nodes = len(json.loads((tmp_path / "sk.json").read_text())["nodes"])
