@@ -395,6 +395,9 @@ class SLICEKIT_OT_segment(_CoreOperator, bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     levels: bpy.props.IntProperty(name="Levels", default=3, min=1, max=8)
+    materials: bpy.props.BoolProperty(
+        name="Preview Materials", default=False, description="Replace the mesh's materials by one per segment (in its colour)"
+    )
 
     def plan(self, context):
         _apply_prefs(self, context, ("levels",))
@@ -438,6 +441,14 @@ class SLICEKIT_OT_segment(_CoreOperator, bpy.types.Operator):
             loop_poly = np.repeat(np.arange(npoly), [len(p.vertices) for p in me.polygons])
             ca = me.color_attributes.get("segment_color") or me.color_attributes.new("segment_color", "FLOAT_COLOR", "CORNER")
             ca.data.foreach_set("color", pal[per_face[loop_poly]].astype(np.float32).ravel())
+            if self.materials:
+                me.materials.clear()
+                for k in range(n_seg):
+                    name = f"SliceKit segment {k}"
+                    mat = bpy.data.materials.get(name) or bpy.data.materials.new(name)
+                    mat.diffuse_color = tuple(float(c) for c in pal[k])
+                    me.materials.append(mat)
+                me.polygons.foreach_set("material_index", per_face.astype(np.int32))
             me.update()
             self.report({"INFO"}, f"SliceKit: {int(per_face.max()) + 1} segments")
             return {"FINISHED"}
@@ -599,6 +610,11 @@ def _skin(ob, arm_ob, v2n, order, parent, adj, is_key, acc, head, bone_at, blend
             vg.add(np.concatenate(parts).tolist(), float(q), "REPLACE")
     mod = ob.modifiers.new("SliceKit skeleton", "ARMATURE")
     mod.object = arm_ob
+    # Parent the mesh to the armature, keeping where it is.
+    world = ob.matrix_world.copy()
+    ob.parent = arm_ob
+    ob.matrix_parent_inverse = arm_ob.matrix_world.inverted()
+    ob.matrix_world = world
 
 
 def _edge_mesh_object(context, ob, pos, edges):

@@ -162,10 +162,13 @@ job = ops_mod._Job(lambda tick: skp.msp(mesh_, progress=tick))
 job.thread.join(60)
 check(job.error is None and np.array_equal(job.result["msp"], ref) and job.fraction > 0.99, "worker result equals the direct call")
 check(bpy.ops.slicekit.sdf("INVOKE_DEFAULT") == {"FINISHED"} and "sdf" in ob.data.attributes, "sdf (invoked: runs in place headless)")
-check(bpy.ops.slicekit.segment(levels=3) == {"FINISHED"}, "segment")
+check(bpy.ops.slicekit.segment(levels=3, materials=True) == {"FINISHED"}, "segment")
 seg = np.empty(nf, dtype=np.int32)
 ob.data.attributes["segment"].data.foreach_get("value", seg)
 check(seg.min() == 0 and seg.max() >= 1, f"segments 0..{seg.max()}")
+mi = np.empty(nf, dtype=np.int32)
+ob.data.polygons.foreach_get("material_index", mi)
+check(len(ob.data.materials) == seg.max() + 1 and np.array_equal(mi, seg), "one preview material per segment")
 check(all(f"segment_level_{k}" in ob.data.attributes for k in (1, 2, 3)), "segment levels")
 if hasattr(ob, "face_maps"):
     check(len(ob.face_maps) == seg.max() + 1, "face maps per segment (3.x)")
@@ -179,7 +182,7 @@ else:
 check(bpy.ops.slicekit.skeleton(edge_mesh=True) == {"FINISHED"}, "skeleton")
 arm = bpy.data.objects.get(f"{ob.name}_skeleton")
 check(arm is not None and arm.type == "ARMATURE" and len(arm.data.bones) > 5, "armature with bones")
-check(any(m.type == "ARMATURE" for m in ob.modifiers) and len(ob.vertex_groups) > 0, "skinned")
+check(any(m.type == "ARMATURE" for m in ob.modifiers) and len(ob.vertex_groups) > 0 and ob.parent == arm, "skinned and parented")
 edges_ob = bpy.data.objects.get(f"{ob.name}_skeleton_edges")
 genus = skp.Mesh(co_.reshape(-1, 3), tr_.reshape(-1, 3).astype(np.uint32)).topology()["genus"]
 check(edges_ob is not None and len(edges_ob.data.edges) - len(edges_ob.data.vertices) + 1 == genus and len(edges_ob.data.polygons) == 0,
