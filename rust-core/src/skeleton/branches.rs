@@ -12,7 +12,7 @@
 //! removes a superset: the level of detail is monotone.
 
 use crate::mesh::Vec3;
-use std::collections::HashSet;
+use rustc_hash::FxHashSet as HashSet;
 
 /// Eq. 5.6's inscribed-ball radius for a node at `x` with surface point `t`,
 /// capped at `MSP/2π`: no ball inside a slice of perimeter MSP is larger
@@ -31,7 +31,7 @@ pub struct Graph {
 
 impl Graph {
     pub fn new(n: usize, edges: &[(u32, u32)]) -> Graph {
-        let mut adj = vec![HashSet::new(); n];
+        let mut adj = vec![HashSet::default(); n];
         for &(a, b) in edges {
             adj[a as usize].insert(b);
             adj[b as usize].insert(a);
@@ -213,7 +213,7 @@ pub fn densify(
 ) -> usize {
     let n = g.adj.len();
     // candidates per directed kept edge (J, w): (t, node)
-    let mut per_edge: std::collections::HashMap<(u32, u32), Vec<(f64, u32)>> = Default::default();
+    let mut per_edge: rustc_hash::FxHashMap<(u32, u32), Vec<(f64, u32)>> = Default::default();
     for v in 0..n as u32 {
         if g.alive[v as usize] {
             continue;
@@ -249,7 +249,7 @@ pub fn densify(
     let mut keys: Vec<(u32, u32)> = per_edge.keys().copied().collect();
     keys.sort_unstable();
     let mut added = 0;
-    let mut inserted_at: std::collections::HashMap<u32, Vec<u32>> = Default::default();
+    let mut inserted_at: rustc_hash::FxHashMap<u32, Vec<u32>> = Default::default();
     for (a, b) in keys {
         let mut c = per_edge.remove(&(a, b)).unwrap_or_default();
         c.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
@@ -429,7 +429,7 @@ impl Ord for OrdF {
 /// a cycle with no such node is one branch.
 pub fn decompose(g: &Graph) -> Vec<Vec<u32>> {
     let n = g.adj.len();
-    let mut used: HashSet<(u32, u32)> = HashSet::new();
+    let mut used: HashSet<(u32, u32)> = HashSet::default();
     let mut out = Vec::new();
     let nb_sorted = |v: u32| -> Vec<u32> {
         let mut x: Vec<u32> = g.adj[v as usize].iter().copied().collect();
@@ -566,7 +566,7 @@ struct Grid {
     lo: Vec3,
     cell: f64,
     dims: [usize; 3],
-    cells: std::collections::HashMap<[usize; 3], Vec<u32>>,
+    cells: rustc_hash::FxHashMap<[usize; 3], Vec<u32>>,
     r_max: f64,
     big: Vec<u32>,
 }
@@ -579,7 +579,7 @@ impl Grid {
         let median = rs.get(rs.len() / 2).copied().unwrap_or(1.0).max(1e-9);
         let cell = median.max((hi - lo).max_element() / 128.0).max(1e-9);
         let dims = [0, 1, 2].map(|i| (((hi - lo)[i] / cell) as usize + 1).min(4096));
-        let mut cells: std::collections::HashMap<[usize; 3], Vec<u32>> = Default::default();
+        let mut cells: rustc_hash::FxHashMap<[usize; 3], Vec<u32>> = Default::default();
         let idx =
             |p: Vec3| [0, 1, 2].map(|i| (((p - lo)[i] / cell).max(0.0) as usize).min(dims[i] - 1));
         for (v, &p) in pos.iter().enumerate() {

@@ -12,7 +12,8 @@
 
 use super::complex::key;
 use crate::mesh::{Mesh, Topology, Vec3};
-use std::collections::{HashMap, VecDeque};
+use rustc_hash::FxHashMap as HashMap;
+use std::collections::VecDeque;
 
 /// Words per edge key, the genus, and the mask of solid classes.
 pub struct Cocycles {
@@ -221,7 +222,7 @@ pub fn compute(mesh: &Mesh, topo: &Topology) -> Cocycles {
         try_add(1 << i, &mut basis);
     }
     // New word bit k = ψ_k(e) = parity(ψ_k & w(e)).
-    let mut words = HashMap::with_capacity(ne);
+    let mut words = HashMap::with_capacity_and_hasher(ne, Default::default());
     for (e, &[a, b]) in topo.edges.iter().enumerate() {
         let mut nw = 0u64;
         for (k, &psi) in basis.iter().enumerate() {

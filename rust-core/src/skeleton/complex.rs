@@ -4,7 +4,7 @@
 //! Betti numbers used by the tests.
 
 use crate::mesh::Vec3;
-use std::collections::{HashMap, HashSet};
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 /// An undirected vertex pair as one key.
 #[inline]
@@ -220,7 +220,7 @@ impl Complex {
         let b0 = (0..nv).filter(|&v| find(&mut parent, v) == v).count();
         // rank of ∂2 by elimination on bitsets of edges.
         let words = edges.len().div_ceil(64);
-        let mut pivots: HashMap<usize, Vec<u64>> = HashMap::new();
+        let mut pivots: HashMap<usize, Vec<u64>> = HashMap::default();
         let mut rank = 0;
         let tris = self.triangles();
         for t in &tris {

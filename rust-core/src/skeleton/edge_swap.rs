@@ -118,7 +118,7 @@ pub struct Degenerator<'a> {
     inputs: Inputs<'a>,
     e_max: f64,
     e_mean: f64,
-    versions: std::collections::HashMap<u64, u32>,
+    versions: rustc_hash::FxHashMap<u64, u32>,
     heap: BinaryHeap<Entry>,
     /// c_s and c_p per vertex (Eq. 5.1–5.2), refreshed for the vertices a move touches.
     shape: Vec<(f64, f64)>,

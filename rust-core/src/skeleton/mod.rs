@@ -159,12 +159,12 @@ pub fn skeletonize(
     let mut final_pos = shrunk.clone();
     let mut edges: Vec<(u32, u32)> = Vec::new();
     let mut stats = edge_swap::Stats::default();
-    let mut cochain: std::collections::HashMap<u64, f64> = Default::default();
+    let mut cochain: rustc_hash::FxHashMap<u64, f64> = Default::default();
     let total_v = nv.max(1) as f32;
     let mut done_v = 0usize;
     for faces in &comp_faces {
         // Local indices.
-        let mut local = std::collections::HashMap::new();
+        let mut local = rustc_hash::FxHashMap::default();
         let mut global = Vec::new();
         for t in faces {
             for &v in t {
