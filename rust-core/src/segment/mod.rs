@@ -44,7 +44,16 @@ pub struct Params {
     /// keeping all pairs and letting the levels set the granularity scored
     /// better on the benchmark, 0.225 vs 0.244 for 1 − RI at 0.15).
     pub salience_gap: bool,
+    /// When the finest level has fewer than [`RETRY_BELOW_PARTS`] parts, the
+    /// levels are built again with this (larger) area fraction and kept if
+    /// they have more parts: shapes whose MSP steps are weak (bearings, fish,
+    /// busts on the benchmark) then still get their boundaries. `None` = off.
+    /// Default 0.30 (the benchmark's choice, see README).
+    pub retry_area_fraction: Option<f64>,
 }
+
+/// See [`Params::retry_area_fraction`].
+pub const RETRY_BELOW_PARTS: usize = 3;
 
 impl Default for Params {
     fn default() -> Self {
@@ -56,6 +65,7 @@ impl Default for Params {
             max_parts: None,
             slices: 8,
             salience_gap: false,
+            retry_area_fraction: Some(0.30),
         }
     }
 }
@@ -165,7 +175,10 @@ pub fn segment_with_progress(
         && params.radius <= 50.0
         && params.area_fraction > 0.0
         && params.area_fraction < 1.0
-        && (0.0..0.5).contains(&params.min_part);
+        && (0.0..0.5).contains(&params.min_part)
+        && params
+            .retry_area_fraction
+            .is_none_or(|r| r > 0.0 && r < 1.0);
     if !ok {
         return Err(SegError::InvalidParams(format!(
             "levels 1..=8, 0 < radius ≤ 50, 0 < area_fraction < 1, 0 ≤ min_part < 0.5 (got {}, {}, {}, {})",
@@ -215,6 +228,37 @@ pub fn segment_with_progress(
         total_area: area.iter().sum(),
         area,
     };
+    let first = build_levels(mesh, topo, &field, params, mean_edge, progress)?;
+    let finest = |s: &Segmentation| {
+        s.levels
+            .last()
+            .and_then(|l| l.iter().max())
+            .map_or(0, |&m| m as usize + 1)
+    };
+    if let Some(retry) = params.retry_area_fraction {
+        if finest(&first) < RETRY_BELOW_PARTS && retry > params.area_fraction {
+            let again = Params {
+                area_fraction: retry,
+                ..params.clone()
+            };
+            let second = build_levels(mesh, topo, &field, &again, mean_edge, progress)?;
+            if finest(&second) > finest(&first) {
+                return Ok(second);
+            }
+        }
+    }
+    Ok(first)
+}
+
+/// The levels (§4.3) on a prepared field.
+fn build_levels(
+    mesh: &Mesh,
+    topo: &Topology,
+    field: &Field,
+    params: &Params,
+    mean_edge: f64,
+    progress: Option<msp::Progress>,
+) -> Result<Segmentation, SegError> {
     let nf = mesh.n_faces();
     let mut levels: Vec<Vec<u32>> = Vec::new();
     let mut tree: Vec<PartNode> = Vec::new();
@@ -233,7 +277,7 @@ pub fn segment_with_progress(
         let nparts = prev.iter().copied().max().map_or(0, |m| m as usize + 1);
         for part in 0..nparts as u32 {
             let mask: Vec<bool> = prev.iter().map(|&l| l == part).collect();
-            let sub = split_part(mesh, topo, &field, &mask, &near_cut, params);
+            let sub = split_part(mesh, topo, field, &mask, &near_cut, params);
             let done =
                 ((level - 1) as f32 + (part + 1) as f32 / nparts as f32) / params.levels as f32;
             if progress.is_some_and(|p| !p(0.6 + 0.4 * done)) {

@@ -109,6 +109,9 @@ pub struct SegParamArgs {
     /// Drop boundaries below the largest gap in log-salience (Eq. 4.3).
     #[arg(long)]
     pub salience_gap: bool,
+    /// When the finest level has fewer than 3 parts, rebuild with this area fraction (0 = never).
+    #[arg(long, default_value_t = 0.30)]
+    pub retry_area_fraction: f64,
 }
 
 impl SegParamArgs {
@@ -120,6 +123,8 @@ impl SegParamArgs {
             min_part: self.min_part,
             radius: self.radius,
             salience_gap: self.salience_gap,
+            retry_area_fraction: (self.retry_area_fraction > 0.0)
+                .then_some(self.retry_area_fraction),
             ..Default::default()
         }
     }
