@@ -48,7 +48,7 @@ pub struct Params {
     /// levels are built again with this (larger) area fraction and kept if
     /// they have more parts: shapes whose MSP steps are weak (bearings, fish,
     /// busts on the benchmark) then still get their boundaries. `None` = off.
-    /// Default 0.30 (the benchmark's choice, see README).
+    /// Default 0.25 (chosen on the benchmark over 0.30–0.40, see README).
     pub retry_area_fraction: Option<f64>,
 }
 
@@ -65,7 +65,7 @@ impl Default for Params {
             max_parts: None,
             slices: 8,
             salience_gap: false,
-            retry_area_fraction: Some(0.30),
+            retry_area_fraction: Some(0.25),
         }
     }
 }

@@ -110,7 +110,7 @@ pub struct SegParamArgs {
     #[arg(long)]
     pub salience_gap: bool,
     /// When the finest level has fewer than 3 parts, rebuild with this area fraction (0 = never).
-    #[arg(long, default_value_t = 0.30)]
+    #[arg(long, default_value_t = 0.25)]
     pub retry_area_fraction: f64,
 }
 
