@@ -811,6 +811,7 @@ class SLICEKIT_OT_refine(_CoreOperator, bpy.types.Operator):
             self.report({"ERROR"}, "SliceKit: select the vertices to refine")
             return None
         key, target, splits = _pm_key(ob, "qem", None), _target(self, tris), self.splits or idx.size
+
         def work(tick):  # off the main thread: no bpy
             return _cached_pm(key, m, "qem", None, tick).refine(target, idx, splits)
 

@@ -17,15 +17,7 @@ QString FilterSliceKitPlugin::filterName(FilterIDType f) const { return slicekit
 QString FilterSliceKitPlugin::filterInfo(FilterIDType f) const { return slicekit_ml::info(FilterId(f)).info; }
 
 MeshFilterInterface::FilterClass FilterSliceKitPlugin::getClass(QAction* a) {
-  switch (slicekit_ml::info(FilterId(ID(a))).kind) {
-    case slicekit_ml::Kind::Measure:
-      return FilterClass(MeshFilterInterface::Measure | MeshFilterInterface::Quality | MeshFilterInterface::VertexColoring);
-    case slicekit_ml::Kind::Segmentation:  // MeshLab has no segmentation class
-      return FilterClass(MeshFilterInterface::Quality | MeshFilterInterface::FaceColoring);
-    case slicekit_ml::Kind::Remeshing:
-      break;
-  }
-  return MeshFilterInterface::Remeshing;
+  return slicekit_ml::filter_class<MeshFilterInterface>(FilterId(ID(a)));
 }
 
 MeshFilterInterface::FILTER_ARITY FilterSliceKitPlugin::filterArity(QAction*) const { return SINGLE_MESH; }
@@ -33,16 +25,7 @@ int FilterSliceKitPlugin::getPreConditions(QAction*) const { return MeshModel::M
 int FilterSliceKitPlugin::getRequirements(QAction* a) { return slicekit_ml::data_mask(FilterId(ID(a))); }
 
 int FilterSliceKitPlugin::postCondition(QAction* a) const {
-  switch (ID(a)) {
-    case slicekit_ml::MSP:
-    case slicekit_ml::SDF:
-      return MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR;
-    case slicekit_ml::SEGMENT:
-      return MeshModel::MM_FACEQUALITY | MeshModel::MM_FACECOLOR;
-    case slicekit_ml::SKELETON:
-      return MeshModel::MM_VERTQUALITY;
-  }
-  return MeshModel::MM_ALL;
+  return slicekit_ml::post_condition(FilterId(ID(a)));
 }
 
 void FilterSliceKitPlugin::initParameterSet(QAction* a, MeshModel& m, RichParameterList& par) {

@@ -23,15 +23,7 @@ QString FilterSliceKitPlugin::pythonFilterName(ActionIDType f) const {
 QString FilterSliceKitPlugin::filterInfo(ActionIDType f) const { return slicekit_ml::info(FilterId(f)).info; }
 
 FilterPlugin::FilterClass FilterSliceKitPlugin::getClass(const QAction* a) const {
-  switch (slicekit_ml::info(FilterId(ID(a))).kind) {
-    case slicekit_ml::Kind::Measure:
-      return FilterClass(FilterPlugin::Measure | FilterPlugin::Quality | FilterPlugin::VertexColoring);
-    case slicekit_ml::Kind::Segmentation:  // MeshLab has no segmentation class
-      return FilterClass(FilterPlugin::Quality | FilterPlugin::FaceColoring);
-    case slicekit_ml::Kind::Remeshing:
-      break;
-  }
-  return FilterPlugin::Remeshing;
+  return slicekit_ml::filter_class<FilterPlugin>(FilterId(ID(a)));
 }
 
 FilterPlugin::FilterArity FilterSliceKitPlugin::filterArity(const QAction*) const { return SINGLE_MESH; }
@@ -39,16 +31,7 @@ int FilterSliceKitPlugin::getPreConditions(const QAction*) const { return MeshMo
 int FilterSliceKitPlugin::getRequirements(const QAction* a) { return slicekit_ml::data_mask(FilterId(ID(a))); }
 
 int FilterSliceKitPlugin::postCondition(const QAction* a) const {
-  switch (ID(a)) {
-    case slicekit_ml::MSP:
-    case slicekit_ml::SDF:
-      return MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR;
-    case slicekit_ml::SEGMENT:
-      return MeshModel::MM_FACEQUALITY | MeshModel::MM_FACECOLOR;
-    case slicekit_ml::SKELETON:
-      return MeshModel::MM_VERTQUALITY;
-  }
-  return MeshModel::MM_ALL;
+  return slicekit_ml::post_condition(FilterId(ID(a)));
 }
 
 RichParameterList FilterSliceKitPlugin::initParameterList(const QAction* a, const MeshModel& m) {

@@ -58,6 +58,38 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
   }
 }
 
+/// The menu classes of filter `id`, for either plugin API (`Iface` = FilterPlugin or
+/// MeshFilterInterface: their FilterClass enums share these names). MeshLab has no
+/// segmentation class: the segmentation sits with the quality and colouring filters.
+template <class Iface>
+typename Iface::FilterClass filter_class(FilterId id) {
+  switch (info(id).kind) {
+    case Kind::Measure:
+      return typename Iface::FilterClass(Iface::Measure | Iface::Quality | Iface::VertexColoring);
+    case Kind::Segmentation:
+      return typename Iface::FilterClass(Iface::Quality | Iface::FaceColoring);
+    case Kind::Remeshing:
+      break;
+  }
+  return Iface::Remeshing;
+}
+
+/// What a filter changes (MeshLab's post-condition mask).
+inline int post_condition(FilterId id) {
+  switch (id) {
+    case MSP:
+    case SDF:
+      return MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR;
+    case SEGMENT:
+      return MeshModel::MM_FACEQUALITY | MeshModel::MM_FACECOLOR;
+    case SKELETON:
+      return MeshModel::MM_VERTQUALITY;
+    case SIMPLIFY:
+      break;
+  }
+  return MeshModel::MM_ALL;
+}
+
 /// Mesh components a filter writes (enabled before it runs).
 inline int data_mask(FilterId id) {
   switch (id) {
@@ -80,14 +112,14 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
   MeshModel* mm = md.mm();
   if (mm == nullptr) throw std::runtime_error("no current mesh");
   Progress p{cb, info(id).name, -1};
+  flatten(mm->cm);  // refuse an empty mesh or a point cloud before enabling components
+  mm->updateDataMask(data_mask(id));
   Results r;
   switch (id) {
     case MSP: {
       MspOptions o;
       o.slices = par.getInt("Slices");
       o.refine = par.getBool("Refine");
-      flatten(mm->cm);  // refuse a point cloud before touching the masks
-      mm->updateDataMask(data_mask(id));
       r = compute_msp(mm->cm, o, p);
       break;
     }
@@ -95,8 +127,6 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
       SdfOptions o;
       o.rays = par.getInt("Rays");
       o.cone_degrees = par.getFloat("ConeAngle");
-      flatten(mm->cm);
-      mm->updateDataMask(data_mask(id));
       r = compute_sdf(mm->cm, o, p);
       break;
     }
@@ -105,8 +135,6 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
       o.levels = par.getInt("Levels");
       o.level = par.getInt("Level");
       o.max_parts = par.getInt("MaxParts");
-      flatten(mm->cm);
-      mm->updateDataMask(data_mask(id));
       r = compute_segmentation(mm->cm, o, p);
       break;
     }
@@ -114,7 +142,6 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
       SkeletonOptions o;
       o.salience = par.getFloat("Salience");
       o.smoothing = par.getBool("Smoothing");
-      mm->updateDataMask(data_mask(id));
       slicekit::SkeletonResult s = compute_skeleton(mm->cm, o, p, r);
       MeshModel* layer = md.addNewMesh("", "Skeleton of " + mm->label(), false);
       fill_edge_mesh(layer->cm, s);
