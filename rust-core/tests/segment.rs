@@ -117,6 +117,50 @@ fn invariants_hold_on_benchmark_meshes() {
     }
 }
 
+#[test]
+fn too_few_parts_retry_with_a_larger_area_fraction() {
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    // PSB 344 (a bearing): weak MSP steps, 2 parts at the default area fraction.
+    let l = read_mesh(&dir.join("psb/off/344.off")).unwrap();
+    let t = Topology::new(&l.mesh);
+    let msp = slicekit_core::msp::compute(&l.mesh, &t, &Default::default(), None)
+        .unwrap()
+        .values();
+    let off = Params {
+        retry_area_fraction: None,
+        ..Params::default()
+    };
+    let plain = segment::segment(&l.mesh, &t, Some(&msp), &off).unwrap();
+    let retried = segment::segment(&l.mesh, &t, Some(&msp), &Params::default()).unwrap();
+    let at_25 = Params {
+        area_fraction: 0.25,
+        retry_area_fraction: None,
+        ..Params::default()
+    };
+    let direct = segment::segment(&l.mesh, &t, Some(&msp), &at_25).unwrap();
+    let finest = |s: &Segmentation| s.parts(s.levels.len() - 1);
+    println!(
+        "psb 344: {} parts without the retry, {} with it",
+        finest(&plain),
+        finest(&retried)
+    );
+    assert!(finest(&plain) < segment::RETRY_BELOW_PARTS);
+    assert!(finest(&retried) > finest(&plain));
+    assert_eq!(
+        retried, direct,
+        "the retry is the segmentation at the retry fraction"
+    );
+    check_invariants("psb 344 retried", &l.mesh, &t, &retried);
+    // A segmentation with enough parts is left as it is.
+    let l1 = read_mesh(&dir.join("psb/off/1.off")).unwrap();
+    let t1 = Topology::new(&l1.mesh);
+    let a = segment::segment(&l1.mesh, &t1, None, &Params::default()).unwrap();
+    let b = segment::segment(&l1.mesh, &t1, None, &off).unwrap();
+    assert_eq!(a, b);
+}
+
 /// Fraction of the area whose label matches after the best one-to-one
 /// assignment of labels (greedy on overlap area).
 fn matched_fraction(m: &Mesh, a: &[u32], b: &[u32]) -> f64 {
