@@ -74,22 +74,6 @@ typename Iface::FilterClass filter_class(FilterId id) {
   return Iface::Remeshing;
 }
 
-/// What a filter changes (MeshLab's post-condition mask).
-inline int post_condition(FilterId id) {
-  switch (id) {
-    case MSP:
-    case SDF:
-      return MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR;
-    case SEGMENT:
-      return MeshModel::MM_FACEQUALITY | MeshModel::MM_FACECOLOR;
-    case SKELETON:
-      return MeshModel::MM_VERTQUALITY;
-    case SIMPLIFY:
-      break;
-  }
-  return MeshModel::MM_ALL;
-}
-
 /// Mesh components a filter writes (enabled before it runs).
 inline int data_mask(FilterId id) {
   switch (id) {
@@ -105,6 +89,10 @@ inline int data_mask(FilterId id) {
   }
   return MeshModel::MM_NONE;
 }
+
+/// What a filter changes (MeshLab's post-condition mask): the components it
+/// writes, or everything for the simplification, which rebuilds the mesh.
+inline int post_condition(FilterId id) { return id == SIMPLIFY ? int(MeshModel::MM_ALL) : data_mask(id); }
 
 /// Runs filter `id` on the current mesh of `md`. Throws on any error, with
 /// the mesh unchanged.
