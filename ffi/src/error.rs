@@ -115,18 +115,20 @@ pub(crate) fn free_box<T>(p: *mut T) {
 }
 
 /// Copies `src` into the caller's buffer `out[0..out_len]`, which must hold
-/// exactly `src.len()` values.
+/// exactly `len` values (`src` yields that many: flattened arrays need no
+/// intermediate collection).
 pub(crate) fn copy_out<T>(
     out: *mut T,
     out_len: usize,
-    src: impl ExactSizeIterator<Item = T>,
+    len: usize,
+    src: impl IntoIterator<Item = T>,
     what: &str,
 ) -> Result<(), Error> {
     non_null(out, "out")?;
-    if out_len != src.len() {
+    if out_len != len {
         return Err(Error::new(
             SK_ERR_INVALID_ARGUMENT,
-            format!("out_len is {out_len}, expected {} ({what})", src.len()),
+            format!("out_len is {out_len}, expected {len} ({what})"),
         ));
     }
     // SAFETY: non-NULL; the caller provides out_len values.

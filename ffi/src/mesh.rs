@@ -167,6 +167,7 @@ pub unsafe extern "C" fn sk_mesh_face_origin(
         copy_out(
             out,
             out_len,
+            m.mesh.face_origin.len(),
             m.mesh.face_origin.iter().copied(),
             "the mesh's face count",
         )

@@ -458,12 +458,8 @@ pub unsafe extern "C" fn sk_pm_mesh_positions(
         copy_out(
             out,
             out_len,
-            m.ex.mesh
-                .positions
-                .iter()
-                .flat_map(|p| p.to_array())
-                .collect::<Vec<_>>()
-                .into_iter(),
+            3 * m.ex.mesh.positions.len(),
+            m.ex.mesh.positions.iter().flat_map(|p| p.to_array()),
             "3 × vertices",
         )
     })
@@ -481,13 +477,8 @@ pub unsafe extern "C" fn sk_pm_mesh_triangles(
         copy_out(
             out,
             out_len,
-            m.ex.mesh
-                .triangles
-                .iter()
-                .flatten()
-                .copied()
-                .collect::<Vec<_>>()
-                .into_iter(),
+            3 * m.ex.mesh.triangles.len(),
+            m.ex.mesh.triangles.iter().flatten().copied(),
             "3 × faces",
         )
     })
@@ -503,7 +494,13 @@ pub unsafe extern "C" fn sk_pm_mesh_orig_ids(
 ) -> c_int {
     guard(|| {
         let m = pmm_ref(m)?;
-        copy_out(out, out_len, m.ex.orig_id.iter().copied(), "vertices")
+        copy_out(
+            out,
+            out_len,
+            m.ex.orig_id.len(),
+            m.ex.orig_id.iter().copied(),
+            "vertices",
+        )
     })
 }
 
@@ -527,6 +524,7 @@ pub unsafe extern "C" fn sk_pm_mesh_uvs(
         copy_out(
             out,
             out_len,
+            m.ex.attributes.len(),
             m.ex.attributes.iter().copied(),
             "2 × vertices",
         )

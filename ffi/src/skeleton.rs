@@ -163,7 +163,8 @@ pub unsafe extern "C" fn sk_skeleton_edges(
         copy_out(
             out,
             out_len,
-            e.iter().flatten().copied().collect::<Vec<_>>().into_iter(),
+            2 * e.len(),
+            e.iter().flatten().copied(),
             "2 × edges",
         )
     })
@@ -181,6 +182,7 @@ pub unsafe extern "C" fn sk_skeleton_vertex_to_node(
         copy_out(
             out,
             out_len,
+            s.sk.vertex_to_node.len(),
             s.sk.vertex_to_node.iter().copied(),
             "the mesh's vertex count",
         )
