@@ -97,6 +97,18 @@ def _progress(callback):
     return cb
 
 
+def _call(fn, params, progress, *args):
+    """``fn(*args)`` with ``params.progress`` set from the Python ``progress`` callable
+    (``params`` is passed among ``args`` by reference): an exception the callback raised
+    comes first, then the library's own error."""
+    cb = _progress(progress)
+    params.progress = cb
+    rc = fn(*args)
+    if getattr(cb, "errors", None):
+        raise cb.errors[0]
+    f.check(rc)
+
+
 def msp(mesh, slices=8, refine=False, progress=None):
     """Minimum slice perimeter per vertex.
 
@@ -107,8 +119,6 @@ def msp(mesh, slices=8, refine=False, progress=None):
     p = f.sk_msp_params_default()
     p.slices = int(slices)
     p.refine = 1 if refine else 0
-    cb = _progress(progress)
-    p.progress = cb
     n = mesh.n_vertices
     out = {
         "msp": np.empty(n),
@@ -117,7 +127,10 @@ def msp(mesh, slices=8, refine=False, progress=None):
         "centroids": np.empty((n, 3)),
         "open": np.empty(n, dtype=np.uint8),
     }
-    rc = f.sk_msp_full(
+    _call(
+        f.sk_msp_full,
+        p,
+        progress,
         mesh._h,
         ctypes.byref(p),
         n,
@@ -127,9 +140,6 @@ def msp(mesh, slices=8, refine=False, progress=None):
         _dptr(out["centroids"]),
         out["open"].ctypes.data_as(f.c_u8_p),
     )
-    if getattr(cb, "errors", None):
-        raise cb.errors[0]
-    f.check(rc)
     out["open"] = out["open"].astype(bool)
     return out
 
@@ -139,13 +149,8 @@ def sdf(mesh, rays=30, cone_degrees=120.0, progress=None):
     p = f.sk_sdf_params_default()
     p.rays = int(rays)
     p.cone_degrees = float(cone_degrees)
-    cb = _progress(progress)
-    p.progress = cb
     out = np.empty(mesh.n_vertices)
-    rc = f.sk_sdf(mesh._h, ctypes.byref(p), _dptr(out), out.size)
-    if getattr(cb, "errors", None):
-        raise cb.errors[0]
-    f.check(rc)
+    _call(f.sk_sdf, p, progress, mesh._h, ctypes.byref(p), _dptr(out), out.size)
     return out
 
 
@@ -174,13 +179,8 @@ def segment(mesh, levels=3, area_fraction=None, min_part=None, max_parts=None, p
         p.min_part = float(min_part)
     if max_parts is not None:
         p.max_parts = int(max_parts)
-    cb = _progress(progress)
-    p.progress = cb
     h = ctypes.c_void_p()
-    rc = f.sk_segment(mesh._h, ctypes.byref(p), ctypes.byref(h))
-    if getattr(cb, "errors", None):
-        raise cb.errors[0]
-    f.check(rc)
+    _call(f.sk_segment, p, progress, mesh._h, ctypes.byref(p), ctypes.byref(h))
     try:
         out = []
         for level in range(f.sk_segmentation_level_count(h)):
@@ -200,13 +200,8 @@ def skeleton(mesh, salience=None, smoothing=False, progress=None):
     if salience is not None:
         p.salience = float(salience)
     p.smoothing = int(bool(smoothing))
-    cb = _progress(progress)
-    p.progress = cb
     h = ctypes.c_void_p()
-    rc = f.sk_skeleton(mesh._h, ctypes.byref(p), ctypes.byref(h))
-    if getattr(cb, "errors", None):
-        raise cb.errors[0]
-    f.check(rc)
+    _call(f.sk_skeleton, p, progress, mesh._h, ctypes.byref(p), ctypes.byref(h))
     try:
         k, e = f.sk_skeleton_node_count(h), f.sk_skeleton_edge_count(h)
         pos, rad, msp_ = np.empty((k, 3)), np.empty(k), np.empty(k)
@@ -258,14 +253,10 @@ class ProgressiveMesh:
             raise ValueError("metric must be 'qem' or 'attr'")
         p = f.sk_pm_params_default()
         p.metric = 1 if metric == "attr" else 0
-        cb = _progress(progress)
-        p.progress = cb
         h = ctypes.c_void_p()
         uv = None if uvs is None else np.ascontiguousarray(uvs, dtype=np.float64).ravel()
-        rc = f.sk_pm_build(mesh._h, ctypes.byref(p), None if uv is None else _dptr(uv), 0 if uv is None else uv.size, ctypes.byref(h))
-        if getattr(cb, "errors", None):
-            raise cb.errors[0]
-        f.check(rc)
+        uv_ptr, uv_len = (None, 0) if uv is None else (_dptr(uv), uv.size)
+        _call(f.sk_pm_build, p, progress, mesh._h, ctypes.byref(p), uv_ptr, uv_len, ctypes.byref(h))
         self._h = h
 
     def __del__(self):
@@ -298,13 +289,8 @@ class ProgressiveMesh:
             r = np.ascontiguousarray(region, dtype=np.uint32)
             keep.append(r)
             p.region, p.region_len = r.ctypes.data_as(f.c_u32_p), r.size
-        cb = _progress(progress)
-        p.progress = cb
         h = ctypes.c_void_p()
-        rc = f.sk_pm_extract(self._h, ctypes.byref(p), ctypes.byref(h))
-        if getattr(cb, "errors", None):
-            raise cb.errors[0]
-        f.check(rc)
+        _call(f.sk_pm_extract, p, progress, self._h, ctypes.byref(p), ctypes.byref(h))
         return _take_pm_mesh(h, self._attr)
 
     def refine(self, faces, selected, splits=None):
