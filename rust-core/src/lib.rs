@@ -9,6 +9,26 @@
 //! f32 (`Vec3A`) cannot give. Memory is 24 bytes a vertex, small next to the
 //! connectivity.
 
+/// `PartialEq`, `Eq` and `PartialOrd` derived from a type's own `Ord`: the
+/// heap keys of the algorithms order f64 costs by `total_cmp`, which
+/// `#[derive]` cannot express.
+macro_rules! order_from_cmp {
+    ($($t:ty),+ $(,)?) => {$(
+        impl PartialEq for $t {
+            fn eq(&self, o: &Self) -> bool {
+                self.cmp(o) == std::cmp::Ordering::Equal
+            }
+        }
+        impl Eq for $t {}
+        impl PartialOrd for $t {
+            fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+                Some(self.cmp(o))
+            }
+        }
+    )+};
+}
+pub(crate) use order_from_cmp;
+
 pub mod io;
 pub mod mesh;
 pub mod msp;

@@ -77,14 +77,8 @@ pub fn regions(
         })
         .collect();
     // Loop closing: grow every region from its boundary by the largest gradient.
-    #[derive(PartialEq)]
     struct Cand(f64, u32);
-    impl Eq for Cand {}
-    impl PartialOrd for Cand {
-        fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-            Some(self.cmp(o))
-        }
-    }
+    crate::order_from_cmp!(Cand);
     impl Ord for Cand {
         fn cmp(&self, o: &Self) -> std::cmp::Ordering {
             self.0.total_cmp(&o.0).then(o.1.cmp(&self.1))

@@ -60,17 +60,7 @@ struct Entry {
     sb: u32,
 }
 
-impl PartialEq for Entry {
-    fn eq(&self, o: &Self) -> bool {
-        self.cmp(o) == Ordering::Equal
-    }
-}
-impl Eq for Entry {}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
+crate::order_from_cmp!(Entry);
 impl Ord for Entry {
     /// Reversed, so that `BinaryHeap` pops the cheapest first.
     fn cmp(&self, o: &Self) -> Ordering {
@@ -84,17 +74,7 @@ impl Ord for Entry {
 /// A pending entry of the release policy, keyed by release time.
 #[derive(Clone, Copy, Debug)]
 struct Pending(f64, Entry);
-impl PartialEq for Pending {
-    fn eq(&self, o: &Self) -> bool {
-        self.cmp(o) == Ordering::Equal
-    }
-}
-impl Eq for Pending {}
-impl PartialOrd for Pending {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
+crate::order_from_cmp!(Pending);
 impl Ord for Pending {
     fn cmp(&self, o: &Self) -> Ordering {
         o.0.total_cmp(&self.0).then(self.1.cmp(&o.1))

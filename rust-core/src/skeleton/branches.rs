@@ -408,17 +408,7 @@ pub fn reembed(
 /// An f64 with the total order, as a heap key.
 #[derive(Clone, Copy, Debug)]
 struct OrdF(f64);
-impl PartialEq for OrdF {
-    fn eq(&self, o: &Self) -> bool {
-        self.0.total_cmp(&o.0).is_eq()
-    }
-}
-impl Eq for OrdF {}
-impl PartialOrd for OrdF {
-    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(o))
-    }
-}
+crate::order_from_cmp!(OrdF);
 impl Ord for OrdF {
     fn cmp(&self, o: &Self) -> std::cmp::Ordering {
         self.0.total_cmp(&o.0)

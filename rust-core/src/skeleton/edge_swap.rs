@@ -80,17 +80,7 @@ struct Entry {
     edge: u64,
     version: u32,
 }
-impl PartialEq for Entry {
-    fn eq(&self, o: &Self) -> bool {
-        self.cmp(o) == Ordering::Equal
-    }
-}
-impl Eq for Entry {}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
+crate::order_from_cmp!(Entry);
 impl Ord for Entry {
     fn cmp(&self, o: &Self) -> Ordering {
         self.tier
