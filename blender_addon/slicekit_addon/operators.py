@@ -414,11 +414,12 @@ class SLICEKIT_OT_segment(_CoreOperator, bpy.types.Operator):
             ob = context.active_object
             me = ob.data
             npoly = len(me.polygons)
+            # A polygon takes its (last) triangle's label; zero-area triangles the
+            # library dropped keep 0 (face_origin maps its triangles to ours).
+            poly_of = poly[m.face_origin()]
             for k, labels in enumerate(seg["levels"]):
                 per_face = np.zeros(npoly, dtype=np.int32)
-                # A polygon takes its (last) triangle's label; zero-area triangles the
-                # library dropped keep 0 (face_origin maps its triangles to ours).
-                per_face[poly[m.face_origin()]] = labels.astype(np.int32)
+                per_face[poly_of] = labels.astype(np.int32)
                 _set_attr(me, f"segment_level_{k + 1}", "INT", "FACE", per_face)
             _set_attr(me, "segment", "INT", "FACE", per_face)
             n_seg = int(per_face.max()) + 1

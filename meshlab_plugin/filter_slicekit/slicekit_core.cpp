@@ -110,10 +110,14 @@ std::string format(const Results& r) {
   return s.str();
 }
 
-Flat flatten(CMeshO& m) {
+void require_triangles(const CMeshO& m) {
   if (m.vn == 0) throw std::runtime_error("the mesh is empty");
   if (m.fn == 0)
     throw std::runtime_error("the mesh has no faces (a point cloud?); SliceKit needs a triangle mesh");
+}
+
+Flat flatten(CMeshO& m) {
+  require_triangles(m);
   Flat f;
   // Vertices keep their order (results then match the CLI's on the same
   // file); deleted and unreferenced ones are left out: no surface to slice.

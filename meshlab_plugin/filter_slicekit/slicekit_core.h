@@ -54,6 +54,10 @@ struct Flat {
   std::vector<CMeshO::FacePointer> faces;    // flat face -> mesh face
 };
 
+/// Throws a clear error for an empty mesh or a point cloud (the cheap checks
+/// of `flatten`, made before any mesh component is enabled).
+void require_triangles(const CMeshO& m);
+
 /// Flattens `m`; throws a clear error for an empty mesh or a point cloud.
 Flat flatten(CMeshO& m);
 

@@ -100,7 +100,7 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
   MeshModel* mm = md.mm();
   if (mm == nullptr) throw std::runtime_error("no current mesh");
   Progress p{cb, info(id).name, -1};
-  flatten(mm->cm);  // refuse an empty mesh or a point cloud before enabling components
+  require_triangles(mm->cm);  // refuse an empty mesh or a point cloud before enabling components
   mm->updateDataMask(data_mask(id));
   Results r;
   switch (id) {
