@@ -97,18 +97,6 @@ def _progress(callback):
     return cb
 
 
-def _call(fn, params, progress, *args):
-    """``fn(*args)`` with ``params.progress`` set from the Python ``progress`` callable
-    (``params`` is passed among ``args`` by reference): an exception the callback raised
-    comes first, then the library's own error."""
-    cb = _progress(progress)
-    params.progress = cb
-    rc = fn(*args)
-    if getattr(cb, "errors", None):
-        raise cb.errors[0]
-    f.check(rc)
-
-
 def msp(mesh, slices=8, refine=False, progress=None):
     """Minimum slice perimeter per vertex.
 
@@ -119,6 +107,8 @@ def msp(mesh, slices=8, refine=False, progress=None):
     p = f.sk_msp_params_default()
     p.slices = int(slices)
     p.refine = 1 if refine else 0
+    cb = _progress(progress)
+    p.progress = cb
     n = mesh.n_vertices
     out = {
         "msp": np.empty(n),
@@ -127,10 +117,7 @@ def msp(mesh, slices=8, refine=False, progress=None):
         "centroids": np.empty((n, 3)),
         "open": np.empty(n, dtype=np.uint8),
     }
-    _call(
-        f.sk_msp_full,
-        p,
-        progress,
+    rc = f.sk_msp_full(
         mesh._h,
         ctypes.byref(p),
         n,
@@ -140,6 +127,9 @@ def msp(mesh, slices=8, refine=False, progress=None):
         _dptr(out["centroids"]),
         out["open"].ctypes.data_as(f.c_u8_p),
     )
+    if getattr(cb, "errors", None):
+        raise cb.errors[0]
+    f.check(rc)
     out["open"] = out["open"].astype(bool)
     return out
 
@@ -149,8 +139,13 @@ def sdf(mesh, rays=30, cone_degrees=120.0, progress=None):
     p = f.sk_sdf_params_default()
     p.rays = int(rays)
     p.cone_degrees = float(cone_degrees)
+    cb = _progress(progress)
+    p.progress = cb
     out = np.empty(mesh.n_vertices)
-    _call(f.sk_sdf, p, progress, mesh._h, ctypes.byref(p), _dptr(out), out.size)
+    rc = f.sk_sdf(mesh._h, ctypes.byref(p), _dptr(out), out.size)
+    if getattr(cb, "errors", None):
+        raise cb.errors[0]
+    f.check(rc)
     return out
 
 
@@ -179,8 +174,13 @@ def segment(mesh, levels=3, area_fraction=None, min_part=None, max_parts=None, p
         p.min_part = float(min_part)
     if max_parts is not None:
         p.max_parts = int(max_parts)
+    cb = _progress(progress)
+    p.progress = cb
     h = ctypes.c_void_p()
-    _call(f.sk_segment, p, progress, mesh._h, ctypes.byref(p), ctypes.byref(h))
+    rc = f.sk_segment(mesh._h, ctypes.byref(p), ctypes.byref(h))
+    if getattr(cb, "errors", None):
+        raise cb.errors[0]
+    f.check(rc)
     try:
         out = []
         for level in range(f.sk_segmentation_level_count(h)):
@@ -200,8 +200,13 @@ def skeleton(mesh, salience=None, smoothing=False, progress=None):
     if salience is not None:
         p.salience = float(salience)
     p.smoothing = int(bool(smoothing))
+    cb = _progress(progress)
+    p.progress = cb
     h = ctypes.c_void_p()
-    _call(f.sk_skeleton, p, progress, mesh._h, ctypes.byref(p), ctypes.byref(h))
+    rc = f.sk_skeleton(mesh._h, ctypes.byref(p), ctypes.byref(h))
+    if getattr(cb, "errors", None):
+        raise cb.errors[0]
+    f.check(rc)
     try:
         k, e = f.sk_skeleton_node_count(h), f.sk_skeleton_edge_count(h)
         pos, rad, msp_ = np.empty((k, 3)), np.empty(k), np.empty(k)
@@ -253,10 +258,14 @@ class ProgressiveMesh:
             raise ValueError("metric must be 'qem' or 'attr'")
         p = f.sk_pm_params_default()
         p.metric = 1 if metric == "attr" else 0
+        cb = _progress(progress)
+        p.progress = cb
         h = ctypes.c_void_p()
         uv = None if uvs is None else np.ascontiguousarray(uvs, dtype=np.float64).ravel()
-        uv_ptr, uv_len = (None, 0) if uv is None else (_dptr(uv), uv.size)
-        _call(f.sk_pm_build, p, progress, mesh._h, ctypes.byref(p), uv_ptr, uv_len, ctypes.byref(h))
+        rc = f.sk_pm_build(mesh._h, ctypes.byref(p), None if uv is None else _dptr(uv), 0 if uv is None else uv.size, ctypes.byref(h))
+        if getattr(cb, "errors", None):
+            raise cb.errors[0]
+        f.check(rc)
         self._h = h
 
     def __del__(self):
@@ -289,8 +298,13 @@ class ProgressiveMesh:
             r = np.ascontiguousarray(region, dtype=np.uint32)
             keep.append(r)
             p.region, p.region_len = r.ctypes.data_as(f.c_u32_p), r.size
+        cb = _progress(progress)
+        p.progress = cb
         h = ctypes.c_void_p()
-        _call(f.sk_pm_extract, p, progress, self._h, ctypes.byref(p), ctypes.byref(h))
+        rc = f.sk_pm_extract(self._h, ctypes.byref(p), ctypes.byref(h))
+        if getattr(cb, "errors", None):
+            raise cb.errors[0]
+        f.check(rc)
         return _take_pm_mesh(h, self._attr)
 
     def refine(self, faces, selected, splits=None):
