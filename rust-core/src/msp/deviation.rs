@@ -57,7 +57,10 @@ pub struct SliceMeasure<'a> {
     pub dev_integral: f64,
     pub n_avg: Vec3,
     /// The last sample's derived values, reused by the next segment.
-    last: Option<(Sample, SampleValues)>,
+    /// (edge `a`, edge `b`, bits of `t`) of that sample; `a = b = u32::MAX`
+    /// before the first one.
+    last_key: (u32, u32, u64),
+    last: SampleValues,
 }
 
 #[derive(Clone, Copy)]
@@ -80,7 +83,12 @@ impl<'a> SliceMeasure<'a> {
             lcen: Vec3::ZERO,
             dev_integral: 0.0,
             n_avg: Vec3::ZERO,
-            last: None,
+            last_key: (u32::MAX, u32::MAX, 0),
+            last: SampleValues {
+                n: Vec3::ZERO,
+                f: 0.0,
+                w: 0.0,
+            },
         }
     }
 
@@ -129,26 +137,42 @@ impl<'a> SliceMeasure<'a> {
 }
 
 impl SliceMeasure<'_> {
-    #[inline]
+    #[inline(always)]
     fn values(&self, s: &Sample) -> SampleValues {
-        if let Some((ls, lv)) = &self.last {
-            if ls == s {
-                return *lv;
-            }
+        // A sample is fixed by its edge and parameter.
+        if self.last_key == (s.a, s.b, s.t.to_bits()) {
+            return self.last;
+        }
+        if self.pass.dev.is_none() {
+            // Pass 2 needs only acos|m·n_q|: skip normalising n_q itself.
+            let na = align(self.pass.normals[s.a as usize], self.m);
+            let v = if s.a == s.b {
+                na
+            } else {
+                let nb = align(self.pass.normals[s.b as usize], self.m);
+                na + (nb - na) * s.t
+            };
+            let len = v.length();
+            let cos = if len > 0.0 && len.is_finite() {
+                self.m.dot(v).abs() / len
+            } else {
+                self.m.dot(na).abs()
+            };
+            return SampleValues {
+                n: Vec3::ZERO,
+                f: acos01(cos),
+                w: 0.0,
+            };
         }
         let n = self.normal_at(s);
         let f = acos01(self.m.dot(n).abs());
-        let w = if self.pass.dev.is_some() {
-            self.dev_weight(s)
-        } else {
-            0.0
-        };
+        let w = self.dev_weight(s);
         SampleValues { n, f, w }
     }
 }
 
 impl SliceSink for SliceMeasure<'_> {
-    #[inline]
+    #[inline(always)]
     fn segment(&mut self, s0: &Sample, s1: &Sample, len: f64, sign: f64) {
         let a = s0.y.cross(s1.y).dot(self.m) * sign;
         self.loop_area2 += a;
@@ -157,7 +181,8 @@ impl SliceSink for SliceMeasure<'_> {
         self.length += len;
         let v0 = self.values(s0);
         let v1 = self.values(s1);
-        self.last = Some((*s1, v1));
+        self.last_key = (s1.a, s1.b, s1.t.to_bits());
+        self.last = v1;
         self.dev_integral += 0.5 * (v0.f + v1.f) * len;
         if self.pass.dev.is_some() {
             self.n_avg += (v0.n * v0.w + v1.n * v1.w) * (0.5 * len);

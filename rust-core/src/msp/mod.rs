@@ -205,7 +205,8 @@ fn best_plane(
             }
             let Some(w) = &mut walkers[i] else { continue };
             stepped = true;
-            match w.step(surf, bound, max_steps, &mut NullSink) {
+            // Walk this plane up to the limit in one go.
+            match w.run_to(surf, bound, limit, max_steps, &mut NullSink) {
                 slice::Step::Continue(b) => lb[i] = b,
                 slice::Step::Done(o) => {
                     if o.perimeter < bound || (o.perimeter == bound && i < best_i) {
@@ -416,6 +417,81 @@ mod tests {
                 let b = best_plane_sequential(&surf, (t1, t2), p, k, 100_000);
                 assert_eq!(a, b, "vertex {p}, k = {k}");
             }
+        }
+    }
+
+    /// `walk_slice` with [`slice::Walker::step`] only: no plain-step fast path.
+    fn walk_stepwise<S: slice::SliceSink>(
+        surf: &SliceSurface,
+        p: u32,
+        n: Vec3,
+        bound: f64,
+        sink: &mut S,
+    ) -> Option<slice::SliceOutcome> {
+        let mut w = slice::Walker::start(surf, p, n)?;
+        loop {
+            match w.step(surf, bound, 1_000_000, sink) {
+                slice::Step::Continue(_) => {}
+                slice::Step::Done(o) => return Some(o),
+                slice::Step::Failed => return None,
+            }
+        }
+    }
+
+    #[test]
+    fn plain_step_fast_path_changes_no_bit() {
+        // A bumpy torus, closed and with a band of faces removed (open slices).
+        let mut m = shapes::torus(3.0, 1.0, 30, 16);
+        for (i, p) in m.positions.iter_mut().enumerate() {
+            *p *= 1.0 + 0.05 * ((i as f64 * 1.3).sin());
+        }
+        let kept: Vec<[u32; 3]> = m
+            .triangles
+            .iter()
+            .enumerate()
+            .filter(|(f, _)| f % 97 > 4)
+            .map(|(_, t)| *t)
+            .collect();
+        let (open, _) = Mesh::from_triangles(m.positions.clone(), &kept).unwrap();
+        for mesh in [&m, &open] {
+            let topo = Topology::new(mesh);
+            let surf = SliceSurface::new(mesh, &topo);
+            let normals = geometry::vertex_normals_area(mesh, &topo);
+            let mut n_open = 0;
+            for w in 0..mesh.n_vertices() {
+                let v = surf.input_vertex(w as u32) as usize;
+                let Some((_, t1, t2)) = frame::tangent_frame(mesh, &topo, normals[v], v) else {
+                    continue;
+                };
+                for i in 0..4 {
+                    let n = frame::plane_normal(t1, t2, i, 4);
+                    for bound in [f64::INFINITY, 4.0] {
+                        let (mut a, mut b) =
+                            (PolylineSink::new(Vec3::ZERO), PolylineSink::new(Vec3::ZERO));
+                        let oa = walk_slice(&surf, w as u32, n, bound, 1_000_000, &mut a);
+                        let ob = walk_stepwise(&surf, w as u32, n, bound, &mut b);
+                        assert_eq!(oa, ob, "vertex {w}, plane {i}, bound {bound}");
+                        assert_eq!(a.loops, b.loops);
+                        n_open += usize::from(oa.is_some_and(|o| o.open));
+                        let pass = || PassOne {
+                            normals: &normals,
+                            dev: None,
+                            epsilon: 0.01,
+                        };
+                        let (mut ma, mut mb) =
+                            (SliceMeasure::new(n, pass()), SliceMeasure::new(n, pass()));
+                        walk_slice(&surf, w as u32, n, bound, 1_000_000, &mut ma);
+                        walk_stepwise(&surf, w as u32, n, bound, &mut mb);
+                        assert_eq!(ma.deviation().to_bits(), mb.deviation().to_bits());
+                        assert_eq!(ma.centroid(1e-12), mb.centroid(1e-12));
+                    }
+                }
+            }
+            assert_eq!(
+                n_open > 0,
+                !std::ptr::eq(mesh, &m),
+                "open slices only on the open mesh"
+            );
         }
     }
 

@@ -19,6 +19,10 @@
 use super::surface::{FaceRec, SliceSurface};
 use crate::mesh::{Vec3, NONE};
 
+/// `NEXT[i] = (i + 1) % 3`, `PREV[i] = (i + 2) % 3`: corners of a triangle.
+const NEXT: [usize; 3] = [1, 2, 0];
+const PREV: [usize; 3] = [2, 0, 1];
+
 /// A point of a slice, relative to `p` (`y = x − p`), with where it lies: on
 /// edge `(a, b)` at `x = (1 − t)·a + t·b` (`a` the negative end). `p` itself
 /// has `a = b = p`, `t = 0`.
@@ -261,6 +265,92 @@ impl Walker {
         }
     }
 
+    /// Steps until the lower bound exceeds `limit` or the walk ends. Plain
+    /// steps through interior faces run on local copies of the walk state
+    /// (kept in registers); anything else — a branch to begin, the boundary,
+    /// the return to `p`, the cut — is left to [`Walker::step`], which redoes
+    /// that step's arithmetic in the same order (same bits).
+    #[inline]
+    pub fn run_to<S: SliceSink>(
+        &mut self,
+        surf: &SliceSurface,
+        bound: f64,
+        limit: f64,
+        max_steps: usize,
+        sink: &mut S,
+    ) -> Step {
+        loop {
+            if self.in_branch {
+                if let Some(lb) = self.plain_steps(surf, bound, limit, max_steps, sink) {
+                    return Step::Continue(lb);
+                }
+            }
+            match self.step(surf, bound, max_steps, sink) {
+                Step::Continue(b) if b <= limit => {}
+                r => return r,
+            }
+        }
+    }
+
+    /// The plain steps of [`Walker::run_to`]: `Some(lb)` after the step whose
+    /// lower bound passed `limit`, `None` before a step that is not plain.
+    #[inline(always)]
+    fn plain_steps<S: SliceSink>(
+        &mut self,
+        surf: &SliceSurface,
+        bound: f64,
+        limit: f64,
+        max_steps: usize,
+        sink: &mut S,
+    ) -> Option<f64> {
+        let (p, pp, n) = (self.p, self.pp, self.n);
+        let (before, anchor, sign) = (self.before, self.anchor, self.sign);
+        let mut next = self.rec.adj[self.s];
+        let mut s = self.s;
+        let (mut u, mut w, mut du, mut dw) = (self.u, self.w, self.du, self.dw);
+        let (mut prev, mut len, mut steps) = (self.prev, self.len, self.steps);
+        let mut moved = None;
+        let out = loop {
+            let x = crossing(surf, pp, u, du, w, dw);
+            let seg = (x.y - prev.y).length();
+            let len1 = len + seg;
+            let lb = before + len1 + (x.y - anchor).length();
+            if lb > bound || steps + 1 > max_steps || next == NONE {
+                break None;
+            }
+            let t = (next & 3) as usize;
+            let r = &surf.faces[(next >> 2) as usize];
+            let c = r.v[PREV[t]];
+            if c == p {
+                break None;
+            }
+            sink.segment(&prev, &x, seg, sign);
+            len = len1;
+            steps += 1;
+            let (d0, d1) = if r.v[t] == u { (du, dw) } else { (dw, du) };
+            let dc = (surf.pos[c as usize] - pp).dot(n);
+            if (dc < 0.0) == (d0 < 0.0) {
+                s = NEXT[t];
+                (u, du, w, dw) = (r.v[s], d1, c, dc);
+            } else {
+                s = PREV[t];
+                (u, du, w, dw) = (c, dc, r.v[t], d0);
+            }
+            next = r.adj[s];
+            moved = Some(r);
+            prev = x;
+            if lb > limit {
+                break Some(lb);
+            }
+        };
+        if let Some(r) = moved {
+            (self.rec, self.s) = (*r, s);
+            (self.u, self.w, self.du, self.dw) = (u, w, du, dw);
+            (self.prev, self.len, self.steps) = (prev, len, steps);
+        }
+        out
+    }
+
     /// Walks one face further. `bound`: give up once the slice is certainly
     /// longer; `max_steps`: give up after this many face steps in all.
     #[inline]
@@ -351,7 +441,7 @@ pub fn walk_slice<S: SliceSink>(
 ) -> Option<SliceOutcome> {
     let mut w = Walker::start(surf, p, n)?;
     loop {
-        match w.step(surf, bound, max_steps, sink) {
+        match w.run_to(surf, bound, f64::INFINITY, max_steps, sink) {
             Step::Continue(_) => {}
             Step::Done(o) => return Some(o),
             Step::Failed => return None,
