@@ -20,7 +20,7 @@ pub mod surface;
 use crate::mesh::{geometry, Mesh, MeshError, Topology, Vec3};
 use deviation::{PassOne, SliceMeasure};
 use rayon::prelude::*;
-use slice::{walk_slice, NullSink, PolylineSink};
+use slice::{walk_slice, NullSink, PolylineSink, Recorder};
 pub use surface::SliceSurface;
 
 /// Parameters of [`compute`], with the thesis's defaults.
@@ -310,8 +310,9 @@ fn run(
         .map(|b| b.map_or(Vec3::ZERO, |b| b.2))
         .collect();
 
-    // Pass 2: walk each winner again for its centroid and c_dev (Eq. 3.2).
-    let walked = batched(nv, progress, s1, s2, |w| {
+    // Pass 2: walk each winner again for its centroid and c_dev (Eq. 3.2):
+    // record the walk, then measure the recorded segments.
+    let walked = batched_with(nv, progress, s1, s2, Recorder::default, |rec, w| {
         let pos = surf.pos[w];
         let Some((per, open, n)) = first[w] else {
             return VertexMsp {
@@ -330,7 +331,9 @@ fn run(
                 epsilon: params.epsilon,
             },
         );
-        walk_slice(surf, w as u32, n, f64::INFINITY, max_steps, &mut meas);
+        rec.clear();
+        walk_slice(surf, w as u32, n, f64::INFINITY, max_steps, rec);
+        rec.replay(&mut meas);
         VertexMsp {
             msp: per,
             dev: meas.deviation(),
@@ -350,11 +353,12 @@ fn run(
             tiny_area2,
             max_steps,
         };
-        batched(nv, progress, s1 + s2, 1.0 - s1 - s2, |w| {
+        let span = 1.0 - s1 - s2;
+        batched_with(nv, progress, s1 + s2, span, Recorder::default, |rec, w| {
             if first[w].is_none() {
                 walked[w]
             } else {
-                ctx.refine(w as u32, &walked[w], params)
+                ctx.refine(w as u32, &walked[w], params, rec)
             }
         })?
     } else {

@@ -4,7 +4,7 @@
 //! through `p` but need not contain the surface normal.
 
 use super::deviation::{align, PassOne, SliceMeasure};
-use super::slice::walk_slice;
+use super::slice::{walk_slice, Recorder};
 use super::surface::SliceSurface;
 use super::{Params, VertexMsp};
 use crate::mesh::Vec3;
@@ -39,16 +39,27 @@ struct Eval<'a> {
 }
 
 impl<'a> RefineCtx<'a> {
-    fn eval(&self, p: u32, m: Vec3, best_objective: f64, eps: f64) -> Option<Eval<'a>> {
+    /// The objective of the slice with normal `m`, `None` when its walk is
+    /// cut short. The walk is recorded and measured only when it completes.
+    fn eval(
+        &self,
+        p: u32,
+        m: Vec3,
+        best_objective: f64,
+        eps: f64,
+        rec: &mut Recorder,
+    ) -> Option<Eval<'a>> {
+        // O ≥ perimeter/(2π r_M): the walk can stop once that exceeds the best O.
+        let bound = best_objective * TAU * self.r_m;
+        rec.clear();
+        let out = walk_slice(self.surf, p, m, bound, self.max_steps, rec)?;
         let pass = PassOne {
             normals: self.normals,
             dev: Some(self.dev),
             epsilon: eps,
         };
         let mut meas = SliceMeasure::new(m, pass);
-        // O ≥ perimeter/(2π r_M): the walk can stop once that exceeds the best O.
-        let bound = best_objective * TAU * self.r_m;
-        let out = walk_slice(self.surf, p, m, bound, self.max_steps, &mut meas)?;
+        rec.replay(&mut meas);
         let objective = out.perimeter / (TAU * self.r_m) + meas.deviation() / FRAC_PI_2;
         Some(Eval {
             m,
@@ -59,10 +70,17 @@ impl<'a> RefineCtx<'a> {
         })
     }
 
-    /// Refines vertex `p` from its first-pass result `start`.
-    pub fn refine(&self, p: u32, start: &VertexMsp, params: &Params) -> VertexMsp {
+    /// Refines vertex `p` from its first-pass result `start`; `rec` is a
+    /// reusable buffer.
+    pub fn refine(
+        &self,
+        p: u32,
+        start: &VertexMsp,
+        params: &Params,
+        rec: &mut Recorder,
+    ) -> VertexMsp {
         let eps = params.epsilon;
-        let Some(mut cur) = self.eval(p, start.normal, f64::INFINITY, eps) else {
+        let Some(mut cur) = self.eval(p, start.normal, f64::INFINITY, eps, rec) else {
             return *start;
         };
         let tol = params.refine_tol_deg.to_radians();
@@ -77,7 +95,7 @@ impl<'a> RefineCtx<'a> {
             for j in 1..=params.refine_samples {
                 let m = slerp(cur.m, n_avg, j as f64 / params.refine_samples as f64);
                 let bar = best.as_ref().map_or(cur.objective, |b| b.objective);
-                if let Some(e) = self.eval(p, m, bar, eps) {
+                if let Some(e) = self.eval(p, m, bar, eps, rec) {
                     if e.objective < bar {
                         best = Some(e);
                     }

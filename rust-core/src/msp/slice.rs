@@ -81,6 +81,49 @@ impl SliceSink for PolylineSink {
     }
 }
 
+/// Records the segments of a walk, to be replayed into another sink after
+/// the walk: the walk's unpredictable branches then no longer interleave
+/// with (and flush) that sink's arithmetic. The replay makes the same calls
+/// in the same order, so the other sink's results are the same bits.
+#[derive(Default)]
+pub struct Recorder {
+    segments: Vec<(Sample, Sample, f64, f64)>,
+    /// `segments.len()` at each `end_loop`.
+    ends: Vec<usize>,
+}
+
+impl Recorder {
+    pub fn clear(&mut self) {
+        self.segments.clear();
+        self.ends.clear();
+    }
+
+    /// Makes the recorded calls on `sink`.
+    pub fn replay<S: SliceSink>(&self, sink: &mut S) {
+        let mut from = 0;
+        for &end in &self.ends {
+            for (s0, s1, len, sign) in &self.segments[from..end] {
+                sink.segment(s0, s1, *len, *sign);
+            }
+            sink.end_loop();
+            from = end;
+        }
+        for (s0, s1, len, sign) in &self.segments[from..] {
+            sink.segment(s0, s1, *len, *sign);
+        }
+    }
+}
+
+impl SliceSink for Recorder {
+    #[inline(always)]
+    fn segment(&mut self, s0: &Sample, s1: &Sample, len: f64, sign: f64) {
+        self.segments.push((*s0, *s1, len, sign));
+    }
+    fn end_loop(&mut self) {
+        self.ends.push(self.segments.len());
+    }
+}
+
 /// Perimeter and kind of a walked slice.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SliceOutcome {
