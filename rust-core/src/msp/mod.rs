@@ -295,7 +295,11 @@ fn run(
     } else {
         (0.75, 0.25)
     };
-    let gate = 4.0 * geometry::mean_edge_length(mesh, topo);
+    // Planes within this much of the smallest lower bound walk (in bursts).
+    // Cachegrind on the 29 k armadillo: 16 mean edge lengths take 3.7 % fewer
+    // instructions and 12 % fewer mispredicted branches than 4 (8: -3.0 %,
+    // 32: -2.2 %); the extra steps past the winner stay small.
+    let gate = 16.0 * geometry::mean_edge_length(mesh, topo);
     // Everything below runs in walk order (index w = walk id of a vertex).
     let input = |w: usize| surf.input_vertex(w as u32) as usize;
 

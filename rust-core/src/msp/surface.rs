@@ -11,6 +11,7 @@
 //! same order as on the input numbering (a test checks the bits).
 
 use crate::mesh::{geometry, Mesh, Topology, Vec3, NONE};
+use rayon::prelude::*;
 
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct FaceRec {
@@ -65,14 +66,15 @@ impl SliceSurface {
     /// Builds the structure, renumbered in Morton order.
     pub fn new(mesh: &Mesh, topo: &Topology) -> Self {
         let (lo, hi) = geometry::bounds(&mesh.positions);
-        let vert_old = morton_order(mesh.positions.iter().copied(), lo, hi);
-        let face_old = morton_order(
-            (0..mesh.n_faces()).map(|f| {
-                let [a, b, c] = mesh.corners(f);
-                (a + b + c) / 3.0
-            }),
-            lo,
-            hi,
+        let (vert_old, face_old) = rayon::join(
+            || morton_order(mesh.positions.iter().copied(), lo, hi),
+            || {
+                let centroids = (0..mesh.n_faces()).map(|f| {
+                    let [a, b, c] = mesh.corners(f);
+                    (a + b + c) / 3.0
+                });
+                morton_order(centroids, lo, hi)
+            },
         );
         Self::with_order(mesh, topo, vert_old, face_old)
     }
@@ -99,7 +101,7 @@ impl SliceSurface {
             .map(|&o| mesh.positions[o as usize])
             .collect();
         let faces = face_old
-            .iter()
+            .par_iter()
             .map(|&fo| {
                 let f = fo as usize;
                 let t = mesh.triangles[f];
