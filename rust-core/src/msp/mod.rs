@@ -169,14 +169,14 @@ pub(crate) fn batched_with<T: Send, S>(
 /// The shortest slice at `p` over the `k` planes of its frame: (perimeter,
 /// open, plane normal). Ties go to the lowest plane index.
 ///
-/// The planes are walked together in rounds of one face step each, but only
-/// the planes whose lower bound (length so far plus the straight way back to
-/// `p`) lies within `gate` of the smallest one take part in a round. So the
-/// walks advance nearly in order of their lower bound (a losing plane stops
-/// at about half the winner's length, not at the winner's step count), while
-/// the independent walks of one round overlap their memory latency. Once a
-/// slice has closed, a plane stops as soon as its bound exceeds it. The
-/// result equals walking the planes one after another (see the test below).
+/// Only the planes whose lower bound (length so far plus the straight way
+/// back to `p`) lies within `gate` of the smallest one walk, each in one
+/// burst up to that limit ([`slice::Walker::run_to`], its state in
+/// registers), then the limit moves on. So the walks advance nearly in order
+/// of their lower bound: a losing plane stops at about half the winner's
+/// length, not at the winner's step count. Once a slice has closed, a plane
+/// stops as soon as its bound exceeds it. The result equals walking the
+/// planes one after another (see the test below).
 fn best_plane(
     surf: &SliceSurface,
     (t1, t2): (Vec3, Vec3),

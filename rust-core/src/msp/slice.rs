@@ -145,9 +145,10 @@ pub enum Step {
     Failed,
 }
 
-/// A resumable slice walk, one face step per [`Walker::step`], so that
-/// several planes can be walked in lock-step (and each cut short as soon as
-/// another has closed shorter).
+/// A resumable slice walk — one face step per [`Walker::step`], or a burst
+/// up to a lower-bound limit per [`Walker::run_to`] — so that several planes
+/// can be walked in turns (and each cut short as soon as another has closed
+/// shorter).
 #[derive(Clone, Copy, Debug)]
 pub struct Walker {
     p: u32,
