@@ -110,6 +110,11 @@ pub struct Degenerator<'a> {
     e_mean: f64,
     versions: rustc_hash::FxHashMap<u64, u32>,
     heap: BinaryHeap<Entry>,
+    /// Heap size after the last purge of superseded entries.
+    purged_len: usize,
+    /// Reused buffers: neighbours in `protrusion`, edge keys in `dirty`.
+    scratch: Vec<u32>,
+    scratch_keys: Vec<u64>,
     /// c_s and c_p per vertex (Eq. 5.1–5.2), refreshed for the vertices a move touches.
     shape: Vec<(f64, f64)>,
     pub stats: Stats,
@@ -161,6 +166,9 @@ impl<'a> Degenerator<'a> {
             e_max,
             versions: Default::default(),
             heap: BinaryHeap::new(),
+            purged_len: 0,
+            scratch: Vec::new(),
+            scratch_keys: Vec::new(),
             stats: Stats::default(),
         };
         for v in 0..d.c.n_vertices() as u32 {
@@ -170,7 +178,9 @@ impl<'a> Degenerator<'a> {
     }
 
     fn refresh(&mut self, v: u32) {
-        self.shape[v as usize] = (self.sparseness(v), self.protrusion(v));
+        let mut nb = std::mem::take(&mut self.scratch);
+        self.shape[v as usize] = (self.sparseness(v), self.protrusion(v, &mut nb));
+        self.scratch = nb;
     }
 
     /// The swap's apexes c, d, if ab is a swap candidate at all.
@@ -190,6 +200,11 @@ impl<'a> Degenerator<'a> {
 
     pub fn classify(&self, a: u32, b: u32) -> Option<Move> {
         let (c, d, _, _) = self.apexes(a, b)?;
+        self.classify_at(a, b, c, d)
+    }
+
+    /// [`Degenerator::classify`] with the apexes `c`, `d` of ab known.
+    fn classify_at(&self, a: u32, b: u32, c: u32, d: u32) -> Option<Move> {
         if !self.c.has_edge(c, d) {
             return Some(Move::Flip);
         }
@@ -227,13 +242,11 @@ impl<'a> Degenerator<'a> {
         s / ts.len() as f64
     }
 
-    fn protrusion(&self, v: u32) -> f64 {
+    /// `nb`: a reusable buffer.
+    fn protrusion(&self, v: u32, nb: &mut Vec<u32>) -> f64 {
         let ts = self.c.vertex_tris(v);
-        let mut nb: Vec<u32> = ts
-            .iter()
-            .flat_map(|&t| self.c.tri(t))
-            .filter(|&w| w != v)
-            .collect();
+        nb.clear();
+        nb.extend(ts.iter().flat_map(|&t| self.c.tri(t)).filter(|&w| w != v));
         nb.sort_unstable();
         nb.dedup();
         if nb.is_empty() {
@@ -262,7 +275,9 @@ impl<'a> Degenerator<'a> {
         let Some((c, d, _, _)) = self.apexes(a, b) else {
             return;
         };
-        let Some(m) = self.classify(a, b) else { return };
+        let Some(m) = self.classify_at(a, b, c, d) else {
+            return;
+        };
         let tier = if matches!(m, Move::Flip) { 0 } else { 1 };
         let cost = self.cost(a, b, c, d);
         let v = self.versions.entry(k).or_insert(0);
@@ -273,6 +288,16 @@ impl<'a> Degenerator<'a> {
             edge: k,
             version: *v,
         });
+        // Lazy deletion leaves superseded entries behind (about 20 per step):
+        // drop them whenever the heap has doubled, so it stays a few times
+        // the number of candidates (cache-resident) instead of growing with
+        // every push. Valid entries pop in the same order either way.
+        if self.heap.len() > 2 * self.purged_len + 65_536 {
+            let versions = &self.versions;
+            self.heap
+                .retain(|e| versions.get(&e.edge) == Some(&e.version));
+            self.purged_len = self.heap.len();
+        }
     }
 
     /// Re-examines every edge of every triangle at the given vertices.
@@ -284,7 +309,8 @@ impl<'a> Degenerator<'a> {
         // every edge of a triangle holding two of them (their triangle sets
         // changed). The rim edges of the fans keep their classification
         // except in rare cases, which the rescan finds when the heap runs dry.
-        let mut edges = Vec::new();
+        let mut edges = std::mem::take(&mut self.scratch_keys);
+        edges.clear();
         for &v in vs {
             for &t in self.c.vertex_tris(v) {
                 let tr = self.c.tri(t);
@@ -299,16 +325,18 @@ impl<'a> Degenerator<'a> {
         }
         edges.sort_unstable();
         edges.dedup();
-        for k in edges {
+        for &k in &edges {
             let (a, b) = unkey(k);
             self.push(a, b);
         }
+        self.scratch_keys = edges;
     }
 
     fn push_all(&mut self) {
         self.stats.rescans += 1;
         // Every legal candidate is pushed again: the old entries are redundant.
         self.heap.clear();
+        self.purged_len = 0;
         for (a, b) in self.c.edges() {
             self.push(a, b);
         }
