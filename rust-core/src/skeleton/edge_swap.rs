@@ -292,7 +292,7 @@ impl<'a> Degenerator<'a> {
         // drop them whenever the heap has doubled, so it stays a few times
         // the number of candidates (cache-resident) instead of growing with
         // every push. Valid entries pop in the same order either way.
-        if self.heap.len() > 2 * self.purged_len + 65_536 {
+        if self.heap.len() > 2 * self.purged_len + 16_384 {
             let versions = &self.versions;
             self.heap
                 .retain(|e| versions.get(&e.edge) == Some(&e.version));

@@ -269,18 +269,15 @@ pub fn skeletonize(
     {
         use rayon::prelude::*;
         let kept: Vec<u32> = (0..nv as u32).filter(|&v| g.alive[v as usize]).collect();
+        let kept_pos: Vec<Vec3> = kept.iter().map(|&v| final_pos[v as usize]).collect();
+        let grid = crate::mesh::point_grid::PointGrid::new(&kept_pos, &final_pos);
         let nearest: Vec<Option<u32>> = (0..nv)
             .into_par_iter()
             .map(|v| {
-                if g.alive[v] || kept.is_empty() {
+                if g.alive[v] {
                     return None;
                 }
-                let p = final_pos[v];
-                kept.iter().copied().min_by(|&a, &b| {
-                    final_pos[a as usize]
-                        .distance_squared(p)
-                        .total_cmp(&final_pos[b as usize].distance_squared(p))
-                })
+                grid.nearest(final_pos[v]).map(|i| kept[i as usize])
             })
             .collect();
         for (v, n) in nearest.into_iter().enumerate() {
