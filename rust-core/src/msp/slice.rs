@@ -371,15 +371,8 @@ impl Walker {
             sink.segment(&prev, &x, seg, sign);
             len = len1;
             steps += 1;
-            let (d0, d1) = if r.v[t] == u { (du, dw) } else { (dw, du) };
             let dc = (surf.pos[c as usize] - pp).dot(n);
-            if (dc < 0.0) == (d0 < 0.0) {
-                s = NEXT[t];
-                (u, du, w, dw) = (r.v[s], d1, c, dc);
-            } else {
-                s = PREV[t];
-                (u, du, w, dw) = (c, dc, r.v[t], d0);
-            }
+            (s, u, du, w, dw) = exit_edge(r, t, c, dc, (u, du, dw));
             next = r.adj[s];
             moved = Some(r);
             prev = x;
@@ -434,12 +427,7 @@ impl Walker {
         let f = next >> 2;
         let t = (next & 3) as usize;
         self.rec = surf.faces[f as usize];
-        let (d0, d1) = if self.rec.v[t] == self.u {
-            (self.du, self.dw)
-        } else {
-            (self.dw, self.du)
-        };
-        let c = self.rec.v[(t + 2) % 3];
+        let c = self.rec.v[PREV[t]];
         if c == self.p {
             let seg = x.y.length();
             self.len += seg;
@@ -452,23 +440,30 @@ impl Walker {
             return self.after_branch(surf, bound, sink);
         }
         let dc = (surf.pos[c as usize] - self.pp).dot(self.n);
-        if (dc < 0.0) == (d0 < 0.0) {
-            // c on v[t]'s side: leave through side t+1 (v[t+1] → c).
-            self.s = (t + 1) % 3;
-            self.u = self.rec.v[self.s];
-            self.du = d1;
-            self.w = c;
-            self.dw = dc;
-        } else {
-            // leave through side t+2 (c → v[t]).
-            self.s = (t + 2) % 3;
-            self.u = c;
-            self.du = dc;
-            self.w = self.rec.v[t];
-            self.dw = d0;
-        }
+        (self.s, self.u, self.du, self.w, self.dw) =
+            exit_edge(&self.rec, t, c, dc, (self.u, self.du, self.dw));
         self.prev = x;
         Step::Continue(lb)
+    }
+}
+
+/// The edge a walk leaves face `r` through, having entered it through its
+/// side `t` from the edge `(u, w)` (signed distances `du`, `dw`), when the
+/// third corner `c` has signed distance `dc`: c on `v[t]`'s side → side t+1
+/// (`v[t+1]` → c), else side t+2 (c → `v[t]`). Returns (side, u, du, w, dw).
+#[inline(always)]
+fn exit_edge(
+    r: &FaceRec,
+    t: usize,
+    c: u32,
+    dc: f64,
+    (u, du, dw): (u32, f64, f64),
+) -> (usize, u32, f64, u32, f64) {
+    let (d0, d1) = if r.v[t] == u { (du, dw) } else { (dw, du) };
+    if (dc < 0.0) == (d0 < 0.0) {
+        (NEXT[t], r.v[NEXT[t]], d1, c, dc)
+    } else {
+        (PREV[t], c, dc, r.v[t], d0)
     }
 }
 
