@@ -183,7 +183,8 @@ impl<'a> Degenerator<'a> {
         self.scratch = nb;
     }
 
-    /// The swap's apexes c, d, if ab is a swap candidate at all.
+    /// The swap's apexes c, d (and ab's two triangles), if ab has exactly
+    /// two triangles with different third corners.
     fn apexes(&self, a: u32, b: u32) -> Option<(u32, u32, u32, u32)> {
         let ts = self.c.edge_tris(a, b);
         if ts.len() != 2 {
@@ -192,7 +193,7 @@ impl<'a> Degenerator<'a> {
         let (t1, t2) = (ts[0], ts[1]);
         let c = third(self.c.tri(t1), a, b);
         let d = third(self.c.tri(t2), a, b);
-        if c == d || self.c.tabu.contains(&key(c, d)) {
+        if c == d {
             return None;
         }
         Some((c, d, t1, t2))
@@ -206,7 +207,10 @@ impl<'a> Degenerator<'a> {
     /// [`Degenerator::classify`] with the apexes `c`, `d` of ab known.
     fn classify_at(&self, a: u32, b: u32, c: u32, d: u32) -> Option<Move> {
         if !self.c.has_edge(c, d) {
-            return Some(Move::Flip);
+            // A removed edge is never created again. (Only FLIP creates
+            // edges, so a present edge is never tabu: the set is looked up
+            // for flip candidates alone.)
+            return (!self.c.tabu.contains(&key(c, d))).then_some(Move::Flip);
         }
         let (acd, bcd) = (self.c.has_tri(a, c, d), self.c.has_tri(b, c, d));
         match (acd, bcd) {
