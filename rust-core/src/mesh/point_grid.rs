@@ -32,8 +32,11 @@ impl<'a> PointGrid<'a> {
                 items: Vec::new(),
             };
         }
-        let all = || sites.iter().chain(region).copied();
-        let (lo, hi) = geometry::bounds(&all().collect::<Vec<_>>());
+        let (mut lo, mut hi) = geometry::bounds(sites);
+        if !region.is_empty() {
+            let (a, b) = geometry::bounds(region);
+            (lo, hi) = (lo.min(a), hi.max(b));
+        }
         let ext = (hi - lo).max(Vec3::splat(1e-300));
         let n = sites.len().max(1) as f64;
         // Cell edge from the box volume per site, at most 128 cells per axis.

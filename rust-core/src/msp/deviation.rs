@@ -92,26 +92,34 @@ impl<'a> SliceMeasure<'a> {
         }
     }
 
+    /// The slice normals at the ends of a sample's edge, aligned with `m`
+    /// and interpolated linearly (not normalised), and the one at end `a`.
+    #[inline(always)]
+    fn lerp_normal(&self, s: &Sample) -> (Vec3, Vec3) {
+        let na = align(self.pass.normals[s.a as usize], self.m);
+        if s.a == s.b {
+            return (na, na);
+        }
+        let nb = align(self.pass.normals[s.b as usize], self.m);
+        (na + (nb - na) * s.t, na)
+    }
+
     /// Interpolated, normalised slice normal at a sample, aligned with `m`.
     #[inline]
     fn normal_at(&self, s: &Sample) -> Vec3 {
-        let na = align(self.pass.normals[s.a as usize], self.m);
+        let (v, na) = self.lerp_normal(s);
         if s.a == s.b {
-            return na;
+            na
+        } else {
+            v.normalize_or(na)
         }
-        let nb = align(self.pass.normals[s.b as usize], self.m);
-        (na + (nb - na) * s.t).normalize_or(na)
     }
 
+    /// Eq. 3.4's weight `1/(c_dev(q) + ε)`, `c_dev` interpolated along the edge.
     #[inline]
-    fn dev_weight(&self, s: &Sample) -> f64 {
-        match self.pass.dev {
-            Some(d) => {
-                let (a, b) = (d[s.a as usize], d[s.b as usize]);
-                1.0 / (a + (b - a) * s.t + self.pass.epsilon)
-            }
-            None => 1.0,
-        }
+    fn dev_weight(&self, dev: &[f64], s: &Sample) -> f64 {
+        let (a, b) = (dev[s.a as usize], dev[s.b as usize]);
+        1.0 / (a + (b - a) * s.t + self.pass.epsilon)
     }
 
     /// Mean slice-deviation error `c_dev` (Eq. 3.2), in `[0, π/2]`.
@@ -143,15 +151,9 @@ impl SliceMeasure<'_> {
         if self.last_key == (s.a, s.b, s.t.to_bits()) {
             return self.last;
         }
-        if self.pass.dev.is_none() {
+        let Some(dev) = self.pass.dev else {
             // Pass 2 needs only acos|m·n_q|: skip normalising n_q itself.
-            let na = align(self.pass.normals[s.a as usize], self.m);
-            let v = if s.a == s.b {
-                na
-            } else {
-                let nb = align(self.pass.normals[s.b as usize], self.m);
-                na + (nb - na) * s.t
-            };
+            let (v, na) = self.lerp_normal(s);
             let len = v.length();
             let cos = if len > 0.0 && len.is_finite() {
                 self.m.dot(v).abs() / len
@@ -163,10 +165,10 @@ impl SliceMeasure<'_> {
                 f: acos01(cos),
                 w: 0.0,
             };
-        }
+        };
         let n = self.normal_at(s);
         let f = acos01(self.m.dot(n).abs());
-        let w = self.dev_weight(s);
+        let w = self.dev_weight(dev, s);
         SampleValues { n, f, w }
     }
 }
