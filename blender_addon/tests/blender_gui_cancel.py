@@ -39,6 +39,14 @@ def invoke_msp():
         return bpy.ops.slicekit.msp("INVOKE_DEFAULT", show_slice=False)
 
 
+def modal_outcome(timeout):
+    """The last modal run's outcome, or None while it runs (for at most `timeout` s since t0)."""
+    last = sys.modules["slicekit_addon.operators"]._LAST_MODAL
+    if last["outcome"] is None and time.time() - state["t0"] < timeout:
+        return None
+    return last
+
+
 def finish():
     print(f"blender-gui ({bpy.app.version_string}): {state['passed']} passed, {state['failed']} failed", flush=True)
     os._exit(1 if state["failed"] else 0)
@@ -65,8 +73,8 @@ def tick():
             return 0.5
         if phase == "cancelled":
             # The modal operator ends on its next timer tick after the core stopped.
-            last = sys.modules["slicekit_addon.operators"]._LAST_MODAL
-            if last["outcome"] is None and time.time() - state["t0"] < 30:
+            last = modal_outcome(30)
+            if last is None:
                 return 0.1
             latency = time.time() - state["t0"]
             check(last["outcome"] == "cancelled" and latency < 2.0, f"Esc cancelled the run ({last['outcome']}, {latency:.2f} s after Esc)")
@@ -76,8 +84,8 @@ def tick():
             state.update(phase="running", t0=time.time())
             return 0.5
         if phase == "running":
-            last = sys.modules["slicekit_addon.operators"]._LAST_MODAL
-            if last["outcome"] is None and time.time() - state["t0"] < 120:
+            last = modal_outcome(120)
+            if last is None:
                 return 0.2
             check(last["outcome"] == "finished", f"the second run finished ({last['outcome']})")
             a = ob.data.attributes.get("msp")
