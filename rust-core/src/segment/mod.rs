@@ -50,6 +50,19 @@ pub struct Params {
     /// busts on the benchmark) then still get their boundaries. `None` = off.
     /// Default 0.25 (chosen on the benchmark over 0.30–0.40, see README).
     pub retry_area_fraction: Option<f64>,
+    /// Adjacent parts whose RMSP (area-weighted mean MSP) differ by less than
+    /// this fraction of the larger one merge, closest first: Eq. 4.3's
+    /// salience is proportional to |RMSP(Pa) − RMSP(Pb)|, and a boundary
+    /// without a thickness step is no volume boundary. Default 0.03; 0 = off.
+    /// On the benchmark (README): 1 − RI 0.184 → 0.176, the parts of a plier's
+    /// handle no longer split at every bump.
+    pub min_thickness_step: f64,
+    /// Segment the refined MSP (Eq. 3.3–3.4) instead of the plain one
+    /// (default false). On the benchmark it gives part counts nearer the
+    /// humans' and is less sensitive to `area_fraction`, but it is about 3×
+    /// slower and less pose-consistent (README, Segmentation). Ignored when
+    /// the MSP values are passed in.
+    pub refined_msp: bool,
 }
 
 /// See [`Params::retry_area_fraction`].
@@ -66,6 +79,8 @@ impl Default for Params {
             slices: 8,
             salience_gap: false,
             retry_area_fraction: Some(0.25),
+            min_thickness_step: 0.03,
+            refined_msp: false,
         }
     }
 }
@@ -178,11 +193,17 @@ pub fn segment_with_progress(
         && (0.0..0.5).contains(&params.min_part)
         && params
             .retry_area_fraction
-            .is_none_or(|r| r > 0.0 && r < 1.0);
+            .is_none_or(|r| r > 0.0 && r < 1.0)
+        && (0.0..1.0).contains(&params.min_thickness_step);
     if !ok {
         return Err(SegError::InvalidParams(format!(
-            "levels 1..=8, 0 < radius ≤ 50, 0 < area_fraction < 1, 0 ≤ min_part < 0.5 (got {}, {}, {}, {})",
-            params.levels, params.radius, params.area_fraction, params.min_part
+            "levels 1..=8, 0 < radius ≤ 50, 0 < area_fraction < 1, 0 ≤ min_part < 0.5, \
+             0 ≤ min_thickness_step < 1 (got {}, {}, {}, {}, {})",
+            params.levels,
+            params.radius,
+            params.area_fraction,
+            params.min_part,
+            params.min_thickness_step
         )));
     }
     topo.require_manifold()?;
@@ -194,6 +215,7 @@ pub fn segment_with_progress(
             let prog: Option<msp::Progress> = progress.map(|_| &scaled as msp::Progress);
             let mp = msp::Params {
                 slices: params.slices,
+                refine: params.refined_msp,
                 ..Default::default()
             };
             owned = msp::compute(mesh, topo, &mp, prog)
@@ -468,6 +490,8 @@ fn split_part(
     // Faces still unassigned (a blob touching no part): nearest labelled neighbour.
     cleanup::fill_unassigned(topo, mask, &mut part);
     let labels = cleanup::clean_labels(topo, field, mask, &part, min_area);
+    let labels =
+        salience::merge_similar_thickness(topo, field, mask, &labels, params.min_thickness_step);
     let labels = if params.salience_gap {
         salience::drop_weak_boundaries(topo, field, mask, &labels)
     } else {

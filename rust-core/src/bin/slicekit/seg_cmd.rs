@@ -112,6 +112,12 @@ pub struct SegParamArgs {
     /// When the finest level has fewer than 3 parts, rebuild with this area fraction (0 = never).
     #[arg(long, default_value_t = 0.25)]
     pub retry_area_fraction: f64,
+    /// Adjacent parts whose mean MSP differ by less than this fraction merge (0 = never).
+    #[arg(long, default_value_t = 0.03)]
+    pub min_thickness_step: f64,
+    /// Segment the refined MSP (Eq. 3.3–3.4): part counts nearer a human's, ~3× slower.
+    #[arg(long)]
+    pub refined_msp: bool,
 }
 
 impl SegParamArgs {
@@ -125,6 +131,8 @@ impl SegParamArgs {
             salience_gap: self.salience_gap,
             retry_area_fraction: (self.retry_area_fraction > 0.0)
                 .then_some(self.retry_area_fraction),
+            min_thickness_step: self.min_thickness_step,
+            refined_msp: self.refined_msp,
             ..Default::default()
         }
     }
