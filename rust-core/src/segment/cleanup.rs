@@ -120,3 +120,121 @@ pub(crate) fn clean_labels(
         }
     }
 }
+
+/// Parts narrower than `min_width` — mean width 2·area / boundary length —
+/// join the neighbour they share the longest border with, narrowest first:
+/// the strips a cut leaves between two parts are no parts (the issue's "no
+/// slivers"), however much area they have.
+pub(crate) fn merge_slivers(
+    mesh: &crate::mesh::Mesh,
+    topo: &Topology,
+    field: &Field,
+    mask: &[bool],
+    labels: &[u32],
+    min_width: f64,
+) -> Vec<u32> {
+    use super::salience::{find, label_count, relabel};
+    let k = label_count(mask, labels);
+    if k < 2 || min_width <= 0.0 {
+        return labels.to_vec();
+    }
+    let mut area = vec![0.0; k];
+    for f in 0..labels.len() {
+        if mask[f] {
+            area[labels[f] as usize] += field.area[f];
+        }
+    }
+    // Border length per pair of labels.
+    let mut border: HashMap<(u32, u32), f64> = HashMap::new();
+    for (ei, ends) in topo.edges.iter().enumerate() {
+        let fs = topo.edge_faces(ei);
+        if fs.len() != 2 {
+            continue;
+        }
+        let (f, g) = (fs[0] as usize, fs[1] as usize);
+        if !mask[f] || !mask[g] || labels[f] == labels[g] {
+            continue;
+        }
+        let len = (mesh.positions[ends[0] as usize] - mesh.positions[ends[1] as usize]).length();
+        *border
+            .entry((labels[f].min(labels[g]), labels[f].max(labels[g])))
+            .or_insert(0.0) += len;
+    }
+    let mut parent: Vec<u32> = (0..k as u32).collect();
+    loop {
+        let mut merged: HashMap<(u32, u32), f64> = HashMap::new();
+        for (&(a, b), &l) in &border {
+            let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+            if ra != rb {
+                *merged.entry((ra.min(rb), ra.max(rb))).or_insert(0.0) += l;
+            }
+        }
+        let mut perimeter: HashMap<u32, f64> = HashMap::new();
+        for (&(a, b), &l) in &merged {
+            *perimeter.entry(a).or_insert(0.0) += l;
+            *perimeter.entry(b).or_insert(0.0) += l;
+        }
+        let narrowest = perimeter
+            .iter()
+            .map(|(&p, &l)| (2.0 * area[p as usize] / l.max(f64::MIN_POSITIVE), p))
+            .filter(|&(w, _)| w < min_width)
+            .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let Some((_, p)) = narrowest else { break };
+        let target = merged
+            .iter()
+            .filter(|((a, b), _)| *a == p || *b == p)
+            .max_by(|x, y| x.1.total_cmp(y.1).then(y.0.cmp(x.0)))
+            .map(|(&(a, b), _)| if a == p { b } else { a });
+        let Some(t) = target else { break };
+        parent[p as usize] = t;
+        area[t as usize] += area[p as usize];
+        border = merged;
+    }
+    relabel(mask, labels, &mut parent)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+    use crate::segment::salience::tests::plain_field;
+
+    #[test]
+    fn a_strip_between_two_parts_joins_one_of_them() {
+        // A cylinder in three bands: below z = -0.1, one row of faces up to
+        // z = 0.15 (a strip about one edge wide), and above.
+        let m = shapes::cylinder(1.0, 2.0, 32, 8);
+        let topo = Topology::new(&m);
+        let field = plain_field(&m, &topo);
+        let labels: Vec<u32> = (0..m.n_faces())
+            .map(|f| {
+                let [a, b, c] = m.corners(f);
+                let z = (a.z + b.z + c.z) / 3.0;
+                if z < 0.0 {
+                    0
+                } else if z < 0.25 {
+                    1
+                } else {
+                    2
+                }
+            })
+            .collect();
+        assert_eq!(labels.iter().filter(|&&l| l == 1).count(), 64);
+        let mask = vec![true; m.n_faces()];
+        let w = 2.0 * field.mean_edge;
+        let out = merge_slivers(&m, &topo, &field, &mask, &labels, w);
+        let n = out.iter().copied().max().unwrap() + 1;
+        assert_eq!(n, 2, "the strip merges, the halves stay");
+        for f in 0..m.n_faces() {
+            for g in 0..m.n_faces() {
+                if labels[f] != 1 && labels[g] != 1 {
+                    assert_eq!(labels[f] == labels[g], out[f] == out[g]);
+                }
+            }
+        }
+        assert_eq!(
+            merge_slivers(&m, &topo, &field, &mask, &labels, 0.0),
+            labels
+        );
+    }
+}

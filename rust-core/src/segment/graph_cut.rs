@@ -134,18 +134,24 @@ fn capacity(
 /// Angle between face normals, full for concave edges and damped (×0.2) for
 /// convex ones, so cuts prefer concave creases.
 fn dihedral(mesh: &Mesh, field: &Field, f: usize, g: usize) -> f64 {
+    let (angle, concave) = bend(mesh, field, f, g);
+    if concave {
+        angle
+    } else {
+        0.2 * angle
+    }
+}
+
+/// The angle between the normals of adjacent faces `f` and `g`, and whether
+/// the edge between them is concave (`g` bends towards `f`'s outside).
+pub(crate) fn bend(mesh: &Mesh, field: &Field, f: usize, g: usize) -> (f64, bool) {
     let (nf, ng) = (field.normals[f], field.normals[g]);
     let angle = nf.dot(ng).clamp(-1.0, 1.0).acos();
     let [a, b, c] = mesh.corners(g);
     let cg = (a + b + c) / 3.0;
     let [p, q, r] = mesh.corners(f);
     let cf = (p + q + r) / 3.0;
-    let concave = (cg - cf).dot(nf) > 0.0;
-    if concave {
-        angle
-    } else {
-        0.2 * angle
-    }
+    (angle, (cg - cf).dot(nf) > 0.0)
 }
 
 pub(crate) fn averages(

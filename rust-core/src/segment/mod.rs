@@ -63,6 +63,16 @@ pub struct Params {
     /// slower and less pose-consistent (README, Segmentation). Ignored when
     /// the MSP values are passed in.
     pub refined_msp: bool,
+    /// Parts narrower than this many mean edge lengths (mean width =
+    /// 2·area / boundary length) join the neighbour they share the longest
+    /// border with: the strips a cut leaves are no parts. Default 2; 0 = off.
+    pub min_part_width: f64,
+    /// Adjacent parts whose shared boundary is flat or convex — a mean concave
+    /// dihedral angle along it below this many degrees, convex edges counting
+    /// 0 — merge, flattest first: parts meet at concave creases (the minima
+    /// rule behind Eq. 4.4's dihedral term). Default 3°; 0 = off. It reads
+    /// per-edge angles, so it depends on the mesh resolution (README).
+    pub min_boundary_concavity_deg: f64,
 }
 
 /// See [`Params::retry_area_fraction`].
@@ -81,6 +91,8 @@ impl Default for Params {
             retry_area_fraction: Some(0.25),
             min_thickness_step: 0.03,
             refined_msp: false,
+            min_part_width: 2.0,
+            min_boundary_concavity_deg: 3.0,
         }
     }
 }
@@ -143,6 +155,8 @@ pub(crate) struct Field {
     pub(crate) face_k: Vec<f64>,
     pub(crate) normals: Vec<Vec3>,
     pub(crate) total_area: f64,
+    /// Mean edge length of the mesh.
+    pub(crate) mean_edge: f64,
 }
 
 fn laplacian_smooth(mesh: &Mesh, topo: &Topology, v: &[f64], iterations: usize) -> Vec<f64> {
@@ -194,16 +208,21 @@ pub fn segment_with_progress(
         && params
             .retry_area_fraction
             .is_none_or(|r| r > 0.0 && r < 1.0)
-        && (0.0..1.0).contains(&params.min_thickness_step);
+        && (0.0..1.0).contains(&params.min_thickness_step)
+        && (0.0..=100.0).contains(&params.min_part_width)
+        && (0.0..=90.0).contains(&params.min_boundary_concavity_deg);
     if !ok {
         return Err(SegError::InvalidParams(format!(
             "levels 1..=8, 0 < radius ≤ 50, 0 < area_fraction < 1, 0 ≤ min_part < 0.5, \
-             0 ≤ min_thickness_step < 1 (got {}, {}, {}, {}, {})",
+             0 ≤ min_thickness_step < 1, 0 ≤ min_part_width ≤ 100, \
+             0 ≤ min_boundary_concavity_deg ≤ 90 (got {}, {}, {}, {}, {}, {}, {})",
             params.levels,
             params.radius,
             params.area_fraction,
             params.min_part,
-            params.min_thickness_step
+            params.min_thickness_step,
+            params.min_part_width,
+            params.min_boundary_concavity_deg
         )));
     }
     topo.require_manifold()?;
@@ -249,6 +268,7 @@ pub fn segment_with_progress(
         normals: geometry::face_normals(mesh),
         total_area: area.iter().sum(),
         area,
+        mean_edge,
     };
     let first = build_levels(mesh, topo, &field, params, mean_edge, progress)?;
     let finest = |s: &Segmentation| {
@@ -492,6 +512,22 @@ fn split_part(
     let labels = cleanup::clean_labels(topo, field, mask, &part, min_area);
     let labels =
         salience::merge_similar_thickness(topo, field, mask, &labels, params.min_thickness_step);
+    let labels = cleanup::merge_slivers(
+        mesh,
+        topo,
+        field,
+        mask,
+        &labels,
+        params.min_part_width * field.mean_edge,
+    );
+    let labels = salience::merge_flat_boundaries(
+        mesh,
+        topo,
+        field,
+        mask,
+        &labels,
+        params.min_boundary_concavity_deg.to_radians(),
+    );
     let labels = if params.salience_gap {
         salience::drop_weak_boundaries(topo, field, mask, &labels)
     } else {

@@ -42,11 +42,7 @@ pub(crate) fn drop_weak_boundaries(
     labels: &[u32],
 ) -> Vec<u32> {
     let nf = labels.len();
-    let k = (0..nf)
-        .filter(|&f| mask[f])
-        .map(|f| labels[f])
-        .max()
-        .map_or(0, |m| m as usize + 1);
+    let k = label_count(mask, labels);
     if k < 3 {
         return labels.to_vec();
     }
@@ -95,29 +91,13 @@ pub(crate) fn drop_weak_boundaries(
     }
     // Merge pairs below the gap (union-find on labels).
     let mut parent: Vec<u32> = (0..k as u32).collect();
-    fn find(p: &mut [u32], x: u32) -> u32 {
-        if p[x as usize] != x {
-            let r = find(p, p[x as usize]);
-            p[x as usize] = r;
-        }
-        p[x as usize]
-    }
     for &(_, (a, b)) in &scored[at..] {
         let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
         if ra != rb {
             parent[ra.max(rb) as usize] = ra.min(rb);
         }
     }
-    let mut dense: HashMap<u32, u32> = HashMap::new();
-    let mut out = labels.to_vec();
-    for f in 0..nf {
-        if mask[f] {
-            let r = find(&mut parent, labels[f]);
-            let n = dense.len() as u32;
-            out[f] = *dense.entry(r).or_insert(n);
-        }
-    }
-    out
+    relabel(mask, labels, &mut parent)
 }
 
 /// Merges adjacent parts whose area-weighted mean MSP differ by less than
@@ -132,11 +112,7 @@ pub(crate) fn merge_similar_thickness(
     delta: f64,
 ) -> Vec<u32> {
     let nf = labels.len();
-    let k = (0..nf)
-        .filter(|&f| mask[f])
-        .map(|f| labels[f])
-        .max()
-        .map_or(0, |m| m as usize + 1);
+    let k = label_count(mask, labels);
     if k < 2 || delta <= 0.0 {
         return labels.to_vec();
     }
@@ -157,13 +133,6 @@ pub(crate) fn merge_similar_thickness(
         }
     }
     let mut parent: Vec<u32> = (0..k as u32).collect();
-    fn find(p: &mut [u32], x: u32) -> u32 {
-        if p[x as usize] != x {
-            let r = find(p, p[x as usize]);
-            p[x as usize] = r;
-        }
-        p[x as usize]
-    }
     loop {
         let mut best: Option<(f64, u32, u32)> = None;
         let mut live: Vec<(u32, u32)> = pairs
@@ -191,11 +160,96 @@ pub(crate) fn merge_similar_thickness(
         area[a as usize] += area[b as usize];
         msp_sum[a as usize] += msp_sum[b as usize];
     }
+    relabel(mask, labels, &mut parent)
+}
+
+/// Merges adjacent parts whose shared boundary is flat or convex: the
+/// length-weighted mean concave dihedral angle along it (convex edges count
+/// 0) below `min_concave` (radians), flattest first. Parts meet at concave
+/// creases (the minima rule the dihedral term of Eq. 4.4 follows); a cut
+/// across a flat top, along a rim or through the middle of a handle is no
+/// part boundary even where the MSP changes.
+pub(crate) fn merge_flat_boundaries(
+    mesh: &Mesh,
+    topo: &Topology,
+    field: &Field,
+    mask: &[bool],
+    labels: &[u32],
+    min_concave: f64,
+) -> Vec<u32> {
+    let k = label_count(mask, labels);
+    if k < 2 || min_concave <= 0.0 {
+        return labels.to_vec();
+    }
+    // Per pair of labels: (Σ length · concave angle, Σ length).
+    let mut pairs: HashMap<(u32, u32), (f64, f64)> = HashMap::new();
+    for (ei, ends) in topo.edges.iter().enumerate() {
+        let fs = topo.edge_faces(ei);
+        if fs.len() != 2 {
+            continue;
+        }
+        let (f, g) = (fs[0] as usize, fs[1] as usize);
+        if !mask[f] || !mask[g] || labels[f] == labels[g] {
+            continue;
+        }
+        let len = (mesh.positions[ends[0] as usize] - mesh.positions[ends[1] as usize]).length();
+        let (angle, concave) = super::graph_cut::bend(mesh, field, f, g);
+        let e = pairs
+            .entry((labels[f].min(labels[g]), labels[f].max(labels[g])))
+            .or_insert((0.0, 0.0));
+        e.0 += if concave { len * angle } else { 0.0 };
+        e.1 += len;
+    }
+    let mut parent: Vec<u32> = (0..k as u32).collect();
+    loop {
+        // Boundaries of merged parts: their sums add up.
+        let mut merged: HashMap<(u32, u32), (f64, f64)> = HashMap::new();
+        for (&(a, b), &(c, l)) in &pairs {
+            let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+            if ra != rb {
+                let e = merged.entry((ra.min(rb), ra.max(rb))).or_insert((0.0, 0.0));
+                e.0 += c;
+                e.1 += l;
+            }
+        }
+        let flattest = merged
+            .iter()
+            .map(|(&ab, &(c, l))| (c / l.max(f64::MIN_POSITIVE), ab))
+            .filter(|&(m, _)| m < min_concave)
+            .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let Some((_, (a, b))) = flattest else { break };
+        parent[b as usize] = a;
+        pairs = merged;
+    }
+    relabel(mask, labels, &mut parent)
+}
+
+/// Number of labels (max + 1) over the masked faces.
+pub(crate) fn label_count(mask: &[bool], labels: &[u32]) -> usize {
+    (0..labels.len())
+        .filter(|&f| mask[f])
+        .map(|f| labels[f])
+        .max()
+        .map_or(0, |m| m as usize + 1)
+}
+
+/// Union-find root of `x`, with path compression.
+pub(crate) fn find(p: &mut [u32], x: u32) -> u32 {
+    if p[x as usize] != x {
+        let r = find(p, p[x as usize]);
+        p[x as usize] = r;
+    }
+    p[x as usize]
+}
+
+/// Dense labels (in face order of first appearance) of the union-find roots
+/// of `labels` on the masked faces.
+pub(crate) fn relabel(mask: &[bool], labels: &[u32], parent: &mut [u32]) -> Vec<u32> {
     let mut dense: HashMap<u32, u32> = HashMap::new();
     let mut out = labels.to_vec();
-    for f in 0..nf {
+    for f in 0..labels.len() {
         if mask[f] {
-            let r = find(&mut parent, labels[f]);
+            let r = find(parent, labels[f]);
             let n = dense.len() as u32;
             out[f] = *dense.entry(r).or_insert(n);
         }
@@ -204,7 +258,7 @@ pub(crate) fn merge_similar_thickness(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::mesh::{geometry, shapes};
 
@@ -232,6 +286,7 @@ mod tests {
             normals: geometry::face_normals(&m),
             total_area: area.iter().sum(),
             area,
+            mean_edge: 1.0,
         };
         let mask = vec![true; nf];
         let count = |l: &[u32]| l.iter().copied().collect::<HashSet<_>>().len();
@@ -256,5 +311,68 @@ mod tests {
             count(&merge_similar_thickness(&topo, &field, &mask, &band, 0.4)),
             2
         );
+    }
+
+    /// A field for label tests: geometry from the mesh, MSP and curvature unused.
+    pub(crate) fn plain_field(m: &Mesh, topo: &Topology) -> Field {
+        let area = geometry::face_areas(m);
+        Field {
+            grad: vec![0.0; m.n_faces()],
+            face_msp: vec![1.0; m.n_faces()],
+            face_k: vec![0.0; m.n_faces()],
+            normals: geometry::face_normals(m),
+            total_area: area.iter().sum(),
+            area,
+            mean_edge: geometry::mean_edge_length(m, topo),
+        }
+    }
+
+    /// Labels 0 / 1 by the face centroid's z against `z0`.
+    pub(crate) fn split_at(m: &Mesh, z0: f64) -> Vec<u32> {
+        (0..m.n_faces())
+            .map(|f| {
+                let [a, b, c] = m.corners(f);
+                u32::from((a.z + b.z + c.z) / 3.0 > z0)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn only_concave_boundaries_survive_the_flat_boundary_merge() {
+        // An hourglass: a cylinder with radius 1 + 0.8|z|, a concave crease
+        // at its waist (z = 0), straight cones elsewhere.
+        let mut m = shapes::cylinder(1.0, 2.0, 32, 8);
+        for p in m.positions.iter_mut() {
+            let r = (p.x * p.x + p.y * p.y).sqrt();
+            if r > 0.0 {
+                let s = (1.0 + 0.8 * p.z.abs()) / r;
+                (p.x, p.y) = (p.x * s, p.y * s);
+            }
+        }
+        let topo = Topology::new(&m);
+        let field = plain_field(&m, &topo);
+        let mask = vec![true; m.n_faces()];
+        let deg = 3f64.to_radians();
+        let waist = split_at(&m, 0.0);
+        assert_eq!(
+            merge_flat_boundaries(&m, &topo, &field, &mask, &waist, deg),
+            waist,
+            "the crease at the waist is kept"
+        );
+        let cone = split_at(&m, 0.5);
+        let merged = merge_flat_boundaries(&m, &topo, &field, &mask, &cone, deg);
+        assert!(merged.iter().all(|&l| l == 0), "a cut across a cone merges");
+        assert_eq!(
+            merge_flat_boundaries(&m, &topo, &field, &mask, &cone, 0.0),
+            cone
+        );
+        // A sphere's equator is convex: merged at any positive threshold.
+        let s = shapes::icosphere(1.0, 3);
+        let ts = Topology::new(&s);
+        let halves = split_at(&s, 0.0);
+        let fs = plain_field(&s, &ts);
+        let all = vec![true; s.n_faces()];
+        let merged = merge_flat_boundaries(&s, &ts, &fs, &all, &halves, 0.1f64.to_radians());
+        assert!(merged.iter().all(|&l| l == 0));
     }
 }

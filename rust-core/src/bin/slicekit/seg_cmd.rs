@@ -118,6 +118,12 @@ pub struct SegParamArgs {
     /// Segment the refined MSP (Eq. 3.3–3.4): part counts nearer a human's, ~3× slower.
     #[arg(long)]
     pub refined_msp: bool,
+    /// Parts narrower than this many mean edge lengths join a neighbour (0 = never).
+    #[arg(long, default_value_t = 2.0)]
+    pub min_part_width: f64,
+    /// Parts whose shared boundary is less concave than this (mean dihedral, degrees) merge (0 = never).
+    #[arg(long, default_value_t = 3.0)]
+    pub min_boundary_concavity: f64,
 }
 
 impl SegParamArgs {
@@ -133,6 +139,8 @@ impl SegParamArgs {
                 .then_some(self.retry_area_fraction),
             min_thickness_step: self.min_thickness_step,
             refined_msp: self.refined_msp,
+            min_part_width: self.min_part_width,
+            min_boundary_concavity_deg: self.min_boundary_concavity,
             ..Default::default()
         }
     }
