@@ -144,7 +144,7 @@ typedef struct {
   uint32_t levels;
   // Do not add a level with more parts than this; 0 = no limit (default).
   uint32_t max_parts;
-  // Area fraction above the gradient threshold (default 0.20).
+  // Area fraction above the gradient threshold (default 0.25).
   double area_fraction;
   // Parts below this fraction of the area merge into a neighbour (default 0.005).
   double min_part;

@@ -18,7 +18,7 @@ pub struct SkSegmentParams {
     pub levels: u32,
     /// Do not add a level with more parts than this; 0 = no limit (default).
     pub max_parts: u32,
-    /// Area fraction above the gradient threshold (default 0.20).
+    /// Area fraction above the gradient threshold (default 0.25).
     pub area_fraction: f64,
     /// Parts below this fraction of the area merge into a neighbour (default 0.005).
     pub min_part: f64,

@@ -122,22 +122,26 @@ fn too_few_parts_retry_with_a_larger_area_fraction() {
     let Some(dir) = common::data_dir() else {
         return;
     };
-    // PSB 344 (a bearing): weak MSP steps, 2 parts at the default area fraction.
+    // PSB 344 (a bearing): weak MSP steps, 2 parts at area fraction 0.20.
     let l = read_mesh(&dir.join("psb/off/344.off")).unwrap();
     let t = Topology::new(&l.mesh);
     let msp = slicekit_core::msp::compute(&l.mesh, &t, &Default::default(), None)
         .unwrap()
         .values();
-    let off = Params {
-        retry_area_fraction: None,
+    let base = Params {
+        area_fraction: 0.20,
+        retry_area_fraction: Some(0.25),
         ..Params::default()
     };
+    let off = Params {
+        retry_area_fraction: None,
+        ..base.clone()
+    };
     let plain = segment::segment(&l.mesh, &t, Some(&msp), &off).unwrap();
-    let retried = segment::segment(&l.mesh, &t, Some(&msp), &Params::default()).unwrap();
+    let retried = segment::segment(&l.mesh, &t, Some(&msp), &base).unwrap();
     let at_25 = Params {
         area_fraction: 0.25,
-        retry_area_fraction: None,
-        ..Params::default()
+        ..off.clone()
     };
     let direct = segment::segment(&l.mesh, &t, Some(&msp), &at_25).unwrap();
     let finest = |s: &Segmentation| s.parts(s.levels.len() - 1);
@@ -157,7 +161,11 @@ fn too_few_parts_retry_with_a_larger_area_fraction() {
     let l1 = read_mesh(&dir.join("psb/off/1.off")).unwrap();
     let t1 = Topology::new(&l1.mesh);
     let a = segment::segment(&l1.mesh, &t1, None, &Params::default()).unwrap();
-    let b = segment::segment(&l1.mesh, &t1, None, &off).unwrap();
+    let no_retry = Params {
+        retry_area_fraction: None,
+        ..Params::default()
+    };
+    let b = segment::segment(&l1.mesh, &t1, None, &no_retry).unwrap();
     assert_eq!(a, b);
 }
 
@@ -188,28 +196,32 @@ fn poses_get_similar_parts() {
     let Some(dir) = common::data_dir() else {
         return;
     };
-    let set = dir.join("poses/sumner_lion");
-    let reference = read_mesh(&set.join("lion-reference.obj.gz")).unwrap().mesh;
     let params = Params {
         levels: 1,
         ..Default::default()
     };
-    let t = Topology::new(&reference);
-    let r = segment::segment(&reference, &t, None, &params).unwrap();
-    let mut fractions = Vec::new();
-    let mut counts = vec![r.parts(0)];
-    for i in 1..=9 {
-        let m = read_mesh(&set.join(format!("lion-0{i}.obj.gz")))
+    for name in ["lion", "cat"] {
+        let set = dir.join(format!("poses/sumner_{name}"));
+        let reference = read_mesh(&set.join(format!("{name}-reference.obj.gz")))
             .unwrap()
             .mesh;
-        let tm = Topology::new(&m);
-        let s = segment::segment(&m, &tm, None, &params).unwrap();
-        counts.push(s.parts(0));
-        fractions.push(matched_fraction(&reference, &r.levels[0], &s.levels[0]));
+        let t = Topology::new(&reference);
+        let r = segment::segment(&reference, &t, None, &params).unwrap();
+        let mut fractions = Vec::new();
+        let mut counts = vec![r.parts(0)];
+        for i in 1..=9 {
+            let m = read_mesh(&set.join(format!("{name}-0{i}.obj.gz")))
+                .unwrap()
+                .mesh;
+            let tm = Topology::new(&m);
+            let s = segment::segment(&m, &tm, None, &params).unwrap();
+            counts.push(s.parts(0));
+            fractions.push(matched_fraction(&reference, &r.levels[0], &s.levels[0]));
+        }
+        let mean = fractions.iter().sum::<f64>() / fractions.len() as f64;
+        println!("{name} poses: level-1 part counts {counts:?}; matched area after best assignment {fractions:.3?}, mean {mean:.3}");
+        assert!(mean > 0.7, "{name}: mean matched fraction {mean}");
     }
-    let mean = fractions.iter().sum::<f64>() / fractions.len() as f64;
-    println!("lion poses: level-1 part counts {counts:?}; matched area after best assignment {fractions:.3?}, mean {mean:.3}");
-    assert!(mean > 0.6, "mean matched fraction {mean}");
 }
 
 #[test]

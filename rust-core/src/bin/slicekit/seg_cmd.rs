@@ -98,7 +98,7 @@ pub struct SegParamArgs {
     #[arg(long)]
     pub max_parts: Option<usize>,
     /// Fraction of the area above the gradient threshold τ.
-    #[arg(long, default_value_t = 0.20)]
+    #[arg(long, default_value_t = 0.25)]
     pub area_fraction: f64,
     /// Parts below this fraction of the mesh area merge into a neighbour.
     #[arg(long, default_value_t = 0.005)]
@@ -110,7 +110,7 @@ pub struct SegParamArgs {
     #[arg(long)]
     pub salience_gap: bool,
     /// When the finest level has fewer than 3 parts, rebuild with this area fraction (0 = never).
-    #[arg(long, default_value_t = 0.25)]
+    #[arg(long, default_value_t = 0.30)]
     pub retry_area_fraction: f64,
     /// Adjacent parts whose mean MSP differ by less than this fraction merge (0 = never).
     #[arg(long, default_value_t = 0.03)]
