@@ -199,11 +199,17 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
     map
 }
 
-/// Dense nodes: pruned nodes that lie along a kept edge of their junction
-/// (projection inside the segment, within the junction's ball radius) are
-/// put back on that edge, at least `spacing` apart, at their own positions; the
-/// surface vertices of the junction then go to the nearest node on it or its
-/// new edges. `map` (surface vertex → node) is updated. Returns nodes added.
+/// Dense nodes (thesis §5.2.5): pruned nodes that lie along a kept edge —
+/// projection inside the segment, within the ball radius interpolated
+/// between its ends, the nearest such edge — are put back on that edge, at
+/// least `spacing` apart, at their own positions; the surface vertices of
+/// the edge's ends then go to the nearest node on it or its new edges. `map`
+/// (surface vertex → node) is updated. Returns nodes added.
+///
+/// Any kept edge qualifies, not only the edges of the junction a node was
+/// pruned into: a hair's nodes often lie along the core path a few
+/// junctions away (the 29 k armadillo keeps 10.5 % of its vertices instead
+/// of 6.3 %, README).
 pub fn densify(
     g: &mut Graph,
     pos: &[Vec3],
@@ -211,39 +217,51 @@ pub fn densify(
     map: &mut [u32],
     spacing: f64,
 ) -> usize {
+    use rayon::prelude::*;
     let n = g.adj.len();
-    // candidates per directed kept edge (J, w): (t, node)
+    let kept_edges: Vec<(u32, u32)> = (0..n as u32)
+        .filter(|&a| g.alive[a as usize])
+        .flat_map(|a| {
+            g.adj[a as usize]
+                .iter()
+                .filter(move |&&b| a < b)
+                .map(move |&b| (a, b))
+        })
+        .collect();
+    // The nearest kept edge along which each pruned node lies: (t from a, edge).
+    let along: Vec<Option<(f64, (u32, u32))>> = (0..n)
+        .into_par_iter()
+        .map(|v| {
+            if g.alive[v] {
+                return None;
+            }
+            let pv = pos[v];
+            let mut best: Option<(f64, f64, (u32, u32))> = None;
+            for &(a, b) in &kept_edges {
+                let (pa, pb) = (pos[a as usize], pos[b as usize]);
+                let d = pb - pa;
+                let l2 = d.length_squared();
+                if l2 <= 0.0 {
+                    continue;
+                }
+                let t = (pv - pa).dot(d) / l2;
+                if t <= 0.0 || t >= 1.0 {
+                    continue;
+                }
+                let dist = pv.distance(pa + d * t);
+                let r = (1.0 - t) * radius[a as usize] + t * radius[b as usize];
+                if dist <= r && best.is_none_or(|x| dist < x.0) {
+                    best = Some((dist, t, (a, b)));
+                }
+            }
+            best.map(|(_, t, ab)| (t, ab))
+        })
+        .collect();
+    // Candidates per undirected kept edge (a < b): (t from a, node).
     let mut per_edge: rustc_hash::FxHashMap<(u32, u32), Vec<(f64, u32)>> = Default::default();
-    for v in 0..n as u32 {
-        if g.alive[v as usize] {
-            continue;
-        }
-        let j = map[v as usize];
-        if !g.alive[j as usize] {
-            continue;
-        }
-        let (pj, pv) = (pos[j as usize], pos[v as usize]);
-        let mut best: Option<(f64, f64, u32)> = None;
-        for &w in &g.adj[j as usize] {
-            let pw = pos[w as usize];
-            let d = pw - pj;
-            let l2 = d.length_squared();
-            if l2 <= 0.0 {
-                continue;
-            }
-            let t = (pv - pj).dot(d) / l2;
-            if t <= 0.0 || t >= 1.0 {
-                continue;
-            }
-            let dist = pv.distance(pj + d * t);
-            if dist <= radius[j as usize] && best.is_none_or(|b| dist < b.0) {
-                best = Some((dist, t, w));
-            }
-        }
-        if let Some((_, t, w)) = best {
-            // Store each undirected edge once, oriented from the smaller id.
-            let (a, b, t) = if j < w { (j, w, t) } else { (w, j, 1.0 - t) };
-            per_edge.entry((a, b)).or_default().push((t, v));
+    for (v, c) in along.into_iter().enumerate() {
+        if let Some((t, ab)) = c {
+            per_edge.entry(ab).or_default().push((t, v as u32));
         }
     }
     let mut keys: Vec<(u32, u32)> = per_edge.keys().copied().collect();
