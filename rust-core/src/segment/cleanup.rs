@@ -133,7 +133,7 @@ pub(crate) fn merge_slivers(
     labels: &[u32],
     min_width: f64,
 ) -> Vec<u32> {
-    use super::salience::{find, label_count, relabel};
+    use super::salience::{boundary_edges, find, label_count, relabel};
     let k = label_count(mask, labels);
     if k < 2 || min_width <= 0.0 {
         return labels.to_vec();
@@ -146,19 +146,8 @@ pub(crate) fn merge_slivers(
     }
     // Border length per pair of labels.
     let mut border: HashMap<(u32, u32), f64> = HashMap::new();
-    for (ei, ends) in topo.edges.iter().enumerate() {
-        let fs = topo.edge_faces(ei);
-        if fs.len() != 2 {
-            continue;
-        }
-        let (f, g) = (fs[0] as usize, fs[1] as usize);
-        if !mask[f] || !mask[g] || labels[f] == labels[g] {
-            continue;
-        }
-        let len = (mesh.positions[ends[0] as usize] - mesh.positions[ends[1] as usize]).length();
-        *border
-            .entry((labels[f].min(labels[g]), labels[f].max(labels[g])))
-            .or_insert(0.0) += len;
+    for (_, _, len, key) in boundary_edges(mesh, topo, mask, labels) {
+        *border.entry(key).or_insert(0.0) += len;
     }
     let mut parent: Vec<u32> = (0..k as u32).collect();
     loop {

@@ -41,30 +41,18 @@ pub(crate) fn drop_weak_boundaries(
     mask: &[bool],
     labels: &[u32],
 ) -> Vec<u32> {
-    let nf = labels.len();
     let k = label_count(mask, labels);
     if k < 3 {
         return labels.to_vec();
     }
-    let (mut area, mut msp_sum, mut sal) = (vec![0.0; k], vec![0.0; k], vec![0.0; k]);
-    let mut pairs: HashSet<(u32, u32)> = HashSet::new();
-    for f in 0..nf {
-        if !mask[f] {
-            continue;
-        }
-        let l = labels[f] as usize;
-        area[l] += field.area[f];
-        msp_sum[l] += field.area[f] * field.face_msp[f];
-        sal[l] += field.area[f] * field.face_k[f].abs().powi(3);
-        for &g in &topo.face_neighbors[f] {
-            if g != NONE && mask[g as usize] && labels[g as usize] != labels[f] {
-                let (a, b) = (
-                    labels[f].min(labels[g as usize]),
-                    labels[f].max(labels[g as usize]),
-                );
-                pairs.insert((a, b));
-            }
-        }
+    let PartSums {
+        area,
+        msp: msp_sum,
+        pairs,
+    } = part_sums(topo, field, mask, labels, k);
+    let mut sal = vec![0.0; k];
+    for f in (0..labels.len()).filter(|&f| mask[f]) {
+        sal[labels[f] as usize] += field.area[f] * field.face_k[f].abs().powi(3);
     }
     let rmsp: Vec<f64> = (0..k)
         .map(|i| msp_sum[i] / area[i].max(f64::MIN_POSITIVE))
@@ -111,27 +99,15 @@ pub(crate) fn merge_similar_thickness(
     labels: &[u32],
     delta: f64,
 ) -> Vec<u32> {
-    let nf = labels.len();
     let k = label_count(mask, labels);
     if k < 2 || delta <= 0.0 {
         return labels.to_vec();
     }
-    let (mut area, mut msp_sum) = (vec![0.0; k], vec![0.0; k]);
-    let mut pairs: HashSet<(u32, u32)> = HashSet::new();
-    for f in 0..nf {
-        if !mask[f] {
-            continue;
-        }
-        let l = labels[f] as usize;
-        area[l] += field.area[f];
-        msp_sum[l] += field.area[f] * field.face_msp[f];
-        for &g in &topo.face_neighbors[f] {
-            if g != NONE && mask[g as usize] && labels[g as usize] != labels[f] {
-                let (a, b) = (labels[f], labels[g as usize]);
-                pairs.insert((a.min(b), a.max(b)));
-            }
-        }
-    }
+    let PartSums {
+        mut area,
+        msp: mut msp_sum,
+        pairs,
+    } = part_sums(topo, field, mask, labels, k);
     let mut parent: Vec<u32> = (0..k as u32).collect();
     loop {
         let mut best: Option<(f64, u32, u32)> = None;
@@ -183,20 +159,9 @@ pub(crate) fn merge_flat_boundaries(
     }
     // Per pair of labels: (Σ length · concave angle, Σ length).
     let mut pairs: HashMap<(u32, u32), (f64, f64)> = HashMap::new();
-    for (ei, ends) in topo.edges.iter().enumerate() {
-        let fs = topo.edge_faces(ei);
-        if fs.len() != 2 {
-            continue;
-        }
-        let (f, g) = (fs[0] as usize, fs[1] as usize);
-        if !mask[f] || !mask[g] || labels[f] == labels[g] {
-            continue;
-        }
-        let len = (mesh.positions[ends[0] as usize] - mesh.positions[ends[1] as usize]).length();
+    for (f, g, len, key) in boundary_edges(mesh, topo, mask, labels) {
         let (angle, concave) = super::graph_cut::bend(mesh, field, f, g);
-        let e = pairs
-            .entry((labels[f].min(labels[g]), labels[f].max(labels[g])))
-            .or_insert((0.0, 0.0));
+        let e = pairs.entry(key).or_insert((0.0, 0.0));
         e.0 += if concave { len * angle } else { 0.0 };
         e.1 += len;
     }
@@ -222,6 +187,57 @@ pub(crate) fn merge_flat_boundaries(
         pairs = merged;
     }
     relabel(mask, labels, &mut parent)
+}
+
+/// Per label: area and Σ area·MSP; and the pairs of adjacent labels.
+struct PartSums {
+    area: Vec<f64>,
+    msp: Vec<f64>,
+    pairs: HashSet<(u32, u32)>,
+}
+
+fn part_sums(topo: &Topology, field: &Field, mask: &[bool], labels: &[u32], k: usize) -> PartSums {
+    let (mut area, mut msp) = (vec![0.0; k], vec![0.0; k]);
+    let mut pairs = HashSet::new();
+    for f in (0..labels.len()).filter(|&f| mask[f]) {
+        let l = labels[f] as usize;
+        area[l] += field.area[f];
+        msp[l] += field.area[f] * field.face_msp[f];
+        for &g in &topo.face_neighbors[f] {
+            if g != NONE && mask[g as usize] && labels[g as usize] != labels[f] {
+                let (a, b) = (labels[f], labels[g as usize]);
+                pairs.insert((a.min(b), a.max(b)));
+            }
+        }
+    }
+    PartSums { area, msp, pairs }
+}
+
+/// The mesh edges between two different labels inside the mask:
+/// (face, other face, edge length, the label pair sorted).
+pub(crate) fn boundary_edges<'a>(
+    mesh: &'a Mesh,
+    topo: &'a Topology,
+    mask: &'a [bool],
+    labels: &'a [u32],
+) -> impl Iterator<Item = (usize, usize, f64, (u32, u32))> + 'a {
+    topo.edges.iter().enumerate().filter_map(move |(ei, ends)| {
+        let fs = topo.edge_faces(ei);
+        if fs.len() != 2 {
+            return None;
+        }
+        let (f, g) = (fs[0] as usize, fs[1] as usize);
+        if !mask[f] || !mask[g] || labels[f] == labels[g] {
+            return None;
+        }
+        let len = (mesh.positions[ends[0] as usize] - mesh.positions[ends[1] as usize]).length();
+        Some((
+            f,
+            g,
+            len,
+            (labels[f].min(labels[g]), labels[f].max(labels[g])),
+        ))
+    })
 }
 
 /// Number of labels (max + 1) over the masked faces.
