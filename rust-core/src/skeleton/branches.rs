@@ -219,7 +219,7 @@ pub fn densify(
 ) -> usize {
     use rayon::prelude::*;
     let n = g.adj.len();
-    let kept_edges: Vec<(u32, u32)> = (0..n as u32)
+    let mut kept_edges: Vec<(u32, u32)> = (0..n as u32)
         .filter(|&a| g.alive[a as usize])
         .flat_map(|a| {
             g.adj[a as usize]
@@ -228,6 +228,8 @@ pub fn densify(
                 .map(move |&b| (a, b))
         })
         .collect();
+    // Sorted, so that exact ties go to the same edge whatever the set order.
+    kept_edges.sort_unstable();
     // The nearest kept edge along which each pruned node lies: (t from a, edge).
     let along: Vec<Option<(f64, (u32, u32))>> = (0..n)
         .into_par_iter()
