@@ -7,9 +7,13 @@
 //! METHOD.md), the regions above τ with loop closing ([`regions`]); the faces
 //! outside the regions fall into connected parts; each region touching
 //! several parts is cut between them by max-flow with the hybrid capacity of
-//! Eq. 4.4 ([`graph_cut`]); finally the boundaries are ranked by the
-//! salience of their segmentation pair (Eq. 4.3) and those below the largest
-//! gap in log-salience are dropped. Level k+1 runs the same inside every part
+//! Eq. 4.4 ([`graph_cut`]); finally neighbouring parts merge where their
+//! boundary is no part boundary: no thickness step (Eq. 4.3's |ΔRMSP|,
+//! [`Params::min_thickness_step`]), a strip narrower than a few edges
+//! ([`Params::min_part_width`]), a flat or convex boundary
+//! ([`Params::min_boundary_concavity_deg`]); optionally the pairs below the
+//! largest gap in log-salience (Eq. 4.3) are dropped too
+//! ([`Params::salience_gap`]). Level k+1 runs the same inside every part
 //! of level k, ignoring faces near earlier cuts when choosing τ, so levels
 //! nest by construction and the number of parts is found automatically.
 
