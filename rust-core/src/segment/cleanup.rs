@@ -190,8 +190,8 @@ mod tests {
 
     #[test]
     fn a_strip_between_two_parts_joins_one_of_them() {
-        // A cylinder in three bands: below z = -0.1, one row of faces up to
-        // z = 0.15 (a strip about one edge wide), and above.
+        // A cylinder in three bands: below z = 0, the row of faces between
+        // z = 0 and 0.25 (a strip one edge wide), and above.
         let m = shapes::cylinder(1.0, 2.0, 32, 8);
         let topo = Topology::new(&m);
         let field = plain_field(&m, &topo);
