@@ -1,30 +1,32 @@
 //! Measuring a walked slice: area centroid, slice-deviation error (Eq. 3.2)
 //! and the weighted average normal of Eq. 3.4, in one sink.
 
-use super::slice::{Sample, SliceSink};
+use super::slice::{Recorder, Sample, SliceSink};
 use crate::mesh::Vec3;
 
 /// Sign-aligns `v` with `r` (plane normals have no sign).
 #[inline]
 pub fn align(v: Vec3, r: Vec3) -> Vec3 {
-    if v.dot(r) < 0.0 {
-        -v
-    } else {
-        v
-    }
+    // A multiply by ±1 (exact, the same bits as negating) instead of a
+    // branch: plane normals have random signs, so the branch would be
+    // mispredicted half the time.
+    v * if v.dot(r) < 0.0 { -1.0 } else { 1.0 }
 }
 
 /// `acos(x)` for `x ∈ [0, 1]`, Abramowitz & Stegun 4.4.46: absolute error
-/// ≤ 2·10⁻⁸ rad, deterministic, several times cheaper than libm's.
+/// ≤ 2·10⁻⁸ rad, deterministic, several times cheaper than libm's. The
+/// polynomial is evaluated by Estrin's scheme (pairs, then `x²`, then `x⁴`):
+/// a dependency chain of three levels instead of Horner's seven.
 #[inline]
 pub fn acos01(x: f64) -> f64 {
     let x = x.clamp(0.0, 1.0);
-    let p = 1.5707963050
-        + x * (-0.2145988016
-            + x * (0.0889789874
-                + x * (-0.0501743046
-                    + x * (0.0308918810
-                        + x * (-0.0170881256 + x * (0.0066700901 + x * -0.0012624911))))));
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let q0 = 1.5707963050 + x * -0.2145988016;
+    let q1 = 0.0889789874 + x * -0.0501743046;
+    let q2 = 0.0308918810 + x * -0.0170881256;
+    let q3 = 0.0066700901 + x * -0.0012624911;
+    let p = (q0 + x2 * q1) + x4 * (q2 + x2 * q3);
     (1.0 - x).sqrt() * p
 }
 
@@ -63,8 +65,17 @@ pub struct SliceMeasure<'a> {
     last: SampleValues,
 }
 
+/// Per-thread buffers for measuring recorded walks ([`SliceMeasure::measure`]).
+#[derive(Default)]
+pub struct Buffers {
+    pub rec: Recorder,
+    pub vals: Vec<SampleValues>,
+}
+
+/// The derived values of one slice sample: interpolated normal, deviation
+/// angle, Eq. 3.4 weight.
 #[derive(Clone, Copy)]
-struct SampleValues {
+pub struct SampleValues {
     n: Vec3,
     f: f64,
     w: f64,
@@ -148,9 +159,15 @@ impl SliceMeasure<'_> {
     #[inline(always)]
     fn values(&self, s: &Sample) -> SampleValues {
         // A sample is fixed by its edge and parameter.
-        if self.last_key == (s.a, s.b, s.t.to_bits()) {
+        if self.last_key == key(s) {
             return self.last;
         }
+        self.values_of(s)
+    }
+
+    /// The derived values of a sample (no cache).
+    #[inline(always)]
+    fn values_of(&self, s: &Sample) -> SampleValues {
         let Some(dev) = self.pass.dev else {
             // Pass 2 needs only acos|m·n_q|: skip normalising n_q itself.
             let (v, na) = self.lerp_normal(s);
@@ -171,24 +188,70 @@ impl SliceMeasure<'_> {
         let w = self.dev_weight(dev, s);
         SampleValues { n, f, w }
     }
-}
 
-impl SliceSink for SliceMeasure<'_> {
+    /// Adds segment `s0 → s1` with the derived values of its ends.
     #[inline(always)]
-    fn segment(&mut self, s0: &Sample, s1: &Sample, len: f64, sign: f64) {
+    fn accumulate(
+        &mut self,
+        s0: &Sample,
+        s1: &Sample,
+        len: f64,
+        sign: f64,
+        v0: SampleValues,
+        v1: SampleValues,
+    ) {
         let a = s0.y.cross(s1.y).dot(self.m) * sign;
         self.loop_area2 += a;
         self.loop_cen += (s0.y + s1.y) * a;
         self.lcen += (s0.y + s1.y) * (0.5 * len);
         self.length += len;
-        let v0 = self.values(s0);
-        let v1 = self.values(s1);
-        self.last_key = (s1.a, s1.b, s1.t.to_bits());
+        self.last_key = key(s1);
         self.last = v1;
         self.dev_integral += 0.5 * (v0.f + v1.f) * len;
         if self.pass.dev.is_some() {
             self.n_avg += (v0.n * v0.w + v1.n * v1.w) * (0.5 * len);
         }
+    }
+
+    /// Measures a recorded walk: the same sums in the same order as
+    /// [`Recorder::replay`] into this sink (same bits), but the derived
+    /// values of all samples — independent of each other — are computed
+    /// first, in one loop the CPU can overlap, before the sums.
+    pub fn measure(&mut self, rec: &Recorder, vals: &mut Vec<SampleValues>) {
+        let (segments, ends) = rec.parts();
+        vals.clear();
+        vals.extend(segments.iter().map(|(_, s1, _, _)| self.values_of(s1)));
+        let mut e = 0;
+        for (i, (s0, s1, len, sign)) in segments.iter().enumerate() {
+            while e < ends.len() && ends[e] == i {
+                self.end_loop();
+                e += 1;
+            }
+            let v0 = if i > 0 && key(&segments[i - 1].1) == key(s0) {
+                vals[i - 1]
+            } else {
+                self.values(s0)
+            };
+            self.accumulate(s0, s1, *len, *sign, v0, vals[i]);
+        }
+        for _ in e..ends.len() {
+            self.end_loop();
+        }
+    }
+}
+
+/// A sample is fixed by its edge and parameter.
+#[inline(always)]
+fn key(s: &Sample) -> (u32, u32, u64) {
+    (s.a, s.b, s.t.to_bits())
+}
+
+impl SliceSink for SliceMeasure<'_> {
+    #[inline(always)]
+    fn segment(&mut self, s0: &Sample, s1: &Sample, len: f64, sign: f64) {
+        let v0 = self.values(s0);
+        let v1 = self.values(s1);
+        self.accumulate(s0, s1, len, sign, v0, v1);
     }
 
     fn end_loop(&mut self) {

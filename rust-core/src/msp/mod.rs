@@ -18,9 +18,9 @@ pub mod slice;
 pub mod surface;
 
 use crate::mesh::{geometry, Mesh, MeshError, Topology, Vec3};
-use deviation::{PassOne, SliceMeasure};
+use deviation::{Buffers, PassOne, SliceMeasure};
 use rayon::prelude::*;
-use slice::{walk_slice, NullSink, PolylineSink, Recorder};
+use slice::{walk_slice, NullSink, PolylineSink};
 pub use surface::SliceSurface;
 
 /// Parameters of [`compute`], with the thesis's defaults.
@@ -316,7 +316,7 @@ fn run(
 
     // Pass 2: walk each winner again for its centroid and c_dev (Eq. 3.2):
     // record the walk, then measure the recorded segments.
-    let walked = batched_with(nv, progress, s1, s2, Recorder::default, |rec, w| {
+    let walked = batched_with(nv, progress, s1, s2, Buffers::default, |buf, w| {
         let pos = surf.pos[w];
         let Some((per, open, n)) = first[w] else {
             return VertexMsp {
@@ -335,9 +335,9 @@ fn run(
                 epsilon: params.epsilon,
             },
         );
-        rec.clear();
-        walk_slice(surf, w as u32, n, f64::INFINITY, max_steps, rec);
-        rec.replay(&mut meas);
+        buf.rec.clear();
+        walk_slice(surf, w as u32, n, f64::INFINITY, max_steps, &mut buf.rec);
+        meas.measure(&buf.rec, &mut buf.vals);
         VertexMsp {
             msp: per,
             dev: meas.deviation(),
@@ -358,11 +358,11 @@ fn run(
             max_steps,
         };
         let span = 1.0 - s1 - s2;
-        batched_with(nv, progress, s1 + s2, span, Recorder::default, |rec, w| {
+        batched_with(nv, progress, s1 + s2, span, Buffers::default, |buf, w| {
             if first[w].is_none() {
                 walked[w]
             } else {
-                ctx.refine(w as u32, &walked[w], params, rec)
+                ctx.refine(w as u32, &walked[w], params, buf)
             }
         })?
     } else {
@@ -500,6 +500,60 @@ mod tests {
                 !std::ptr::eq(mesh, &m),
                 "open slices only on the open mesh"
             );
+        }
+    }
+
+    #[test]
+    fn batch_measure_equals_replay_bit_for_bit() {
+        // Closed and open (a band of faces removed) bumpy tori; pass 2 and
+        // refinement sinks (with and without the Eq. 3.4 weights).
+        let mut m = shapes::torus(3.0, 1.0, 30, 16);
+        for (i, p) in m.positions.iter_mut().enumerate() {
+            *p *= 1.0 + 0.05 * ((i as f64 * 1.3).sin());
+        }
+        let kept: Vec<[u32; 3]> = (m.triangles.iter().enumerate())
+            .filter(|(f, _)| f % 89 > 3)
+            .map(|(_, t)| *t)
+            .collect();
+        let (open, _) = Mesh::from_triangles(m.positions.clone(), &kept).unwrap();
+        for mesh in [&m, &open] {
+            let topo = Topology::new(mesh);
+            let surf = SliceSurface::new(mesh, &topo);
+            let normals = geometry::vertex_normals_area(mesh, &topo);
+            let dev: Vec<f64> = (0..mesh.n_vertices())
+                .map(|i| 0.1 + 0.01 * (i % 7) as f64)
+                .collect();
+            let mut buf = Buffers::default();
+            for w in 0..mesh.n_vertices() {
+                let v = surf.input_vertex(w as u32) as usize;
+                let Some((_, t1, t2)) = frame::tangent_frame(mesh, &topo, normals[v], v) else {
+                    continue;
+                };
+                for i in 0..3 {
+                    let n = frame::plane_normal(t1, t2, i, 3);
+                    buf.rec.clear();
+                    if walk_slice(&surf, w as u32, n, f64::INFINITY, 1_000_000, &mut buf.rec)
+                        .is_none()
+                    {
+                        continue;
+                    }
+                    for d in [None, Some(dev.as_slice())] {
+                        let pass = || PassOne {
+                            normals: &normals,
+                            dev: d,
+                            epsilon: 0.01,
+                        };
+                        let (mut a, mut b) =
+                            (SliceMeasure::new(n, pass()), SliceMeasure::new(n, pass()));
+                        buf.rec.replay(&mut a);
+                        b.measure(&buf.rec, &mut buf.vals);
+                        assert_eq!(a.deviation().to_bits(), b.deviation().to_bits());
+                        assert_eq!(a.centroid(1e-12), b.centroid(1e-12));
+                        assert_eq!(a.n_avg, b.n_avg);
+                        assert_eq!(a.length.to_bits(), b.length.to_bits());
+                    }
+                }
+            }
         }
     }
 

@@ -3,8 +3,8 @@
 //! lowers `O(n) = perimeter/(2π·r_M) + c_dev/(π/2)`. The refined plane passes
 //! through `p` but need not contain the surface normal.
 
-use super::deviation::{align, PassOne, SliceMeasure};
-use super::slice::{walk_slice, Recorder};
+use super::deviation::{align, Buffers, PassOne, SliceMeasure};
+use super::slice::walk_slice;
 use super::surface::SliceSurface;
 use super::{Params, VertexMsp};
 use crate::mesh::Vec3;
@@ -47,19 +47,19 @@ impl<'a> RefineCtx<'a> {
         m: Vec3,
         best_objective: f64,
         eps: f64,
-        rec: &mut Recorder,
+        buf: &mut Buffers,
     ) -> Option<Eval<'a>> {
         // O ≥ perimeter/(2π r_M): the walk can stop once that exceeds the best O.
         let bound = best_objective * TAU * self.r_m;
-        rec.clear();
-        let out = walk_slice(self.surf, p, m, bound, self.max_steps, rec)?;
+        buf.rec.clear();
+        let out = walk_slice(self.surf, p, m, bound, self.max_steps, &mut buf.rec)?;
         let pass = PassOne {
             normals: self.normals,
             dev: Some(self.dev),
             epsilon: eps,
         };
         let mut meas = SliceMeasure::new(m, pass);
-        rec.replay(&mut meas);
+        meas.measure(&buf.rec, &mut buf.vals);
         let objective = out.perimeter / (TAU * self.r_m) + meas.deviation() / FRAC_PI_2;
         Some(Eval {
             m,
@@ -70,17 +70,17 @@ impl<'a> RefineCtx<'a> {
         })
     }
 
-    /// Refines vertex `p` from its first-pass result `start`; `rec` is a
-    /// reusable buffer.
+    /// Refines vertex `p` from its first-pass result `start`; `buf` holds
+    /// reusable buffers.
     pub fn refine(
         &self,
         p: u32,
         start: &VertexMsp,
         params: &Params,
-        rec: &mut Recorder,
+        buf: &mut Buffers,
     ) -> VertexMsp {
         let eps = params.epsilon;
-        let Some(mut cur) = self.eval(p, start.normal, f64::INFINITY, eps, rec) else {
+        let Some(mut cur) = self.eval(p, start.normal, f64::INFINITY, eps, buf) else {
             return *start;
         };
         let tol = params.refine_tol_deg.to_radians();
@@ -95,7 +95,7 @@ impl<'a> RefineCtx<'a> {
             for j in 1..=params.refine_samples {
                 let m = slerp(cur.m, n_avg, j as f64 / params.refine_samples as f64);
                 let bar = best.as_ref().map_or(cur.objective, |b| b.objective);
-                if let Some(e) = self.eval(p, m, bar, eps, rec) {
+                if let Some(e) = self.eval(p, m, bar, eps, buf) {
                     if e.objective < bar {
                         best = Some(e);
                     }

@@ -98,6 +98,12 @@ impl Recorder {
         self.ends.clear();
     }
 
+    /// The recorded segments `(s0, s1, len, sign)` and the loop ends.
+    #[allow(clippy::type_complexity)]
+    pub fn parts(&self) -> (&[(Sample, Sample, f64, f64)], &[usize]) {
+        (&self.segments, &self.ends)
+    }
+
     /// Makes the recorded calls on `sink`.
     pub fn replay<S: SliceSink>(&self, sink: &mut S) {
         let mut from = 0;
