@@ -191,6 +191,80 @@ fn matched_fraction(m: &Mesh, a: &[u32], b: &[u32]) -> f64 {
     sum / total
 }
 
+/// The pose sets of `../shared/data/poses`: folder, reference pose, the others.
+const POSE_SETS: &[(&str, &str, &[&str])] = &[
+    (
+        "sumner_lion",
+        "lion-reference.obj.gz",
+        &[
+            "lion-01.obj.gz",
+            "lion-02.obj.gz",
+            "lion-03.obj.gz",
+            "lion-04.obj.gz",
+            "lion-05.obj.gz",
+            "lion-06.obj.gz",
+            "lion-07.obj.gz",
+            "lion-08.obj.gz",
+            "lion-09.obj.gz",
+        ],
+    ),
+    (
+        "sumner_cat",
+        "cat-reference.obj.gz",
+        &[
+            "cat-01.obj.gz",
+            "cat-02.obj.gz",
+            "cat-03.obj.gz",
+            "cat-04.obj.gz",
+            "cat-05.obj.gz",
+            "cat-06.obj.gz",
+            "cat-07.obj.gz",
+            "cat-08.obj.gz",
+            "cat-09.obj.gz",
+        ],
+    ),
+    (
+        "tosca_cat",
+        "cat0.off.gz",
+        &[
+            "cat1.off.gz",
+            "cat2.off.gz",
+            "cat3.off.gz",
+            "cat4.off.gz",
+            "cat5.off.gz",
+            "cat6.off.gz",
+            "cat7.off.gz",
+            "cat8.off.gz",
+            "cat9.off.gz",
+            "cat10.off.gz",
+        ],
+    ),
+    (
+        "tosca_centaur",
+        "centaur0.off.gz",
+        &[
+            "centaur1.off.gz",
+            "centaur2.off.gz",
+            "centaur3.off.gz",
+            "centaur4.off.gz",
+            "centaur5.off.gz",
+        ],
+    ),
+    (
+        "tosca_horse",
+        "horse0.off.gz",
+        &[
+            "horse5.off.gz",
+            "horse6.off.gz",
+            "horse7.off.gz",
+            "horse10.off.gz",
+            "horse14.off.gz",
+            "horse15.off.gz",
+            "horse17.off.gz",
+        ],
+    ),
+];
+
 #[test]
 fn poses_get_similar_parts() {
     let Some(dir) = common::data_dir() else {
@@ -200,26 +274,27 @@ fn poses_get_similar_parts() {
         levels: 1,
         ..Default::default()
     };
-    for name in ["lion", "cat"] {
-        let set = dir.join(format!("poses/sumner_{name}"));
-        let reference = read_mesh(&set.join(format!("{name}-reference.obj.gz")))
-            .unwrap()
-            .mesh;
+    for &(name, reference, others) in POSE_SETS {
+        let set = dir.join(format!("poses/{name}"));
+        let reference = read_mesh(&set.join(reference)).unwrap().mesh;
         let t = Topology::new(&reference);
         let r = segment::segment(&reference, &t, None, &params).unwrap();
         let mut fractions = Vec::new();
         let mut counts = vec![r.parts(0)];
-        for i in 1..=9 {
-            let m = read_mesh(&set.join(format!("{name}-0{i}.obj.gz")))
-                .unwrap()
-                .mesh;
+        for other in others {
+            let m = read_mesh(&set.join(other)).unwrap().mesh;
             let tm = Topology::new(&m);
             let s = segment::segment(&m, &tm, None, &params).unwrap();
             counts.push(s.parts(0));
             fractions.push(matched_fraction(&reference, &r.levels[0], &s.levels[0]));
         }
         let mean = fractions.iter().sum::<f64>() / fractions.len() as f64;
-        println!("{name} poses: level-1 part counts {counts:?}; matched area after best assignment {fractions:.3?}, mean {mean:.3}");
+        let same = counts.iter().filter(|&&c| c == counts[0]).count() - 1;
+        println!(
+            "{name} poses: level-1 part counts {counts:?} ({same} of {} as the reference); \
+             matched area after best assignment {fractions:.3?}, mean {mean:.3}",
+            others.len()
+        );
         assert!(mean > 0.7, "{name}: mean matched fraction {mean}");
     }
 }

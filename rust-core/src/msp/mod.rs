@@ -43,6 +43,12 @@ pub struct Params {
     pub refine_samples: usize,
     /// ε in the weights `1/(c_dev + ε)` of Eq. 3.4 (radians, default 0.01).
     pub epsilon: f64,
+    /// Walk each winning slice a second time for its area centroid and its
+    /// slice-deviation error `c_dev` (Eq. 3.2). Default true. Off, only the
+    /// perimeter, plane normal and open flag are computed (centroid = the
+    /// vertex, `dev` = 0) in about three quarters of the time — all the
+    /// segmentation reads. The refinement needs it on.
+    pub slice_stats: bool,
 }
 
 impl Default for Params {
@@ -55,6 +61,7 @@ impl Default for Params {
             refine_tol_deg: 1.0,
             refine_samples: 4,
             epsilon: 0.01,
+            slice_stats: true,
         }
     }
 }
@@ -80,6 +87,9 @@ impl Params {
             && self.epsilon > 0.0;
         if !ok {
             return bad("refine_tol_deg must be ≥ 0 and epsilon > 0 (finite)".into());
+        }
+        if self.refine && !self.slice_stats {
+            return bad("the refinement needs slice_stats (c_dev of every vertex)".into());
         }
         Ok(())
     }
@@ -318,6 +328,16 @@ fn run(
     // record the walk, then measure the recorded segments.
     let walked = batched_with(nv, progress, s1, s2, Buffers::default, |buf, w| {
         let pos = surf.pos[w];
+        if !params.slice_stats {
+            let (msp, open, normal) = first[w].unwrap_or((0.0, true, Vec3::ZERO));
+            return VertexMsp {
+                msp,
+                dev: 0.0,
+                normal,
+                centroid: pos,
+                open,
+            };
+        }
         let Some((per, open, n)) = first[w] else {
             return VertexMsp {
                 msp: 0.0,
@@ -555,6 +575,30 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn perimeters_only_are_the_same_perimeters() {
+        let m = shapes::torus(3.0, 1.0, 30, 16);
+        let topo = Topology::new(&m);
+        let full = compute(&m, &topo, &Params::default(), None).unwrap();
+        let lean = Params {
+            slice_stats: false,
+            ..Default::default()
+        };
+        let part = compute(&m, &topo, &lean, None).unwrap();
+        for (v, (a, b)) in full.vertices.iter().zip(&part.vertices).enumerate() {
+            assert_eq!((a.msp, a.normal, a.open), (b.msp, b.normal, b.open));
+            assert_eq!((b.dev, b.centroid), (0.0, m.positions[v]));
+        }
+        let bad = Params {
+            refine: true,
+            ..lean
+        };
+        assert!(matches!(
+            compute(&m, &topo, &bad, None),
+            Err(MspError::InvalidParams(_))
+        ));
     }
 
     #[test]

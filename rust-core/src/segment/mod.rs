@@ -237,9 +237,11 @@ pub fn segment_with_progress(
         None => {
             let scaled = |f: f32| progress.is_none_or(|p| p(0.6 * f));
             let prog: Option<msp::Progress> = progress.map(|_| &scaled as msp::Progress);
+            // Only the perimeters are read (plus c_dev for the refinement).
             let mp = msp::Params {
                 slices: params.slices,
                 refine: params.refined_msp,
+                slice_stats: params.refined_msp,
                 ..Default::default()
             };
             owned = msp::compute(mesh, topo, &mp, prog)
