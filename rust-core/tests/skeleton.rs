@@ -432,3 +432,72 @@ fn consistency_across_resolutions_and_poses_is_reported() {
     horses.sort();
     report("poses", &horses);
 }
+
+/// Nodes on the skeleton's cycles (its 2-core: tips peeled off repeatedly).
+fn two_core(s: &Skeleton) -> Vec<usize> {
+    let n = s.nodes.len();
+    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for &[a, b] in &s.edges {
+        adj[a as usize].push(b as usize);
+        adj[b as usize].push(a as usize);
+    }
+    let mut deg: Vec<usize> = adj.iter().map(|a| a.len()).collect();
+    let mut alive = vec![true; n];
+    let mut stack: Vec<usize> = (0..n).filter(|&v| deg[v] <= 1).collect();
+    while let Some(v) = stack.pop() {
+        if !alive[v] {
+            continue;
+        }
+        alive[v] = false;
+        for &w in &adj[v] {
+            if alive[w] {
+                deg[w] -= 1;
+                if deg[w] <= 1 {
+                    stack.push(w);
+                }
+            }
+        }
+    }
+    (0..n).filter(|&v| alive[v]).collect()
+}
+
+#[test]
+fn cycles_go_around_the_handles_at_both_resolutions() {
+    // Fertility (genus 4): at 36 k faces the shrinking collapses whole
+    // cross-sections to one point, and the four cycles were once drawn as a
+    // dot 0.015 across there (their edges' words went around the handles,
+    // their segments did not); `branches::reembed_cycles` draws them along
+    // surface paths of the right class. The cycles must span the model.
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    for name in [
+        "models/fertility_9k_libigl.off.gz",
+        "models/fertility_36k_vmas.off.gz",
+    ] {
+        let m = read_mesh(&dir.join(name)).unwrap().mesh;
+        let t = Topology::new(&m);
+        let s = skeleton::skeletonize(&m, &t, &Params::default(), None).unwrap();
+        assert_eq!(cycle_rank(&s), 4, "{name}");
+        let core = two_core(&s);
+        let (mut lo, mut hi) = (
+            glam::DVec3::splat(f64::INFINITY),
+            glam::DVec3::splat(-f64::INFINITY),
+        );
+        for &v in &core {
+            let p = glam::DVec3::from_array(s.nodes[v].p);
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        let diag = slicekit_core::mesh::geometry::bbox_diagonal(&m);
+        let span = (hi - lo).length() / diag;
+        println!(
+            "{name}: {} nodes on cycles, spanning {span:.2} of the diagonal",
+            core.len()
+        );
+        assert!(
+            span > 0.5,
+            "{name}: the cycles span only {span:.3} of the diagonal"
+        );
+    }
+}

@@ -425,6 +425,169 @@ pub fn reembed(
     done
 }
 
+/// Re-embeds the cycle edges whose straight segment shows the wrong loop.
+///
+/// A swap edge `uv` stands for a path in the solid, and on a cycle of the
+/// skeleton its homotopy class matters: the GF(2) cocycle word `edge_word(u,
+/// v)` (the words the swaps carry, in the basis the cuts left) says which
+/// handles it goes around. Where the shrunk surface has collapsed a whole
+/// cross-section to one point (fertility 36 k, README), a cycle can consist
+/// of short edges between vertices of one collapsed ring whose words go
+/// around the handles: drawn straight, the cycle is a dot. Each edge on a
+/// cycle (not a bridge) gets the shortest surface path from `u` to `v`
+/// through pruned, unused vertices whose word (the sum of `surface_word`
+/// over its edges) equals the edge's — the same loop mod 2 — found by
+/// Dijkstra over (vertex, word) states. For an edge no longer than the sum
+/// of its end balls' radii whose path is more than 3× the segment (a loop
+/// the segment does not show), the path replaces the edge, its vertices
+/// becoming degree-2 nodes. The graph's topology is unchanged.
+/// Skipped when the words have more than 10 live bits (1024 states per
+/// vertex). Returns the surface edges added.
+pub fn reembed_cycles(
+    g: &mut Graph,
+    pos: &[Vec3],
+    radius: &[f64],
+    surface_adj: &[Vec<u32>],
+    edge_word: impl Fn(u32, u32) -> u64,
+    surface_word: impl Fn(u32, u32) -> u64,
+) -> Vec<(u32, u32)> {
+    use std::cmp::Reverse;
+    let n = g.adj.len();
+    let mut edges: Vec<(u32, u32)> = Vec::new();
+    for u in 0..n as u32 {
+        if g.alive[u as usize] {
+            edges.extend(
+                g.adj[u as usize]
+                    .iter()
+                    .filter(|&&v| u < v)
+                    .map(|&v| (u, v)),
+            );
+        }
+    }
+    edges.sort_unstable();
+    let bridge = super::edge_swap::bridges(n, &edges);
+    // Only edges inside their end balls: a longer edge at least shows where
+    // it goes, and [`reembed`] treats long chords.
+    let short = |&(u, v): &(u32, u32)| {
+        pos[u as usize].distance(pos[v as usize]) <= radius[u as usize] + radius[v as usize]
+    };
+    let cycle: Vec<(u32, u32)> = (edges.iter().zip(&bridge))
+        .filter(|(e, b)| !**b && short(e))
+        .map(|(e, _)| *e)
+        .collect();
+    let mut added = Vec::new();
+    if cycle.is_empty() {
+        return added;
+    }
+    // Live bits of all words, compacted to 0..bits.
+    let mut mask = 0u64;
+    for &(u, v) in &cycle {
+        mask |= edge_word(u, v);
+    }
+    for (x, nb) in surface_adj.iter().enumerate() {
+        for &y in nb {
+            mask |= surface_word(x as u32, y);
+        }
+    }
+    let bits = mask.count_ones();
+    if bits == 0 || bits > 10 {
+        return added;
+    }
+    let compact = |w: u64| {
+        let (mut out, mut m, mut i) = (0usize, mask, 0);
+        while m != 0 {
+            let j = m.trailing_zeros();
+            out |= ((w >> j & 1) as usize) << i;
+            m &= m - 1;
+            i += 1;
+        }
+        out
+    };
+    let layers = 1usize << bits;
+    let sw: Vec<Vec<usize>> = (surface_adj.iter().enumerate())
+        .map(|(x, nb)| {
+            nb.iter()
+                .map(|&y| compact(surface_word(x as u32, y)))
+                .collect()
+        })
+        .collect();
+    let mut used = vec![false; n];
+    let mut dist = vec![f64::INFINITY; n * layers];
+    let mut prev = vec![usize::MAX; n * layers];
+    let mut touched: Vec<usize> = Vec::new();
+    for (u, v) in cycle {
+        for &t in &touched {
+            dist[t] = f64::INFINITY;
+            prev[t] = usize::MAX;
+        }
+        touched.clear();
+        let target = v as usize * layers + compact(edge_word(u, v));
+        let start = u as usize * layers;
+        dist[start] = 0.0;
+        touched.push(start);
+        let mut heap = std::collections::BinaryHeap::new();
+        heap.push(Reverse((OrdF(0.0), start)));
+        let mut found = false;
+        while let Some(Reverse((OrdF(d), st))) = heap.pop() {
+            if d > dist[st] {
+                continue;
+            }
+            if st == target {
+                found = true;
+                break;
+            }
+            let (x, w) = (st / layers, st % layers);
+            if x == v as usize {
+                continue; // v in another word: a path ends at v only once
+            }
+            for (&y, &wy) in surface_adj[x].iter().zip(&sw[x]) {
+                if !(y == v || (!g.alive[y as usize] && !used[y as usize])) {
+                    continue;
+                }
+                let next = y as usize * layers + (w ^ wy);
+                let nd = d + pos[x].distance(pos[y as usize]);
+                if nd < dist[next] {
+                    if dist[next].is_infinite() {
+                        touched.push(next);
+                    }
+                    dist[next] = nd;
+                    prev[next] = st;
+                    heap.push(Reverse((OrdF(nd), next)));
+                }
+            }
+        }
+        let straight = pos[u as usize].distance(pos[v as usize]);
+        if !found || dist[target] <= 3.0 * straight {
+            continue;
+        }
+        let mut path = vec![target];
+        while let Some(&last) = path.last() {
+            if last == start || prev[last] == usize::MAX {
+                break;
+            }
+            path.push(prev[last]);
+        }
+        let verts: Vec<u32> = path.iter().map(|&st| (st / layers) as u32).collect();
+        // A path through a vertex twice (in two words) cannot be a chain.
+        let mut seen = std::collections::HashSet::new();
+        if path.last() != Some(&start) || !verts.iter().all(|&x| seen.insert(x)) {
+            continue;
+        }
+        g.adj[u as usize].remove(&v);
+        g.adj[v as usize].remove(&u);
+        for w in verts.windows(2) {
+            g.adj[w[0] as usize].insert(w[1]);
+            g.adj[w[1] as usize].insert(w[0]);
+            added.push((w[0], w[1]));
+        }
+        for &x in &verts[1..verts.len() - 1] {
+            g.alive[x as usize] = true;
+            used[x as usize] = true;
+        }
+    }
+    added
+}
+
 /// An f64 with the total order, as a heap key.
 #[derive(Clone, Copy, Debug)]
 struct OrdF(f64);

@@ -118,6 +118,20 @@ pub struct Degenerator<'a> {
     /// c_s and c_p per vertex (Eq. 5.1–5.2), refreshed for the vertices a move touches.
     shape: Vec<(f64, f64)>,
     pub stats: Stats,
+    /// The word of every CUT in order: a cut with word `s` maps every word
+    /// `w` with bit `j = s.trailing_zeros()` set to `w ^ s` ([`apply_cuts`]).
+    pub cut_masks: Vec<u64>,
+}
+
+/// A word of the initial cocycle basis in the basis left after `cuts`
+/// (the same change of basis a CUT applies to every edge word).
+pub fn apply_cuts(mut w: u64, cuts: &[u64]) -> u64 {
+    for &s in cuts {
+        if w >> s.trailing_zeros() & 1 == 1 {
+            w ^= s;
+        }
+    }
+    w
 }
 
 fn third(t: [u32; 3], a: u32, b: u32) -> u32 {
@@ -170,6 +184,7 @@ impl<'a> Degenerator<'a> {
             scratch: Vec::new(),
             scratch_keys: Vec::new(),
             stats: Stats::default(),
+            cut_masks: Vec::new(),
         };
         for v in 0..d.c.n_vertices() as u32 {
             d.refresh(v);
@@ -407,6 +422,7 @@ impl<'a> Degenerator<'a> {
                 self.stats.peels += 1;
             }
             Move::Cut { s } => {
+                self.cut_masks.push(s);
                 let j = s.trailing_zeros();
                 for w in self.c.words.values_mut() {
                     if *w >> j & 1 == 1 {
@@ -572,6 +588,7 @@ impl<'a> Degenerator<'a> {
                 .max_by(|x, y| x.0.total_cmp(&y.0).then((y.1, y.2).cmp(&(x.1, x.2))));
             let Some((_, a, b)) = best else { break };
             let s = self.c.word(a, b);
+            self.cut_masks.push(s);
             let j = s.trailing_zeros();
             self.c.remove_edge(a, b);
             for w in self.c.words.values_mut() {

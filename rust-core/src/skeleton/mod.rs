@@ -9,6 +9,10 @@
 //!    vertex survives: the graph is dense, and its cycle rank is the genus.
 //! 3. Remove branches whose salience (Eq. 5.6) is below the one user
 //!    threshold ([`branches`]); their surface vertices map to the junction.
+//! 4. Embed: cycle edges whose segment hides the loop they stand for follow
+//!    a surface path with the same cocycle word ([`branches::reembed_cycles`]);
+//!    dense nodes go back along kept edges; long chords follow the surface
+//!    ([`branches::reembed`]).
 //!
 //! Each connected component is skeletonised on its own.
 
@@ -54,8 +58,8 @@ pub struct Params {
     /// Dense nodes' minimum spacing along an edge, in mean surface edge
     /// lengths (default 0.25).
     pub node_spacing: f64,
-    /// Re-embed long edges (flip chords) along the shrunk surface, through
-    /// pruned vertices (default true).
+    /// Re-embed cycle edges that hide their loop and long edges (flip
+    /// chords) along the shrunk surface, through pruned vertices (default true).
     pub reembed: bool,
     /// Exact homology check every this many steps (0 = off; for tests).
     pub check_every: usize,
@@ -160,6 +164,8 @@ pub fn skeletonize(
     let mut edges: Vec<(u32, u32)> = Vec::new();
     let mut stats = edge_swap::Stats::default();
     let mut cochain: rustc_hash::FxHashMap<u64, f64> = Default::default();
+    let mut edge_word: rustc_hash::FxHashMap<u64, u64> = Default::default();
+    let mut surface_word: rustc_hash::FxHashMap<u64, u64> = Default::default();
     let total_v = nv.max(1) as f32;
     let mut done_v = 0usize;
     for faces in &comp_faces {
@@ -190,6 +196,7 @@ pub fn skeletonize(
         }
         let mut cx =
             complex::Complex::new(global.iter().map(|&v| shrunk[v as usize]).collect(), &tris);
+        let initial_words = cc.words.clone();
         cx.words = cc.words;
         if let Some(f) = params.transport {
             let ch = cx
@@ -220,11 +227,22 @@ pub fn skeletonize(
         };
         d.run(200 * n_local + 1000, &mut tick)?;
         done_v += n_local;
+        // Words of the surface edges in the basis the cuts left, for
+        // `branches::reembed_cycles`.
+        for (&k, &w) in &initial_words {
+            let (a, b) = complex::unkey(k);
+            let w = edge_swap::apply_cuts(w, &d.cut_masks);
+            surface_word.insert(complex::key(global[a as usize], global[b as usize]), w);
+        }
         for (i, &g) in global.iter().enumerate() {
             final_pos[g as usize] = d.c.pos[i];
         }
         for (a, b) in d.c.edges() {
             edges.push((global[a as usize], global[b as usize]));
+            edge_word.insert(
+                complex::key(global[a as usize], global[b as usize]),
+                d.c.word(a, b),
+            );
             cochain.insert(complex::key(global[a as usize], global[b as usize]), {
                 let v = d.c.cochain_at(a, b);
                 if global[a as usize] < global[b as usize] {
@@ -251,14 +269,34 @@ pub fn skeletonize(
         scale: (diag / 2.0).max(f64::MIN_POSITIVE),
     };
     let mut map = branches::prune(&mut g, &sal, params.salience);
-    if params.dense && params.salience > 0.0 {
-        let spacing = params.node_spacing * crate::mesh::geometry::mean_edge_length(mesh, topo);
-        branches::densify(&mut g, &final_pos, &radius, &mut map, spacing);
-    }
     let mut surface_adj: Vec<Vec<u32>> = vec![Vec::new(); nv];
     for &[a, b] in &topo.edges {
         surface_adj[a as usize].push(b);
         surface_adj[b as usize].push(a);
+    }
+    if params.reembed && params.salience > 0.0 {
+        let word = |m: &rustc_hash::FxHashMap<u64, u64>, a: u32, b: u32| {
+            m.get(&complex::key(a, b)).copied().unwrap_or(0)
+        };
+        let added = branches::reembed_cycles(
+            &mut g,
+            &final_pos,
+            &radius,
+            &surface_adj,
+            |a, b| word(&edge_word, a, b),
+            |a, b| word(&surface_word, a, b),
+        );
+        if let Some(f) = params.transport {
+            for (a, b) in added {
+                let (a, b) = (a.min(b), a.max(b));
+                let v = f(mesh.positions[a as usize], mesh.positions[b as usize]);
+                cochain.insert(complex::key(a, b), v);
+            }
+        }
+    }
+    if params.dense && params.salience > 0.0 {
+        let spacing = params.node_spacing * crate::mesh::geometry::mean_edge_length(mesh, topo);
+        branches::densify(&mut g, &final_pos, &radius, &mut map, spacing);
     }
     if params.reembed && params.salience > 0.0 {
         branches::reembed(&mut g, &final_pos, &radius, &surface_adj, 2.0);
