@@ -466,21 +466,23 @@ mod tests {
         }
     }
 
-    #[test]
-    fn plain_step_fast_path_changes_no_bit() {
-        // A bumpy torus, closed and with a band of faces removed (open slices).
+    /// A bumpy torus, closed and with bands of faces removed (open slices).
+    fn bumpy_tori() -> (Mesh, Mesh) {
         let mut m = shapes::torus(3.0, 1.0, 30, 16);
         for (i, p) in m.positions.iter_mut().enumerate() {
             *p *= 1.0 + 0.05 * ((i as f64 * 1.3).sin());
         }
-        let kept: Vec<[u32; 3]> = m
-            .triangles
-            .iter()
-            .enumerate()
+        let kept: Vec<[u32; 3]> = (m.triangles.iter().enumerate())
             .filter(|(f, _)| f % 97 > 4)
             .map(|(_, t)| *t)
             .collect();
         let (open, _) = Mesh::from_triangles(m.positions.clone(), &kept).unwrap();
+        (m, open)
+    }
+
+    #[test]
+    fn plain_step_fast_path_changes_no_bit() {
+        let (m, open) = bumpy_tori();
         for mesh in [&m, &open] {
             let topo = Topology::new(mesh);
             let surf = SliceSurface::new(mesh, &topo);
@@ -525,17 +527,8 @@ mod tests {
 
     #[test]
     fn batch_measure_equals_replay_bit_for_bit() {
-        // Closed and open (a band of faces removed) bumpy tori; pass 2 and
-        // refinement sinks (with and without the Eq. 3.4 weights).
-        let mut m = shapes::torus(3.0, 1.0, 30, 16);
-        for (i, p) in m.positions.iter_mut().enumerate() {
-            *p *= 1.0 + 0.05 * ((i as f64 * 1.3).sin());
-        }
-        let kept: Vec<[u32; 3]> = (m.triangles.iter().enumerate())
-            .filter(|(f, _)| f % 89 > 3)
-            .map(|(_, t)| *t)
-            .collect();
-        let (open, _) = Mesh::from_triangles(m.positions.clone(), &kept).unwrap();
+        // Pass 2 and refinement sinks (with and without the Eq. 3.4 weights).
+        let (m, open) = bumpy_tori();
         for mesh in [&m, &open] {
             let topo = Topology::new(mesh);
             let surf = SliceSurface::new(mesh, &topo);
