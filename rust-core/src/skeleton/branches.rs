@@ -437,7 +437,7 @@ pub fn reembed(
 /// cycle (not a bridge) gets the shortest surface path from `u` to `v`
 /// through pruned, unused vertices whose word (the sum of `surface_word`
 /// over its edges) equals the edge's — the same loop mod 2 — found by
-/// Dijkstra over (vertex, word) states. For an edge no longer than the sum
+/// A* over (vertex, word) states. For an edge no longer than the sum
 /// of its end balls' radii whose path is more than 3× the segment (a loop
 /// the segment does not show), the path replaces the edge, its vertices
 /// becoming degree-2 nodes. The graph's topology is unchanged.
@@ -515,6 +515,7 @@ pub fn reembed_cycles(
     let mut dist = vec![f64::INFINITY; n * layers];
     let mut prev = vec![usize::MAX; n * layers];
     let mut touched: Vec<usize> = Vec::new();
+    let mut heap = std::collections::BinaryHeap::new();
     for (u, v) in cycle {
         for &t in &touched {
             dist[t] = f64::INFINITY;
@@ -523,12 +524,17 @@ pub fn reembed_cycles(
         touched.clear();
         let target = v as usize * layers + compact(edge_word(u, v));
         let start = u as usize * layers;
+        let pv = pos[v as usize];
+        let straight = pos[u as usize].distance(pv);
         dist[start] = 0.0;
         touched.push(start);
-        let mut heap = std::collections::BinaryHeap::new();
-        heap.push(Reverse((OrdF(0.0), start)));
+        // A*: the straight distance to v is a consistent lower bound of the
+        // rest, so the target pops with its shortest distance, and a path
+        // within 3× the segment (no re-embedding) is found early.
+        heap.clear();
+        heap.push(Reverse((OrdF(straight), OrdF(0.0), start)));
         let mut found = false;
-        while let Some(Reverse((OrdF(d), st))) = heap.pop() {
+        while let Some(Reverse((_, OrdF(d), st))) = heap.pop() {
             if d > dist[st] {
                 continue;
             }
@@ -552,11 +558,11 @@ pub fn reembed_cycles(
                     }
                     dist[next] = nd;
                     prev[next] = st;
-                    heap.push(Reverse((OrdF(nd), next)));
+                    let f = nd + pos[y as usize].distance(pv);
+                    heap.push(Reverse((OrdF(f), OrdF(nd), next)));
                 }
             }
         }
-        let straight = pos[u as usize].distance(pos[v as usize]);
         if !found || dist[target] <= 3.0 * straight {
             continue;
         }
