@@ -512,22 +512,20 @@ pub fn reembed_cycles(
         })
         .collect();
     let mut used = vec![false; n];
-    let mut dist = vec![f64::INFINITY; n * layers];
-    let mut prev = vec![usize::MAX; n * layers];
-    let mut touched: Vec<usize> = Vec::new();
+    // (distance, previous state) of the states reached: a map, not
+    // n × 2^bits arrays (a genus-10 model of 100 k vertices would need GBs).
+    let mut state: rustc_hash::FxHashMap<usize, (f64, usize)> = Default::default();
+    let dist = |state: &rustc_hash::FxHashMap<usize, (f64, usize)>, k: usize| {
+        state.get(&k).map_or(f64::INFINITY, |e| e.0)
+    };
     let mut heap = std::collections::BinaryHeap::new();
     for (u, v) in cycle {
-        for &t in &touched {
-            dist[t] = f64::INFINITY;
-            prev[t] = usize::MAX;
-        }
-        touched.clear();
+        state.clear();
         let target = v as usize * layers + compact(edge_word(u, v));
         let start = u as usize * layers;
         let pv = pos[v as usize];
         let straight = pos[u as usize].distance(pv);
-        dist[start] = 0.0;
-        touched.push(start);
+        state.insert(start, (0.0, usize::MAX));
         // A*: the straight distance to v is a consistent lower bound of the
         // rest, so the target pops with its shortest distance, and a path
         // within 3× the segment (no re-embedding) is found early.
@@ -535,7 +533,7 @@ pub fn reembed_cycles(
         heap.push(Reverse((OrdF(straight), OrdF(0.0), start)));
         let mut found = false;
         while let Some(Reverse((_, OrdF(d), st))) = heap.pop() {
-            if d > dist[st] {
+            if d > dist(&state, st) {
                 continue;
             }
             if st == target {
@@ -552,26 +550,23 @@ pub fn reembed_cycles(
                 }
                 let next = y as usize * layers + (w ^ wy);
                 let nd = d + pos[x].distance(pos[y as usize]);
-                if nd < dist[next] {
-                    if dist[next].is_infinite() {
-                        touched.push(next);
-                    }
-                    dist[next] = nd;
-                    prev[next] = st;
+                if nd < dist(&state, next) {
+                    state.insert(next, (nd, st));
                     let f = nd + pos[y as usize].distance(pv);
                     heap.push(Reverse((OrdF(f), OrdF(nd), next)));
                 }
             }
         }
-        if !found || dist[target] <= 3.0 * straight {
+        if !found || dist(&state, target) <= 3.0 * straight {
             continue;
         }
         let mut path = vec![target];
         while let Some(&last) = path.last() {
-            if last == start || prev[last] == usize::MAX {
+            let p = state.get(&last).map_or(usize::MAX, |e| e.1);
+            if last == start || p == usize::MAX {
                 break;
             }
-            path.push(prev[last]);
+            path.push(p);
         }
         let verts: Vec<u32> = path.iter().map(|&st| (st / layers) as u32).collect();
         // A path through a vertex twice (in two words) cannot be a chain.
