@@ -105,15 +105,15 @@ fn angle_about_z(a: glam::DVec3, b: glam::DVec3) -> f64 {
     d
 }
 
-/// The one cycle of a graph with cycle rank 1, as node ids in order.
-fn the_cycle(s: &Skeleton) -> Vec<u32> {
+/// The skeleton's adjacency with tips stripped repeatedly: what is left
+/// (its 2-core) are the cycles.
+fn two_core_adjacency(s: &Skeleton) -> Vec<HashSet<u32>> {
     let n = s.nodes.len();
     let mut adj: Vec<HashSet<u32>> = vec![HashSet::new(); n];
     for e in &s.edges {
         adj[e[0] as usize].insert(e[1]);
         adj[e[1] as usize].insert(e[0]);
     }
-    // Strip tips until only the cycle is left.
     let mut stack: Vec<u32> = (0..n as u32)
         .filter(|&v| adj[v as usize].len() == 1)
         .collect();
@@ -126,6 +126,13 @@ fn the_cycle(s: &Skeleton) -> Vec<u32> {
             }
         }
     }
+    adj
+}
+
+/// The one cycle of a graph with cycle rank 1, as node ids in order.
+fn the_cycle(s: &Skeleton) -> Vec<u32> {
+    let n = s.nodes.len();
+    let adj = two_core_adjacency(s);
     let start = (0..n as u32)
         .find(|&v| adj[v as usize].len() == 2)
         .expect("a cycle");
@@ -433,34 +440,6 @@ fn consistency_across_resolutions_and_poses_is_reported() {
     report("poses", &horses);
 }
 
-/// Nodes on the skeleton's cycles (its 2-core: tips peeled off repeatedly).
-fn two_core(s: &Skeleton) -> Vec<usize> {
-    let n = s.nodes.len();
-    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for &[a, b] in &s.edges {
-        adj[a as usize].push(b as usize);
-        adj[b as usize].push(a as usize);
-    }
-    let mut deg: Vec<usize> = adj.iter().map(|a| a.len()).collect();
-    let mut alive = vec![true; n];
-    let mut stack: Vec<usize> = (0..n).filter(|&v| deg[v] <= 1).collect();
-    while let Some(v) = stack.pop() {
-        if !alive[v] {
-            continue;
-        }
-        alive[v] = false;
-        for &w in &adj[v] {
-            if alive[w] {
-                deg[w] -= 1;
-                if deg[w] <= 1 {
-                    stack.push(w);
-                }
-            }
-        }
-    }
-    (0..n).filter(|&v| alive[v]).collect()
-}
-
 #[test]
 fn cycles_go_around_the_handles_at_both_resolutions() {
     // Fertility (genus 4): at 36 k faces the shrinking collapses whole
@@ -479,16 +458,11 @@ fn cycles_go_around_the_handles_at_both_resolutions() {
         let t = Topology::new(&m);
         let s = skeleton::skeletonize(&m, &t, &Params::default(), None).unwrap();
         assert_eq!(cycle_rank(&s), 4, "{name}");
-        let core = two_core(&s);
-        let (mut lo, mut hi) = (
-            glam::DVec3::splat(f64::INFINITY),
-            glam::DVec3::splat(-f64::INFINITY),
-        );
-        for &v in &core {
-            let p = glam::DVec3::from_array(s.nodes[v].p);
-            lo = lo.min(p);
-            hi = hi.max(p);
-        }
+        let core: Vec<glam::DVec3> = (two_core_adjacency(&s).iter().enumerate())
+            .filter(|(_, a)| !a.is_empty())
+            .map(|(v, _)| glam::DVec3::from_array(s.nodes[v].p))
+            .collect();
+        let (lo, hi) = slicekit_core::mesh::geometry::bounds(&core);
         let diag = slicekit_core::mesh::geometry::bbox_diagonal(&m);
         let span = (hi - lo).length() / diag;
         println!(

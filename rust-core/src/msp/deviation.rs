@@ -230,7 +230,7 @@ impl SliceMeasure<'_> {
             let v0 = if i > 0 && key(&segments[i - 1].1) == key(s0) {
                 vals[i - 1]
             } else {
-                self.values(s0)
+                self.values_of(s0)
             };
             self.accumulate(s0, s1, *len, *sign, v0, vals[i]);
         }

@@ -328,24 +328,19 @@ fn run(
     // record the walk, then measure the recorded segments.
     let walked = batched_with(nv, progress, s1, s2, Buffers::default, |buf, w| {
         let pos = surf.pos[w];
-        if !params.slice_stats {
-            let (msp, open, normal) = first[w].unwrap_or((0.0, true, Vec3::ZERO));
-            return VertexMsp {
-                msp,
-                dev: 0.0,
-                normal,
-                centroid: pos,
-                open,
-            };
-        }
-        let Some((per, open, n)) = first[w] else {
-            return VertexMsp {
-                msp: 0.0,
-                dev: 0.0,
-                normal: Vec3::ZERO,
-                centroid: pos,
-                open: true,
-            };
+        // Unsliced vertices, or no second walk: the first pass's values.
+        let (per, open, n) = match first[w] {
+            Some(b) if params.slice_stats => b,
+            b => {
+                let (msp, open, normal) = b.unwrap_or((0.0, true, Vec3::ZERO));
+                return VertexMsp {
+                    msp,
+                    dev: 0.0,
+                    normal,
+                    centroid: pos,
+                    open,
+                };
+            }
         };
         let mut meas = SliceMeasure::new(
             n,

@@ -480,15 +480,12 @@ pub fn reembed_cycles(
         return added;
     }
     // Live bits of all words, compacted to 0..bits.
-    let mut mask = 0u64;
-    for &(u, v) in &cycle {
-        mask |= edge_word(u, v);
-    }
-    for (x, nb) in surface_adj.iter().enumerate() {
-        for &y in nb {
-            mask |= surface_word(x as u32, y);
-        }
-    }
+    let raw: Vec<Vec<u64>> = (surface_adj.iter().enumerate())
+        .map(|(x, nb)| nb.iter().map(|&y| surface_word(x as u32, y)).collect())
+        .collect();
+    let mask = (cycle.iter().map(|&(u, v)| edge_word(u, v)))
+        .chain(raw.iter().flatten().copied())
+        .fold(0u64, |m, w| m | w);
     let bits = mask.count_ones();
     if bits == 0 || bits > 10 {
         return added;
@@ -504,12 +501,8 @@ pub fn reembed_cycles(
         out
     };
     let layers = 1usize << bits;
-    let sw: Vec<Vec<usize>> = (surface_adj.iter().enumerate())
-        .map(|(x, nb)| {
-            nb.iter()
-                .map(|&y| compact(surface_word(x as u32, y)))
-                .collect()
-        })
+    let sw: Vec<Vec<usize>> = (raw.iter())
+        .map(|ws| ws.iter().map(|&w| compact(w)).collect())
         .collect();
     let mut used = vec![false; n];
     // (distance, previous state) of the states reached: a map, not

@@ -123,15 +123,20 @@ pub struct Degenerator<'a> {
     pub cut_masks: Vec<u64>,
 }
 
-/// A word of the initial cocycle basis in the basis left after `cuts`
-/// (the same change of basis a CUT applies to every edge word).
-pub fn apply_cuts(mut w: u64, cuts: &[u64]) -> u64 {
-    for &s in cuts {
-        if w >> s.trailing_zeros() & 1 == 1 {
-            w ^= s;
-        }
+/// The change of basis of a CUT with word `s`: the cocycle `j` of the
+/// lowest bit of `s` dies, and every word with that bit set becomes `w ^ s`.
+#[inline]
+fn after_cut(w: u64, s: u64) -> u64 {
+    if w >> s.trailing_zeros() & 1 == 1 {
+        w ^ s
+    } else {
+        w
     }
-    w
+}
+
+/// A word of the initial cocycle basis in the basis left after `cuts`.
+pub fn apply_cuts(w: u64, cuts: &[u64]) -> u64 {
+    cuts.iter().fold(w, |w, &s| after_cut(w, s))
 }
 
 fn third(t: [u32; 3], a: u32, b: u32) -> u32 {
@@ -289,6 +294,16 @@ impl<'a> Degenerator<'a> {
         dev / std::f64::consts::PI + (cs + cp + ca) / (3.0 * self.e_max)
     }
 
+    /// A CUT with word `s` kills one cocycle: every edge word changes basis
+    /// ([`after_cut`]), and `s` is recorded for [`apply_cuts`].
+    fn cut_words(&mut self, s: u64) {
+        for w in self.c.words.values_mut() {
+            *w = after_cut(*w, s);
+        }
+        self.cut_masks.push(s);
+        self.alive_bits -= 1;
+    }
+
     fn push(&mut self, a: u32, b: u32) {
         let k = key(a, b);
         let Some((c, d, _, _)) = self.apexes(a, b) else {
@@ -422,14 +437,7 @@ impl<'a> Degenerator<'a> {
                 self.stats.peels += 1;
             }
             Move::Cut { s } => {
-                self.cut_masks.push(s);
-                let j = s.trailing_zeros();
-                for w in self.c.words.values_mut() {
-                    if *w >> j & 1 == 1 {
-                        *w ^= s;
-                    }
-                }
-                self.alive_bits -= 1;
+                self.cut_words(s);
                 self.c.remove_tri(t1);
                 self.c.remove_tri(t2);
                 self.c.remove_edge(a, b);
@@ -588,15 +596,8 @@ impl<'a> Degenerator<'a> {
                 .max_by(|x, y| x.0.total_cmp(&y.0).then((y.1, y.2).cmp(&(x.1, x.2))));
             let Some((_, a, b)) = best else { break };
             let s = self.c.word(a, b);
-            self.cut_masks.push(s);
-            let j = s.trailing_zeros();
             self.c.remove_edge(a, b);
-            for w in self.c.words.values_mut() {
-                if *w >> j & 1 == 1 {
-                    *w ^= s;
-                }
-            }
-            self.alive_bits -= 1;
+            self.cut_words(s);
             self.stats.cuts += 1;
         }
     }

@@ -196,7 +196,14 @@ pub fn skeletonize(
         }
         let mut cx =
             complex::Complex::new(global.iter().map(|&v| shrunk[v as usize]).collect(), &tris);
-        let initial_words = cc.words.clone();
+        // The surface edges' words, for `branches::reembed_cycles` (which
+        // runs only with re-embedding and branch removal on).
+        let cycles_too = params.reembed && params.salience > 0.0;
+        let initial_words = if cycles_too {
+            cc.words.clone()
+        } else {
+            Default::default()
+        };
         cx.words = cc.words;
         if let Some(f) = params.transport {
             let ch = cx
@@ -227,8 +234,7 @@ pub fn skeletonize(
         };
         d.run(200 * n_local + 1000, &mut tick)?;
         done_v += n_local;
-        // Words of the surface edges in the basis the cuts left, for
-        // `branches::reembed_cycles`.
+        // ... in the basis the cuts left.
         for (&k, &w) in &initial_words {
             let (a, b) = complex::unkey(k);
             let w = edge_swap::apply_cuts(w, &d.cut_masks);
@@ -239,10 +245,12 @@ pub fn skeletonize(
         }
         for (a, b) in d.c.edges() {
             edges.push((global[a as usize], global[b as usize]));
-            edge_word.insert(
-                complex::key(global[a as usize], global[b as usize]),
-                d.c.word(a, b),
-            );
+            if cycles_too {
+                edge_word.insert(
+                    complex::key(global[a as usize], global[b as usize]),
+                    d.c.word(a, b),
+                );
+            }
             cochain.insert(complex::key(global[a as usize], global[b as usize]), {
                 let v = d.c.cochain_at(a, b);
                 if global[a as usize] < global[b as usize] {
