@@ -2,9 +2,15 @@
 //! triangles (duplicates allowed — that is how a pillow exists), edges with
 //! their GF(2) cocycle words, the tabu set of removed edges, and the exact
 //! Betti numbers used by the tests.
+//!
+//! Every edge that ever existed owns a *slot* (found from its vertex pair by
+//! one hash lookup) holding its word, whether it is present or removed
+//! (tabu: removed edges are never created again) and its alive triangles. A
+//! swap looks up a handful of edges, each once, and the degeneration keys
+//! its per-edge state by slot.
 
 use crate::mesh::Vec3;
-use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
+use rustc_hash::FxHashMap as HashMap;
 
 /// An undirected vertex pair as one key.
 #[inline]
@@ -22,17 +28,28 @@ fn sorted(mut t: [u32; 3]) -> [u32; 3] {
     t
 }
 
+/// One edge, present or removed.
+#[derive(Clone, Debug, Default)]
+struct Edge {
+    key: u64,
+    word: u64,
+    present: bool,
+    /// Alive triangles on the edge.
+    tris: Vec<u32>,
+}
+
 #[derive(Clone, Debug, Default)]
 pub struct Complex {
     pub pos: Vec<Vec3>,
     tris: Vec<[u32; 3]>,
     tri_alive: Vec<bool>,
-    tkey: HashMap<[u32; 3], u8>,
-    etri: HashMap<u64, Vec<u32>>,
-    /// Every present edge (with or without triangles) → its cocycle word.
-    pub words: HashMap<u64, u64>,
+    /// Edge key → slot in `edges`, for every edge that ever existed.
+    slots: HashMap<u64, u32>,
+    edges: Vec<Edge>,
+    n_present: usize,
     vtri: Vec<Vec<u32>>,
-    pub tabu: HashSet<u64>,
+    /// Slots of the present edges at each vertex.
+    vedge: Vec<Vec<u32>>,
     pub n_tris: usize,
     /// An optional real 1-cochain carried along (tests: angle about an axis),
     /// stored for the direction min → max of each key.
@@ -44,12 +61,13 @@ impl Complex {
     pub fn new(pos: Vec<Vec3>, triangles: &[[u32; 3]]) -> Complex {
         let mut c = Complex {
             vtri: vec![Vec::new(); pos.len()],
+            vedge: vec![Vec::new(); pos.len()],
             pos,
             ..Default::default()
         };
         for t in triangles {
             for i in 0..3 {
-                c.words.entry(key(t[i], t[(i + 1) % 3])).or_insert(0);
+                c.add_edge(t[i], t[(i + 1) % 3], 0);
             }
             c.add_tri(t[0], t[1], t[2]);
         }
@@ -60,21 +78,90 @@ impl Complex {
         self.pos.len()
     }
 
+    /// The slot of edge ab, present or removed; `None` if it never existed.
+    #[inline]
+    pub fn slot(&self, a: u32, b: u32) -> Option<u32> {
+        self.slots.get(&key(a, b)).copied()
+    }
+
+    /// The slot of edge ab, created (not present, no triangles) if new.
+    fn slot_or_new(&mut self, k: u64) -> u32 {
+        let n = self.edges.len() as u32;
+        let s = *self.slots.entry(k).or_insert(n);
+        if s == n {
+            self.edges.push(Edge {
+                key: k,
+                ..Default::default()
+            });
+        }
+        s
+    }
+
+    /// Number of slots (edges that ever existed).
+    pub fn n_slots(&self) -> usize {
+        self.edges.len()
+    }
+
+    /// The vertex pair key of a slot.
+    #[inline]
+    pub fn slot_key(&self, s: u32) -> u64 {
+        self.edges[s as usize].key
+    }
+
+    /// Alive triangles on the edge of a slot.
+    #[inline]
+    pub fn slot_tris(&self, s: u32) -> &[u32] {
+        &self.edges[s as usize].tris
+    }
+
+    #[inline]
+    pub fn slot_present(&self, s: u32) -> bool {
+        self.edges[s as usize].present
+    }
+
     pub fn has_edge(&self, a: u32, b: u32) -> bool {
-        self.words.contains_key(&key(a, b))
+        self.slot(a, b).is_some_and(|s| self.slot_present(s))
     }
 
+    /// The word of a present edge (0 for any other pair).
     pub fn word(&self, a: u32, b: u32) -> u64 {
-        self.words.get(&key(a, b)).copied().unwrap_or(0)
+        match self.slot(a, b) {
+            Some(s) if self.slot_present(s) => self.edges[s as usize].word,
+            _ => 0,
+        }
     }
 
+    /// Sets the words of the given edges (making them present).
+    pub fn set_words(&mut self, words: &HashMap<u64, u64>) {
+        for (&k, &w) in words {
+            let (a, b) = unkey(k);
+            self.add_edge(a, b, w);
+        }
+    }
+
+    /// Applies `f` to every present edge's word.
+    pub fn map_words(&mut self, f: impl Fn(u64) -> u64) {
+        for e in self.edges.iter_mut().filter(|e| e.present) {
+            e.word = f(e.word);
+        }
+    }
+
+    /// Whether an alive triangle abc exists: one on edge bc with third corner a.
     pub fn has_tri(&self, a: u32, b: u32, c: u32) -> bool {
-        self.tkey.get(&sorted([a, b, c])).is_some_and(|&m| m > 0)
+        self.slot(b, c).is_some_and(|s| self.tri_on_slot_with(s, a))
+    }
+
+    /// Whether an alive triangle on the edge of slot `s` has corner `a`.
+    #[inline]
+    pub fn tri_on_slot_with(&self, s: u32, a: u32) -> bool {
+        self.slot_tris(s)
+            .iter()
+            .any(|&t| self.tris[t as usize].contains(&a))
     }
 
     /// Alive triangles on edge ab.
     pub fn edge_tris(&self, a: u32, b: u32) -> &[u32] {
-        self.etri.get(&key(a, b)).map_or(&[], |v| v.as_slice())
+        self.slot(a, b).map_or(&[], |s| self.slot_tris(s))
     }
 
     pub fn tri(&self, t: u32) -> [u32; 3] {
@@ -85,17 +172,21 @@ impl Complex {
         &self.vtri[v as usize]
     }
 
+    /// Slots of the present edges at `v`.
+    pub fn vertex_edges(&self, v: u32) -> &[u32] {
+        &self.vedge[v as usize]
+    }
+
     pub fn add_tri(&mut self, a: u32, b: u32, c: u32) -> u32 {
         let t = sorted([a, b, c]);
         let id = self.tris.len() as u32;
         self.tris.push(t);
         self.tri_alive.push(true);
-        *self.tkey.entry(t).or_insert(0) += 1;
         for i in 0..3 {
-            self.etri
-                .entry(key(t[i], t[(i + 1) % 3]))
-                .or_default()
-                .push(id);
+            let k = key(t[i], t[(i + 1) % 3]);
+            let s = self.slot_or_new(k);
+            debug_assert!(self.edges[s as usize].present, "triangle on a missing edge");
+            self.edges[s as usize].tris.push(id);
             self.vtri[t[i] as usize].push(id);
         }
         self.n_tris += 1;
@@ -108,19 +199,9 @@ impl Complex {
         }
         self.tri_alive[id as usize] = false;
         let t = self.tris[id as usize];
-        if let Some(m) = self.tkey.get_mut(&t) {
-            *m -= 1;
-            if *m == 0 {
-                self.tkey.remove(&t);
-            }
-        }
         for i in 0..3 {
-            let k = key(t[i], t[(i + 1) % 3]);
-            if let Some(v) = self.etri.get_mut(&k) {
-                v.retain(|&x| x != id);
-                if v.is_empty() {
-                    self.etri.remove(&k);
-                }
+            if let Some(s) = self.slot(t[i], t[(i + 1) % 3]) {
+                self.edges[s as usize].tris.retain(|&x| x != id);
             }
             self.vtri[t[i] as usize].retain(|&x| x != id);
         }
@@ -148,11 +229,25 @@ impl Complex {
     pub fn remove_edge(&mut self, a: u32, b: u32) {
         let k = key(a, b);
         debug_assert!(self.edge_tris(a, b).is_empty());
-        self.words.remove(&k);
+        let s = self.slot_or_new(k);
+        let e = &mut self.edges[s as usize];
+        if e.present {
+            e.present = false;
+            e.word = 0;
+            self.n_present -= 1;
+            let (a, b) = unkey(k);
+            for v in [a, b] {
+                self.vedge[v as usize].retain(|&x| x != s);
+            }
+        }
         if let Some(c) = self.cochain.as_mut() {
             c.remove(&k);
         }
-        self.tabu.insert(k);
+    }
+
+    /// Whether edge ab was removed (and so may never be created again).
+    pub fn is_tabu(&self, a: u32, b: u32) -> bool {
+        self.slot(a, b).is_some_and(|s| !self.slot_present(s))
     }
 
     /// The carried cochain on the oriented edge a → b.
@@ -169,13 +264,28 @@ impl Complex {
         }
     }
 
+    /// Makes edge ab present with the given word.
     pub fn add_edge(&mut self, a: u32, b: u32, word: u64) {
-        self.words.insert(key(a, b), word);
+        let s = self.slot_or_new(key(a, b));
+        let e = &mut self.edges[s as usize];
+        e.word = word;
+        if !e.present {
+            e.present = true;
+            self.n_present += 1;
+            self.vedge[a as usize].push(s);
+            self.vedge[b as usize].push(s);
+        }
     }
 
-    /// The present edges, as pairs.
+    /// The present edges, as pairs, sorted.
     pub fn edges(&self) -> Vec<(u32, u32)> {
-        let mut e: Vec<(u32, u32)> = self.words.keys().map(|&k| unkey(k)).collect();
+        let mut e: Vec<(u32, u32)> = Vec::with_capacity(self.n_present);
+        e.extend(
+            self.edges
+                .iter()
+                .filter(|e| e.present)
+                .map(|e| unkey(e.key)),
+        );
         e.sort_unstable();
         e
     }

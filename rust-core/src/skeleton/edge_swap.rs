@@ -78,6 +78,7 @@ struct Entry {
     tier: u8,
     cost: f64,
     edge: u64,
+    slot: u32,
     version: u32,
 }
 crate::order_from_cmp!(Entry);
@@ -108,13 +109,14 @@ pub struct Degenerator<'a> {
     inputs: Inputs<'a>,
     e_max: f64,
     e_mean: f64,
-    versions: rustc_hash::FxHashMap<u64, u32>,
+    /// The version of each edge slot's latest heap entry.
+    versions: Vec<u32>,
     heap: BinaryHeap<Entry>,
     /// Heap size after the last purge of superseded entries.
     purged_len: usize,
-    /// Reused buffers: neighbours in `protrusion`, edge keys in `dirty`.
+    /// Reused buffers: neighbours in `protrusion`, edge slots in `dirty`.
     scratch: Vec<u32>,
-    scratch_keys: Vec<u64>,
+    scratch_slots: Vec<u32>,
     /// c_s and c_p per vertex (Eq. 5.1–5.2), refreshed for the vertices a move touches.
     shape: Vec<(f64, f64)>,
     pub stats: Stats,
@@ -183,11 +185,11 @@ impl<'a> Degenerator<'a> {
             alive_bits: 2 * genus,
             inputs,
             e_max,
-            versions: Default::default(),
+            versions: Vec::new(),
             heap: BinaryHeap::new(),
             purged_len: 0,
             scratch: Vec::new(),
-            scratch_keys: Vec::new(),
+            scratch_slots: Vec::new(),
             stats: Stats::default(),
             cut_masks: Vec::new(),
         };
@@ -206,7 +208,13 @@ impl<'a> Degenerator<'a> {
     /// The swap's apexes c, d (and ab's two triangles), if ab has exactly
     /// two triangles with different third corners.
     fn apexes(&self, a: u32, b: u32) -> Option<(u32, u32, u32, u32)> {
-        let ts = self.c.edge_tris(a, b);
+        self.apexes_at(a, b, self.c.slot(a, b)?)
+    }
+
+    /// [`Degenerator::apexes`] with the slot of ab known.
+    #[inline]
+    fn apexes_at(&self, a: u32, b: u32, slot: u32) -> Option<(u32, u32, u32, u32)> {
+        let ts = self.c.slot_tris(slot);
         if ts.len() != 2 {
             return None;
         }
@@ -226,13 +234,17 @@ impl<'a> Degenerator<'a> {
 
     /// [`Degenerator::classify`] with the apexes `c`, `d` of ab known.
     fn classify_at(&self, a: u32, b: u32, c: u32, d: u32) -> Option<Move> {
-        if !self.c.has_edge(c, d) {
-            // A removed edge is never created again. (Only FLIP creates
-            // edges, so a present edge is never tabu: the set is looked up
-            // for flip candidates alone.)
-            return (!self.c.tabu.contains(&key(c, d))).then_some(Move::Flip);
-        }
-        let (acd, bcd) = (self.c.has_tri(a, c, d), self.c.has_tri(b, c, d));
+        let cd = match self.c.slot(c, d) {
+            // Never an edge: a flip creates it.
+            None => return Some(Move::Flip),
+            // Removed: never created again (tabu).
+            Some(s) if !self.c.slot_present(s) => return None,
+            Some(s) => s,
+        };
+        let (acd, bcd) = (
+            self.c.tri_on_slot_with(cd, a),
+            self.c.tri_on_slot_with(cd, b),
+        );
         match (acd, bcd) {
             (true, true) => None,
             (true, false) | (false, true) => {
@@ -297,16 +309,21 @@ impl<'a> Degenerator<'a> {
     /// A CUT with word `s` kills one cocycle: every edge word changes basis
     /// ([`after_cut`]), and `s` is recorded for [`apply_cuts`].
     fn cut_words(&mut self, s: u64) {
-        for w in self.c.words.values_mut() {
-            *w = after_cut(*w, s);
-        }
+        self.c.map_words(|w| after_cut(w, s));
         self.cut_masks.push(s);
         self.alive_bits -= 1;
     }
 
     fn push(&mut self, a: u32, b: u32) {
-        let k = key(a, b);
-        let Some((c, d, _, _)) = self.apexes(a, b) else {
+        if let Some(slot) = self.c.slot(a, b) {
+            self.push_slot(slot);
+        }
+    }
+
+    /// [`Degenerator::push`] by slot.
+    fn push_slot(&mut self, slot: u32) {
+        let (a, b) = unkey(self.c.slot_key(slot));
+        let Some((c, d, _, _)) = self.apexes_at(a, b, slot) else {
             return;
         };
         let Some(m) = self.classify_at(a, b, c, d) else {
@@ -314,12 +331,16 @@ impl<'a> Degenerator<'a> {
         };
         let tier = if matches!(m, Move::Flip) { 0 } else { 1 };
         let cost = self.cost(a, b, c, d);
-        let v = self.versions.entry(k).or_insert(0);
+        if self.versions.len() <= slot as usize {
+            self.versions.resize(self.c.n_slots(), 0);
+        }
+        let v = &mut self.versions[slot as usize];
         *v = v.wrapping_add(1);
         self.heap.push(Entry {
             tier,
             cost,
-            edge: k,
+            edge: self.c.slot_key(slot),
+            slot,
             version: *v,
         });
         // Lazy deletion leaves superseded entries behind (about 20 per step):
@@ -328,42 +349,34 @@ impl<'a> Degenerator<'a> {
         // every push. Valid entries pop in the same order either way.
         if self.heap.len() > 2 * self.purged_len + 16_384 {
             let versions = &self.versions;
-            self.heap
-                .retain(|e| versions.get(&e.edge) == Some(&e.version));
+            self.heap.retain(|e| versions[e.slot as usize] == e.version);
             self.purged_len = self.heap.len();
         }
     }
 
-    /// Re-examines every edge of every triangle at the given vertices.
+    /// Re-examines every edge at the given vertices.
     fn dirty(&mut self, vs: &[u32]) {
         for &v in vs {
             self.refresh(v);
         }
-        // The spokes of the moved vertices (their cost terms changed) and
-        // every edge of a triangle holding two of them (their triangle sets
-        // changed). The rim edges of the fans keep their classification
-        // except in rare cases, which the rescan finds when the heap runs dry.
-        let mut edges = std::mem::take(&mut self.scratch_keys);
-        edges.clear();
+        // The spokes of the moved vertices: their cost terms changed, and
+        // every edge whose triangle set changed is one of them (a triangle
+        // added or removed has two of the moved vertices). The rim edges of
+        // the fans keep their classification except in rare cases, which
+        // the rescan finds when the heap runs dry. Each edge once, in any
+        // order: the heap pops the same sequence whatever the push order
+        // (its keys are distinct per edge).
+        let mut slots = std::mem::take(&mut self.scratch_slots);
+        slots.clear();
         for &v in vs {
-            for &t in self.c.vertex_tris(v) {
-                let tr = self.c.tri(t);
-                let two = tr.iter().filter(|w| vs.contains(w)).count() >= 2;
-                for i in 0..3 {
-                    let (x, y) = (tr[i], tr[(i + 1) % 3]);
-                    if two || x == v || y == v {
-                        edges.push(key(x, y));
-                    }
-                }
-            }
+            slots.extend_from_slice(self.c.vertex_edges(v));
         }
-        edges.sort_unstable();
-        edges.dedup();
-        for &k in &edges {
-            let (a, b) = unkey(k);
-            self.push(a, b);
+        slots.sort_unstable();
+        slots.dedup();
+        for &s in &slots {
+            self.push_slot(s);
         }
-        self.scratch_keys = edges;
+        self.scratch_slots = slots;
     }
 
     fn push_all(&mut self) {
@@ -535,11 +548,14 @@ impl<'a> Degenerator<'a> {
             }
             let mut moved = false;
             while let Some(e) = self.heap.pop() {
-                if self.versions.get(&e.edge) != Some(&e.version) {
+                if self.versions[e.slot as usize] != e.version {
                     continue;
                 }
                 let (a, b) = unkey(e.edge);
-                let Some(m) = self.classify(a, b) else {
+                let Some(m) = self
+                    .apexes_at(a, b, e.slot)
+                    .and_then(|(c, d, _, _)| self.classify_at(a, b, c, d))
+                else {
                     continue;
                 };
                 let tier = if matches!(m, Move::Flip) { 0 } else { 1 };

@@ -204,7 +204,7 @@ pub fn skeletonize(
         } else {
             Default::default()
         };
-        cx.words = cc.words;
+        cx.set_words(&cc.words);
         if let Some(f) = params.transport {
             let ch = cx
                 .edges()
