@@ -114,9 +114,28 @@ pub struct Skeleton {
     pub branches: Vec<Vec<u32>>,
     #[serde(skip)]
     pub stats: edge_swap::Stats,
+    /// Wall-clock seconds per phase.
+    #[serde(skip)]
+    pub phases: Phases,
     /// With [`Params::transport`]: the carried cochain on each edge `[i, j]`, i → j.
     #[serde(skip)]
     pub transported: Vec<f64>,
+}
+
+/// Wall-clock seconds spent in each phase of [`skeletonize`] (for `--json`
+/// summaries and benchmarks).
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct Phases {
+    /// The MSP with slice centroids and c_dev (the shrinking).
+    pub msp: f64,
+    /// Cocycle words, the complex, and the edge-swap degeneration.
+    pub degenerate: f64,
+    /// Branch removal (Eq. 5.6).
+    pub prune: f64,
+    /// Cycle and branch re-embedding and dense nodes.
+    pub embed: f64,
+    /// The surface-vertex → node map and the output.
+    pub map: f64,
 }
 
 /// Progress callback: fraction in [0, 1]; `false` cancels.
@@ -142,6 +161,13 @@ pub fn skeletonize(
             params.salience
         )));
     }
+    let mut clock = std::time::Instant::now();
+    let mut lap = || {
+        let t = clock.elapsed().as_secs_f64();
+        clock = std::time::Instant::now();
+        t
+    };
+    let mut phases = Phases::default();
     let field = msp::compute(
         mesh,
         topo,
@@ -151,6 +177,7 @@ pub fn skeletonize(
         },
         None,
     )?;
+    phases.msp = lap();
     let nv = mesh.n_vertices();
     let mspv: Vec<f64> = field.vertices.iter().map(|v| v.msp).collect();
     let dev: Vec<f64> = field.vertices.iter().map(|v| v.dev).collect();
@@ -262,6 +289,7 @@ pub fn skeletonize(
         }
         stats += d.stats;
     }
+    phases.degenerate = lap();
     // Branch removal. Node positions stay fixed from here on, so the
     // inscribed-ball radii are computed once.
     let mut g = branches::Graph::new(nv, &edges);
@@ -277,6 +305,7 @@ pub fn skeletonize(
         scale: (diag / 2.0).max(f64::MIN_POSITIVE),
     };
     let mut map = branches::prune(&mut g, &sal, params.salience);
+    phases.prune = lap();
     let mut surface_adj: Vec<Vec<u32>> = vec![Vec::new(); nv];
     for &[a, b] in &topo.edges {
         surface_adj[a as usize].push(b);
@@ -309,6 +338,7 @@ pub fn skeletonize(
     if params.reembed && params.salience > 0.0 {
         branches::reembed(&mut g, &final_pos, &radius, &surface_adj, 2.0);
     }
+    phases.embed = lap();
     // Each pruned vertex goes to the kept node nearest its shrunk position
     // (spatially coherent regions along the limbs), then regions are made
     // connected on the surface.
@@ -385,12 +415,14 @@ pub fn skeletonize(
         .into_iter()
         .map(|c| c.into_iter().map(|v| id[v as usize]).collect())
         .collect();
+    phases.map = lap();
     Ok(Skeleton {
         nodes,
         edges: out_edges,
         vertex_to_node,
         branches,
         stats,
+        phases,
         transported,
     })
 }

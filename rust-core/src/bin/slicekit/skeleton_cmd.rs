@@ -89,6 +89,7 @@ pub fn run(a: SkeletonArgs) -> CliResult {
             "steps": s.stats,
             "steps_per_vertex": s.stats.steps as f64 / nv as f64,
             "seconds": secs,
+            "phase_seconds": s.phases,
         }))?;
     }
     Ok(())
