@@ -31,10 +31,10 @@
 //! (Eq. 5.4–5.5).
 
 use super::complex::{key, unkey, Complex};
+use super::queue::SlotHeap;
 use super::SkeletonError;
 use crate::mesh::Vec3;
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Move {
@@ -78,8 +78,6 @@ struct Entry {
     tier: u8,
     cost: f64,
     edge: u64,
-    slot: u32,
-    version: u32,
 }
 crate::order_from_cmp!(Entry);
 impl Ord for Entry {
@@ -109,11 +107,8 @@ pub struct Degenerator<'a> {
     inputs: Inputs<'a>,
     e_max: f64,
     e_mean: f64,
-    /// The version of each edge slot's latest heap entry.
-    versions: Vec<u32>,
-    heap: BinaryHeap<Entry>,
-    /// Heap size after the last purge of superseded entries.
-    purged_len: usize,
+    /// The candidates, one entry per edge slot.
+    heap: SlotHeap<Entry>,
     /// Reused buffers: neighbours in `protrusion`, edge slots in `dirty`.
     scratch: Vec<u32>,
     scratch_slots: Vec<u32>,
@@ -185,9 +180,7 @@ impl<'a> Degenerator<'a> {
             alive_bits: 2 * genus,
             inputs,
             e_max,
-            versions: Vec::new(),
-            heap: BinaryHeap::new(),
-            purged_len: 0,
+            heap: SlotHeap::new(),
             scratch: Vec::new(),
             scratch_slots: Vec::new(),
             stats: Stats::default(),
@@ -331,27 +324,14 @@ impl<'a> Degenerator<'a> {
         };
         let tier = if matches!(m, Move::Flip) { 0 } else { 1 };
         let cost = self.cost(a, b, c, d);
-        if self.versions.len() <= slot as usize {
-            self.versions.resize(self.c.n_slots(), 0);
-        }
-        let v = &mut self.versions[slot as usize];
-        *v = v.wrapping_add(1);
-        self.heap.push(Entry {
-            tier,
-            cost,
-            edge: self.c.slot_key(slot),
+        self.heap.set(
             slot,
-            version: *v,
-        });
-        // Lazy deletion leaves superseded entries behind (about 20 per step):
-        // drop them whenever the heap has doubled, so it stays a few times
-        // the number of candidates (cache-resident) instead of growing with
-        // every push. Valid entries pop in the same order either way.
-        if self.heap.len() > 2 * self.purged_len + 16_384 {
-            let versions = &self.versions;
-            self.heap.retain(|e| versions[e.slot as usize] == e.version);
-            self.purged_len = self.heap.len();
-        }
+            Entry {
+                tier,
+                cost,
+                edge: self.c.slot_key(slot),
+            },
+        );
     }
 
     /// Re-examines every edge at the given vertices.
@@ -383,7 +363,6 @@ impl<'a> Degenerator<'a> {
         self.stats.rescans += 1;
         // Every legal candidate is pushed again: the old entries are redundant.
         self.heap.clear();
-        self.purged_len = 0;
         for (a, b) in self.c.edges() {
             self.push(a, b);
         }
@@ -547,13 +526,10 @@ impl<'a> Degenerator<'a> {
                 return Err(SkeletonError::Cancelled);
             }
             let mut moved = false;
-            while let Some(e) = self.heap.pop() {
-                if self.versions[e.slot as usize] != e.version {
-                    continue;
-                }
+            while let Some((e, slot)) = self.heap.pop() {
                 let (a, b) = unkey(e.edge);
                 let Some(m) = self
-                    .apexes_at(a, b, e.slot)
+                    .apexes_at(a, b, slot)
                     .and_then(|(c, d, _, _)| self.classify_at(a, b, c, d))
                 else {
                     continue;

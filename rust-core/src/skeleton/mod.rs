@@ -20,6 +20,7 @@ pub mod branches;
 pub mod cocycle;
 pub mod complex;
 pub mod edge_swap;
+pub mod queue;
 
 use crate::mesh::{Mesh, MeshError, Topology, Vec3};
 use crate::msp;

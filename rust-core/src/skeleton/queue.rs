@@ -1,0 +1,161 @@
+//! The swap queue: a binary max-heap with one entry per edge slot, whose
+//! entries are updated in place (sifted up or down) when an edge's priority
+//! changes. A lazy-deletion heap pops the same sequence — its valid entries
+//! are exactly these — but carries about twenty superseded entries per swap
+//! and pops them all; here a pop is always a live candidate.
+
+/// A max-heap of `(key, slot)` with at most one entry per slot.
+#[derive(Default)]
+pub struct SlotHeap<K> {
+    heap: Vec<(K, u32)>,
+    /// Index in `heap` of each slot's entry, `u32::MAX` when it has none.
+    at: Vec<u32>,
+}
+
+const NONE: u32 = u32::MAX;
+
+impl<K: Ord + Copy> SlotHeap<K> {
+    pub fn new() -> Self {
+        SlotHeap {
+            heap: Vec::new(),
+            at: Vec::new(),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.heap.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.heap.is_empty()
+    }
+
+    pub fn clear(&mut self) {
+        for &(_, s) in &self.heap {
+            self.at[s as usize] = NONE;
+        }
+        self.heap.clear();
+    }
+
+    /// Inserts `slot` with `key`, or moves its entry to `key`.
+    pub fn set(&mut self, slot: u32, key: K) {
+        if self.at.len() <= slot as usize {
+            self.at.resize(slot as usize + 1, NONE);
+        }
+        match self.at[slot as usize] {
+            NONE => {
+                self.heap.push((key, slot));
+                let i = self.heap.len() - 1;
+                self.at[slot as usize] = i as u32;
+                self.up(i);
+            }
+            i => {
+                let i = i as usize;
+                let old = self.heap[i].0;
+                self.heap[i].0 = key;
+                if key > old {
+                    self.up(i);
+                } else {
+                    self.down(i);
+                }
+            }
+        }
+    }
+
+    /// Removes and returns the largest entry.
+    pub fn pop(&mut self) -> Option<(K, u32)> {
+        let top = *self.heap.first()?;
+        let last = self.heap.pop()?;
+        self.at[top.1 as usize] = NONE;
+        if !self.heap.is_empty() {
+            self.heap[0] = last;
+            self.at[last.1 as usize] = 0;
+            self.down(0);
+        }
+        Some(top)
+    }
+
+    fn place(&mut self, i: usize, e: (K, u32)) {
+        self.heap[i] = e;
+        self.at[e.1 as usize] = i as u32;
+    }
+
+    fn up(&mut self, mut i: usize) {
+        let e = self.heap[i];
+        while i > 0 {
+            let p = (i - 1) / 2;
+            if self.heap[p].0 >= e.0 {
+                break;
+            }
+            self.place(i, self.heap[p]);
+            i = p;
+        }
+        self.place(i, e);
+    }
+
+    fn down(&mut self, mut i: usize) {
+        let n = self.heap.len();
+        let e = self.heap[i];
+        loop {
+            let l = 2 * i + 1;
+            if l >= n {
+                break;
+            }
+            let c = if l + 1 < n && self.heap[l + 1].0 > self.heap[l].0 {
+                l + 1
+            } else {
+                l
+            };
+            if self.heap[c].0 <= e.0 {
+                break;
+            }
+            self.place(i, self.heap[c]);
+            i = c;
+        }
+        self.place(i, e);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Random sets, updates and pops against a sorted reference.
+    #[test]
+    fn pops_in_key_order_after_updates() {
+        let mut h = SlotHeap::new();
+        let mut reference = std::collections::BTreeMap::new();
+        let mut x: u64 = 12345;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        for round in 0..20_000 {
+            let slot = (rnd() % 500) as u32;
+            let key = (rnd() % 1000, slot);
+            h.set(slot, key);
+            reference.insert(slot, key);
+            if round % 3 == 0 {
+                let (k, s) = h.pop().unwrap();
+                let best = reference
+                    .iter()
+                    .max_by_key(|(_, &k)| k)
+                    .map(|(&s, &k)| (k, s));
+                assert_eq!(Some((k, s)), best);
+                reference.remove(&s);
+            }
+            assert_eq!(h.len(), reference.len());
+        }
+        while let Some((k, s)) = h.pop() {
+            let best = reference
+                .iter()
+                .max_by_key(|(_, &k)| k)
+                .map(|(&s, &k)| (k, s));
+            assert_eq!(Some((k, s)), best);
+            reference.remove(&s);
+        }
+        assert!(reference.is_empty());
+    }
+}
