@@ -523,6 +523,13 @@ pub fn reembed_cycles(
         // rest, so the target pops with its shortest distance, and a path
         // within 3× the segment (no re-embedding) is found early.
         heap.clear();
+        // Most searches that find nothing would visit every reachable state
+        // first (fertility 36 k: 13 of 22): decide reachability by linear
+        // algebra instead, then search only when the target is reachable.
+        let allowed = |y: u32| !g.alive[y as usize] && !used[y as usize];
+        if !word_reachable(u, v, target % layers, surface_adj, &sw, allowed) {
+            continue;
+        }
         heap.push(Reverse((OrdF(straight), OrdF(0.0), start)));
         let mut found = false;
         while let Some(Reverse((_, OrdF(d), st))) = heap.pop() {
@@ -580,6 +587,91 @@ pub fn reembed_cycles(
         }
     }
     added
+}
+
+/// Whether a walk `u → x₁ → … → v` whose inner vertices are all `allowed`
+/// (and `u`, `v` not among them) has the GF(2) word `target` (the sum of
+/// the compacted surface words `sw` of its edges) — exactly the states
+/// [`reembed_cycles`]' search can reach. Within a connected component K of
+/// the allowed vertices, with `φ` the word of the BFS-tree path from a root,
+/// the walks between two of its vertices x, z have the words
+/// `φ(x) ⊕ φ(z) ⊕ span(cycle words of K)`; a walk enters K from u through
+/// some edge and leaves it to v through another (or goes u → v directly).
+fn word_reachable(
+    u: u32,
+    v: u32,
+    target: usize,
+    surface_adj: &[Vec<u32>],
+    sw: &[Vec<usize>],
+    allowed: impl Fn(u32) -> bool,
+) -> bool {
+    let edges = |x: u32| {
+        surface_adj[x as usize]
+            .iter()
+            .copied()
+            .zip(sw[x as usize].iter().copied())
+    };
+    if edges(u).any(|(y, w)| y == v && w == target) {
+        return true;
+    }
+    // Per labelled vertex: (component, φ).
+    let mut phi: rustc_hash::FxHashMap<u32, (u32, usize)> = Default::default();
+    for (cid, (root, _)) in edges(u).enumerate() {
+        let cid = cid as u32;
+        if !allowed(root) || phi.contains_key(&root) {
+            continue;
+        }
+        // The component of `root`: tree words and a basis of its cycle words
+        // (reduced row echelon by leading bit).
+        let mut basis: Vec<usize> = Vec::new();
+        let reduce = |basis: &[usize], mut w: usize| {
+            for &b in basis {
+                w = w.min(w ^ b);
+            }
+            w
+        };
+        let mut comp = vec![root];
+        phi.insert(root, (cid, 0));
+        let mut i = 0;
+        while i < comp.len() {
+            let x = comp[i];
+            i += 1;
+            let px = phi[&x].1;
+            for (y, w) in edges(x) {
+                if !allowed(y) {
+                    continue;
+                }
+                match phi.get(&y) {
+                    None => {
+                        phi.insert(y, (cid, px ^ w));
+                        comp.push(y);
+                    }
+                    Some(&(_, py)) => {
+                        let c = reduce(&basis, px ^ py ^ w);
+                        if c != 0 {
+                            basis.push(c);
+                            basis.sort_unstable_by(|a, b| b.cmp(a));
+                        }
+                    }
+                }
+            }
+        }
+        let in_comp = |y: u32| phi.get(&y).filter(|e| e.0 == cid).map(|e| e.1);
+        let entries: Vec<usize> = edges(u)
+            .filter_map(|(y, w)| in_comp(y).map(|p| p ^ w))
+            .collect();
+        let exits: Vec<usize> = edges(v)
+            .filter_map(|(x, w)| in_comp(x).map(|p| p ^ w))
+            .collect();
+        for &e in &entries {
+            for &x in &exits {
+                if reduce(&basis, target ^ e ^ x) == 0 {
+                    return true;
+                }
+            }
+        }
+    }
+    false
 }
 
 /// An f64 with the total order, as a heap key.
@@ -815,5 +907,96 @@ impl Grid {
             }
         }
         false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The states a search over (vertex, word) reaches from (u, 0), by
+    /// breadth-first search in the product graph: the reference for
+    /// [`word_reachable`].
+    fn reachable_by_search(
+        u: u32,
+        v: u32,
+        target: usize,
+        adj: &[Vec<u32>],
+        sw: &[Vec<usize>],
+        allowed: &[bool],
+        layers: usize,
+    ) -> bool {
+        let mut seen = vec![false; adj.len() * layers];
+        let mut queue = vec![(u, 0usize)];
+        seen[u as usize * layers] = true;
+        while let Some((x, w)) = queue.pop() {
+            if x == v {
+                if w == target {
+                    return true;
+                }
+                continue;
+            }
+            for (&y, &wy) in adj[x as usize].iter().zip(&sw[x as usize]) {
+                if y != v && !allowed[y as usize] {
+                    continue;
+                }
+                let s = y as usize * layers + (w ^ wy);
+                if !seen[s] {
+                    seen[s] = true;
+                    queue.push((y, w ^ wy));
+                }
+            }
+        }
+        false
+    }
+
+    #[test]
+    fn word_reachability_equals_the_product_graph_search() {
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut rnd = move |m: u64| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x % m
+        };
+        let (mut yes, mut no) = (0, 0);
+        for _ in 0..400 {
+            let n = 4 + rnd(14) as usize;
+            let bits = 1 + rnd(4) as u32;
+            let layers = 1usize << bits;
+            // A random undirected graph with symmetric words.
+            let mut adj = vec![Vec::new(); n];
+            let mut sw = vec![Vec::new(); n];
+            for a in 0..n as u32 {
+                for b in a + 1..n as u32 {
+                    if rnd(100) < 25 {
+                        let w = if rnd(3) == 0 {
+                            rnd(layers as u64) as usize
+                        } else {
+                            0
+                        };
+                        adj[a as usize].push(b);
+                        sw[a as usize].push(w);
+                        adj[b as usize].push(a);
+                        sw[b as usize].push(w);
+                    }
+                }
+            }
+            let allowed: Vec<bool> = (0..n).map(|i| i >= 2 && rnd(5) != 0).collect();
+            for target in 0..layers {
+                let want = reachable_by_search(0, 1, target, &adj, &sw, &allowed, layers);
+                let got = word_reachable(0, 1, target, &adj, &sw, |y| allowed[y as usize]);
+                assert_eq!(
+                    got, want,
+                    "n {n}, target {target}: {adj:?} {sw:?} {allowed:?}"
+                );
+                if want {
+                    yes += 1;
+                } else {
+                    no += 1;
+                }
+            }
+        }
+        assert!(yes > 100 && no > 100, "{yes} reachable, {no} not");
     }
 }
