@@ -160,11 +160,16 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
     }
     let radius = sal.radius;
     let grid = Grid::new(sal.pos, radius);
+    // The nodes of the chain being valued: `mark[x] == stamp`.
+    let (mut mark, mut stamp) = (vec![0u32; n], 0u32);
     remove_tips(g, &mut map, 1.5, |g, chain, j| {
         let pj = sal.pos[j as usize];
         let tip = sal.pos[chain[0] as usize];
         let dir = (tip - pj).normalize_or_zero();
-        let in_chain: HashSet<u32> = chain.iter().copied().collect();
+        stamp += 1;
+        for &x in chain {
+            mark[x as usize] = stamp;
+        }
         // Strands ending at the same place: near a limb's end the balls are
         // tiny, so half the junction's radius is the least distance that counts.
         let covered = grid.any_covering(
@@ -172,7 +177,7 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
             0.5 * radius[j as usize],
             |m| {
                 g.alive[m as usize]
-                    && !in_chain.contains(&m)
+                    && mark[m as usize] != stamp
                     && (sal.pos[m as usize] - tip).dot(dir) >= -0.25 * radius[m as usize]
             },
             sal.pos,
