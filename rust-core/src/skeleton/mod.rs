@@ -127,9 +127,10 @@ pub struct Skeleton {
 /// summaries and benchmarks).
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct Phases {
-    /// The MSP with slice centroids and c_dev (the shrinking).
+    /// The MSP with slice centroids and c_dev (the shrinking), with the
+    /// components' cocycle words computed alongside.
     pub msp: f64,
-    /// Cocycle words, the complex, and the edge-swap degeneration.
+    /// The complex and the edge-swap degeneration.
     pub degenerate: f64,
     /// Branch removal (Eq. 5.6).
     pub prune: f64,
@@ -141,6 +142,52 @@ pub struct Phases {
 
 /// Progress callback: fraction in [0, 1]; `false` cancels.
 pub type Progress<'a> = &'a (dyn Fn(f32) -> bool + Sync);
+
+/// A connected component of the input, in local vertex numbers.
+struct Part {
+    /// Local → input vertex.
+    global: Vec<u32>,
+    tris: Vec<[u32; 3]>,
+    sub: Mesh,
+    cc: cocycle::Cocycles,
+}
+
+/// The connected components with their cocycle words.
+fn components(mesh: &Mesh, topo: &Topology) -> Vec<Part> {
+    let mut comp_faces: Vec<Vec<[u32; 3]>> = vec![Vec::new(); topo.n_components];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        comp_faces[topo.face_component[f] as usize].push(*t);
+    }
+    comp_faces
+        .iter()
+        .map(|faces| {
+            // Local indices.
+            let mut local = rustc_hash::FxHashMap::default();
+            let mut global = Vec::new();
+            for t in faces {
+                for &v in t {
+                    local.entry(v).or_insert_with(|| {
+                        global.push(v);
+                        (global.len() - 1) as u32
+                    });
+                }
+            }
+            let tris: Vec<[u32; 3]> = faces.iter().map(|t| t.map(|v| local[&v])).collect();
+            let sub = Mesh {
+                positions: global.iter().map(|&v| mesh.positions[v as usize]).collect(),
+                face_origin: (0..tris.len() as u32).collect(),
+                triangles: tris.clone(),
+            };
+            let cc = cocycle::compute(&sub, &Topology::new(&sub));
+            Part {
+                global,
+                tris,
+                sub,
+                cc,
+            }
+        })
+        .collect()
+}
 
 /// The skeleton of a closed, manifold, consistently oriented mesh.
 pub fn skeletonize(
@@ -169,25 +216,28 @@ pub fn skeletonize(
         t
     };
     let mut phases = Phases::default();
-    let field = msp::compute(
-        mesh,
-        topo,
-        &msp::Params {
-            slices: params.slices,
-            ..Default::default()
+    // The cocycles need only the surface: they are computed while the MSP
+    // runs (on whichever thread is idle between its batches).
+    let (field, parts) = rayon::join(
+        || {
+            msp::compute(
+                mesh,
+                topo,
+                &msp::Params {
+                    slices: params.slices,
+                    ..Default::default()
+                },
+                None,
+            )
         },
-        None,
-    )?;
+        || components(mesh, topo),
+    );
+    let field = field?;
     phases.msp = lap();
     let nv = mesh.n_vertices();
     let mspv: Vec<f64> = field.vertices.iter().map(|v| v.msp).collect();
     let dev: Vec<f64> = field.vertices.iter().map(|v| v.dev).collect();
     let shrunk: Vec<Vec3> = field.vertices.iter().map(|v| v.centroid).collect();
-    // Components.
-    let mut comp_faces: Vec<Vec<[u32; 3]>> = vec![Vec::new(); topo.n_components];
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        comp_faces[topo.face_component[f] as usize].push(*t);
-    }
     let mut final_pos = shrunk.clone();
     let mut edges: Vec<(u32, u32)> = Vec::new();
     let mut stats = edge_swap::Stats::default();
@@ -196,26 +246,13 @@ pub fn skeletonize(
     let mut surface_word: rustc_hash::FxHashMap<u64, u64> = Default::default();
     let total_v = nv.max(1) as f32;
     let mut done_v = 0usize;
-    for faces in &comp_faces {
-        // Local indices.
-        let mut local = rustc_hash::FxHashMap::default();
-        let mut global = Vec::new();
-        for t in faces {
-            for &v in t {
-                local.entry(v).or_insert_with(|| {
-                    global.push(v);
-                    (global.len() - 1) as u32
-                });
-            }
-        }
-        let tris: Vec<[u32; 3]> = faces.iter().map(|t| t.map(|v| local[&v])).collect();
-        let sub = Mesh {
-            positions: global.iter().map(|&v| mesh.positions[v as usize]).collect(),
-            face_origin: (0..tris.len() as u32).collect(),
-            triangles: tris.clone(),
-        };
-        let st = Topology::new(&sub);
-        let cc = cocycle::compute(&sub, &st);
+    for Part {
+        global,
+        tris,
+        sub,
+        cc,
+    } in parts
+    {
         if cc.genus > 32 {
             return Err(SkeletonError::Input(format!(
                 "genus {} is above the supported 32",
