@@ -120,11 +120,24 @@ impl<K: Ord + Copy> SlotHeap<K> {
 mod tests {
     use super::*;
 
-    /// Random sets, updates and pops against a sorted reference.
+    type Reference = std::collections::BTreeMap<u32, (u64, u32)>;
+
+    /// Pops one entry and checks it is the reference's largest.
+    fn pop_checked(h: &mut SlotHeap<(u64, u32)>, reference: &mut Reference) {
+        let (k, s) = h.pop().unwrap();
+        let best = reference
+            .iter()
+            .max_by_key(|(_, &k)| k)
+            .map(|(&s, &k)| (k, s));
+        assert_eq!(Some((k, s)), best);
+        reference.remove(&s);
+    }
+
+    /// Random sets, updates and pops against a reference map.
     #[test]
     fn pops_in_key_order_after_updates() {
         let mut h = SlotHeap::new();
-        let mut reference = std::collections::BTreeMap::new();
+        let mut reference = Reference::new();
         let mut x: u64 = 12345;
         let mut rnd = || {
             x ^= x << 13;
@@ -138,23 +151,12 @@ mod tests {
             h.set(slot, key);
             reference.insert(slot, key);
             if round % 3 == 0 {
-                let (k, s) = h.pop().unwrap();
-                let best = reference
-                    .iter()
-                    .max_by_key(|(_, &k)| k)
-                    .map(|(&s, &k)| (k, s));
-                assert_eq!(Some((k, s)), best);
-                reference.remove(&s);
+                pop_checked(&mut h, &mut reference);
             }
             assert_eq!(h.len(), reference.len());
         }
-        while let Some((k, s)) = h.pop() {
-            let best = reference
-                .iter()
-                .max_by_key(|(_, &k)| k)
-                .map(|(&s, &k)| (k, s));
-            assert_eq!(Some((k, s)), best);
-            reference.remove(&s);
+        while !h.is_empty() {
+            pop_checked(&mut h, &mut reference);
         }
         assert!(reference.is_empty());
     }
