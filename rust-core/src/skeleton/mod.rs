@@ -218,6 +218,9 @@ pub fn skeletonize(
     let mut phases = Phases::default();
     // The cocycles need only the surface: they are computed while the MSP
     // runs (on whichever thread is idle between its batches).
+    // Progress: the MSP is about a third of the work, the degeneration the rest.
+    const MSP_SHARE: f32 = 0.35;
+    let msp_progress = |f: f32| progress.is_none_or(|cb| cb(MSP_SHARE * f));
     let (field, parts) = rayon::join(
         || {
             msp::compute(
@@ -227,12 +230,15 @@ pub fn skeletonize(
                     slices: params.slices,
                     ..Default::default()
                 },
-                None,
+                progress.map(|_| &msp_progress as msp::Progress),
             )
         },
         || components(mesh, topo),
     );
-    let field = field?;
+    let field = field.map_err(|e| match e {
+        msp::MspError::Cancelled => SkeletonError::Cancelled,
+        e => e.into(),
+    })?;
     phases.msp = lap();
     let nv = mesh.n_vertices();
     let mspv: Vec<f64> = field.vertices.iter().map(|v| v.msp).collect();
@@ -294,7 +300,8 @@ pub fn skeletonize(
         let base = done_v;
         let mut tick = |steps: usize| {
             progress.is_none_or(|cb| {
-                cb(((base as f32 + (steps as f32 / 8.0).min(n_local as f32)) / total_v).min(1.0))
+                let f = (base as f32 + (steps as f32 / 8.0).min(n_local as f32)) / total_v;
+                cb(MSP_SHARE + (1.0 - MSP_SHARE) * f.min(1.0))
             })
         };
         d.run(200 * n_local + 1000, &mut tick)?;
