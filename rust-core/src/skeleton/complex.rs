@@ -97,11 +97,6 @@ impl Complex {
         s
     }
 
-    /// Number of slots (edges that ever existed).
-    pub fn n_slots(&self) -> usize {
-        self.edges.len()
-    }
-
     /// The vertex pair key of a slot.
     #[inline]
     pub fn slot_key(&self, s: u32) -> u64 {
@@ -117,10 +112,6 @@ impl Complex {
     #[inline]
     pub fn slot_present(&self, s: u32) -> bool {
         self.edges[s as usize].present
-    }
-
-    pub fn has_edge(&self, a: u32, b: u32) -> bool {
-        self.slot(a, b).is_some_and(|s| self.slot_present(s))
     }
 
     /// The word of a present edge (0 for any other pair).
@@ -144,11 +135,6 @@ impl Complex {
         for e in self.edges.iter_mut().filter(|e| e.present) {
             e.word = f(e.word);
         }
-    }
-
-    /// Whether an alive triangle abc exists: one on edge bc with third corner a.
-    pub fn has_tri(&self, a: u32, b: u32, c: u32) -> bool {
-        self.slot(b, c).is_some_and(|s| self.tri_on_slot_with(s, a))
     }
 
     /// Whether an alive triangle on the edge of slot `s` has corner `a`.
@@ -243,11 +229,6 @@ impl Complex {
         if let Some(c) = self.cochain.as_mut() {
             c.remove(&k);
         }
-    }
-
-    /// Whether edge ab was removed (and so may never be created again).
-    pub fn is_tabu(&self, a: u32, b: u32) -> bool {
-        self.slot(a, b).is_some_and(|s| !self.slot_present(s))
     }
 
     /// The carried cochain on the oriented edge a → b.
