@@ -3,7 +3,7 @@
 use crate::info::info_json;
 use crate::input::print_json;
 use crate::msp_cmd::{field_attributes, stats, write_field};
-use crate::render::render_png;
+use crate::render::{render_png, render_png_with, Overlay};
 use crate::seg_cmd::label_colors;
 use crate::CliResult;
 use clap::Args;
@@ -120,6 +120,19 @@ pub fn run(a: DemoArgs) -> CliResult {
         &dir.join("triceratops_skeleton_regions.png"),
         &render_png(&l.mesh, &sk_attrs, 700, None)?,
     )?;
+    // The skeleton itself over the faded surface.
+    let overlay = Overlay {
+        points: skel
+            .nodes
+            .iter()
+            .map(|n| slicekit_core::mesh::Vec3::from_array(n.p))
+            .collect(),
+        edges: skel.edges.clone(),
+    };
+    io::write_atomic(
+        &dir.join("triceratops_skeleton.png"),
+        &render_png_with(&l.mesh, &Attributes::default(), 700, None, Some(&overlay))?,
+    )?;
 
     let t = Instant::now();
     let simp = simplify_demo(&l.mesh, &topo, dir)?;
@@ -138,7 +151,7 @@ pub fn run(a: DemoArgs) -> CliResult {
             "file": dir.join("triceratops_segments.ply")},
         "pictures": [dir.join("triceratops_msp.png"), dir.join("triceratops_msp_refined.png"), dir.join("triceratops_segments.png"),
             dir.join("triceratops_simplified.png"), dir.join("triceratops_simplified_weighted.png"),
-            dir.join("triceratops_skeleton_regions.png")],
+            dir.join("triceratops_skeleton_regions.png"), dir.join("triceratops_skeleton.png")],
         "next": "look at the .png pictures, or open the .ply files in MeshLab or Blender: MSP colours run blue (thin) to red (thick)",
     }))
 }

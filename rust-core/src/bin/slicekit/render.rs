@@ -1,7 +1,9 @@
 //! `slicekit render`: a quick PNG preview of a mesh with its vertex or face
 //! colours (the `red`/`green`/`blue` properties our PLY outputs carry).
 //! Orthographic view along the bounding box's thinnest axis, z-buffer,
-//! Lambert shading, 2× supersampling.
+//! Lambert shading, 2× supersampling. With a skeleton (`--skeleton`, the
+//! JSON of `slicekit skeleton -o`), the surface is faded and the skeleton
+//! drawn over it (x-ray): edges as lines, junctions and tips as dots.
 
 use crate::input::load;
 use crate::CliResult;
@@ -22,22 +24,84 @@ pub struct RenderArgs {
     /// View axis: x, y, z, or the negation (-x …); default: the thinnest axis.
     #[arg(long)]
     pub view: Option<String>,
+    /// A skeleton JSON (`slicekit skeleton -o`) to draw over the faded surface.
+    #[arg(long)]
+    pub skeleton: Option<PathBuf>,
+}
+
+/// A curve skeleton to draw: node positions and edges.
+pub struct Overlay {
+    pub points: Vec<Vec3>,
+    pub edges: Vec<[u32; 2]>,
+}
+
+impl Overlay {
+    /// From the skeleton JSON (`nodes[].p`, `edges`), with every index checked.
+    pub fn from_json(text: &str) -> CliResult<Overlay> {
+        #[derive(serde::Deserialize)]
+        struct Node {
+            p: [f64; 3],
+        }
+        #[derive(serde::Deserialize)]
+        struct Skel {
+            nodes: Vec<Node>,
+            edges: Vec<[u32; 2]>,
+        }
+        let s: Skel = serde_json::from_str(text)
+            .map_err(|e| format!("not a skeleton JSON (nodes[].p, edges): {e}"))?;
+        let n = s.nodes.len();
+        if let Some(e) = s.edges.iter().find(|e| e.iter().any(|&i| i as usize >= n)) {
+            return Err(format!("skeleton edge {e:?} names a node beyond the {n} nodes").into());
+        }
+        let points: Vec<Vec3> = s.nodes.iter().map(|n| Vec3::from_array(n.p)).collect();
+        if points.iter().any(|p| !p.is_finite()) {
+            return Err("skeleton node with a non-finite position".into());
+        }
+        Ok(Overlay {
+            points,
+            edges: s.edges,
+        })
+    }
 }
 
 pub fn run(a: RenderArgs) -> CliResult {
     let l = load(&a.mesh)?;
-    let bytes = render_png(&l.mesh, &l.attributes, a.width, a.view.as_deref())?;
+    let overlay = match &a.skeleton {
+        Some(p) => Some(
+            Overlay::from_json(&std::fs::read_to_string(p)?)
+                .map_err(|e| format!("{}: {e}", p.display()))?,
+        ),
+        None => None,
+    };
+    let bytes = render_png_with(
+        &l.mesh,
+        &l.attributes,
+        a.width,
+        a.view.as_deref(),
+        overlay.as_ref(),
+    )?;
     slicekit_core::io::write_atomic(&a.output, &bytes)?;
     Ok(())
 }
 
 /// Renders a mesh with its colour properties to PNG bytes.
-#[allow(clippy::needless_range_loop)]
 pub fn render_png(
     m: &slicekit_core::Mesh,
     attributes: &slicekit_core::io::Attributes,
     width: u32,
     view: Option<&str>,
+) -> CliResult<Vec<u8>> {
+    render_png_with(m, attributes, width, view, None)
+}
+
+/// [`render_png`], with a skeleton drawn over the faded surface.
+#[allow(clippy::needless_range_loop)]
+pub fn render_png_with(
+    m: &slicekit_core::Mesh,
+    attributes: &slicekit_core::io::Attributes,
+    width: u32,
+    view: Option<&str>,
+    overlay: Option<&Overlay>,
 ) -> CliResult<Vec<u8>> {
     if !(16..=8192).contains(&width) {
         return Err("--width must be in 16..=8192".into());
@@ -143,6 +207,12 @@ pub fn render_png(
             }
         }
     }
+    if let Some(o) = overlay {
+        draw_overlay(&mut img, &depth, (w, h), ss as f64, o, |p| {
+            let q = proj(p);
+            (q.0, q.1)
+        });
+    }
     // 2×2 box filter
     let (ow, oh) = (w / ss, h / ss);
     let mut out = Vec::with_capacity((ow * oh * 3) as usize);
@@ -167,4 +237,65 @@ pub fn render_png(
         enc.write_header()?.write_image_data(&out)?;
     }
     Ok(bytes)
+}
+
+/// Fades the covered pixels towards white, then draws the skeleton's edges
+/// (dark lines) and its junctions (red) and tips (orange) as dots, in
+/// supersampled pixels (`ss` per output pixel).
+fn draw_overlay(
+    img: &mut [[u8; 3]],
+    depth: &[f64],
+    (w, h): (u32, u32),
+    ss: f64,
+    o: &Overlay,
+    proj: impl Fn(Vec3) -> (f64, f64),
+) {
+    for (px, d) in img.iter_mut().zip(depth) {
+        if d.is_finite() {
+            *px = px.map(|c| ((c as u16 + 2 * 255) / 3) as u8);
+        }
+    }
+    let pts: Vec<(f64, f64)> = o.points.iter().map(|&p| proj(p)).collect();
+    let mut degree = vec![0usize; pts.len()];
+    for e in &o.edges {
+        degree[e[0] as usize] += 1;
+        degree[e[1] as usize] += 1;
+    }
+    // Every pixel within `r` of the segment a–b gets `color`.
+    let mut stamp = |a: (f64, f64), b: (f64, f64), r: f64, color: [u8; 3]| {
+        let (x0, x1) = (a.0.min(b.0) - r, a.0.max(b.0) + r);
+        let (y0, y1) = (a.1.min(b.1) - r, a.1.max(b.1) + r);
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let l2 = dx * dx + dy * dy;
+        for y in (y0.floor().max(0.0) as u32)..=(y1.ceil().min(h as f64 - 1.0).max(0.0) as u32) {
+            for x in (x0.floor().max(0.0) as u32)..=(x1.ceil().min(w as f64 - 1.0).max(0.0) as u32)
+            {
+                let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+                let t = if l2 > 0.0 {
+                    (((px - a.0) * dx + (py - a.1) * dy) / l2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let (qx, qy) = (a.0 + t * dx - px, a.1 + t * dy - py);
+                if qx * qx + qy * qy <= r * r {
+                    img[(y * w + x) as usize] = color;
+                }
+            }
+        }
+    };
+    for e in &o.edges {
+        stamp(
+            pts[e[0] as usize],
+            pts[e[1] as usize],
+            1.2 * ss,
+            [30, 30, 60],
+        );
+    }
+    for (i, &p) in pts.iter().enumerate() {
+        match degree[i] {
+            1 => stamp(p, p, 3.0 * ss, [240, 140, 20]),
+            d if d >= 3 => stamp(p, p, 3.5 * ss, [210, 30, 40]),
+            _ => {}
+        }
+    }
 }
