@@ -475,3 +475,61 @@ fn cycles_go_around_the_handles_at_both_resolutions() {
         );
     }
 }
+
+/// The total and the longest edge length.
+fn lengths(s: &Skeleton) -> (f64, f64) {
+    let mut total = 0.0;
+    let mut longest: f64 = 0.0;
+    for &[a, b] in &s.edges {
+        let (pa, pb) = (s.nodes[a as usize].p, s.nodes[b as usize].p);
+        let d = pa
+            .iter()
+            .zip(&pb)
+            .map(|(x, y)| (x - y) * (x - y))
+            .sum::<f64>()
+            .sqrt();
+        total += d;
+        longest = longest.max(d);
+    }
+    (total, longest)
+}
+
+/// Retracing replaces the degeneration's chords by surface paths: same
+/// topology and branches, a shorter (less zigzagging) skeleton.
+#[test]
+fn retraced_chains_keep_the_topology_and_get_shorter() {
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    for name in [
+        "models/cow_6k_libigl.off.gz",
+        "models/horse_40k_vhacd.off.gz",
+        "models/neptune_30k_vmas.off.gz",
+    ] {
+        let m = read_mesh(&dir.join(name)).unwrap().mesh;
+        let plain = skel(&m, &Params::default());
+        let re = skel(
+            &m,
+            &Params {
+                retrace: true,
+                ..Params::default()
+            },
+        );
+        assert_eq!(components(re.nodes.len(), &re.edges), 1, "{name}");
+        assert_eq!(cycle_rank(&re), cycle_rank(&plain), "{name}");
+        assert_eq!(re.branches.len(), plain.branches.len(), "{name}");
+        check_mapping(&m, &re);
+        let (inside, _, within) = centredness(&m, &re);
+        let ((l0, e0), (l1, e1)) = (lengths(&plain), lengths(&re));
+        println!(
+            "{name}: retraced: total edge length {l0:.2} → {l1:.2}, longest edge {e0:.3} → {e1:.3}, \
+             nodes {} → {}, {:.1} % inside, {:.1} % within 25 %",
+            plain.nodes.len(),
+            re.nodes.len(),
+            100.0 * inside,
+            100.0 * within
+        );
+        assert!(inside >= 0.95, "{name}: {inside}");
+        assert!(l1 < l0, "{name}: total edge length {l0} → {l1}");
+    }
+}

@@ -328,6 +328,196 @@ pub fn densify(
     added
 }
 
+/// Retraces the tree chains (junction–junction and junction–tip chains that
+/// are bridges: no cycle runs through them) along the shrunk surface. The
+/// degeneration's flips leave edges between distant vertices, so after
+/// branch removal a chain is a few long chords zigzagging across the shape
+/// (drawn, a tangle). Each such chain, in decomposition order, is replaced by
+/// the shortest path between its ends over the surface edges, measured
+/// between shrunk positions (the shrunk surface is curve-like: a limb's
+/// cross-sections are at their centroids), through vertices that are not
+/// nodes of another chain nor on an earlier new path — when that path is
+/// shorter than the chain. The path's vertices become degree-2 nodes, the
+/// chain's old interior nodes are pruned. The graph's topology is unchanged
+/// (a path replaces a path), so cycle rank and branch structure stay.
+/// Returns the number of chains retraced.
+pub fn retrace_chains(
+    g: &mut Graph,
+    pos: &[Vec3],
+    radius: &[f64],
+    surface_adj: &[Vec<u32>],
+) -> usize {
+    use std::cmp::Reverse;
+    let n = g.adj.len();
+    let mut edges: Vec<(u32, u32)> = Vec::new();
+    for u in 0..n as u32 {
+        if g.alive[u as usize] {
+            edges.extend(
+                g.adj[u as usize]
+                    .iter()
+                    .filter(|&&v| u < v)
+                    .map(|&v| (u, v)),
+            );
+        }
+    }
+    edges.sort_unstable();
+    let bridge = super::edge_swap::bridges(n, &edges);
+    let is_bridge: HashSet<(u32, u32)> = edges
+        .iter()
+        .zip(&bridge)
+        .filter(|(_, &b)| b)
+        .map(|(&e, _)| e)
+        .collect();
+    let chains: Vec<Vec<u32>> = decompose(g)
+        .into_iter()
+        .filter(|c| c.len() >= 2 && is_bridge.contains(&(c[0].min(c[1]), c[0].max(c[1]))))
+        .collect();
+    let path_len = |c: &[u32]| -> f64 {
+        c.windows(2)
+            .map(|w| pos[w[0] as usize].distance(pos[w[1] as usize]))
+            .sum()
+    };
+    let mut used = vec![false; n];
+    let mut own = vec![false; n];
+    let mut dist = vec![f64::INFINITY; n];
+    let mut prev = vec![u32::MAX; n];
+    let mut touched: Vec<u32> = Vec::new();
+    let mut done = 0;
+    for chain in chains {
+        let (u, v) = (chain[0], chain[chain.len() - 1]);
+        // The chain may have changed if an earlier retrace touched its ends'
+        // neighbourhoods; walk it again from u to check it is still intact.
+        if chain
+            .windows(2)
+            .any(|w| !g.adj[w[0] as usize].contains(&w[1]))
+        {
+            continue;
+        }
+        // A chain with a chord (an edge longer than its ends' ball
+        // diameters: it may cut across the shape) takes any path within 6×
+        // its length; any other chain only a shorter one.
+        let chord = chain.windows(2).any(|w| {
+            let (a, b) = (w[0] as usize, w[1] as usize);
+            pos[a].distance(pos[b]) > radius[a] + radius[b]
+        });
+        let old = path_len(&chain);
+        let limit = if chord { 6.0 * old } else { old };
+        for &x in &chain[1..chain.len() - 1] {
+            own[x as usize] = true;
+        }
+        for &t in &touched {
+            dist[t as usize] = f64::INFINITY;
+            prev[t as usize] = u32::MAX;
+        }
+        touched.clear();
+        let pv = pos[v as usize];
+        let mut heap = std::collections::BinaryHeap::new();
+        dist[u as usize] = 0.0;
+        touched.push(u);
+        heap.push(Reverse((OrdF(pos[u as usize].distance(pv)), OrdF(0.0), u)));
+        let mut found = false;
+        while let Some(Reverse((_, OrdF(d), x))) = heap.pop() {
+            if d > dist[x as usize] {
+                continue;
+            }
+            if x == v {
+                found = true;
+                break;
+            }
+            for &y in &surface_adj[x as usize] {
+                let free = !used[y as usize] && (!g.alive[y as usize] || own[y as usize]);
+                if !(y == v || free) {
+                    continue;
+                }
+                let nd = d + pos[x as usize].distance(pos[y as usize]);
+                if nd < dist[y as usize] && nd < limit {
+                    if dist[y as usize].is_infinite() {
+                        touched.push(y);
+                    }
+                    dist[y as usize] = nd;
+                    prev[y as usize] = x;
+                    heap.push(Reverse((
+                        OrdF(nd + pos[y as usize].distance(pv)),
+                        OrdF(nd),
+                        y,
+                    )));
+                }
+            }
+        }
+        for &x in &chain[1..chain.len() - 1] {
+            own[x as usize] = false;
+        }
+        if !found {
+            continue;
+        }
+        let mut path = vec![v];
+        while let Some(&last) = path.last() {
+            if last == u {
+                break;
+            }
+            let p = prev[last as usize];
+            if p == u32::MAX {
+                break;
+            }
+            path.push(p);
+        }
+        if path.last() != Some(&u) {
+            continue;
+        }
+        for w in chain.windows(2) {
+            g.adj[w[0] as usize].remove(&w[1]);
+            g.adj[w[1] as usize].remove(&w[0]);
+        }
+        for &x in &chain[1..chain.len() - 1] {
+            g.alive[x as usize] = false;
+        }
+        for w in path.windows(2) {
+            g.adj[w[0] as usize].insert(w[1]);
+            g.adj[w[1] as usize].insert(w[0]);
+        }
+        for &x in &path[1..path.len() - 1] {
+            g.alive[x as usize] = true;
+            used[x as usize] = true;
+        }
+        done += 1;
+    }
+    done
+}
+
+/// Smooths every chain's interior nodes along the chain: each moves to the
+/// mean position of the chain nodes within one ball radius of arc length
+/// (its own radius), the chain's ends fixed. The shrunk positions a retraced
+/// path runs through jitter across a part's core; this keeps the curve and
+/// removes the jitter. Positions of nodes only; the graph is unchanged.
+pub fn smooth_chains(g: &Graph, pos: &mut [Vec3], radius: &[f64]) {
+    for chain in decompose(g) {
+        if chain.len() < 3 {
+            continue;
+        }
+        let p: Vec<Vec3> = chain.iter().map(|&x| pos[x as usize]).collect();
+        let mut s = vec![0.0; p.len()];
+        for i in 1..p.len() {
+            s[i] = s[i - 1] + p[i].distance(p[i - 1]);
+        }
+        let mut sum = vec![Vec3::ZERO; p.len() + 1];
+        for i in 0..p.len() {
+            sum[i + 1] = sum[i] + p[i];
+        }
+        let (mut lo, mut hi) = (0usize, 0usize);
+        for i in 1..p.len() - 1 {
+            let h = radius[chain[i] as usize];
+            while s[lo] < s[i] - h {
+                lo += 1;
+            }
+            hi = hi.max(i);
+            while hi + 1 < p.len() && s[hi + 1] <= s[i] + h {
+                hi += 1;
+            }
+            pos[chain[i] as usize] = (sum[hi + 1] - sum[lo]) / (hi + 1 - lo) as f64;
+        }
+    }
+}
+
 /// Re-embeds long edges along the shrunk surface: an edge `uv` longer than
 /// `factor` × the mean of its end radii (a flip chord that may cut across the
 /// shape) is replaced by the shortest path from `u` to `v` over the surface

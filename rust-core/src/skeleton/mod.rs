@@ -62,6 +62,15 @@ pub struct Params {
     /// Re-embed cycle edges that hide their loop and long edges (flip
     /// chords) along the shrunk surface, through pruned vertices (default true).
     pub reembed: bool,
+    /// Retrace the tree chains along the shrunk surface and smooth them
+    /// ([`branches::retrace_chains`], [`branches::smooth_chains`]); default
+    /// false. The degeneration leaves chains of long chords that zigzag
+    /// across the shape; retraced, limbs and spine become clean curves
+    /// (README, Skeleton: pictures). Off by default for now: the branch
+    /// structure is unchanged (so its errors stay), the dense-node fraction
+    /// falls where the chords carried many dense nodes (horse 10.7 → 3.7 %)
+    /// and fewer nodes lie within 25 % of r.
+    pub retrace: bool,
     /// Exact homology check every this many steps (0 = off; for tests).
     pub check_every: usize,
     /// Tests: a real 1-cochain on the surface edges, `f(p_a, p_b)` for the
@@ -81,6 +90,7 @@ impl Default for Params {
             dense: true,
             node_spacing: 0.25,
             reembed: true,
+            retrace: false,
             check_every: 0,
             transport: None,
         }
@@ -376,6 +386,15 @@ pub fn skeletonize(
             }
         }
     }
+    if params.retrace && params.salience > 0.0 {
+        // Retracing a chain frees its old nodes, which may open the way for
+        // a chain that was blocked: a few passes.
+        for _ in 0..3 {
+            if branches::retrace_chains(&mut g, &final_pos, &radius, &surface_adj) == 0 {
+                break;
+            }
+        }
+    }
     if params.dense && params.salience > 0.0 {
         let spacing = params.node_spacing * crate::mesh::geometry::mean_edge_length(mesh, topo);
         branches::densify(&mut g, &final_pos, &radius, &mut map, spacing);
@@ -384,6 +403,9 @@ pub fn skeletonize(
         branches::reembed(&mut g, &final_pos, &radius, &surface_adj, 2.0);
     }
     phases.embed = lap();
+    if params.retrace && params.salience > 0.0 {
+        branches::smooth_chains(&g, &mut final_pos, &radius);
+    }
     // Each pruned vertex goes to the kept node nearest its shrunk position
     // (spatially coherent regions along the limbs), then regions are made
     // connected on the surface.

@@ -20,6 +20,10 @@ pub struct SkeletonArgs {
     /// Path smoothing after each swap (Eq. 5.4–5.5; off by default, see README).
     #[arg(long)]
     pub smoothing: bool,
+    /// Retrace the tree chains along the shrunk surface and smooth them:
+    /// clean curves instead of zigzagging chords (off by default, see README).
+    #[arg(long)]
+    pub retrace: bool,
     /// Output JSON: nodes (p, r, msp), edges, vertex_to_node, branches.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
@@ -65,6 +69,7 @@ pub fn run(a: SkeletonArgs) -> CliResult {
     let params = Params {
         salience: a.salience,
         smoothing: a.smoothing,
+        retrace: a.retrace,
         ..Params::default()
     };
     let s = crate::msp_cmd::with_bar("skeleton", |p| {
