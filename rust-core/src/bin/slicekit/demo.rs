@@ -120,19 +120,34 @@ pub fn run(a: DemoArgs) -> CliResult {
         &dir.join("triceratops_skeleton_regions.png"),
         &render_png(&l.mesh, &sk_attrs, 700, None)?,
     )?;
-    // The skeleton itself over the faded surface.
-    let overlay = Overlay {
-        points: skel
-            .nodes
-            .iter()
-            .map(|n| slicekit_core::mesh::Vec3::from_array(n.p))
-            .collect(),
-        edges: skel.edges.clone(),
-    };
-    io::write_atomic(
-        &dir.join("triceratops_skeleton.png"),
-        &render_png_with(&l.mesh, &Attributes::default(), 700, None, Some(&overlay))?,
+    // The skeleton itself over the faded surface, as computed and with its
+    // chains retraced (`skeleton --retrace`).
+    let retraced = slicekit_core::skeleton::skeletonize(
+        &l.mesh,
+        &topo,
+        &slicekit_core::skeleton::Params {
+            retrace: true,
+            ..Default::default()
+        },
+        None,
     )?;
+    for (name, s) in [
+        ("triceratops_skeleton.png", &skel),
+        ("triceratops_skeleton_retraced.png", &retraced),
+    ] {
+        let overlay = Overlay {
+            points: s
+                .nodes
+                .iter()
+                .map(|n| slicekit_core::mesh::Vec3::from_array(n.p))
+                .collect(),
+            edges: s.edges.clone(),
+        };
+        io::write_atomic(
+            &dir.join(name),
+            &render_png_with(&l.mesh, &Attributes::default(), 700, None, Some(&overlay))?,
+        )?;
+    }
 
     let t = Instant::now();
     let simp = simplify_demo(&l.mesh, &topo, dir)?;
@@ -151,7 +166,8 @@ pub fn run(a: DemoArgs) -> CliResult {
             "file": dir.join("triceratops_segments.ply")},
         "pictures": [dir.join("triceratops_msp.png"), dir.join("triceratops_msp_refined.png"), dir.join("triceratops_segments.png"),
             dir.join("triceratops_simplified.png"), dir.join("triceratops_simplified_weighted.png"),
-            dir.join("triceratops_skeleton_regions.png"), dir.join("triceratops_skeleton.png")],
+            dir.join("triceratops_skeleton_regions.png"), dir.join("triceratops_skeleton.png"),
+            dir.join("triceratops_skeleton_retraced.png")],
         "next": "look at the .png pictures, or open the .ply files in MeshLab or Blender: MSP colours run blue (thin) to red (thick)",
     }))
 }
