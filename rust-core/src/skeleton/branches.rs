@@ -42,6 +42,23 @@ impl Graph {
         }
     }
 
+    /// The edges between live nodes, `(a, b)` with `a < b`, sorted.
+    pub fn edges(&self) -> Vec<(u32, u32)> {
+        let mut edges: Vec<(u32, u32)> = Vec::new();
+        for u in 0..self.adj.len() as u32 {
+            if self.alive[u as usize] {
+                edges.extend(
+                    self.adj[u as usize]
+                        .iter()
+                        .filter(|&&v| u < v)
+                        .map(|&v| (u, v)),
+                );
+            }
+        }
+        edges.sort_unstable();
+        edges
+    }
+
     pub fn degree(&self, v: u32) -> usize {
         self.adj[v as usize].len()
     }
@@ -224,17 +241,8 @@ pub fn densify(
 ) -> usize {
     use rayon::prelude::*;
     let n = g.adj.len();
-    let mut kept_edges: Vec<(u32, u32)> = (0..n as u32)
-        .filter(|&a| g.alive[a as usize])
-        .flat_map(|a| {
-            g.adj[a as usize]
-                .iter()
-                .filter(move |&&b| a < b)
-                .map(move |&b| (a, b))
-        })
-        .collect();
     // Sorted, so that exact ties go to the same edge whatever the set order.
-    kept_edges.sort_unstable();
+    let kept_edges = g.edges();
     // The nearest kept edge along which each pruned node lies: (t from a, edge).
     let along: Vec<Option<(f64, (u32, u32))>> = (0..n)
         .into_par_iter()
@@ -349,18 +357,7 @@ pub fn retrace_chains(
 ) -> usize {
     use std::cmp::Reverse;
     let n = g.adj.len();
-    let mut edges: Vec<(u32, u32)> = Vec::new();
-    for u in 0..n as u32 {
-        if g.alive[u as usize] {
-            edges.extend(
-                g.adj[u as usize]
-                    .iter()
-                    .filter(|&&v| u < v)
-                    .map(|&v| (u, v)),
-            );
-        }
-    }
-    edges.sort_unstable();
+    let edges = g.edges();
     let bridge = super::edge_swap::bridges(n, &edges);
     let is_bridge: HashSet<(u32, u32)> = edges
         .iter()
@@ -648,18 +645,7 @@ pub fn reembed_cycles(
 ) -> Vec<(u32, u32)> {
     use std::cmp::Reverse;
     let n = g.adj.len();
-    let mut edges: Vec<(u32, u32)> = Vec::new();
-    for u in 0..n as u32 {
-        if g.alive[u as usize] {
-            edges.extend(
-                g.adj[u as usize]
-                    .iter()
-                    .filter(|&&v| u < v)
-                    .map(|&v| (u, v)),
-            );
-        }
-    }
-    edges.sort_unstable();
+    let edges = g.edges();
     let bridge = super::edge_swap::bridges(n, &edges);
     // Only edges inside their end balls: a longer edge at least shows where
     // it goes, and [`reembed`] treats long chords.
