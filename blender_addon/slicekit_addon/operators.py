@@ -474,6 +474,9 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         name="Joint Blend", default=0.25, min=0.0, max=0.5, description="Weights blend across each joint over this fraction of the bone length (0: rigid)"
     )
     edge_mesh: bpy.props.BoolProperty(name="Edge Mesh", default=False, description="Also add the raw skeleton as a mesh of vertices and edges")
+    retrace: bpy.props.BoolProperty(
+        name="Retrace", default=False, description="Retrace the skeleton's chains along the surface and smooth them: clean curves instead of zigzagging chords (same branches)"
+    )
 
     def plan(self, context):
         _apply_prefs(self, context, ("salience",))
@@ -484,10 +487,10 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         if got is None:
             return None
         m, co, _, _ = got
-        salience = self.salience  # read here: work() runs off the main thread (no bpy there)
+        salience, retrace = self.salience, self.retrace  # read here: work() runs off the main thread (no bpy there)
 
         def work(tick):
-            return sk.skeleton(m, salience=salience, progress=tick)
+            return sk.skeleton(m, salience=salience, progress=tick, retrace=retrace)
 
         def apply(s, context):  # the context of the call that applies
             pos, edges = s["positions"], s["edges"]

@@ -164,6 +164,9 @@ typedef struct {
   double salience;
   // Nonzero: path smoothing after each swap (default 0).
   int smoothing;
+  // Nonzero: retrace the tree chains along the surface and smooth them —
+  // clean curves instead of zigzagging chords, same topology (default 0).
+  int retrace;
   SkProgressFn progress;
   void *progress_user;
 } SkSkeletonParams;

@@ -18,6 +18,9 @@ pub struct SkSkeletonParams {
     pub salience: f64,
     /// Nonzero: path smoothing after each swap (default 0).
     pub smoothing: c_int,
+    /// Nonzero: retrace the tree chains along the surface and smooth them —
+    /// clean curves instead of zigzagging chords, same topology (default 0).
+    pub retrace: c_int,
     pub progress: SkProgressFn,
     pub progress_user: *mut c_void,
 }
@@ -36,6 +39,7 @@ pub extern "C" fn sk_skeleton_params_default() -> SkSkeletonParams {
         struct_size: std::mem::size_of::<SkSkeletonParams>() as u32,
         salience: d.salience,
         smoothing: d.smoothing as c_int,
+        retrace: d.retrace as c_int,
         progress: None,
         progress_user: std::ptr::null_mut(),
     }
@@ -67,6 +71,7 @@ pub unsafe extern "C" fn sk_skeleton(
         let core = skeleton::Params {
             salience: p.salience,
             smoothing: p.smoothing != 0,
+            retrace: p.retrace != 0,
             ..Default::default()
         };
         let sk = with_progress(p.progress, p.progress_user, |prog| {

@@ -252,6 +252,7 @@ slicekit::SkeletonResult compute_skeleton(CMeshO& m, const SkeletonOptions& o, P
   SkSkeletonParams params = sk_skeleton_params_default();
   params.salience = o.salience;
   params.smoothing = o.smoothing ? 1 : 0;
+  params.retrace = o.retrace ? 1 : 0;
   attach(params, p);
   slicekit::SkeletonResult s = mesh.skeleton(params);
   for (std::size_t i = 0; i < f.verts.size(); i++) f.verts[i]->Q() = Scalarm(s.vertex_to_node[i]);

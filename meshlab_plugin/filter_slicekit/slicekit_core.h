@@ -96,6 +96,7 @@ Results compute_segmentation(CMeshO& m, const SegmentOptions& o, Progress p);
 struct SkeletonOptions {
   double salience = 5000;  // Eq. 5.6 threshold; 0 keeps every node
   bool smoothing = false;  // path smoothing, Eq. 5.4-5.5
+  bool retrace = false;    // chains retraced along the surface and smoothed
 };
 /// The curve skeleton of `m`; the input's vertex quality becomes the node id
 /// of each vertex. Fill a new layer with `fill_edge_mesh`.

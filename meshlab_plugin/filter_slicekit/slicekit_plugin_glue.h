@@ -40,6 +40,7 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
       par.addParam(RichFloat("Salience", 5000, "Salience threshold",
                              "Branch-removal threshold (thesis Eq. 5.6): higher gives fewer branches; 0 keeps every node."));
       par.addParam(RichBool("Smoothing", false, "Path smoothing", "Path smoothing after each swap (Eq. 5.4-5.5)."));
+      par.addParam(RichBool("Retrace", false, "Retrace chains", "Retrace the skeleton's chains along the surface and smooth them: clean curves instead of zigzagging chords, same branches."));
       break;
     case SIMPLIFY: {
       par.addParam(RichInt("TargetFaceNum", std::max(1, m.fn / 2), "Target number of faces", "The face count of the result."));
@@ -130,6 +131,7 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
       SkeletonOptions o;
       o.salience = par.getFloat("Salience");
       o.smoothing = par.getBool("Smoothing");
+      o.retrace = par.getBool("Retrace");
       slicekit::SkeletonResult s = compute_skeleton(mm->cm, o, p, r);
       MeshModel* layer = md.addNewMesh("", "Skeleton of " + mm->label(), false);
       fill_edge_mesh(layer->cm, s);

@@ -289,6 +289,7 @@ MLX = """<!DOCTYPE FilterScript>
  <filter name="MSP Curve Skeleton">
   <Param type="RichFloat" name="Salience" value="5000"/>
   <Param type="RichBool" name="Smoothing" value="false"/>
+  <Param type="RichBool" name="Retrace" value="false"/>
  </filter>
 </FilterScript>
 """

@@ -193,13 +193,15 @@ def segment(mesh, levels=3, area_fraction=None, min_part=None, max_parts=None, p
     return {"levels": out, "tree": tree}
 
 
-def skeleton(mesh, salience=None, smoothing=False, progress=None):
+def skeleton(mesh, salience=None, smoothing=False, progress=None, retrace=False):
     """Curve skeleton: ``{"positions": (k, 3), "radius": (k,), "msp": (k,), "edges": (e, 2),
-    "vertex_to_node": (n,), "branches": [[node ids], …]}``."""
+    "vertex_to_node": (n,), "branches": [[node ids], …]}``. ``retrace``: chains retraced along
+    the surface and smoothed (clean curves, same topology)."""
     p = f.sk_skeleton_params_default()
     if salience is not None:
         p.salience = float(salience)
     p.smoothing = int(bool(smoothing))
+    p.retrace = int(bool(retrace))
     cb = _progress(progress)
     p.progress = cb
     h = ctypes.c_void_p()

@@ -72,6 +72,7 @@ class SkeletonParams(ctypes.Structure):
         ("struct_size", ctypes.c_uint32),
         ("salience", ctypes.c_double),
         ("smoothing", ctypes.c_int),
+        ("retrace", ctypes.c_int),
         ("progress", PROGRESS),
         ("progress_user", ctypes.c_void_p),
     ]

@@ -128,6 +128,16 @@ def test_skeleton_of_a_torus_has_one_cycle_and_maps_every_vertex():
     assert s["vertex_to_node"].max() < k
     d = slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS))
     assert len(d["edges"]) == len(d["radius"]) - 1 and d["branches"]
+    # Retraced: the same tree and branches, shorter (the chords replaced).
+    r = slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS), retrace=True)
+    assert len(r["edges"]) == len(r["radius"]) - 1 and len(r["branches"]) == len(d["branches"])
+
+    def total(s):
+        p = s["positions"]
+        e = s["edges"].astype(np.int64)
+        return float(np.linalg.norm(p[e[:, 0]] - p[e[:, 1]], axis=1).sum())
+
+    assert total(r) < total(d)
 
 
 def test_progressive_mesh_extract_weight_refine_and_cache(tmp_path):
