@@ -59,6 +59,27 @@ impl Graph {
         edges
     }
 
+    /// Replaces the path `old` (its edges; its interior nodes die) by the
+    /// path `new` between the same ends (its interior nodes come alive and
+    /// are marked `used`).
+    fn splice(&mut self, old: &[u32], new: &[u32], used: &mut [bool]) {
+        for w in old.windows(2) {
+            self.adj[w[0] as usize].remove(&w[1]);
+            self.adj[w[1] as usize].remove(&w[0]);
+        }
+        for &x in &old[1..old.len() - 1] {
+            self.alive[x as usize] = false;
+        }
+        for w in new.windows(2) {
+            self.adj[w[0] as usize].insert(w[1]);
+            self.adj[w[1] as usize].insert(w[0]);
+        }
+        for &x in &new[1..new.len() - 1] {
+            self.alive[x as usize] = true;
+            used[x as usize] = true;
+        }
+    }
+
     pub fn degree(&self, v: u32) -> usize {
         self.adj[v as usize].len()
     }
@@ -359,15 +380,16 @@ pub fn retrace_chains(
     let n = g.adj.len();
     let edges = g.edges();
     let bridge = super::edge_swap::bridges(n, &edges);
-    let is_bridge: HashSet<(u32, u32)> = edges
-        .iter()
-        .zip(&bridge)
-        .filter(|(_, &b)| b)
-        .map(|(&e, _)| e)
-        .collect();
+    // A chain is a bridge chain when its first edge is a bridge (all its
+    // edges then are).
+    let is_bridge = |a: u32, b: u32| {
+        edges
+            .binary_search(&(a.min(b), a.max(b)))
+            .is_ok_and(|i| bridge[i])
+    };
     let chains: Vec<Vec<u32>> = decompose(g)
         .into_iter()
-        .filter(|c| c.len() >= 2 && is_bridge.contains(&(c[0].min(c[1]), c[0].max(c[1]))))
+        .filter(|c| c.len() >= 2 && is_bridge(c[0], c[1]))
         .collect();
     let path_len = |c: &[u32]| -> f64 {
         c.windows(2)
@@ -381,15 +403,9 @@ pub fn retrace_chains(
     let mut touched: Vec<u32> = Vec::new();
     let mut done = 0;
     for chain in chains {
+        // Still intact: an earlier retrace changed only its own chain and
+        // vertices no chain held.
         let (u, v) = (chain[0], chain[chain.len() - 1]);
-        // The chain may have changed if an earlier retrace touched its ends'
-        // neighbourhoods; walk it again from u to check it is still intact.
-        if chain
-            .windows(2)
-            .any(|w| !g.adj[w[0] as usize].contains(&w[1]))
-        {
-            continue;
-        }
         // A chain with a chord (an edge longer than its ends' ball
         // diameters: it may cut across the shape) takes any path within 6×
         // its length; any other chain only a shorter one.
@@ -461,21 +477,7 @@ pub fn retrace_chains(
         if path.last() != Some(&u) {
             continue;
         }
-        for w in chain.windows(2) {
-            g.adj[w[0] as usize].remove(&w[1]);
-            g.adj[w[1] as usize].remove(&w[0]);
-        }
-        for &x in &chain[1..chain.len() - 1] {
-            g.alive[x as usize] = false;
-        }
-        for w in path.windows(2) {
-            g.adj[w[0] as usize].insert(w[1]);
-            g.adj[w[1] as usize].insert(w[0]);
-        }
-        for &x in &path[1..path.len() - 1] {
-            g.alive[x as usize] = true;
-            used[x as usize] = true;
-        }
+        g.splice(&chain, &path, &mut used);
         done += 1;
     }
     done
@@ -601,17 +603,7 @@ pub fn reembed(
         if path.last() != Some(&u) || path.len() < 3 {
             continue;
         }
-        g.adj[u as usize].remove(&v);
-        g.adj[v as usize].remove(&u);
-        for w in path.windows(2) {
-            let (a, b) = (w[0], w[1]);
-            g.adj[a as usize].insert(b);
-            g.adj[b as usize].insert(a);
-        }
-        for &x in &path[1..path.len() - 1] {
-            g.alive[x as usize] = true;
-            used[x as usize] = true;
-        }
+        g.splice(&[u, v], &path, &mut used);
         done += 1;
     }
     done
@@ -755,17 +747,8 @@ pub fn reembed_cycles(
         if path.last() != Some(&start) || !verts.iter().all(|&x| seen.insert(x)) {
             continue;
         }
-        g.adj[u as usize].remove(&v);
-        g.adj[v as usize].remove(&u);
-        for w in verts.windows(2) {
-            g.adj[w[0] as usize].insert(w[1]);
-            g.adj[w[1] as usize].insert(w[0]);
-            added.push((w[0], w[1]));
-        }
-        for &x in &verts[1..verts.len() - 1] {
-            g.alive[x as usize] = true;
-            used[x as usize] = true;
-        }
+        g.splice(&[u, v], &verts, &mut used);
+        added.extend(verts.windows(2).map(|w| (w[0], w[1])));
     }
     added
 }

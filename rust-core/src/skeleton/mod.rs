@@ -157,7 +157,7 @@ pub type Progress<'a> = &'a (dyn Fn(f32) -> bool + Sync);
 struct Part {
     /// Local → input vertex.
     global: Vec<u32>,
-    tris: Vec<[u32; 3]>,
+    /// The component in local numbers.
     sub: Mesh,
     cc: cocycle::Cocycles,
 }
@@ -186,15 +186,10 @@ fn components(mesh: &Mesh, topo: &Topology) -> Vec<Part> {
             let sub = Mesh {
                 positions: global.iter().map(|&v| mesh.positions[v as usize]).collect(),
                 face_origin: (0..tris.len() as u32).collect(),
-                triangles: tris.clone(),
+                triangles: tris,
             };
             let cc = cocycle::compute(&sub, &Topology::new(&sub));
-            Part {
-                global,
-                tris,
-                sub,
-                cc,
-            }
+            Part { global, sub, cc }
         })
         .collect()
 }
@@ -262,21 +257,17 @@ pub fn skeletonize(
     let mut surface_word: rustc_hash::FxHashMap<u64, u64> = Default::default();
     let total_v = nv.max(1) as f32;
     let mut done_v = 0usize;
-    for Part {
-        global,
-        tris,
-        sub,
-        cc,
-    } in parts
-    {
+    for Part { global, sub, cc } in parts {
         if cc.genus > 32 {
             return Err(SkeletonError::Input(format!(
                 "genus {} is above the supported 32",
                 cc.genus
             )));
         }
-        let mut cx =
-            complex::Complex::new(global.iter().map(|&v| shrunk[v as usize]).collect(), &tris);
+        let mut cx = complex::Complex::new(
+            global.iter().map(|&v| shrunk[v as usize]).collect(),
+            &sub.triangles,
+        );
         // The surface edges' words, for `branches::reembed_cycles` (which
         // runs only with re-embedding and branch removal on).
         let cycles_too = params.reembed && params.salience > 0.0;
