@@ -398,9 +398,7 @@ pub fn retrace_chains(
     };
     let mut used = vec![false; n];
     let mut own = vec![false; n];
-    let mut dist = vec![f64::INFINITY; n];
-    let mut prev = vec![u32::MAX; n];
-    let mut touched: Vec<u32> = Vec::new();
+    let mut search = Search::new(n);
     let mut done = 0;
     for chain in chains {
         // Still intact: an earlier retrace changed only its own chain and
@@ -418,19 +416,13 @@ pub fn retrace_chains(
         for &x in &chain[1..chain.len() - 1] {
             own[x as usize] = true;
         }
-        for &t in &touched {
-            dist[t as usize] = f64::INFINITY;
-            prev[t as usize] = u32::MAX;
-        }
-        touched.clear();
+        search.start(u);
         let pv = pos[v as usize];
         let mut heap = std::collections::BinaryHeap::new();
-        dist[u as usize] = 0.0;
-        touched.push(u);
         heap.push(Reverse((OrdF(pos[u as usize].distance(pv)), OrdF(0.0), u)));
         let mut found = false;
         while let Some(Reverse((_, OrdF(d), x))) = heap.pop() {
-            if d > dist[x as usize] {
+            if d > search.dist[x as usize] {
                 continue;
             }
             if x == v {
@@ -443,12 +435,7 @@ pub fn retrace_chains(
                     continue;
                 }
                 let nd = d + pos[x as usize].distance(pos[y as usize]);
-                if nd < dist[y as usize] && nd < limit {
-                    if dist[y as usize].is_infinite() {
-                        touched.push(y);
-                    }
-                    dist[y as usize] = nd;
-                    prev[y as usize] = x;
+                if nd < limit && search.relax(y, nd, x) {
                     heap.push(Reverse((
                         OrdF(nd + pos[y as usize].distance(pv)),
                         OrdF(nd),
@@ -460,23 +447,9 @@ pub fn retrace_chains(
         for &x in &chain[1..chain.len() - 1] {
             own[x as usize] = false;
         }
-        if !found {
+        let Some(path) = found.then(|| search.path(u, v)).flatten() else {
             continue;
-        }
-        let mut path = vec![v];
-        while let Some(&last) = path.last() {
-            if last == u {
-                break;
-            }
-            let p = prev[last as usize];
-            if p == u32::MAX {
-                break;
-            }
-            path.push(p);
-        }
-        if path.last() != Some(&u) {
-            continue;
-        }
+        };
         g.splice(&chain, &path, &mut used);
         done += 1;
     }
@@ -517,6 +490,65 @@ pub fn smooth_chains(g: &Graph, pos: &mut [Vec3], radius: &[f64]) {
     }
 }
 
+/// Distances and predecessors of one shortest-path search over the surface
+/// vertices, reset between searches in time proportional to what the last
+/// one reached.
+struct Search {
+    dist: Vec<f64>,
+    prev: Vec<u32>,
+    touched: Vec<u32>,
+}
+
+impl Search {
+    fn new(n: usize) -> Search {
+        Search {
+            dist: vec![f64::INFINITY; n],
+            prev: vec![u32::MAX; n],
+            touched: Vec::new(),
+        }
+    }
+
+    /// Forgets the last search and starts one at `u`.
+    fn start(&mut self, u: u32) {
+        for &t in &self.touched {
+            self.dist[t as usize] = f64::INFINITY;
+            self.prev[t as usize] = u32::MAX;
+        }
+        self.touched.clear();
+        self.dist[u as usize] = 0.0;
+        self.touched.push(u);
+    }
+
+    /// Records `y` at distance `nd` through `x` if that is shorter.
+    fn relax(&mut self, y: u32, nd: f64, x: u32) -> bool {
+        let shorter = nd < self.dist[y as usize];
+        if shorter {
+            if self.dist[y as usize].is_infinite() {
+                self.touched.push(y);
+            }
+            self.dist[y as usize] = nd;
+            self.prev[y as usize] = x;
+        }
+        shorter
+    }
+
+    /// The path found, `v` back to `u`.
+    fn path(&self, u: u32, v: u32) -> Option<Vec<u32>> {
+        let mut path = vec![v];
+        while let Some(&last) = path.last() {
+            if last == u {
+                return Some(path);
+            }
+            let p = self.prev[last as usize];
+            if p == u32::MAX {
+                return None;
+            }
+            path.push(p);
+        }
+        None
+    }
+}
+
 /// Re-embeds long edges along the shrunk surface: an edge `uv` longer than
 /// `factor` × the mean of its end radii (a flip chord that may cut across the
 /// shape) is replaced by the shortest path from `u` to `v` over the surface
@@ -549,24 +581,16 @@ pub fn reembed(
     }
     long.sort_unstable();
     let mut used = vec![false; n];
-    let mut dist = vec![f64::INFINITY; n];
-    let mut prev = vec![u32::MAX; n];
-    let mut touched: Vec<u32> = Vec::new();
+    let mut search = Search::new(n);
     let mut done = 0;
     for (u, v) in long {
         let budget = 6.0 * pos[u as usize].distance(pos[v as usize]);
-        for &t in &touched {
-            dist[t as usize] = f64::INFINITY;
-            prev[t as usize] = u32::MAX;
-        }
-        touched.clear();
+        search.start(u);
         let mut heap = std::collections::BinaryHeap::new();
-        dist[u as usize] = 0.0;
-        touched.push(u);
         heap.push(Reverse((OrdF(0.0), u)));
         let mut found = false;
         while let Some(Reverse((OrdF(d), x))) = heap.pop() {
-            if d > dist[x as usize] || d > budget {
+            if d > search.dist[x as usize] || d > budget {
                 continue;
             }
             if x == v {
@@ -579,28 +603,15 @@ pub fn reembed(
                     continue;
                 }
                 let nd = d + pos[x as usize].distance(pos[y as usize]);
-                if nd < dist[y as usize] {
-                    if dist[y as usize].is_infinite() {
-                        touched.push(y);
-                    }
-                    dist[y as usize] = nd;
-                    prev[y as usize] = x;
+                if search.relax(y, nd, x) {
                     heap.push(Reverse((OrdF(nd), y)));
                 }
             }
         }
-        if !found {
+        let Some(path) = found.then(|| search.path(u, v)).flatten() else {
             continue;
-        }
-        let mut path = vec![v];
-        while *path.last().unwrap_or(&u) != u {
-            let p = prev[*path.last().unwrap_or(&u) as usize];
-            if p == u32::MAX {
-                break;
-            }
-            path.push(p);
-        }
-        if path.last() != Some(&u) || path.len() < 3 {
+        };
+        if path.len() < 3 {
             continue;
         }
         g.splice(&[u, v], &path, &mut used);
