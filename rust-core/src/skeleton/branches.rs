@@ -729,7 +729,7 @@ pub fn reembed_cycles(
                 continue; // v in another word: a path ends at v only once
             }
             for (&y, &wy) in surface_adj[x].iter().zip(&sw[x]) {
-                if !(y == v || (!g.alive[y as usize] && !used[y as usize])) {
+                if !(y == v || allowed(y)) {
                     continue;
                 }
                 let next = y as usize * layers + (w ^ wy);
