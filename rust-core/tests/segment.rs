@@ -122,7 +122,8 @@ fn too_few_parts_retry_with_a_larger_area_fraction() {
     let Some(dir) = common::data_dir() else {
         return;
     };
-    // PSB 344 (a bearing): weak MSP steps, 2 parts at area fraction 0.20.
+    // PSB 344 (a bearing): weak MSP steps, 2 parts at area fraction 0.20
+    // (without slice closing, which finds a third).
     let l = read_mesh(&dir.join("psb/off/344.off")).unwrap();
     let t = Topology::new(&l.mesh);
     let msp = slicekit_core::msp::compute(&l.mesh, &t, &Default::default(), None)
@@ -131,6 +132,7 @@ fn too_few_parts_retry_with_a_larger_area_fraction() {
     let base = Params {
         area_fraction: 0.20,
         retry_area_fraction: Some(0.25),
+        slice_closing: false,
         ..Params::default()
     };
     let off = Params {
@@ -270,10 +272,8 @@ fn poses_get_similar_parts() {
     let Some(dir) = common::data_dir() else {
         return;
     };
-    let params = Params {
-        levels: 1,
-        ..Default::default()
-    };
+    // The default hierarchy (3 levels); level 1 is compared.
+    let params = Params::default();
     for &(name, reference, others) in POSE_SETS {
         let set = dir.join(format!("poses/{name}"));
         let reference = read_mesh(&set.join(reference)).unwrap().mesh;
@@ -290,12 +290,19 @@ fn poses_get_similar_parts() {
         }
         let mean = fractions.iter().sum::<f64>() / fractions.len() as f64;
         let same = counts.iter().filter(|&&c| c == counts[0]).count() - 1;
+        let mode = counts
+            .iter()
+            .map(|&c| counts.iter().filter(|&&d| d == c).count())
+            .max()
+            .unwrap_or(0);
         println!(
-            "{name} poses: level-1 part counts {counts:?} ({same} of {} as the reference); \
+            "{name} poses: level-1 part counts {counts:?} ({same} of {} as the reference, \
+             {mode} of {} at the most common count); \
              matched area after best assignment {fractions:.3?}, mean {mean:.3}",
-            others.len()
+            others.len(),
+            counts.len()
         );
-        assert!(mean > 0.7, "{name}: mean matched fraction {mean}");
+        assert!(mean > 0.8, "{name}: mean matched fraction {mean}");
     }
 }
 

@@ -417,6 +417,64 @@ pub fn slice_polyline(
     Some((sink.loops, out))
 }
 
+/// Collects the edges each slice segment runs between, to find its faces.
+struct EdgeSink(Vec<[u32; 4]>);
+impl slice::SliceSink for EdgeSink {
+    fn segment(&mut self, s0: &slice::Sample, s1: &slice::Sample, _: f64, _: f64) {
+        self.0.push([s0.a, s0.b, s1.a, s1.b]);
+    }
+}
+
+/// The minimum slice at vertex `p` over the `k` planes of its frame (the
+/// planes [`compute`] tries) and the faces it crosses, in walk order, each
+/// once: (perimeter, open, faces). A closed slice of a genus-0 surface
+/// separates it, so cutting along these faces splits the surface there.
+/// `surf` = [`SliceSurface::identity`] of the mesh (built once by the caller);
+/// `gate` as in [`compute`] (16 mean edge lengths): it changes only the cost.
+/// `None` for an unreferenced vertex or when no plane slices.
+pub fn min_slice_faces(
+    mesh: &Mesh,
+    topo: &Topology,
+    surf: &SliceSurface,
+    p: usize,
+    k: usize,
+    gate: f64,
+) -> Option<(f64, bool, Vec<u32>)> {
+    if p >= mesh.n_vertices() || !(1..=64).contains(&k) {
+        return None;
+    }
+    let normal: Vec3 = topo
+        .vertex_faces(p)
+        .iter()
+        .map(|&f| geometry::face_normal_raw(mesh, f as usize))
+        .sum::<Vec3>()
+        .normalize_or_zero();
+    let (_, t1, t2) = frame::tangent_frame(mesh, topo, normal, p)?;
+    let max_steps = 4 * mesh.n_faces();
+    let (per, open, n) = best_plane(surf, (t1, t2), p, k, max_steps, gate)?;
+    let mut sink = EdgeSink(Vec::new());
+    walk_slice(surf, p as u32, n, f64::INFINITY, max_steps, &mut sink)?;
+    let mut faces: Vec<u32> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for seg in &sink.0 {
+        // The face holding both ends' edges (or vertices).
+        let f = topo
+            .vertex_faces(seg[2] as usize)
+            .iter()
+            .copied()
+            .find(|&f| {
+                let t = mesh.triangles[f as usize];
+                seg.iter().all(|v| t.contains(v))
+            });
+        if let Some(f) = f {
+            if seen.insert(f) {
+                faces.push(f);
+            }
+        }
+    }
+    Some((per, open, faces))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -441,6 +499,67 @@ mod tests {
                 assert_eq!(a, b, "vertex {p}, k = {k}");
             }
         }
+    }
+
+    #[test]
+    fn the_minimum_slice_faces_form_a_separating_ring() {
+        let (r, h) = (1.0, 6.0);
+        let m = shapes::cylinder(r, h, 40, 30);
+        let topo = Topology::new(&m);
+        let surf = SliceSurface::identity(&m, &topo);
+        // Vertices away from the caps: the slice is the ring around the axis.
+        for v in (0..m.n_vertices())
+            .filter(|&v| m.positions[v].z.abs() < 1.0)
+            .step_by(37)
+        {
+            let (per, open, faces) = min_slice_faces(&m, &topo, &surf, v, 8, 1.0).unwrap();
+            assert!(!open);
+            let ring = 2.0 * std::f64::consts::PI * r;
+            assert!(
+                (per - ring).abs() < 0.02 * ring,
+                "vertex {v}: {per} vs {ring}"
+            );
+            let mut cut = vec![false; m.n_faces()];
+            for &f in &faces {
+                assert!(!cut[f as usize], "face {f} listed twice");
+                cut[f as usize] = true;
+                let [a, b, c] = m.corners(f as usize);
+                let z = (a.z + b.z + c.z) / 3.0;
+                assert!(
+                    (z - m.positions[v].z).abs() < 0.5,
+                    "face {f} far from the ring"
+                );
+            }
+            // The faces outside the ring fall into exactly two components.
+            let mut comp = vec![u32::MAX; m.n_faces()];
+            let mut n = 0;
+            for s in 0..m.n_faces() {
+                if cut[s] || comp[s] != u32::MAX {
+                    continue;
+                }
+                let mut stack = vec![s];
+                comp[s] = n;
+                while let Some(f) = stack.pop() {
+                    for &g in &topo.face_neighbors[f] {
+                        let g = g as usize;
+                        if !cut[g] && comp[g] == u32::MAX {
+                            comp[g] = n;
+                            stack.push(g);
+                        }
+                    }
+                }
+                n += 1;
+            }
+            assert_eq!(n, 2, "vertex {v}");
+        }
+        // The gate changes only the cost.
+        let v = (0..m.n_vertices())
+            .find(|&v| m.positions[v].z.abs() < 1.0)
+            .unwrap();
+        assert_eq!(
+            min_slice_faces(&m, &topo, &surf, v, 8, 0.05),
+            min_slice_faces(&m, &topo, &surf, v, 8, f64::INFINITY)
+        );
     }
 
     /// `walk_slice` with [`slice::Walker::step`] only: no plain-step fast path.

@@ -78,6 +78,17 @@ pub struct Params {
     /// rule behind Eq. 4.4's dihedral term). Default 3°; 0 = off. It reads
     /// per-edge angles, so it depends on the mesh resolution (README).
     pub min_boundary_concavity_deg: f64,
+    /// Slice closing: a region that separates no two parts is closed along
+    /// the minimum slice of its thinnest vertex (a closed slice of a genus-0
+    /// part always separates it). Default true.
+    pub slice_closing: bool,
+    /// Level 1 rebuilt from the finest level (with two or more levels): its
+    /// parts merged where their thickness step (as in
+    /// [`Params::min_thickness_step`]) is below this, closest first, so level
+    /// 1 keeps the strongest volume boundaries found at any level; the levels
+    /// between are cut by it (their parts intersected with level 1's), so
+    /// they still nest. Default 0.2; 0 = off (level 1 as split top-down).
+    pub coarse_step: f64,
 }
 
 /// See [`Params::retry_area_fraction`].
@@ -98,6 +109,8 @@ impl Default for Params {
             refined_msp: false,
             min_part_width: 2.0,
             min_boundary_concavity_deg: 3.0,
+            slice_closing: true,
+            coarse_step: 0.25,
         }
     }
 }
@@ -157,6 +170,10 @@ pub(crate) struct Field {
     pub(crate) grad: Vec<f64>,
     pub(crate) area: Vec<f64>,
     pub(crate) face_msp: Vec<f64>,
+    /// The smoothed MSP per vertex.
+    pub(crate) vertex_msp: Vec<f64>,
+    /// For walking slices (slice closing), built on first use.
+    pub(crate) slice_surface: std::sync::OnceLock<msp::SliceSurface>,
     pub(crate) face_k: Vec<f64>,
     pub(crate) normals: Vec<Vec3>,
     pub(crate) total_area: f64,
@@ -214,6 +231,7 @@ pub fn segment_with_progress(
             .retry_area_fraction
             .is_none_or(|r| r > 0.0 && r < 1.0)
         && (0.0..1.0).contains(&params.min_thickness_step)
+        && (0.0..1.0).contains(&params.coarse_step)
         && (0.0..=100.0).contains(&params.min_part_width)
         && (0.0..=90.0).contains(&params.min_boundary_concavity_deg);
     if !ok {
@@ -272,12 +290,28 @@ pub fn segment_with_progress(
             .map(|t| t.iter().map(|&v| smooth[v as usize]).sum::<f64>() / 3.0)
             .collect(),
         face_k: salience::face_gaussian_curvature(mesh, &area),
+        vertex_msp: smooth,
+        slice_surface: std::sync::OnceLock::new(),
         normals: geometry::face_normals(mesh),
         total_area: area.iter().sum(),
         area,
         mean_edge,
     };
     let first = build_levels(mesh, topo, &field, params, mean_edge, progress)?;
+    let seg = choose_retry(mesh, topo, &field, params, mean_edge, progress, first)?;
+    Ok(coarsen_first_level(topo, &field, seg, params.coarse_step))
+}
+
+/// [`Params::retry_area_fraction`]: the levels built again when too few parts.
+fn choose_retry(
+    mesh: &Mesh,
+    topo: &Topology,
+    field: &Field,
+    params: &Params,
+    mean_edge: f64,
+    progress: Option<msp::Progress>,
+    first: Segmentation,
+) -> Result<Segmentation, SegError> {
     let finest = |s: &Segmentation| {
         s.levels
             .last()
@@ -290,13 +324,102 @@ pub fn segment_with_progress(
                 area_fraction: retry,
                 ..params.clone()
             };
-            let second = build_levels(mesh, topo, &field, &again, mean_edge, progress)?;
+            let second = build_levels(mesh, topo, field, &again, mean_edge, progress)?;
             if finest(&second) > finest(&first) {
                 return Ok(second);
             }
         }
     }
     Ok(first)
+}
+
+/// The part tree of nested levels: per level and label, the part's size,
+/// RMSP and salience (Eq. 4.3's Sal), and its parent in the level above.
+fn part_tree(levels: &[Vec<u32>], field: &Field) -> Vec<PartNode> {
+    let mut tree = Vec::new();
+    let mut prev_first = 0;
+    for (li, labels) in levels.iter().enumerate() {
+        let k = labels.iter().copied().max().map_or(0, |m| m as usize + 1);
+        let mut nodes: Vec<PartNode> = (0..k)
+            .map(|l| PartNode {
+                label: l as u32,
+                level: li + 1,
+                parent: None,
+                faces: 0,
+                area: 0.0,
+                rmsp: 0.0,
+                salience: 0.0,
+            })
+            .collect();
+        for (f, &l) in labels.iter().enumerate() {
+            let n = &mut nodes[l as usize];
+            n.faces += 1;
+            n.area += field.area[f];
+            n.rmsp += field.area[f] * field.face_msp[f];
+            n.salience += field.area[f] * field.face_k[f].abs().powi(3);
+            if li > 0 {
+                n.parent = Some(prev_first + levels[li - 1][f] as usize);
+            }
+        }
+        for n in &mut nodes {
+            n.rmsp /= n.area.max(f64::MIN_POSITIVE);
+        }
+        prev_first = tree.len();
+        tree.extend(nodes);
+    }
+    tree
+}
+
+/// [`Params::coarse_step`]: level 1 = the finest level's parts merged below
+/// the thickness step `step`; each level between = its parts intersected with
+/// the new level 1 (connected pieces). Nesting is kept: the new level 1 is a
+/// union of finest parts, so every finer level refines it.
+fn coarsen_first_level(
+    topo: &Topology,
+    field: &Field,
+    seg: Segmentation,
+    step: f64,
+) -> Segmentation {
+    let n = seg.levels.len();
+    if n < 2 || step <= 0.0 {
+        return seg;
+    }
+    let all = vec![true; topo.face_component.len()];
+    let coarse = salience::merge_similar_thickness(topo, field, &all, &seg.levels[n - 1], step);
+    let mut levels = vec![coarse.clone()];
+    for l in &seg.levels[1..n - 1] {
+        levels.push(intersect(topo, &coarse, l));
+    }
+    levels.push(seg.levels[n - 1].clone());
+    let tree = part_tree(&levels, field);
+    Segmentation { levels, tree }
+}
+
+/// The connected pieces of the faces with the same label in both `a` and `b`,
+/// numbered in face order.
+fn intersect(topo: &Topology, a: &[u32], b: &[u32]) -> Vec<u32> {
+    let nf = a.len();
+    let mut out = vec![NONE; nf];
+    let mut next = 0u32;
+    let mut stack = Vec::new();
+    for s in 0..nf {
+        if out[s] != NONE {
+            continue;
+        }
+        out[s] = next;
+        stack.push(s);
+        while let Some(f) = stack.pop() {
+            for &g in &topo.face_neighbors[f] {
+                let g = g as usize;
+                if g != NONE as usize && out[g] == NONE && a[g] == a[f] && b[g] == b[f] {
+                    out[g] = next;
+                    stack.push(g);
+                }
+            }
+        }
+        next += 1;
+    }
+    out
 }
 
 /// The levels (§4.3) on a prepared field.
@@ -310,10 +433,8 @@ fn build_levels(
 ) -> Result<Segmentation, SegError> {
     let nf = mesh.n_faces();
     let mut levels: Vec<Vec<u32>> = Vec::new();
-    let mut tree: Vec<PartNode> = Vec::new();
     // Level 1 starts from the connected components: each is split on its own.
     let mut prev: Vec<u32> = topo.face_component.clone();
-    let mut prev_nodes: Vec<Option<usize>> = vec![None; topo.n_components];
     for level in 1..=params.levels {
         let near_cut = if level == 1 {
             vec![false; nf]
@@ -322,7 +443,6 @@ fn build_levels(
         };
         let mut labels = vec![NONE; nf];
         let mut next = 0u32;
-        let mut parents = Vec::new();
         let nparts = prev.iter().copied().max().map_or(0, |m| m as usize + 1);
         for part in 0..nparts as u32 {
             let mask: Vec<bool> = prev.iter().map(|&l| l == part).collect();
@@ -338,46 +458,21 @@ fn build_levels(
                     labels[f] = base + sub[f];
                 }
             }
-            let k = sub
+            next += sub
                 .iter()
                 .zip(&mask)
                 .filter(|(_, m)| **m)
                 .map(|(s, _)| *s)
                 .max()
                 .map_or(0, |m| m + 1);
-            for _ in 0..k {
-                parents.push(prev_nodes[part as usize]);
-            }
-            next += k;
         }
         if level > 1 && params.max_parts.is_some_and(|m| next as usize > m) {
             break;
         }
-        let first_node = tree.len();
-        for (l, parent) in parents.iter().enumerate() {
-            let faces: Vec<usize> = (0..nf).filter(|&f| labels[f] == l as u32).collect();
-            let a: f64 = faces.iter().map(|&f| field.area[f]).sum();
-            tree.push(PartNode {
-                label: l as u32,
-                level,
-                parent: *parent,
-                faces: faces.len(),
-                area: a,
-                rmsp: faces
-                    .iter()
-                    .map(|&f| field.area[f] * field.face_msp[f])
-                    .sum::<f64>()
-                    / a.max(f64::MIN_POSITIVE),
-                salience: faces
-                    .iter()
-                    .map(|&f| field.area[f] * field.face_k[f].abs().powi(3))
-                    .sum(),
-            });
-        }
-        prev_nodes = (0..next as usize).map(|i| Some(first_node + i)).collect();
         levels.push(labels.clone());
         prev = labels;
     }
+    let tree = part_tree(&levels, field);
     Ok(Segmentation { levels, tree })
 }
 
@@ -448,6 +543,17 @@ fn split_part(
         0.002 * field.total_area,
         cap,
     );
+    if params.slice_closing {
+        regions::close_with_slices(
+            mesh,
+            topo,
+            field,
+            mask,
+            &mut region,
+            min_area,
+            params.slices,
+        );
+    }
     // Parts: components of the masked faces outside every region; small ones
     // become region faces.
     let outside: Vec<bool> = (0..nf).map(|f| mask[f] && region[f] == NONE).collect();

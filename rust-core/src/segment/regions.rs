@@ -1,7 +1,8 @@
 //! Segmentation regions (§4.2.1): faces of large MSP gradient, loop closing,
 //! and the parts they separate — all within a face mask (the current part).
 
-use crate::mesh::{Topology, NONE};
+use crate::mesh::{Mesh, Topology, NONE};
+use crate::msp;
 use std::collections::BinaryHeap;
 
 /// Connected components of the faces where `inside[f]`; `NONE` elsewhere.
@@ -159,4 +160,147 @@ pub fn regions(
         }
     }
     region
+}
+
+/// Slice closing: every region that touches fewer than two parts (the
+/// components of the masked faces outside all regions with at least
+/// `min_area`) gets the faces of the minimum slice
+/// ([`msp::min_slice_faces`], `k` planes) through its vertex of smallest MSP,
+/// inside the mask. A partial band of large gradient around a neck then
+/// becomes a cut around it.
+pub(crate) fn close_with_slices(
+    mesh: &Mesh,
+    topo: &Topology,
+    field: &super::Field,
+    mask: &[bool],
+    region: &mut [u32],
+    min_area: f64,
+    k: usize,
+) {
+    let surf = field
+        .slice_surface
+        .get_or_init(|| msp::SliceSurface::identity(mesh, topo));
+    let nf = region.len();
+    let outside: Vec<bool> = (0..nf).map(|f| mask[f] && region[f] == NONE).collect();
+    let (part, np) = components(topo, &outside);
+    let mut area = vec![0.0; np];
+    for f in 0..nf {
+        if part[f] != NONE {
+            area[part[f] as usize] += field.area[f];
+        }
+    }
+    let nr = region
+        .iter()
+        .filter(|&&r| r != NONE)
+        .map(|&r| r as usize + 1)
+        .max()
+        .unwrap_or(0);
+    let mut touched: Vec<Vec<u32>> = vec![Vec::new(); nr];
+    let mut thinnest: Vec<(f64, u32)> = vec![(f64::INFINITY, NONE); nr];
+    for (f, &r) in region.iter().enumerate() {
+        if r == NONE {
+            continue;
+        }
+        for &g in &topo.face_neighbors[f] {
+            if g != NONE {
+                let p = part[g as usize];
+                if p != NONE && area[p as usize] >= min_area && !touched[r as usize].contains(&p) {
+                    touched[r as usize].push(p);
+                }
+            }
+        }
+        for &v in &mesh.triangles[f] {
+            let m = field.vertex_msp[v as usize];
+            let t = &mut thinnest[r as usize];
+            if m < t.0 || (m == t.0 && v < t.1) {
+                *t = (m, v);
+            }
+        }
+    }
+    for r in 0..nr {
+        if touched[r].len() >= 2 || thinnest[r].1 == NONE {
+            continue;
+        }
+        let Some((_, open, faces)) = msp::min_slice_faces(
+            mesh,
+            topo,
+            surf,
+            thinnest[r].1 as usize,
+            k,
+            16.0 * field.mean_edge,
+        ) else {
+            continue;
+        };
+        if open {
+            continue;
+        }
+        for f in faces {
+            if mask[f as usize] && region[f as usize] == NONE {
+                region[f as usize] = r as u32;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+    use crate::segment::salience::tests::plain_field;
+
+    #[test]
+    fn a_partial_band_is_closed_along_a_slice() {
+        // A cylinder; a region = the faces of a half ring at mid-height.
+        let m = shapes::cylinder(1.0, 4.0, 32, 16);
+        let topo = Topology::new(&m);
+        let mut field = plain_field(&m, &topo);
+        // The thinnest vertex: on the band, so its slice runs around there.
+        let nf = m.n_faces();
+        let band = |f: usize| {
+            let [a, b, c] = m.corners(f);
+            let p = (a + b + c) / 3.0;
+            p.z.abs() < 0.2 && p.y > 0.0 && p.x.abs() < 0.99
+        };
+        let v0 = (0..m.n_vertices())
+            .min_by(|&a, &b| {
+                let d = |v: usize| m.positions[v].z.abs() + (m.positions[v].y - 1.0).abs();
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        field.vertex_msp[v0] = 0.5;
+        let mut region: Vec<u32> = (0..nf).map(|f| if band(f) { 0 } else { NONE }).collect();
+        let mask = vec![true; nf];
+        let outside = |r: &[u32]| (0..nf).map(|f| r[f] == NONE).collect::<Vec<_>>();
+        assert_eq!(
+            components(&topo, &outside(&region)).1,
+            1,
+            "half a ring splits nothing"
+        );
+        close_with_slices(
+            &m,
+            &topo,
+            &field,
+            &mask,
+            &mut region,
+            0.01 * field.total_area,
+            8,
+        );
+        let (_, n) = components(&topo, &outside(&region));
+        assert_eq!(n, 2, "closed along the slice: two parts");
+        // Only faces the slice crosses were added: a thin ring.
+        let added = (0..nf).filter(|&f| region[f] == 0 && !band(f)).count();
+        assert!(added > 0 && added <= 4 * 32, "{added} faces added");
+        // A region that already separates is left alone.
+        let before = region.clone();
+        close_with_slices(
+            &m,
+            &topo,
+            &field,
+            &mask,
+            &mut region,
+            0.01 * field.total_area,
+            8,
+        );
+        assert_eq!(region, before);
+    }
 }

@@ -298,6 +298,8 @@ pub(crate) mod tests {
         let field = Field {
             grad: vec![0.0; nf],
             face_msp: band.iter().map(|&b| rmsp[b as usize]).collect(),
+            vertex_msp: vec![1.0; m.n_vertices()],
+            slice_surface: Default::default(),
             face_k: vec![0.0; nf],
             normals: geometry::face_normals(&m),
             total_area: area.iter().sum(),
@@ -335,6 +337,8 @@ pub(crate) mod tests {
         Field {
             grad: vec![0.0; m.n_faces()],
             face_msp: vec![1.0; m.n_faces()],
+            vertex_msp: vec![1.0; m.n_vertices()],
+            slice_surface: Default::default(),
             face_k: vec![0.0; m.n_faces()],
             normals: geometry::face_normals(m),
             total_area: area.iter().sum(),

@@ -124,6 +124,12 @@ pub struct SegParamArgs {
     /// Parts whose shared boundary is less concave than this (mean dihedral, degrees) merge (0 = never).
     #[arg(long, default_value_t = 3.0)]
     pub min_boundary_concavity: f64,
+    /// Do not close a region that separates nothing along its thinnest vertex's minimum slice.
+    #[arg(long)]
+    pub no_slice_closing: bool,
+    /// Level 1 = the finest level's parts merged below this thickness step (0 = level 1 split top-down).
+    #[arg(long, default_value_t = 0.25)]
+    pub coarse_step: f64,
 }
 
 impl SegParamArgs {
@@ -141,6 +147,8 @@ impl SegParamArgs {
             refined_msp: self.refined_msp,
             min_part_width: self.min_part_width,
             min_boundary_concavity_deg: self.min_boundary_concavity,
+            slice_closing: !self.no_slice_closing,
+            coarse_step: self.coarse_step,
             ..Default::default()
         }
     }
