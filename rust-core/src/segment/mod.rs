@@ -4,7 +4,10 @@
 //! One level, inside a part (a face mask): smooth the vertex MSP (3 Laplacian
 //! iterations), take the face gradient magnitude (Eq. 4.1, radius ρ), the
 //! threshold τ with a fixed area fraction above it (Eq. 4.2 as decided in
-//! METHOD.md), the regions above τ with loop closing ([`regions`]); the faces
+//! METHOD.md), the regions above τ with loop closing ([`regions`]), and a
+//! region that still separates nothing closed along the minimum slice of its
+//! thinnest vertex ([`Params::slice_closing`]: the MSP's own closed curve
+//! around the thinner side); the faces
 //! outside the regions fall into connected parts; each region touching
 //! several parts is cut between them by max-flow with the hybrid capacity of
 //! Eq. 4.4 ([`graph_cut`]); finally neighbouring parts merge where their
@@ -16,6 +19,11 @@
 //! ([`Params::salience_gap`]). Level k+1 runs the same inside every part
 //! of level k, ignoring faces near earlier cuts when choosing τ, so levels
 //! nest by construction and the number of parts is found automatically.
+//! Last, level 1 is rebuilt from the finest level: its parts merged below a
+//! large thickness step ([`Params::coarse_step`]), so level 1 holds the
+//! strongest volume boundaries found at any level (a leg found only at
+//! level 2 in one pose is still a level-1 part), and the levels between are
+//! intersected with it.
 
 mod cleanup;
 pub mod graph_cut;

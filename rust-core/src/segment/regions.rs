@@ -162,12 +162,45 @@ pub fn regions(
     region
 }
 
+/// Slice closing — see [`close_with_slices`]: the smallest fraction of a
+/// slice's faces that must lie in the region for it to count as completing
+/// the region's band.
+pub(crate) const MIN_SLICE_IN_BAND: f64 = 0.25;
+
+/// See [`close_with_slices`]: the largest MSP, relative to the mask's median
+/// vertex MSP, at which a slice outside the band is still taken.
+pub(crate) const MAX_NECK_RATIO: f64 = 0.5;
+
+/// The median MSP over the vertices of the masked faces.
+fn median_vertex_msp(mesh: &Mesh, field: &super::Field, mask: &[bool]) -> f64 {
+    let mut seen = vec![false; field.vertex_msp.len()];
+    let mut values = Vec::new();
+    for (f, _) in mask.iter().enumerate().filter(|(_, &m)| m) {
+        for &v in &mesh.triangles[f] {
+            if !std::mem::replace(&mut seen[v as usize], true) {
+                values.push(field.vertex_msp[v as usize]);
+            }
+        }
+    }
+    if values.is_empty() {
+        return 0.0;
+    }
+    let mid = values.len() / 2;
+    *values.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
 /// Slice closing: every region that touches fewer than two parts (the
 /// components of the masked faces outside all regions with at least
 /// `min_area`) gets the faces of the minimum slice
 /// ([`msp::min_slice_faces`], `k` planes) through its vertex of smallest MSP,
 /// inside the mask. A partial band of large gradient around a neck then
 /// becomes a cut around it.
+///
+/// A slice with fewer than [`MIN_SLICE_IN_BAND`] of its faces in the region
+/// does not complete the band but cuts elsewhere; it is kept only where the
+/// vertex is a neck, its MSP at most [`MAX_NECK_RATIO`] times the median
+/// vertex MSP of the mask. (Without these two rules, mechanical parts were cut
+/// across their flat plates: PSB 321 and 323, 1 − RI 0.011 / 0.044 → 0.11.)
 pub(crate) fn close_with_slices(
     mesh: &Mesh,
     topo: &Topology,
@@ -217,6 +250,7 @@ pub(crate) fn close_with_slices(
             }
         }
     }
+    let mut median_msp = None;
     for r in 0..nr {
         if touched[r].len() >= 2 || thinnest[r].1 == NONE {
             continue;
@@ -233,6 +267,17 @@ pub(crate) fn close_with_slices(
         };
         if open {
             continue;
+        }
+        // A slice mostly outside the band is taken only across a neck.
+        let in_band = faces
+            .iter()
+            .filter(|&&f| region[f as usize] == r as u32)
+            .count();
+        if (in_band as f64) < MIN_SLICE_IN_BAND * faces.len() as f64 {
+            let median = *median_msp.get_or_insert_with(|| median_vertex_msp(mesh, field, mask));
+            if thinnest[r].0 > MAX_NECK_RATIO * median {
+                continue;
+            }
         }
         for f in faces {
             if mask[f as usize] && region[f as usize] == NONE {
@@ -302,5 +347,48 @@ mod tests {
             8,
         );
         assert_eq!(region, before);
+    }
+
+    #[test]
+    fn a_slice_outside_a_small_patch_is_taken_only_across_a_neck() {
+        // A patch of a few faces: the ring through its vertex lies mostly
+        // outside it, so it is taken only if that vertex is a neck.
+        let m = shapes::cylinder(1.0, 4.0, 32, 16);
+        let topo = Topology::new(&m);
+        let nf = m.n_faces();
+        let patch = |f: usize| {
+            let [a, b, c] = m.corners(f);
+            let p = (a + b + c) / 3.0;
+            p.z.abs() < 0.2 && p.y > 0.95
+        };
+        let v0 = (0..m.n_vertices())
+            .min_by(|&a, &b| {
+                let d = |v: usize| m.positions[v].z.abs() + (m.positions[v].y - 1.0).abs();
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        let mask = vec![true; nf];
+        let run = |msp_v0: f64| {
+            let mut field = plain_field(&m, &topo);
+            field.vertex_msp[v0] = msp_v0;
+            let mut region: Vec<u32> = (0..nf).map(|f| if patch(f) { 0 } else { NONE }).collect();
+            close_with_slices(
+                &m,
+                &topo,
+                &field,
+                &mask,
+                &mut region,
+                0.01 * field.total_area,
+                8,
+            );
+            (0..nf).filter(|&f| region[f] == 0 && !patch(f)).count()
+        };
+        let patch_faces = (0..nf).filter(|&f| patch(f)).count();
+        assert!(
+            patch_faces > 0 && (patch_faces as f64) < 0.25 * 64.0,
+            "{patch_faces}"
+        );
+        assert!(run(0.4) > 0, "a neck (0.4 × the median MSP): closed");
+        assert_eq!(run(0.8), 0, "not a neck: left alone");
     }
 }
