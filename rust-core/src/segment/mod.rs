@@ -22,8 +22,11 @@
 //! Last, level 1 is rebuilt from the finest level: its parts merged below a
 //! large thickness step ([`Params::coarse_step`]), so level 1 holds the
 //! strongest volume boundaries found at any level (a leg found only at
-//! level 2 in one pose is still a level-1 part), and the levels between are
-//! intersected with it.
+//! level 2 in one pose is still a level-1 part), then read as a core and
+//! its limbs ([`Params::core_and_limbs`]: the bulkiest part, grown by its
+//! thicker neighbours, and each connected group of the other parts as one
+//! part, so a leg cut at the knee is one level-1 part); the levels between
+//! are intersected with it.
 
 mod cleanup;
 pub mod graph_cut;
@@ -95,8 +98,15 @@ pub struct Params {
     /// [`Params::min_thickness_step`]) is below this, closest first, so level
     /// 1 keeps the strongest volume boundaries found at any level; the levels
     /// between are cut by it (their parts intersected with level 1's), so
-    /// they still nest. Default 0.2; 0 = off (level 1 as split top-down).
+    /// they still nest. Default 0.25; 0 = off (level 1 as split top-down).
     pub coarse_step: f64,
+    /// Level 1 as a core and its limbs (with two or more levels): the
+    /// bulkiest part (largest Σ area · MSP), grown by every neighbour at
+    /// least as thick as itself,
+    /// is the core, and each connected group of the other parts (a limb with
+    /// all its pieces) becomes one part. A leg cut in two by a bent knee is
+    /// still one level-1 part. Default true.
+    pub core_and_limbs: bool,
 }
 
 /// See [`Params::retry_area_fraction`].
@@ -119,6 +129,7 @@ impl Default for Params {
             min_boundary_concavity_deg: 3.0,
             slice_closing: true,
             coarse_step: 0.25,
+            core_and_limbs: true,
         }
     }
 }
@@ -307,7 +318,7 @@ pub fn segment_with_progress(
     };
     let first = build_levels(mesh, topo, &field, params, mean_edge, progress)?;
     let seg = choose_retry(mesh, topo, &field, params, mean_edge, progress, first)?;
-    Ok(coarsen_first_level(topo, &field, seg, params.coarse_step))
+    Ok(coarsen_first_level(topo, &field, seg, params))
 }
 
 /// [`Params::retry_area_fraction`]: the levels built again when too few parts.
@@ -379,21 +390,32 @@ fn part_tree(levels: &[Vec<u32>], field: &Field) -> Vec<PartNode> {
 }
 
 /// [`Params::coarse_step`]: level 1 = the finest level's parts merged below
-/// the thickness step `step`; each level between = its parts intersected with
-/// the new level 1 (connected pieces). Nesting is kept: the new level 1 is a
-/// union of finest parts, so every finer level refines it.
+/// the thickness step; then [`Params::core_and_limbs`]; each level between =
+/// its parts intersected with the new level 1 (connected pieces). Nesting is
+/// kept: the new level 1 is a union of finest parts, so every finer level
+/// refines it.
 fn coarsen_first_level(
     topo: &Topology,
     field: &Field,
     seg: Segmentation,
-    step: f64,
+    params: &Params,
 ) -> Segmentation {
     let n = seg.levels.len();
-    if n < 2 || step <= 0.0 {
+    if n < 2 || (params.coarse_step <= 0.0 && !params.core_and_limbs) {
         return seg;
     }
     let all = vec![true; topo.face_component.len()];
-    let coarse = salience::merge_similar_thickness(topo, field, &all, &seg.levels[n - 1], step);
+    let step = params.coarse_step;
+    let coarse = if step > 0.0 {
+        salience::merge_similar_thickness(topo, field, &all, &seg.levels[n - 1], step)
+    } else {
+        seg.levels[0].clone()
+    };
+    let coarse = if params.core_and_limbs {
+        core_and_limbs(topo, field, &coarse)
+    } else {
+        coarse
+    };
     let mut levels = vec![coarse.clone()];
     for l in &seg.levels[1..n - 1] {
         levels.push(intersect(topo, &coarse, l));
@@ -401,6 +423,94 @@ fn coarsen_first_level(
     levels.push(seg.levels[n - 1].clone());
     let tree = part_tree(&levels, field);
     Segmentation { levels, tree }
+}
+
+/// [`Params::core_and_limbs`]: in each connected piece of the part adjacency
+/// graph, the bulkiest part (largest Σ area · MSP) is the core; the core grows by every
+/// neighbour whose mean MSP is at least its own (a part thicker than the
+/// core is no limb of it: a body cut in two); every connected group of the
+/// parts left (a limb with all its pieces) becomes one part.
+fn core_and_limbs(topo: &Topology, field: &Field, labels: &[u32]) -> Vec<u32> {
+    let nf = labels.len();
+    let k = labels.iter().map(|&l| l as usize + 1).max().unwrap_or(0);
+    if k < 3 {
+        return labels.to_vec();
+    }
+    let (mut area, mut msp) = (vec![0.0; k], vec![0.0; k]);
+    let mut adj: Vec<Vec<u32>> = vec![Vec::new(); k];
+    for f in 0..nf {
+        let a = labels[f];
+        area[a as usize] += field.area[f];
+        msp[a as usize] += field.area[f] * field.face_msp[f];
+        for &g in &topo.face_neighbors[f] {
+            if g != NONE {
+                let b = labels[g as usize];
+                if b != a && !adj[a as usize].contains(&b) {
+                    adj[a as usize].push(b);
+                }
+            }
+        }
+    }
+    let thickness = |m: f64, a: f64| m / a.max(f64::MIN_POSITIVE);
+    let mut piece = vec![NONE; k];
+    let mut is_core = vec![false; k];
+    for s in 0..k {
+        if piece[s] != NONE {
+            continue;
+        }
+        // The piece of the part graph, and its bulkiest part.
+        let mut members = vec![s];
+        piece[s] = s as u32;
+        let mut i = 0;
+        while i < members.len() {
+            for &b in &adj[members[i]] {
+                if piece[b as usize] == NONE {
+                    piece[b as usize] = s as u32;
+                    members.push(b as usize);
+                }
+            }
+            i += 1;
+        }
+        let core = members
+            .iter()
+            .copied()
+            .max_by(|&x, &y| msp[x].total_cmp(&msp[y]).then(y.cmp(&x)))
+            .unwrap_or(s);
+        // Grow it by neighbours at least as thick (the bar only rises, so a
+        // neighbour once refused stays refused).
+        is_core[core] = true;
+        let (mut ca, mut cm) = (area[core], msp[core]);
+        let mut grown = vec![core];
+        let mut j = 0;
+        while j < grown.len() {
+            for &b in &adj[grown[j]] {
+                let b = b as usize;
+                if !is_core[b] && thickness(msp[b], area[b]) >= thickness(cm, ca) {
+                    is_core[b] = true;
+                    ca += area[b];
+                    cm += msp[b];
+                    grown.push(b);
+                }
+            }
+            j += 1;
+        }
+    }
+    // The core parts of a piece join; so does each group of the others.
+    let mut parent: Vec<u32> = (0..k as u32).collect();
+    for a in 0..k {
+        for &b in &adj[a] {
+            if is_core[a] == is_core[b as usize] {
+                let (ra, rb) = (
+                    salience::find(&mut parent, a as u32),
+                    salience::find(&mut parent, b),
+                );
+                if ra != rb {
+                    parent[ra.max(rb) as usize] = ra.min(rb);
+                }
+            }
+        }
+    }
+    salience::relabel(&vec![true; nf], labels, &mut parent)
 }
 
 /// The connected pieces of the faces with the same label in both `a` and `b`,
@@ -660,4 +770,55 @@ fn split_part(
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+    use crate::segment::salience::tests::plain_field;
+
+    #[test]
+    fn core_and_limbs_merge_each_limb_and_grow_the_core_by_thicker_parts() {
+        // A cylinder cut by height into a chain of bands A–B–C–D–E; B is the
+        // largest. Band thickness (face MSP) is given.
+        let m = shapes::cylinder(1.0, 10.0, 16, 40);
+        let topo = Topology::new(&m);
+        let band = |f: usize| -> u32 {
+            let [a, b, c] = m.corners(f);
+            let z = (a.z + b.z + c.z) / 3.0;
+            [-3.0, 1.0, 2.0, 3.5].iter().filter(|&&t| z > t).count() as u32
+        };
+        let labels: Vec<u32> = (0..m.n_faces()).map(band).collect();
+        let groups = |thick: [f64; 5]| {
+            let mut field = plain_field(&m, &topo);
+            for (f, &l) in labels.iter().enumerate() {
+                field.face_msp[f] = thick[l as usize];
+            }
+            let out = core_and_limbs(&topo, &field, &labels);
+            // The new label of each band (bands are uniform).
+            let mut of_band = [NONE; 5];
+            for (f, &l) in labels.iter().enumerate() {
+                assert!(of_band[l as usize] == NONE || of_band[l as usize] == out[f]);
+                of_band[l as usize] = out[f];
+            }
+            of_band
+        };
+        // B thickest: the core is B; A is one limb, C–D–E another.
+        let g = groups([0.5, 1.0, 0.5, 0.4, 0.3]);
+        assert!(
+            g[0] != g[1] && g[1] != g[2] && g[2] == g[3] && g[3] == g[4],
+            "{g:?}"
+        );
+        // C thicker than B: it joins the core; D–E stay one limb.
+        let g = groups([0.5, 1.0, 1.2, 0.4, 0.3]);
+        assert!(
+            g[0] != g[1] && g[1] == g[2] && g[2] != g[3] && g[3] == g[4],
+            "{g:?}"
+        );
+        // Fewer than three parts: unchanged.
+        let two: Vec<u32> = labels.iter().map(|&l| u32::from(l > 1)).collect();
+        let field = plain_field(&m, &topo);
+        assert_eq!(core_and_limbs(&topo, &field, &two), two);
+    }
 }

@@ -130,6 +130,9 @@ pub struct SegParamArgs {
     /// Level 1 = the finest level's parts merged below this thickness step (0 = level 1 split top-down).
     #[arg(long, default_value_t = 0.25)]
     pub coarse_step: f64,
+    /// Level 1 as split by the coarse step, not as a core (the body) and its limbs.
+    #[arg(long)]
+    pub no_limbs: bool,
 }
 
 impl SegParamArgs {
@@ -149,6 +152,7 @@ impl SegParamArgs {
             min_boundary_concavity_deg: self.min_boundary_concavity,
             slice_closing: !self.no_slice_closing,
             coarse_step: self.coarse_step,
+            core_and_limbs: !self.no_limbs,
             ..Default::default()
         }
     }
