@@ -89,6 +89,11 @@ pub struct Params {
     /// rule behind Eq. 4.4's dihedral term). Default 3°; 0 = off. It reads
     /// per-edge angles, so it depends on the mesh resolution (README).
     pub min_boundary_concavity_deg: f64,
+    /// The exception to [`Params::min_boundary_concavity_deg`]: neighbours
+    /// whose mean MSP differ by at least this fraction of the larger stay
+    /// apart however flat their boundary (a leg cut at the elbow rather than
+    /// at the shoulder is still a leg). Default 0.5; 0 = no exception.
+    pub keep_thickness_step: f64,
     /// Slice closing: a region that separates no two parts is closed along
     /// the minimum slice of its thinnest vertex (a closed slice of a genus-0
     /// part always separates it). Default true.
@@ -127,6 +132,7 @@ impl Default for Params {
             refined_msp: false,
             min_part_width: 2.0,
             min_boundary_concavity_deg: 3.0,
+            keep_thickness_step: 0.5,
             slice_closing: true,
             coarse_step: 0.25,
             core_and_limbs: true,
@@ -252,19 +258,23 @@ pub fn segment_with_progress(
         && (0.0..1.0).contains(&params.min_thickness_step)
         && (0.0..1.0).contains(&params.coarse_step)
         && (0.0..=100.0).contains(&params.min_part_width)
-        && (0.0..=90.0).contains(&params.min_boundary_concavity_deg);
+        && (0.0..=90.0).contains(&params.min_boundary_concavity_deg)
+        && (0.0..1.0).contains(&params.keep_thickness_step);
     if !ok {
         return Err(SegError::InvalidParams(format!(
             "levels 1..=8, 0 < radius ≤ 50, 0 < area_fraction < 1, 0 ≤ min_part < 0.5, \
              0 ≤ min_thickness_step < 1, 0 ≤ min_part_width ≤ 100, \
-             0 ≤ min_boundary_concavity_deg ≤ 90 (got {}, {}, {}, {}, {}, {}, {})",
+             0 ≤ min_boundary_concavity_deg ≤ 90, 0 ≤ coarse_step < 1, \
+             0 ≤ keep_thickness_step < 1 (got {}, {}, {}, {}, {}, {}, {}, {}, {})",
             params.levels,
             params.radius,
             params.area_fraction,
             params.min_part,
             params.min_thickness_step,
             params.min_part_width,
-            params.min_boundary_concavity_deg
+            params.min_boundary_concavity_deg,
+            params.coarse_step,
+            params.keep_thickness_step
         )));
     }
     topo.require_manifold()?;
@@ -758,6 +768,7 @@ fn split_part(
         mask,
         &labels,
         params.min_boundary_concavity_deg.to_radians(),
+        params.keep_thickness_step,
     );
     let labels = if params.salience_gap {
         salience::drop_weak_boundaries(topo, field, mask, &labels)

@@ -144,7 +144,9 @@ pub(crate) fn merge_similar_thickness(
 /// 0) below `min_concave` (radians), flattest first. Parts meet at concave
 /// creases (the minima rule the dihedral term of Eq. 4.4 follows); a cut
 /// across a flat top, along a rim or through the middle of a handle is no
-/// part boundary even where the MSP changes.
+/// part boundary even where the MSP changes — unless the two parts' mean
+/// MSP differ by at least `keep_step` of the larger (0 = no exception): a
+/// leg cut at its elbow, half as thick as the body, stays a part.
 pub(crate) fn merge_flat_boundaries(
     mesh: &Mesh,
     topo: &Topology,
@@ -152,6 +154,7 @@ pub(crate) fn merge_flat_boundaries(
     mask: &[bool],
     labels: &[u32],
     min_concave: f64,
+    keep_step: f64,
 ) -> Vec<u32> {
     let k = label_count(mask, labels);
     if k < 2 || min_concave <= 0.0 {
@@ -165,6 +168,11 @@ pub(crate) fn merge_flat_boundaries(
         e.0 += if concave { len * angle } else { 0.0 };
         e.1 += len;
     }
+    let PartSums {
+        mut area,
+        msp: mut msp_sum,
+        ..
+    } = part_sums(topo, field, mask, labels, k);
     let mut parent: Vec<u32> = (0..k as u32).collect();
     loop {
         // Boundaries of merged parts: their sums add up.
@@ -181,9 +189,17 @@ pub(crate) fn merge_flat_boundaries(
             .iter()
             .map(|(&ab, &(c, l))| (c / l.max(f64::MIN_POSITIVE), ab))
             .filter(|&(m, _)| m < min_concave)
+            .filter(|&(_, (a, b))| {
+                let (a, b) = (a as usize, b as usize);
+                let ma = msp_sum[a] / area[a].max(f64::MIN_POSITIVE);
+                let mb = msp_sum[b] / area[b].max(f64::MIN_POSITIVE);
+                keep_step <= 0.0 || (ma - mb).abs() < keep_step * ma.max(mb)
+            })
             .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
         let Some((_, (a, b))) = flattest else { break };
         parent[b as usize] = a;
+        area[a as usize] += area[b as usize];
+        msp_sum[a as usize] += msp_sum[b as usize];
         pairs = merged;
     }
     relabel(mask, labels, &mut parent)
@@ -375,15 +391,15 @@ pub(crate) mod tests {
         let deg = 3f64.to_radians();
         let waist = split_at(&m, 0.0);
         assert_eq!(
-            merge_flat_boundaries(&m, &topo, &field, &mask, &waist, deg),
+            merge_flat_boundaries(&m, &topo, &field, &mask, &waist, deg, 0.5),
             waist,
             "the crease at the waist is kept"
         );
         let cone = split_at(&m, 0.5);
-        let merged = merge_flat_boundaries(&m, &topo, &field, &mask, &cone, deg);
+        let merged = merge_flat_boundaries(&m, &topo, &field, &mask, &cone, deg, 0.5);
         assert!(merged.iter().all(|&l| l == 0), "a cut across a cone merges");
         assert_eq!(
-            merge_flat_boundaries(&m, &topo, &field, &mask, &cone, 0.0),
+            merge_flat_boundaries(&m, &topo, &field, &mask, &cone, 0.0, 0.5),
             cone
         );
         // A sphere's equator is convex: merged at any positive threshold.
@@ -392,7 +408,21 @@ pub(crate) mod tests {
         let halves = split_at(&s, 0.0);
         let fs = plain_field(&s, &ts);
         let all = vec![true; s.n_faces()];
-        let merged = merge_flat_boundaries(&s, &ts, &fs, &all, &halves, 0.1f64.to_radians());
+        let merged = merge_flat_boundaries(&s, &ts, &fs, &all, &halves, 0.1f64.to_radians(), 0.5);
         assert!(merged.iter().all(|&l| l == 0));
+        // ... unless the halves differ in thickness by half or more.
+        let mut thick = plain_field(&s, &ts);
+        for (f, &l) in halves.iter().enumerate() {
+            thick.face_msp[f] = if l == 1 { 0.4 } else { 1.0 };
+        }
+        let deg = 0.1f64.to_radians();
+        let kept = merge_flat_boundaries(&s, &ts, &thick, &all, &halves, deg, 0.5);
+        let same_split = (0..s.n_faces()).all(|f| (kept[f] == kept[0]) == (halves[f] == halves[0]));
+        assert!(same_split, "a 60 % step keeps the halves apart");
+        let merged = merge_flat_boundaries(&s, &ts, &thick, &all, &halves, deg, 0.7);
+        assert!(
+            merged.iter().all(|&l| l == 0),
+            "a 60 % step below a 70 % exception"
+        );
     }
 }

@@ -124,6 +124,9 @@ pub struct SegParamArgs {
     /// Parts whose shared boundary is less concave than this (mean dihedral, degrees) merge (0 = never).
     #[arg(long, default_value_t = 3.0)]
     pub min_boundary_concavity: f64,
+    /// ... except between parts whose mean MSP differ by at least this fraction (0 = no exception).
+    #[arg(long, default_value_t = 0.5)]
+    pub keep_thickness_step: f64,
     /// Do not close a region that separates nothing along its thinnest vertex's minimum slice.
     #[arg(long)]
     pub no_slice_closing: bool,
@@ -150,6 +153,7 @@ impl SegParamArgs {
             refined_msp: self.refined_msp,
             min_part_width: self.min_part_width,
             min_boundary_concavity_deg: self.min_boundary_concavity,
+            keep_thickness_step: self.keep_thickness_step,
             slice_closing: !self.no_slice_closing,
             coarse_step: self.coarse_step,
             core_and_limbs: !self.no_limbs,
