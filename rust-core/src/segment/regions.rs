@@ -321,15 +321,10 @@ mod tests {
             1,
             "half a ring splits nothing"
         );
-        close_with_slices(
-            &m,
-            &topo,
-            &field,
-            &mask,
-            &mut region,
-            0.01 * field.total_area,
-            8,
-        );
+        let close = |region: &mut [u32]| {
+            close_with_slices(&m, &topo, &field, &mask, region, 0.01 * field.total_area, 8)
+        };
+        close(&mut region);
         let (_, n) = components(&topo, &outside(&region));
         assert_eq!(n, 2, "closed along the slice: two parts");
         // Only faces the slice crosses were added: a thin ring.
@@ -337,15 +332,7 @@ mod tests {
         assert!(added > 0 && added <= 4 * 32, "{added} faces added");
         // A region that already separates is left alone.
         let before = region.clone();
-        close_with_slices(
-            &m,
-            &topo,
-            &field,
-            &mask,
-            &mut region,
-            0.01 * field.total_area,
-            8,
-        );
+        close(&mut region);
         assert_eq!(region, before);
     }
 
