@@ -20,7 +20,8 @@
 //! of level k, ignoring faces near earlier cuts when choosing τ, so levels
 //! nest by construction and the number of parts is found automatically.
 //! Last, level 1 is rebuilt from the finest level: its parts merged below a
-//! large thickness step ([`Params::coarse_step`]), so level 1 holds the
+//! large thickness step ([`Params::coarse_step`]; tips, parts with a single
+//! neighbour, stay), so level 1 holds the
 //! strongest volume boundaries found at any level (a leg found only at
 //! level 2 in one pose is still a level-1 part), then read as a core and
 //! its limbs ([`Params::core_and_limbs`]: the bulkiest part, grown by its
@@ -100,7 +101,8 @@ pub struct Params {
     pub slice_closing: bool,
     /// Level 1 rebuilt from the finest level (with two or more levels): its
     /// parts merged where their thickness step (as in
-    /// [`Params::min_thickness_step`]) is below this, closest first, so level
+    /// [`Params::min_thickness_step`]) is below this, closest first — except
+    /// tips, parts with a single neighbour (a head, a paw), which stay — so level
     /// 1 keeps the strongest volume boundaries found at any level; the levels
     /// between are cut by it (their parts intersected with level 1's), so
     /// they still nest. Default 0.25; 0 = off (level 1 as split top-down).
@@ -400,7 +402,7 @@ fn part_tree(levels: &[Vec<u32>], field: &Field) -> Vec<PartNode> {
 }
 
 /// [`Params::coarse_step`]: level 1 = the finest level's parts merged below
-/// the thickness step; then [`Params::core_and_limbs`]; each level between =
+/// the thickness step (all but the tips, [`merge_all_but_tips`]); then [`Params::core_and_limbs`]; each level between =
 /// its parts intersected with the new level 1 (connected pieces). Nesting is
 /// kept: the new level 1 is a union of finest parts, so every finer level
 /// refines it.
@@ -414,10 +416,9 @@ fn coarsen_first_level(
     if n < 2 || (params.coarse_step <= 0.0 && !params.core_and_limbs) {
         return seg;
     }
-    let all = vec![true; topo.face_component.len()];
     let step = params.coarse_step;
     let coarse = if step > 0.0 {
-        salience::merge_similar_thickness(topo, field, &all, &seg.levels[n - 1], step)
+        merge_all_but_tips(topo, field, &seg.levels[n - 1], step)
     } else {
         seg.levels[0].clone()
     };
@@ -435,6 +436,45 @@ fn coarsen_first_level(
     Segmentation { levels, tree }
 }
 
+/// The labels adjacent to each label (across a mesh edge), `k` labels.
+fn part_adjacency(topo: &Topology, labels: &[u32], k: usize) -> Vec<Vec<u32>> {
+    let mut adj: Vec<Vec<u32>> = vec![Vec::new(); k];
+    for (f, &a) in labels.iter().enumerate() {
+        for &g in &topo.face_neighbors[f] {
+            if g != NONE {
+                let b = labels[g as usize];
+                if b != a && !adj[a as usize].contains(&b) {
+                    adj[a as usize].push(b);
+                }
+            }
+        }
+    }
+    adj
+}
+
+/// The coarse merge of [`Params::coarse_step`] among the parts with two or
+/// more neighbours; tips (one neighbour: a head, a paw, a tail) stay as they
+/// are, however small their thickness step (a maned head is only 17–21 %
+/// thinner than a lion's body).
+fn merge_all_but_tips(topo: &Topology, field: &Field, labels: &[u32], step: f64) -> Vec<u32> {
+    let k = labels.iter().map(|&l| l as usize + 1).max().unwrap_or(0);
+    let adj = part_adjacency(topo, labels, k);
+    let inner: Vec<bool> = labels.iter().map(|&l| adj[l as usize].len() != 1).collect();
+    let merged = salience::merge_similar_thickness(topo, field, &inner, labels, step);
+    // Inner faces carry merged labels < k, tips their own label + k.
+    let joined: Vec<u32> = (0..labels.len())
+        .map(|f| {
+            if inner[f] {
+                merged[f]
+            } else {
+                k as u32 + labels[f]
+            }
+        })
+        .collect();
+    let mut identity: Vec<u32> = (0..2 * k as u32).collect();
+    salience::relabel(&vec![true; labels.len()], &joined, &mut identity)
+}
+
 /// [`Params::core_and_limbs`]: in each connected piece of the part adjacency
 /// graph, the bulkiest part (largest Σ area · MSP) is the core; the core grows by every
 /// neighbour whose mean MSP is at least its own (a part thicker than the
@@ -447,20 +487,11 @@ fn core_and_limbs(topo: &Topology, field: &Field, labels: &[u32]) -> Vec<u32> {
         return labels.to_vec();
     }
     let (mut area, mut msp) = (vec![0.0; k], vec![0.0; k]);
-    let mut adj: Vec<Vec<u32>> = vec![Vec::new(); k];
-    for f in 0..nf {
-        let a = labels[f];
+    for (f, &a) in labels.iter().enumerate() {
         area[a as usize] += field.area[f];
         msp[a as usize] += field.area[f] * field.face_msp[f];
-        for &g in &topo.face_neighbors[f] {
-            if g != NONE {
-                let b = labels[g as usize];
-                if b != a && !adj[a as usize].contains(&b) {
-                    adj[a as usize].push(b);
-                }
-            }
-        }
     }
+    let adj = part_adjacency(topo, labels, k);
     let thickness = |m: f64, a: f64| m / a.max(f64::MIN_POSITIVE);
     let mut piece = vec![NONE; k];
     let mut is_core = vec![false; k];
@@ -789,31 +820,58 @@ mod tests {
     use crate::mesh::shapes;
     use crate::segment::salience::tests::plain_field;
 
-    #[test]
-    fn core_and_limbs_merge_each_limb_and_grow_the_core_by_thicker_parts() {
-        // A cylinder cut by height into a chain of bands A–B–C–D–E; B is the
-        // largest. Band thickness (face MSP) is given.
+    /// A cylinder cut by height into a chain of bands A–B–C–D–E (labels
+    /// 0..5); B is the largest.
+    fn banded_cylinder() -> (Mesh, Topology, Vec<u32>) {
         let m = shapes::cylinder(1.0, 10.0, 16, 40);
         let topo = Topology::new(&m);
-        let band = |f: usize| -> u32 {
-            let [a, b, c] = m.corners(f);
-            let z = (a.z + b.z + c.z) / 3.0;
-            [-3.0, 1.0, 2.0, 3.5].iter().filter(|&&t| z > t).count() as u32
-        };
-        let labels: Vec<u32> = (0..m.n_faces()).map(band).collect();
+        let labels = (0..m.n_faces())
+            .map(|f| {
+                let [a, b, c] = m.corners(f);
+                let z = (a.z + b.z + c.z) / 3.0;
+                [-3.0, 1.0, 2.0, 3.5].iter().filter(|&&t| z > t).count() as u32
+            })
+            .collect();
+        (m, topo, labels)
+    }
+
+    /// The new label of each of the five bands (each band must be uniform).
+    fn of_band(labels: &[u32], out: &[u32]) -> [u32; 5] {
+        let mut of_band = [NONE; 5];
+        for (f, &l) in labels.iter().enumerate() {
+            assert!(of_band[l as usize] == NONE || of_band[l as usize] == out[f]);
+            of_band[l as usize] = out[f];
+        }
+        of_band
+    }
+
+    #[test]
+    fn the_coarse_merge_keeps_the_tips() {
+        // Equal thickness everywhere: the inner bands B–C–D merge, the tips
+        // A and E (one neighbour each) stay.
+        let (m, topo, labels) = banded_cylinder();
+        let field = plain_field(&m, &topo);
+        let g = of_band(&labels, &merge_all_but_tips(&topo, &field, &labels, 0.25));
+        assert!(
+            g[1] == g[2] && g[2] == g[3] && g[0] != g[1] && g[4] != g[1] && g[0] != g[4],
+            "{g:?}"
+        );
+        let mut out = merge_all_but_tips(&topo, &field, &labels, 0.25);
+        out.sort_unstable();
+        out.dedup();
+        assert_eq!(out, [0, 1, 2], "dense labels");
+    }
+
+    #[test]
+    fn core_and_limbs_merge_each_limb_and_grow_the_core_by_thicker_parts() {
+        // Band thickness (face MSP) is given.
+        let (m, topo, labels) = banded_cylinder();
         let groups = |thick: [f64; 5]| {
             let mut field = plain_field(&m, &topo);
             for (f, &l) in labels.iter().enumerate() {
                 field.face_msp[f] = thick[l as usize];
             }
-            let out = core_and_limbs(&topo, &field, &labels);
-            // The new label of each band (bands are uniform).
-            let mut of_band = [NONE; 5];
-            for (f, &l) in labels.iter().enumerate() {
-                assert!(of_band[l as usize] == NONE || of_band[l as usize] == out[f]);
-                of_band[l as usize] = out[f];
-            }
-            of_band
+            of_band(&labels, &core_and_limbs(&topo, &field, &labels))
         };
         // B thickest: the core is B; A is one limb, C–D–E another.
         let g = groups([0.5, 1.0, 0.5, 0.4, 0.3]);
