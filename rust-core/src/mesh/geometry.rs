@@ -44,15 +44,18 @@ pub fn face_normals(mesh: &Mesh) -> Vec<Vec3> {
 /// normals of the incident faces. Unreferenced vertices get zero.
 pub fn vertex_normals_area(mesh: &Mesh, topo: &Topology) -> Vec<Vec3> {
     (0..mesh.n_vertices())
-        .map(|v| {
-            let n: Vec3 = topo
-                .vertex_faces(v)
-                .iter()
-                .map(|&f| face_normal_raw(mesh, f as usize))
-                .sum();
-            n.normalize_or_zero()
-        })
+        .map(|v| vertex_normal_area(mesh, topo, v))
         .collect()
+}
+
+/// The area-weighted normal of one vertex (see [`vertex_normals_area`]).
+pub fn vertex_normal_area(mesh: &Mesh, topo: &Topology, v: usize) -> Vec3 {
+    let n: Vec3 = topo
+        .vertex_faces(v)
+        .iter()
+        .map(|&f| face_normal_raw(mesh, f as usize))
+        .sum();
+    n.normalize_or_zero()
 }
 
 /// Angle-weighted vertex normals (Thürmer–Wüthrich): each incident face's

@@ -443,12 +443,7 @@ pub fn min_slice_faces(
     if p >= mesh.n_vertices() || !(1..=64).contains(&k) {
         return None;
     }
-    let normal: Vec3 = topo
-        .vertex_faces(p)
-        .iter()
-        .map(|&f| geometry::face_normal_raw(mesh, f as usize))
-        .sum::<Vec3>()
-        .normalize_or_zero();
+    let normal = geometry::vertex_normal_area(mesh, topo, p);
     let (_, t1, t2) = frame::tangent_frame(mesh, topo, normal, p)?;
     let max_steps = 4 * mesh.n_faces();
     let (per, open, n) = best_plane(surf, (t1, t2), p, k, max_steps, gate)?;
@@ -531,25 +526,8 @@ mod tests {
                 );
             }
             // The faces outside the ring fall into exactly two components.
-            let mut comp = vec![u32::MAX; m.n_faces()];
-            let mut n = 0;
-            for s in 0..m.n_faces() {
-                if cut[s] || comp[s] != u32::MAX {
-                    continue;
-                }
-                let mut stack = vec![s];
-                comp[s] = n;
-                while let Some(f) = stack.pop() {
-                    for &g in &topo.face_neighbors[f] {
-                        let g = g as usize;
-                        if !cut[g] && comp[g] == u32::MAX {
-                            comp[g] = n;
-                            stack.push(g);
-                        }
-                    }
-                }
-                n += 1;
-            }
+            let outside: Vec<bool> = cut.iter().map(|&c| !c).collect();
+            let (_, n) = crate::segment::regions::components(&topo, &outside);
             assert_eq!(n, 2, "vertex {v}");
         }
         // The gate changes only the cost.

@@ -486,13 +486,9 @@ fn core_and_limbs(topo: &Topology, field: &Field, labels: &[u32]) -> Vec<u32> {
     if k < 3 {
         return labels.to_vec();
     }
-    let (mut area, mut msp) = (vec![0.0; k], vec![0.0; k]);
-    for (f, &a) in labels.iter().enumerate() {
-        area[a as usize] += field.area[f];
-        msp[a as usize] += field.area[f] * field.face_msp[f];
-    }
+    let salience::PartSums { area, msp, .. } =
+        salience::part_sums(topo, field, &vec![true; nf], labels, k);
     let adj = part_adjacency(topo, labels, k);
-    let thickness = |m: f64, a: f64| m / a.max(f64::MIN_POSITIVE);
     let mut piece = vec![NONE; k];
     let mut is_core = vec![false; k];
     for s in 0..k {
@@ -526,7 +522,7 @@ fn core_and_limbs(topo: &Topology, field: &Field, labels: &[u32]) -> Vec<u32> {
         while j < grown.len() {
             for &b in &adj[grown[j]] {
                 let b = b as usize;
-                if !is_core[b] && thickness(msp[b], area[b]) >= thickness(cm, ca) {
+                if !is_core[b] && salience::rmsp_of(msp[b], area[b]) >= salience::rmsp_of(cm, ca) {
                     is_core[b] = true;
                     ca += area[b];
                     cm += msp[b];
@@ -557,28 +553,8 @@ fn core_and_limbs(topo: &Topology, field: &Field, labels: &[u32]) -> Vec<u32> {
 /// The connected pieces of the faces with the same label in both `a` and `b`,
 /// numbered in face order.
 fn intersect(topo: &Topology, a: &[u32], b: &[u32]) -> Vec<u32> {
-    let nf = a.len();
-    let mut out = vec![NONE; nf];
-    let mut next = 0u32;
-    let mut stack = Vec::new();
-    for s in 0..nf {
-        if out[s] != NONE {
-            continue;
-        }
-        out[s] = next;
-        stack.push(s);
-        while let Some(f) = stack.pop() {
-            for &g in &topo.face_neighbors[f] {
-                let g = g as usize;
-                if g != NONE as usize && out[g] == NONE && a[g] == a[f] && b[g] == b[f] {
-                    out[g] = next;
-                    stack.push(g);
-                }
-            }
-        }
-        next += 1;
-    }
-    out
+    let all = vec![true; a.len()];
+    regions::pieces(topo, &all, |f, g| a[f] == a[g] && b[f] == b[g]).0
 }
 
 /// The levels (§4.3) on a prepared field.

@@ -7,6 +7,17 @@ use std::collections::BinaryHeap;
 
 /// Connected components of the faces where `inside[f]`; `NONE` elsewhere.
 pub fn components(topo: &Topology, inside: &[bool]) -> (Vec<u32>, usize) {
+    pieces(topo, inside, |_, _| true)
+}
+
+/// Connected pieces of the faces where `inside[f]`, neighbours `f`, `g`
+/// joining where `same(f, g)`; numbered in face order of their first face,
+/// `NONE` outside.
+pub(crate) fn pieces(
+    topo: &Topology,
+    inside: &[bool],
+    same: impl Fn(usize, usize) -> bool,
+) -> (Vec<u32>, usize) {
     let mut comp = vec![NONE; inside.len()];
     let mut n = 0u32;
     let mut stack = Vec::new();
@@ -15,11 +26,12 @@ pub fn components(topo: &Topology, inside: &[bool]) -> (Vec<u32>, usize) {
             continue;
         }
         comp[s] = n;
-        stack.push(s as u32);
+        stack.push(s);
         while let Some(f) = stack.pop() {
-            for &g in &topo.face_neighbors[f as usize] {
-                if g != NONE && inside[g as usize] && comp[g as usize] == NONE {
-                    comp[g as usize] = n;
+            for &g in &topo.face_neighbors[f] {
+                let g = g as usize;
+                if g != NONE as usize && inside[g] && comp[g] == NONE && same(f, g) {
+                    comp[g] = n;
                     stack.push(g);
                 }
             }

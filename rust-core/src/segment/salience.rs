@@ -54,9 +54,7 @@ pub(crate) fn drop_weak_boundaries(
     for f in (0..labels.len()).filter(|&f| mask[f]) {
         sal[labels[f] as usize] += field.area[f] * field.face_k[f].abs().powi(3);
     }
-    let rmsp: Vec<f64> = (0..k)
-        .map(|i| msp_sum[i] / area[i].max(f64::MIN_POSITIVE))
-        .collect();
+    let rmsp: Vec<f64> = (0..k).map(|i| rmsp_of(msp_sum[i], area[i])).collect();
     let mut scored: Vec<(f64, (u32, u32))> = pairs
         .into_iter()
         .map(|(a, b)| {
@@ -123,8 +121,8 @@ pub(crate) fn merge_similar_thickness(
         live.dedup();
         for &(a, b) in &live {
             let (ma, mb) = (
-                msp_sum[a as usize] / area[a as usize].max(f64::MIN_POSITIVE),
-                msp_sum[b as usize] / area[b as usize].max(f64::MIN_POSITIVE),
+                rmsp_of(msp_sum[a as usize], area[a as usize]),
+                rmsp_of(msp_sum[b as usize], area[b as usize]),
             );
             let d = (ma - mb).abs() / ma.max(mb).max(f64::MIN_POSITIVE);
             if d < delta && best.is_none_or(|x| d < x.0) {
@@ -191,8 +189,7 @@ pub(crate) fn merge_flat_boundaries(
             .filter(|&(m, _)| m < min_concave)
             .filter(|&(_, (a, b))| {
                 let (a, b) = (a as usize, b as usize);
-                let ma = msp_sum[a] / area[a].max(f64::MIN_POSITIVE);
-                let mb = msp_sum[b] / area[b].max(f64::MIN_POSITIVE);
+                let (ma, mb) = (rmsp_of(msp_sum[a], area[a]), rmsp_of(msp_sum[b], area[b]));
                 keep_step <= 0.0 || (ma - mb).abs() < keep_step * ma.max(mb)
             })
             .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
@@ -206,13 +203,24 @@ pub(crate) fn merge_flat_boundaries(
 }
 
 /// Per label: area and Σ area·MSP; and the pairs of adjacent labels.
-struct PartSums {
-    area: Vec<f64>,
-    msp: Vec<f64>,
-    pairs: HashSet<(u32, u32)>,
+pub(crate) struct PartSums {
+    pub(crate) area: Vec<f64>,
+    pub(crate) msp: Vec<f64>,
+    pub(crate) pairs: HashSet<(u32, u32)>,
 }
 
-fn part_sums(topo: &Topology, field: &Field, mask: &[bool], labels: &[u32], k: usize) -> PartSums {
+/// A part's RMSP (Eq. 4.3): its area-weighted mean MSP from the sums.
+pub(crate) fn rmsp_of(msp_sum: f64, area: f64) -> f64 {
+    msp_sum / area.max(f64::MIN_POSITIVE)
+}
+
+pub(crate) fn part_sums(
+    topo: &Topology,
+    field: &Field,
+    mask: &[bool],
+    labels: &[u32],
+    k: usize,
+) -> PartSums {
     let (mut area, mut msp) = (vec![0.0; k], vec![0.0; k]);
     let mut pairs = HashSet::new();
     for f in (0..labels.len()).filter(|&f| mask[f]) {
