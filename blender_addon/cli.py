@@ -8,7 +8,8 @@
 
 The add-on must be enabled (installed zip) or its folder given with --addon-dir
 (a staged build: blender_addon/dist/addon). Options after the operator name are the
-operator's properties (dashes or underscores); exit code 1 on any error.
+operator's properties (dashes or underscores; --no-<name> turns a boolean off); exit code 1
+on any error.
 """
 
 import argparse
@@ -57,6 +58,9 @@ def main(argv):
             print(f"error: unexpected argument {tok!r}", file=sys.stderr)
             return 1
         key = tok[2:].replace("-", "_")
+        if key.startswith("no_") and key not in props and key[3:] in props and props[key[3:]].type == "BOOLEAN":
+            kw[key[3:]] = False  # --no-body-and-limbs
+            continue
         if key not in props:
             print(f"error: slicekit.{args.op} has no property {key!r}", file=sys.stderr)
             return 1

@@ -38,7 +38,7 @@ target/bpy5env/bin/python -m pytest -q -rs blender_addon/tests/test_in_blender.p
 mesh=rust-core/assets/triceratops.off
 HOME=$(mktemp -d) target/bpyenv/bin/python blender_addon/tests/blender_run.py "$SLICEKIT_ADDON_ZIP" "$mesh" target/blender/out > /dev/null
 HOME=$(mktemp -d) target/bpyenv/bin/python blender_addon/cli.py -- segment --blend target/blender/out/slicekit_test.blend \
-  --object triceratops --addon-dir blender_addon/dist/addon --levels 2 --save target/blender/out/cli.blend
+  --object triceratops --addon-dir blender_addon/dist/addon --levels 2 --no-body-and-limbs --coarse-step 0 --save target/blender/out/cli.blend
 if command -v blender >/dev/null; then
   HOME=$(mktemp -d) blender -b --factory-startup --python-exit-code 1 --python blender_addon/tests/blender_run.py -- \
     "blender_addon/dist/slicekit-$ver-legacy.zip" "$mesh" > target/blender/blender34.log 2>&1 \

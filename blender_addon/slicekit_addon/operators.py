@@ -395,6 +395,29 @@ class SLICEKIT_OT_segment(_CoreOperator, bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     levels: bpy.props.IntProperty(name="Levels", default=3, min=1, max=8)
+    body_and_limbs: bpy.props.BoolProperty(
+        name="Body and Limbs",
+        default=True,
+        description="Level 1 = the body (the bulkiest part) and one part per limb, with all its pieces (a leg bent at the knee stays one part)",
+    )
+    coarse_step: bpy.props.FloatProperty(
+        name="Coarse Step",
+        default=0.25,
+        min=0.0,
+        max=0.95,
+        description="Level 1 = the finest parts merged where their mean thickness differs by less than this fraction (tips kept); 0 = level 1 as split top-down",
+    )
+    slice_closing: bpy.props.BoolProperty(
+        name="Slice Closing",
+        default=True,
+        description="Close a region of strong MSP change that separates nothing along the minimum slice of its thinnest vertex",
+    )
+    area_fraction: bpy.props.FloatProperty(
+        name="Area Fraction", default=0.25, min=0.01, max=0.99, description="Fraction of the area above the MSP-gradient threshold (more: more boundaries)"
+    )
+    refined_msp: bpy.props.BoolProperty(
+        name="Refined MSP", default=False, description="Segment the refined MSP (Eq. 3.3-3.4): part counts nearer a human's, about 3x slower"
+    )
     materials: bpy.props.BoolProperty(
         name="Preview Materials", default=False, description="Replace the mesh's materials by one per segment (in its colour)"
     )
@@ -405,10 +428,18 @@ class SLICEKIT_OT_segment(_CoreOperator, bpy.types.Operator):
         if got is None:
             return None
         m, _, _, poly = got
-        levels = self.levels  # read here: work() runs off the main thread (no bpy there)
+        # Read here: work() runs off the main thread (no bpy there).
+        levels = self.levels
+        options = dict(
+            core_and_limbs=self.body_and_limbs,
+            coarse_step=self.coarse_step,
+            slice_closing=self.slice_closing,
+            area_fraction=self.area_fraction,
+            refined_msp=self.refined_msp,
+        )
 
         def work(tick):
-            return sk.segment(m, levels=levels, progress=tick)
+            return sk.segment(m, levels=levels, progress=tick, **options)
 
         def apply(seg, context):  # the context of the call that applies
             ob = context.active_object

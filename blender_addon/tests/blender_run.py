@@ -179,6 +179,19 @@ else:
         ob.data.attributes[f"segment_{k}"].data.foreach_get("value", b)
         covered |= b
     check(covered.all(), "boolean segment attributes cover every face")
+
+
+def level1_parts():
+    a = np.empty(nf, dtype=np.int32)
+    ob.data.attributes["segment_level_1"].data.foreach_get("value", a)
+    return len(np.unique(a))
+
+
+n_body = level1_parts()
+check(n_body == int(skp.segment(mesh_, levels=3)["levels"][0].max()) + 1, f"level 1: {n_body} parts, as the package's")
+check(bpy.ops.slicekit.segment(levels=3, body_and_limbs=False, coarse_step=0.0) == {"FINISHED"}, "segment, level 1 split top-down")
+want = int(skp.segment(mesh_, levels=3, core_and_limbs=False, coarse_step=0)["levels"][0].max()) + 1
+check(level1_parts() == want, f"level 1 top-down: {level1_parts()} parts (body and limbs: {n_body}), as the package's {want}")
 check(bpy.ops.slicekit.skeleton(edge_mesh=True) == {"FINISHED"}, "skeleton")
 arm = bpy.data.objects.get(f"{ob.name}_skeleton")
 check(arm is not None and arm.type == "ARMATURE" and len(arm.data.bones) > 5, "armature with bones")

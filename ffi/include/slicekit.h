@@ -7,7 +7,7 @@
 #include <stdint.h>
 
 // ABI version: bumped on any incompatible change of this header.
-#define SK_ABI_VERSION 1
+#define SK_ABI_VERSION 2
 
 // Success.
 #define SK_OK 0
@@ -152,6 +152,33 @@ typedef struct {
   double radius;
   // Nonzero: drop boundaries below the largest salience gap (default 0).
   int salience_gap;
+  // MSP slice planes per vertex, 1..=64 (default 8).
+  uint32_t slices;
+  // When the finest level has fewer than 3 parts, rebuild with this area
+  // fraction; 0 = never (default 0.30).
+  double retry_area_fraction;
+  // Adjacent parts whose mean MSP differ by less than this fraction merge;
+  // 0 = never (default 0.03).
+  double min_thickness_step;
+  // Nonzero: segment the refined MSP (Eq. 3.3–3.4), about 3× slower (default 0).
+  int refined_msp;
+  // Parts narrower than this many mean edge lengths join a neighbour;
+  // 0 = never (default 2).
+  double min_part_width;
+  // Parts whose shared boundary is less concave than this (mean dihedral,
+  // degrees) merge; 0 = never (default 3).
+  double min_boundary_concavity_deg;
+  // … except parts whose mean MSP differ by at least this fraction; 0 = no
+  // exception (default 0.5).
+  double keep_thickness_step;
+  // Nonzero: a region that separates nothing is closed along the minimum
+  // slice of its thinnest vertex (default 1).
+  int slice_closing;
+  // Level 1 = the finest level's parts merged below this thickness step
+  // (tips kept); 0 = level 1 as split top-down (default 0.25).
+  double coarse_step;
+  // Nonzero: level 1 as a core (the body) and its limbs (default 1).
+  int core_and_limbs;
   SkProgressFn progress;
   void *progress_user;
 } SkSegmentParams;

@@ -26,6 +26,33 @@ pub struct SkSegmentParams {
     pub radius: f64,
     /// Nonzero: drop boundaries below the largest salience gap (default 0).
     pub salience_gap: c_int,
+    /// MSP slice planes per vertex, 1..=64 (default 8).
+    pub slices: u32,
+    /// When the finest level has fewer than 3 parts, rebuild with this area
+    /// fraction; 0 = never (default 0.30).
+    pub retry_area_fraction: f64,
+    /// Adjacent parts whose mean MSP differ by less than this fraction merge;
+    /// 0 = never (default 0.03).
+    pub min_thickness_step: f64,
+    /// Nonzero: segment the refined MSP (Eq. 3.3–3.4), about 3× slower (default 0).
+    pub refined_msp: c_int,
+    /// Parts narrower than this many mean edge lengths join a neighbour;
+    /// 0 = never (default 2).
+    pub min_part_width: f64,
+    /// Parts whose shared boundary is less concave than this (mean dihedral,
+    /// degrees) merge; 0 = never (default 3).
+    pub min_boundary_concavity_deg: f64,
+    /// … except parts whose mean MSP differ by at least this fraction; 0 = no
+    /// exception (default 0.5).
+    pub keep_thickness_step: f64,
+    /// Nonzero: a region that separates nothing is closed along the minimum
+    /// slice of its thinnest vertex (default 1).
+    pub slice_closing: c_int,
+    /// Level 1 = the finest level's parts merged below this thickness step
+    /// (tips kept); 0 = level 1 as split top-down (default 0.25).
+    pub coarse_step: f64,
+    /// Nonzero: level 1 as a core (the body) and its limbs (default 1).
+    pub core_and_limbs: c_int,
     pub progress: SkProgressFn,
     pub progress_user: *mut c_void,
 }
@@ -48,6 +75,16 @@ pub extern "C" fn sk_segment_params_default() -> SkSegmentParams {
         min_part: d.min_part,
         radius: d.radius,
         salience_gap: d.salience_gap as c_int,
+        slices: d.slices as u32,
+        retry_area_fraction: d.retry_area_fraction.unwrap_or(0.0),
+        min_thickness_step: d.min_thickness_step,
+        refined_msp: d.refined_msp as c_int,
+        min_part_width: d.min_part_width,
+        min_boundary_concavity_deg: d.min_boundary_concavity_deg,
+        keep_thickness_step: d.keep_thickness_step,
+        slice_closing: d.slice_closing as c_int,
+        coarse_step: d.coarse_step,
+        core_and_limbs: d.core_and_limbs as c_int,
         progress: None,
         progress_user: std::ptr::null_mut(),
     }
@@ -57,6 +94,38 @@ fn seg_ref<'a>(s: *const SkSegmentation) -> Result<&'a SkSegmentation, Error> {
     non_null(s, "segmentation")?;
     // SAFETY: non-NULL and, by contract, a live handle from sk_segment; only read.
     Ok(unsafe { &*s })
+}
+
+/// The core's parameters from the C struct (the fields map one to one;
+/// `max_parts` 0 and `retry_area_fraction` 0 mean off).
+fn core_params(p: &SkSegmentParams) -> segment::Params {
+    segment::Params {
+        levels: p.levels as usize,
+        max_parts: if p.max_parts == 0 {
+            None
+        } else {
+            Some(p.max_parts as usize)
+        },
+        area_fraction: p.area_fraction,
+        min_part: p.min_part,
+        radius: p.radius,
+        salience_gap: p.salience_gap != 0,
+        slices: p.slices as usize,
+        // NaN is passed on as Some(NaN): the core rejects it.
+        retry_area_fraction: if p.retry_area_fraction == 0.0 {
+            None
+        } else {
+            Some(p.retry_area_fraction)
+        },
+        min_thickness_step: p.min_thickness_step,
+        refined_msp: p.refined_msp != 0,
+        min_part_width: p.min_part_width,
+        min_boundary_concavity_deg: p.min_boundary_concavity_deg,
+        keep_thickness_step: p.keep_thickness_step,
+        slice_closing: p.slice_closing != 0,
+        coarse_step: p.coarse_step,
+        core_and_limbs: p.core_and_limbs != 0,
+    }
 }
 
 /// Segments a manifold mesh (MSP included). On success `*out` owns a new
@@ -76,19 +145,7 @@ pub unsafe extern "C" fn sk_segment(
             "SkSegmentParams",
             |d| d.struct_size,
         )?;
-        let core = segment::Params {
-            levels: p.levels as usize,
-            max_parts: if p.max_parts == 0 {
-                None
-            } else {
-                Some(p.max_parts as usize)
-            },
-            area_fraction: p.area_fraction,
-            min_part: p.min_part,
-            radius: p.radius,
-            salience_gap: p.salience_gap != 0,
-            ..Default::default()
-        };
+        let core = core_params(&p);
         let seg = with_progress(p.progress, p.progress_user, |prog| {
             segment::segment_with_progress(&m.mesh, &m.topo, None, &core, prog)
         })
@@ -172,4 +229,51 @@ pub unsafe extern "C" fn sk_segmentation_labels(
 #[no_mangle]
 pub unsafe extern "C" fn sk_segmentation_tree_json(seg: *const SkSegmentation) -> *const c_char {
     seg_ref(seg).map_or(c"".as_ptr(), |s| s.tree_json.as_ptr())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_and_every_field_reach_the_core() {
+        let d = sk_segment_params_default();
+        assert_eq!(core_params(&d), segment::Params::default());
+        let mut p = d;
+        p.levels = 2;
+        p.max_parts = 9;
+        p.area_fraction = 0.2;
+        p.min_part = 0.01;
+        p.radius = 4.0;
+        p.salience_gap = 1;
+        p.slices = 12;
+        p.retry_area_fraction = 0.0;
+        p.min_thickness_step = 0.05;
+        p.refined_msp = 1;
+        p.min_part_width = 1.5;
+        p.min_boundary_concavity_deg = 2.0;
+        p.keep_thickness_step = 0.4;
+        p.slice_closing = 0;
+        p.coarse_step = 0.3;
+        p.core_and_limbs = 0;
+        let want = segment::Params {
+            levels: 2,
+            max_parts: Some(9),
+            area_fraction: 0.2,
+            min_part: 0.01,
+            radius: 4.0,
+            salience_gap: true,
+            slices: 12,
+            retry_area_fraction: None,
+            min_thickness_step: 0.05,
+            refined_msp: true,
+            min_part_width: 1.5,
+            min_boundary_concavity_deg: 2.0,
+            keep_thickness_step: 0.4,
+            slice_closing: false,
+            coarse_step: 0.3,
+            core_and_limbs: false,
+        };
+        assert_eq!(core_params(&p), want);
+    }
 }

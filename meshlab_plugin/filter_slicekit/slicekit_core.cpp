@@ -213,6 +213,11 @@ Results compute_segmentation(CMeshO& m, const SegmentOptions& o, Progress p) {
   SkSegmentParams params = sk_segment_params_default();
   params.levels = std::uint32_t(std::max(0, o.levels));
   params.max_parts = std::uint32_t(std::max(0, o.max_parts));
+  params.core_and_limbs = o.body_and_limbs ? 1 : 0;
+  params.coarse_step = o.coarse_step;  // out of range: the core refuses it with a message
+  params.slice_closing = o.slice_closing ? 1 : 0;
+  params.area_fraction = o.area_fraction;
+  params.refined_msp = o.refined_msp ? 1 : 0;
   attach(params, p);
   slicekit::SegmentResult seg = mesh.segment(params);
   std::vector<std::uint32_t> origin = mesh.face_origin();

@@ -88,6 +88,11 @@ struct SegmentOptions {
   int levels = 3;  // hierarchy levels (thesis §4.3)
   int level = 0;   // the level shown: 0 = finest, 1 = coarsest … levels
   int max_parts = 0;  // 0 = no limit
+  bool body_and_limbs = true;   // level 1 = a core and its limbs
+  double coarse_step = 0.25;    // level 1 merged below this thickness step; 0 = top-down
+  bool slice_closing = true;    // close regions that separate nothing along a minimum slice
+  double area_fraction = 0.25;  // area above the gradient threshold
+  bool refined_msp = false;     // segment the refined MSP (slower)
 };
 /// Segments `m` → face quality = label at the chosen level, one colour per
 /// segment, per-face attributes segment_level_<n> (Scalarm) for every level.

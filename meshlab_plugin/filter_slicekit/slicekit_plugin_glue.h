@@ -35,6 +35,15 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
       par.addParam(RichInt("Levels", 3, "Levels", "Levels of the part hierarchy, 1..8; each level only splits parts of the previous one."));
       par.addParam(RichInt("Level", 0, "Level shown", "The level written to face quality and colour: 0 = the finest, 1 = the coarsest."));
       par.addParam(RichInt("MaxParts", 0, "Max parts", "Do not add a level with more parts than this (0 = no limit)."));
+      par.addParam(RichBool("BodyAndLimbs", true, "Body and limbs",
+                            "Level 1 = the body (the bulkiest part) and one part per limb with all its pieces (a leg bent at the knee stays one part)."));
+      par.addParam(RichFloat("CoarseStep", 0.25, "Coarse step",
+                             "Level 1 = the finest parts merged where their mean thickness differs by less than this fraction (tips kept); 0 = level 1 as split top-down."));
+      par.addParam(RichBool("SliceClosing", true, "Slice closing",
+                            "Close a region of strong MSP change that separates nothing along the minimum slice of its thinnest vertex."));
+      par.addParam(RichFloat("AreaFraction", 0.25, "Area fraction",
+                             "Fraction of the area above the MSP-gradient threshold (more: more boundaries), in (0, 1)."));
+      par.addParam(RichBool("RefinedMsp", false, "Refined MSP", "Segment the refined MSP (Eq. 3.3-3.4): part counts nearer a human's, about 3x slower."));
       break;
     case SKELETON:
       par.addParam(RichFloat("Salience", 5000, "Salience threshold",
@@ -124,6 +133,11 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
       o.levels = par.getInt("Levels");
       o.level = par.getInt("Level");
       o.max_parts = par.getInt("MaxParts");
+      o.body_and_limbs = par.getBool("BodyAndLimbs");
+      o.coarse_step = par.getFloat("CoarseStep");
+      o.slice_closing = par.getBool("SliceClosing");
+      o.area_fraction = par.getFloat("AreaFraction");
+      o.refined_msp = par.getBool("RefinedMsp");
       r = compute_segmentation(mm->cm, o, p);
       break;
     }

@@ -127,6 +127,19 @@ def test_segmentation_equals_the_cli_at_every_level(plugin, mesh, tmp_path):
     assert np.array_equal(m.face_scalar_array().astype(int), np.loadtxt(tmp_path / "level1.seg", dtype=int))
 
 
+def test_segmentation_options_equal_the_cli(plugin, tmp_path):
+    ms = load(TRICERATOPS)
+    r = ms.apply_filter("msp_hierarchical_segmentation", levels=3, bodyandlimbs=False, coarsestep=0.0, sliceclosing=False)
+    m = ms.current_mesh()
+    cli("segment", TRICERATOPS, "--levels", 3, "--no-limbs", "--coarse-step", 0, "--no-slice-closing", "--all-levels", tmp_path)
+    cli("segment", TRICERATOPS, "--levels", 3, "--all-levels", tmp_path / "default")
+    for level in range(1, int(r["levels"]) + 1):
+        ref = np.loadtxt(tmp_path / f"level{level}.seg", dtype=int)
+        assert np.array_equal(m.face_custom_scalar_attribute_array(f"segment_level_{level}").astype(int), ref), f"level {level}"
+    # The switches change level 1 of this mesh: they reach the core.
+    assert not np.array_equal(np.loadtxt(tmp_path / "level1.seg"), np.loadtxt(tmp_path / "default" / "level1.seg"))
+
+
 @pytest.mark.parametrize("mesh,genus", [(HUMAN, 0), (CUP, 1)], ids=["psb-1", "psb-21-cup"])
 def test_skeleton_layer_equals_the_cli(plugin, mesh, genus, tmp_path):
     ms = load(mesh)
@@ -242,10 +255,11 @@ def test_bad_input_is_a_clear_error_and_changes_nothing(plugin):
         ),
         ("nan", pymeshlab.Mesh(np.where(np.arange(len(v))[:, None] == 5, np.nan, v), f), "compute_minimum_slice_perimeter", "non-finite"),
         ("absurd k", pymeshlab.Mesh(v, f), "compute_minimum_slice_perimeter", "slices"),
+        ("absurd coarse step", pymeshlab.Mesh(v, f), "msp_hierarchical_segmentation", "coarse_step"),
         ("no selection", pymeshlab.Mesh(v, f), "user_controllable_simplification", "select"),
         ("attr without uv", pymeshlab.Mesh(v, f), "user_controllable_simplification", "UV"),
     ]
-    kwargs = {"absurd k": {"slices": 1000}, "no selection": {"scheme": 1, "targetfacenum": 100}, "attr without uv": {"metric": 1}}
+    kwargs = {"absurd k": {"slices": 1000}, "absurd coarse step": {"coarsestep": 1.5}, "no selection": {"scheme": 1, "targetfacenum": 100}, "attr without uv": {"metric": 1}}
     # pymeshlab 2025.7 crashes when a MeshSet whose filter raised is destroyed after
     # another MeshSet was made (any filter: meshing_surface_subdivision_loop on a
     # non-manifold mesh does it too), so every set lives until the end.
@@ -285,6 +299,11 @@ MLX = """<!DOCTYPE FilterScript>
   <Param type="RichInt" name="Levels" value="3"/>
   <Param type="RichInt" name="Level" value="0"/>
   <Param type="RichInt" name="MaxParts" value="0"/>
+  <Param type="RichBool" name="BodyAndLimbs" value="true"/>
+  <Param type="RichFloat" name="CoarseStep" value="0.25"/>
+  <Param type="RichBool" name="SliceClosing" value="true"/>
+  <Param type="RichFloat" name="AreaFraction" value="0.25"/>
+  <Param type="RichBool" name="RefinedMsp" value="false"/>
  </filter>
  <filter name="MSP Curve Skeleton">
   <Param type="RichFloat" name="Salience" value="5000"/>

@@ -1,6 +1,7 @@
 /* C test of the SliceKit ABI: every entry point, bad input, cancellation,
  * and agreement with the CLI.
- * Usage: test_ffi MESH CLI_MSP.csv [CLI.seg [CLI_SKELETON.json [CLI_500_FACES.off]]]
+ * Usage: test_ffi MESH CLI_MSP.csv [CLI.seg [CLI_SKELETON.json [CLI_500_FACES.off
+ *        [CLI_SEGMENT_OPTIONS_DIR]]]]
  * Prints "N passed, M failed" and exits nonzero on any failure. */
 #define _POSIX_C_SOURCE 199309L
 #include "slicekit.h"
@@ -249,6 +250,21 @@ static int cancel_now(void* user, float fraction) {
   return 0;
 }
 
+/* Faces whose label in the .seg file at `path` differs from `lab`; (size_t)-1
+ * when the file cannot be read or has another length. */
+static size_t seg_differences(const char* path, const uint32_t* lab, size_t nf) {
+  FILE* f = fopen(path, "r");
+  if (!f) return (size_t)-1;
+  size_t i = 0, bad = 0;
+  unsigned v;
+  while (fscanf(f, "%u", &v) == 1) {
+    if (i >= nf || v != lab[i]) bad++;
+    i++;
+  }
+  fclose(f);
+  return i == nf ? bad : (size_t)-1;
+}
+
 static void segment_test(const char* mesh_path, const char* seg_path) {
   SkMesh* m = NULL;
   CHECK(sk_mesh_load(mesh_path, &m) == SK_OK, "load for segment");
@@ -274,23 +290,66 @@ static void segment_test(const char* mesh_path, const char* seg_path) {
   size_t parts = sk_segmentation_part_count(s, levels - 1), bad = 0, maxl = 0;
   for (size_t i = 0; i < nf; i++) maxl = lab[i] > maxl ? lab[i] : maxl;
   CHECK(parts >= 2 && maxl + 1 == parts, "parts %zu, max label %zu", parts, maxl);
-  FILE* f = fopen(seg_path, "r");
-  CHECK(f != NULL, "open %s", seg_path);
-  if (f) {
-    size_t i = 0;
-    unsigned v;
-    while (fscanf(f, "%u", &v) == 1) {
-      if (i >= nf || v != lab[i]) bad++;
-      i++;
-    }
-    fclose(f);
-    CHECK(i == nf && bad == 0, "labels equal the CLI's .seg (%zu of %zu differ)", bad, nf);
-  }
+  bad = seg_differences(seg_path, lab, nf);
+  CHECK(bad == 0, "labels equal the CLI's .seg (%zu of %zu differ)", bad, nf);
   const char* tree = sk_segmentation_tree_json(s);
   CHECK(tree && tree[0] == '[' && strstr(tree, "\"parent\"") != NULL, "tree json");
   free(lab);
   sk_segmentation_free(s);
   sk_segmentation_free(NULL);
+  sk_mesh_free(m);
+}
+
+/* Every switch of SkSegmentParams away from its default, against the CLI run
+ * with the same switches (tests/c/run.sh writes its --all-levels folder). */
+static void segment_options_test(const char* mesh_path, const char* dir) {
+  SkMesh* m = NULL;
+  CHECK(sk_mesh_load(mesh_path, &m) == SK_OK, "load for segment options");
+  if (!m) return;
+  size_t nf = sk_mesh_face_count(m);
+  SkSegmentParams p = sk_segment_params_default();
+  CHECK(p.slices == 8 && p.core_and_limbs == 1 && p.slice_closing == 1 && p.coarse_step == 0.25 &&
+            p.retry_area_fraction == 0.30 && p.keep_thickness_step == 0.5,
+        "segment defaults");
+  SkSegmentation* s = NULL;
+  p.coarse_step = NAN;
+  CHECK(sk_segment(m, &p, &s) == SK_ERR_INVALID_ARGUMENT && s == NULL, "NaN coarse step");
+  p = sk_segment_params_default();
+  p.slices = 65;
+  CHECK(sk_segment(m, &p, &s) == SK_ERR_INVALID_ARGUMENT && s == NULL, "65 slices");
+  p = sk_segment_params_default();
+  p.core_and_limbs = 0;
+  p.coarse_step = 0.3;
+  p.slice_closing = 0;
+  p.keep_thickness_step = 0.4;
+  p.min_thickness_step = 0;
+  p.min_part_width = 1.5;
+  p.min_boundary_concavity_deg = 2;
+  p.retry_area_fraction = 0.35;
+  CHECK(sk_segment(m, &p, &s) == SK_OK && s != NULL, "segment with every switch set");
+  SkSegmentation* d = NULL;
+  CHECK(sk_segment(m, NULL, &d) == SK_OK && d != NULL, "segment with the defaults");
+  if (s && d) {
+    uint32_t* lab = malloc(nf * sizeof *lab);
+    uint32_t* def = malloc(nf * sizeof *def);
+    char path[4096];
+    CHECK(sk_segmentation_level_count(s) == 3, "3 levels with the switches");
+    for (size_t l = 0; l < 3 && l < sk_segmentation_level_count(s); l++) {
+      snprintf(path, sizeof path, "%s/level%zu.seg", dir, l + 1);
+      CHECK(sk_segmentation_labels(s, l, lab, nf) == SK_OK, "labels of level %zu", l + 1);
+      size_t bad = seg_differences(path, lab, nf);
+      CHECK(bad == 0, "level %zu equals the CLI's with the same switches (%zu of %zu differ)", l + 1, bad, nf);
+      /* The switches change every level of this mesh: they reach the core. */
+      size_t changed = 0;
+      CHECK(sk_segmentation_labels(d, l, def, nf) == SK_OK, "default labels of level %zu", l + 1);
+      for (size_t i = 0; i < nf; i++) changed += lab[i] != def[i];
+      CHECK(changed > 0, "level %zu differs from the default's", l + 1);
+    }
+    free(lab);
+    free(def);
+  }
+  sk_segmentation_free(s);
+  sk_segmentation_free(d);
   sk_mesh_free(m);
 }
 
@@ -493,6 +552,7 @@ int main(int argc, char** argv) {
   if (argc > 3) segment_test(argv[1], argv[3]);
   if (argc > 4) skeleton_test(argv[1], argv[4]);
   if (argc > 5) pm_test(argv[1], argv[5]);
+  if (argc > 6) segment_options_test(argv[1], argv[6]);
   if (!getenv("SK_SKIP_CANCEL")) cancel_test();
   printf("c-abi: %d passed, %d failed\n", passed, failed);
   return failed != 0;

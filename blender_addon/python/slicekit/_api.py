@@ -163,17 +163,46 @@ def slice_polyline(mesh, vertex, normal):
     return pts, bool(is_open.value)
 
 
-def segment(mesh, levels=3, area_fraction=None, min_part=None, max_parts=None, progress=None):
+# segment()'s options: keyword → (SegmentParams field, conversion). None keeps the default.
+_SEGMENT_OPTIONS = {
+    "area_fraction": ("area_fraction", float),
+    "min_part": ("min_part", float),
+    "max_parts": ("max_parts", int),
+    "radius": ("radius", float),
+    "salience_gap": ("salience_gap", lambda x: int(bool(x))),
+    "slices": ("slices", int),
+    "retry_area_fraction": ("retry_area_fraction", float),
+    "min_thickness_step": ("min_thickness_step", float),
+    "refined_msp": ("refined_msp", lambda x: int(bool(x))),
+    "min_part_width": ("min_part_width", float),
+    "min_boundary_concavity": ("min_boundary_concavity_deg", float),
+    "keep_thickness_step": ("keep_thickness_step", float),
+    "slice_closing": ("slice_closing", lambda x: int(bool(x))),
+    "coarse_step": ("coarse_step", float),
+    "core_and_limbs": ("core_and_limbs", lambda x: int(bool(x))),
+}
+
+
+def segment(mesh, levels=3, progress=None, **options):
     """Hierarchical part segmentation: ``{"levels": [labels per face, …], "tree": [part, …]}``
-    (labels are uint32 arrays, one per level, coarsest first)."""
+    (labels are uint32 arrays, one per level, coarsest first).
+
+    Options (each as the CLI's ``slicekit segment`` switch of the same name; None or absent =
+    the default): ``area_fraction`` (0.25), ``min_part`` (0.005), ``max_parts`` (0 = no limit),
+    ``radius`` (3 mean edge lengths), ``salience_gap`` (False), ``slices`` (8),
+    ``retry_area_fraction`` (0.30, 0 = never), ``min_thickness_step`` (0.03), ``refined_msp``
+    (False), ``min_part_width`` (2), ``min_boundary_concavity`` (3 degrees),
+    ``keep_thickness_step`` (0.5), ``slice_closing`` (True), ``coarse_step`` (0.25, 0 = level 1
+    as split top-down) and ``core_and_limbs`` (True: level 1 = the body and its limbs)."""
+    unknown = sorted(set(options) - set(_SEGMENT_OPTIONS))
+    if unknown:
+        raise TypeError(f"segment() got unknown option(s) {', '.join(unknown)}; known: {', '.join(_SEGMENT_OPTIONS)}")
     p = f.sk_segment_params_default()
     p.levels = int(levels)
-    if area_fraction is not None:
-        p.area_fraction = float(area_fraction)
-    if min_part is not None:
-        p.min_part = float(min_part)
-    if max_parts is not None:
-        p.max_parts = int(max_parts)
+    for key, value in options.items():
+        if value is not None:
+            field, conv = _SEGMENT_OPTIONS[key]
+            setattr(p, field, conv(value))
     cb = _progress(progress)
     p.progress = cb
     h = ctypes.c_void_p()

@@ -5,7 +5,7 @@ import os
 import sys
 from pathlib import Path
 
-ABI_VERSION = 1
+ABI_VERSION = 2
 
 SK_OK = 0
 SK_ERR_NULL_POINTER = 1
@@ -62,6 +62,16 @@ class SegmentParams(ctypes.Structure):
         ("min_part", ctypes.c_double),
         ("radius", ctypes.c_double),
         ("salience_gap", ctypes.c_int),
+        ("slices", ctypes.c_uint32),
+        ("retry_area_fraction", ctypes.c_double),
+        ("min_thickness_step", ctypes.c_double),
+        ("refined_msp", ctypes.c_int),
+        ("min_part_width", ctypes.c_double),
+        ("min_boundary_concavity_deg", ctypes.c_double),
+        ("keep_thickness_step", ctypes.c_double),
+        ("slice_closing", ctypes.c_int),
+        ("coarse_step", ctypes.c_double),
+        ("core_and_limbs", ctypes.c_int),
         ("progress", PROGRESS),
         ("progress_user", ctypes.c_void_p),
     ]
@@ -215,6 +225,17 @@ sk_pm_mesh_uvs = _sig("sk_pm_mesh_uvs", ctypes.c_int, ctypes.c_void_p, c_double_
 
 if sk_abi_version() != ABI_VERSION:
     raise ImportError(f"{_path}: ABI version {sk_abi_version()}, this package needs {ABI_VERSION}")
+# Each parameter struct here must have the library's layout (its size is the first field).
+for _default, _cls in (
+    (sk_msp_params_default, MspParams),
+    (sk_sdf_params_default, SdfParams),
+    (sk_segment_params_default, SegmentParams),
+    (sk_skeleton_params_default, SkeletonParams),
+    (sk_pm_params_default, PmParams),
+    (sk_pm_extract_params_default, PmExtractParams),
+):
+    if _default().struct_size != ctypes.sizeof(_cls):
+        raise ImportError(f"{_path}: {_cls.__name__} is {_default().struct_size} bytes in the library, {ctypes.sizeof(_cls)} here")
 
 
 def check(rc):

@@ -28,7 +28,7 @@ def torus(nu=60, nv=30, big=3.0, small=1.0):
 
 
 def test_version_and_library():
-    assert slicekit.abi_version() == 1
+    assert slicekit.abi_version() == 2
     assert slicekit.version()
     assert Path(slicekit.library_path()).is_file()
     if os.environ.get("SLICEKIT_EXPECT_WHEEL"):  # run against the installed wheel
@@ -116,6 +116,27 @@ def test_segment_equals_the_cli(tmp_path):
         for label in np.unique(b):
             assert len(np.unique(a[b == label])) == 1
     assert all(n["level"] >= 1 for n in r["tree"])
+
+
+def test_segment_options_reach_the_core(tmp_path):
+    if not CLI.exists():
+        pytest.skip("target/release/slicekit not built")
+    m = slicekit.Mesh.load(TRICERATOPS)
+    opts = dict(core_and_limbs=False, coarse_step=0.3, slice_closing=False, min_thickness_step=0)
+    subprocess.run(
+        [str(CLI), "segment", str(TRICERATOPS), "--no-limbs", "--coarse-step", "0.3", "--no-slice-closing",
+         "--min-thickness-step", "0", "--all-levels", str(tmp_path)],
+        check=True,
+    )
+    r, d = slicekit.segment(m, **opts), slicekit.segment(m, coarse_step=None)
+    for level, (a, b) in enumerate(zip(r["levels"], d["levels"])):
+        cli = np.loadtxt(tmp_path / f"level{level + 1}.seg", dtype=np.int64)
+        assert np.array_equal(cli, a.astype(np.int64))
+        assert not np.array_equal(a, b)  # these switches change every level of this mesh
+    with pytest.raises(TypeError, match="coarse_stpe"):
+        slicekit.segment(m, coarse_stpe=0.3)
+    with pytest.raises(slicekit.SliceKitError, match="coarse_step"):
+        slicekit.segment(m, coarse_step=1.5)
 
 
 def test_skeleton_of_a_torus_has_one_cycle_and_maps_every_vertex():

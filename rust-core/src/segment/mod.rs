@@ -249,6 +249,7 @@ pub fn segment_with_progress(
     progress: Option<msp::Progress>,
 ) -> Result<Segmentation, SegError> {
     let ok = (1..=8).contains(&params.levels)
+        && (1..=64).contains(&params.slices)
         && params.radius > 0.0
         && params.radius <= 50.0
         && params.area_fraction > 0.0
@@ -264,11 +265,12 @@ pub fn segment_with_progress(
         && (0.0..1.0).contains(&params.keep_thickness_step);
     if !ok {
         return Err(SegError::InvalidParams(format!(
-            "levels 1..=8, 0 < radius ≤ 50, 0 < area_fraction < 1, 0 ≤ min_part < 0.5, \
+            "levels 1..=8, slices 1..=64, 0 < radius ≤ 50, 0 < area_fraction < 1, 0 ≤ min_part < 0.5, \
              0 ≤ min_thickness_step < 1, 0 ≤ min_part_width ≤ 100, \
              0 ≤ min_boundary_concavity_deg ≤ 90, 0 ≤ coarse_step < 1, \
-             0 ≤ keep_thickness_step < 1 (got {}, {}, {}, {}, {}, {}, {}, {}, {})",
+             0 ≤ keep_thickness_step < 1 (got {}, {}, {}, {}, {}, {}, {}, {}, {}, {})",
             params.levels,
+            params.slices,
             params.radius,
             params.area_fraction,
             params.min_part,
