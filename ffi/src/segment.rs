@@ -53,6 +53,9 @@ pub struct SkSegmentParams {
     pub coarse_step: f64,
     /// Nonzero: level 1 as a core (the body) and its limbs (default 1).
     pub core_and_limbs: c_int,
+    /// Level 1's boundaries from the levels built at this larger area
+    /// fraction; 0 = from the finest level (default 0.35).
+    pub coarse_area_fraction: f64,
     pub progress: SkProgressFn,
     pub progress_user: *mut c_void,
 }
@@ -85,6 +88,7 @@ pub extern "C" fn sk_segment_params_default() -> SkSegmentParams {
         slice_closing: d.slice_closing as c_int,
         coarse_step: d.coarse_step,
         core_and_limbs: d.core_and_limbs as c_int,
+        coarse_area_fraction: d.coarse_area_fraction,
         progress: None,
         progress_user: std::ptr::null_mut(),
     }
@@ -125,6 +129,7 @@ fn core_params(p: &SkSegmentParams) -> segment::Params {
         slice_closing: p.slice_closing != 0,
         coarse_step: p.coarse_step,
         core_and_limbs: p.core_and_limbs != 0,
+        coarse_area_fraction: p.coarse_area_fraction,
     }
 }
 
@@ -256,6 +261,7 @@ mod tests {
         p.slice_closing = 0;
         p.coarse_step = 0.3;
         p.core_and_limbs = 0;
+        p.coarse_area_fraction = 0.4;
         let want = segment::Params {
             levels: 2,
             max_parts: Some(9),
@@ -273,6 +279,7 @@ mod tests {
             slice_closing: false,
             coarse_step: 0.3,
             core_and_limbs: false,
+            coarse_area_fraction: 0.4,
         };
         assert_eq!(core_params(&p), want);
     }

@@ -180,6 +180,7 @@ _SEGMENT_OPTIONS = {
     "slice_closing": ("slice_closing", lambda x: int(bool(x))),
     "coarse_step": ("coarse_step", float),
     "core_and_limbs": ("core_and_limbs", lambda x: int(bool(x))),
+    "coarse_area_fraction": ("coarse_area_fraction", float),
 }
 
 
@@ -193,7 +194,9 @@ def segment(mesh, levels=3, progress=None, **options):
     ``retry_area_fraction`` (0.30, 0 = never), ``min_thickness_step`` (0.03), ``refined_msp``
     (False), ``min_part_width`` (2), ``min_boundary_concavity`` (3 degrees),
     ``keep_thickness_step`` (0.5), ``slice_closing`` (True), ``coarse_step`` (0.25, 0 = level 1
-    as split top-down) and ``core_and_limbs`` (True: level 1 = the body and its limbs)."""
+    as split top-down), ``core_and_limbs`` (True: level 1 = the body and its limbs) and
+    ``coarse_area_fraction`` (0.35: level 1's boundaries found at this area fraction; 0 = at
+    ``area_fraction``)."""
     unknown = sorted(set(options) - set(_SEGMENT_OPTIONS))
     if unknown:
         raise TypeError(f"segment() got unknown option(s) {', '.join(unknown)}; known: {', '.join(_SEGMENT_OPTIONS)}")

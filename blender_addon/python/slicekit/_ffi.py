@@ -72,6 +72,7 @@ class SegmentParams(ctypes.Structure):
         ("slice_closing", ctypes.c_int),
         ("coarse_step", ctypes.c_double),
         ("core_and_limbs", ctypes.c_int),
+        ("coarse_area_fraction", ctypes.c_double),
         ("progress", PROGRESS),
         ("progress_user", ctypes.c_void_p),
     ]

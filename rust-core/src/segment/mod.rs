@@ -37,7 +37,7 @@ mod salience;
 
 use crate::mesh::{geometry, Mesh, MeshError, Topology, Vec3, NONE};
 use crate::msp;
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 /// Parameters, with the defaults of METHOD.md §2.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -114,6 +114,18 @@ pub struct Params {
     /// all its pieces) becomes one part. A leg cut in two by a bent knee is
     /// still one level-1 part. Default true.
     pub core_and_limbs: bool,
+    /// Level 1's boundaries found with this (larger) area fraction: with two
+    /// or more levels and [`Params::coarse_step`] on, the levels are also
+    /// built at this fraction and level 1 is made from *that* finest level
+    /// (coarse merge, core and limbs); every finer level is intersected with
+    /// it (pieces below 2 % of the area snapped back, see
+    /// [`snap_small_pieces`]). A larger fraction finds the weak necks of bent
+    /// poses (a cat's lowered head), the coarse merge drops what is no volume
+    /// boundary. Default 0.35; 0 = off (level 1 from the finest level itself).
+    /// On the pose sets (README): level-1 counts as the reference's in 33 of
+    /// 40 poses (30 off), TOSCA cat 9 of 10 (5); benchmark 1 − RI 0.135
+    /// (0.134 off), no model over twice its humans' part count.
+    pub coarse_area_fraction: f64,
 }
 
 /// See [`Params::retry_area_fraction`].
@@ -138,6 +150,7 @@ impl Default for Params {
             slice_closing: true,
             coarse_step: 0.25,
             core_and_limbs: true,
+            coarse_area_fraction: 0.35,
         }
     }
 }
@@ -260,6 +273,7 @@ pub fn segment_with_progress(
             .is_none_or(|r| r > 0.0 && r < 1.0)
         && (0.0..1.0).contains(&params.min_thickness_step)
         && (0.0..1.0).contains(&params.coarse_step)
+        && (0.0..1.0).contains(&params.coarse_area_fraction)
         && (0.0..=100.0).contains(&params.min_part_width)
         && (0.0..=90.0).contains(&params.min_boundary_concavity_deg)
         && (0.0..1.0).contains(&params.keep_thickness_step);
@@ -267,8 +281,8 @@ pub fn segment_with_progress(
         return Err(SegError::InvalidParams(format!(
             "levels 1..=8, slices 1..=64, 0 < radius ≤ 50, 0 < area_fraction < 1, 0 ≤ min_part < 0.5, \
              0 ≤ min_thickness_step < 1, 0 ≤ min_part_width ≤ 100, \
-             0 ≤ min_boundary_concavity_deg ≤ 90, 0 ≤ coarse_step < 1, \
-             0 ≤ keep_thickness_step < 1 (got {}, {}, {}, {}, {}, {}, {}, {}, {}, {})",
+             0 ≤ min_boundary_concavity_deg ≤ 90, 0 ≤ coarse_step < 1, 0 ≤ coarse_area_fraction < 1, \
+             0 ≤ keep_thickness_step < 1 (got {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {})",
             params.levels,
             params.slices,
             params.radius,
@@ -278,6 +292,7 @@ pub fn segment_with_progress(
             params.min_part_width,
             params.min_boundary_concavity_deg,
             params.coarse_step,
+            params.coarse_area_fraction,
             params.keep_thickness_step
         )));
     }
@@ -330,9 +345,36 @@ pub fn segment_with_progress(
         area,
         mean_edge,
     };
-    let first = build_levels(mesh, topo, &field, params, mean_edge, progress)?;
-    let seg = choose_retry(mesh, topo, &field, params, mean_edge, progress, first)?;
-    Ok(coarsen_first_level(topo, &field, seg, params))
+    let caf = params.coarse_area_fraction;
+    let detect_params = (params.levels >= 2
+        && params.coarse_step > 0.0
+        && caf > params.area_fraction)
+        .then(|| Params {
+            area_fraction: caf,
+            ..params.clone()
+        });
+    // The levels on this thread (progress is reported from it: hosts' callbacks
+    // stay on their thread), level 1's own boundaries beside them.
+    let (seg, detect) = std::thread::scope(|scope| {
+        let side = detect_params.as_ref().map(|p| {
+            let field = &field;
+            scope.spawn(move || build_levels(mesh, topo, field, p, mean_edge, None))
+        });
+        let seg = build_levels(mesh, topo, &field, params, mean_edge, progress)
+            .and_then(|first| choose_retry(mesh, topo, &field, params, mean_edge, progress, first));
+        let detect = side.map(|h| h.join().expect("level-1 detection does not panic"));
+        (seg, detect)
+    });
+    let seg = seg?;
+    let detect = detect.transpose()?.and_then(|d| d.levels.last().cloned());
+    Ok(coarsen_first_level(
+        mesh,
+        topo,
+        &field,
+        seg,
+        params,
+        detect.as_deref(),
+    ))
 }
 
 /// [`Params::retry_area_fraction`]: the levels built again when too few parts.
@@ -409,10 +451,12 @@ fn part_tree(levels: &[Vec<u32>], field: &Field) -> Vec<PartNode> {
 /// kept: the new level 1 is a union of finest parts, so every finer level
 /// refines it.
 fn coarsen_first_level(
+    mesh: &Mesh,
     topo: &Topology,
     field: &Field,
     seg: Segmentation,
     params: &Params,
+    detect: Option<&[u32]>,
 ) -> Segmentation {
     let n = seg.levels.len();
     if n < 2 || (params.coarse_step <= 0.0 && !params.core_and_limbs) {
@@ -420,7 +464,7 @@ fn coarsen_first_level(
     }
     let step = params.coarse_step;
     let coarse = if step > 0.0 {
-        merge_all_but_tips(topo, field, &seg.levels[n - 1], step)
+        merge_all_but_tips(topo, field, detect.unwrap_or(&seg.levels[n - 1]), step)
     } else {
         seg.levels[0].clone()
     };
@@ -429,13 +473,113 @@ fn coarsen_first_level(
     } else {
         coarse
     };
+    let coarse = match detect {
+        Some(_) => {
+            let snapped = snap_small_pieces(topo, field, &coarse, &seg.levels[n - 1]);
+            // Snapping can leave crumbs of a part: cleaned as a split is.
+            clean_within(mesh, topo, field, params, &vec![0; snapped.len()], &snapped)
+        }
+        None => coarse,
+    };
     let mut levels = vec![coarse.clone()];
-    for l in &seg.levels[1..n - 1] {
-        levels.push(intersect(topo, &coarse, l));
+    if detect.is_some() {
+        // Level 1's boundaries are new to the finer levels: each is cut by
+        // the level above and cleaned inside each of its parts (small pieces
+        // and strips join a piece of the same part), top-down, so they nest.
+        for l in &seg.levels[1..] {
+            let above = levels.last().expect("level 1");
+            let cut = intersect(topo, above, l);
+            levels.push(clean_within(mesh, topo, field, params, above, &cut));
+        }
+    } else {
+        for l in &seg.levels[1..n - 1] {
+            levels.push(intersect(topo, &coarse, l));
+        }
+        levels.push(seg.levels[n - 1].clone());
     }
-    levels.push(seg.levels[n - 1].clone());
     let tree = part_tree(&levels, field);
     Segmentation { levels, tree }
+}
+
+/// Level 1 found on another hierarchy cuts finest parts in pieces: a piece
+/// smaller than [`SNAP_PIECE`] of the area takes the level-1 label of the
+/// largest piece of its finest part, so that level 1 adds no small parts to
+/// the finest level. Labels are then the connected pieces.
+fn snap_small_pieces(topo: &Topology, field: &Field, coarse: &[u32], finest: &[u32]) -> Vec<u32> {
+    let min_area = SNAP_PIECE * field.total_area;
+    let mut area: HashMap<(u32, u32), f64> = HashMap::new();
+    for f in 0..coarse.len() {
+        *area.entry((finest[f], coarse[f])).or_insert(0.0) += field.area[f];
+    }
+    let mut dominant: HashMap<u32, (f64, u32)> = HashMap::new();
+    for (&(p, c), &a) in &area {
+        let e = dominant.entry(p).or_insert((a, c));
+        if a > e.0 || (a == e.0 && c < e.1) {
+            *e = (a, c);
+        }
+    }
+    let snapped: Vec<u32> = (0..coarse.len())
+        .map(|f| {
+            let (p, c) = (finest[f], coarse[f]);
+            if area[&(p, c)] < min_area {
+                dominant[&p].1
+            } else {
+                c
+            }
+        })
+        .collect();
+    intersect(topo, &snapped, &snapped)
+}
+
+/// See [`snap_small_pieces`]. On the benchmark 0.01 left one model (glasses
+/// 44) at 10 parts against its humans' 4.9; 0.015 and 0.02 none (README).
+const SNAP_PIECE: f64 = 0.02;
+
+/// `labels` (a refinement of `above`) cleaned inside each part of `above`
+/// as a split is ([`cleanup::clean_labels`], [`cleanup::merge_slivers`]).
+fn clean_within(
+    mesh: &Mesh,
+    topo: &Topology,
+    field: &Field,
+    params: &Params,
+    above: &[u32],
+    labels: &[u32],
+) -> Vec<u32> {
+    let k = above.iter().map(|&l| l as usize + 1).max().unwrap_or(0);
+    let min_area = params.min_part * field.total_area;
+    let mut out = vec![0u32; labels.len()];
+    let mut base = 0;
+    for part in 0..k as u32 {
+        let mask: Vec<bool> = above.iter().map(|&l| l == part).collect();
+        let clean = cleanup::clean_labels(topo, field, &mask, labels, min_area);
+        let clean = cleanup::merge_slivers(
+            mesh,
+            topo,
+            field,
+            &mask,
+            &clean,
+            params.min_part_width * field.mean_edge,
+        );
+        let mut top = 0;
+        for f in 0..labels.len() {
+            if mask[f] {
+                out[f] = base + clean[f];
+                top = top.max(clean[f] + 1);
+            }
+        }
+        base += top;
+    }
+    // Dense labels, in order of first face.
+    let mut map = vec![NONE; base as usize];
+    let mut next = 0;
+    for l in &mut out {
+        if map[*l as usize] == NONE {
+            map[*l as usize] = next;
+            next += 1;
+        }
+        *l = map[*l as usize];
+    }
+    out
 }
 
 /// The labels adjacent to each label (across a mesh edge), `k` labels.
@@ -867,5 +1011,37 @@ mod tests {
         let two: Vec<u32> = labels.iter().map(|&l| u32::from(l > 1)).collect();
         let field = plain_field(&m, &topo);
         assert_eq!(core_and_limbs(&topo, &field, &two), two);
+    }
+
+    /// `a` and `b` are the same partition (labels renamed).
+    fn same_partition(a: &[u32], b: &[u32]) -> bool {
+        let (mut ab, mut ba) = (HashMap::new(), HashMap::new());
+        a.iter()
+            .zip(b)
+            .all(|(&x, &y)| *ab.entry(x).or_insert(y) == y && *ba.entry(y).or_insert(x) == x)
+    }
+
+    #[test]
+    fn small_pieces_of_a_finest_part_follow_the_rest_of_it() {
+        // Rows 0.1 high on a cylinder of height 10: one row is 1 % of the area.
+        let m = shapes::cylinder(1.0, 10.0, 16, 100);
+        let topo = Topology::new(&m);
+        let field = plain_field(&m, &topo);
+        let z = |f: usize| {
+            let [a, b, c] = m.corners(f);
+            (a.z + b.z + c.z) / 3.0
+        };
+        let split =
+            |t: f64| -> Vec<u32> { (0..m.n_faces()).map(|f| u32::from(z(f) > t)).collect() };
+        let finest = split(0.0);
+        // Level 1 a row above the finest boundary: the row follows its finest part.
+        let snapped = snap_small_pieces(&topo, &field, &split(0.1), &finest);
+        assert!(same_partition(&snapped, &finest));
+        // Two units above: a fifth of the area, a real level-1 boundary, kept.
+        let far = split(2.0);
+        assert!(same_partition(
+            &snap_small_pieces(&topo, &field, &far, &finest),
+            &far
+        ));
     }
 }

@@ -136,6 +136,9 @@ pub struct SegParamArgs {
     /// Level 1 as split by the coarse step, not as a core (the body) and its limbs.
     #[arg(long)]
     pub no_limbs: bool,
+    /// Level 1's boundaries from the levels built at this larger area fraction (0 = from the finest level).
+    #[arg(long, default_value_t = 0.35)]
+    pub coarse_area_fraction: f64,
 }
 
 impl SegParamArgs {
@@ -157,6 +160,7 @@ impl SegParamArgs {
             slice_closing: !self.no_slice_closing,
             coarse_step: self.coarse_step,
             core_and_limbs: !self.no_limbs,
+            coarse_area_fraction: self.coarse_area_fraction,
             ..Default::default()
         }
     }
