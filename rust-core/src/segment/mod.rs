@@ -362,7 +362,8 @@ pub fn segment_with_progress(
         });
         let seg = build_levels(mesh, topo, &field, params, mean_edge, progress)
             .and_then(|first| choose_retry(mesh, topo, &field, params, mean_edge, progress, first));
-        let detect = side.map(|h| h.join().expect("level-1 detection does not panic"));
+        // A panic there is passed on as it is (the C ABI's guard catches it).
+        let detect = side.map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
         (seg, detect)
     });
     let seg = seg?;
@@ -446,10 +447,13 @@ fn part_tree(levels: &[Vec<u32>], field: &Field) -> Vec<PartNode> {
 }
 
 /// [`Params::coarse_step`]: level 1 = the finest level's parts merged below
-/// the thickness step (all but the tips, [`merge_all_but_tips`]); then [`Params::core_and_limbs`]; each level between =
-/// its parts intersected with the new level 1 (connected pieces). Nesting is
-/// kept: the new level 1 is a union of finest parts, so every finer level
-/// refines it.
+/// the thickness step (all but the tips, [`merge_all_but_tips`]); then
+/// [`Params::core_and_limbs`]; each level between = its parts intersected
+/// with the new level 1 (connected pieces). Nesting is kept: the new level 1
+/// is a union of finest parts, so every finer level refines it. With
+/// `detect` (the finest level at [`Params::coarse_area_fraction`]) level 1 is
+/// made from that instead, and every finer level is cut by the level above
+/// it and cleaned inside its parts ([`clean_within`]), top-down, so they nest.
 fn coarsen_first_level(
     mesh: &Mesh,
     topo: &Topology,
