@@ -407,6 +407,13 @@ class SLICEKIT_OT_segment(_CoreOperator, bpy.types.Operator):
         max=0.95,
         description="Level 1 = the finest parts merged where their mean thickness differs by less than this fraction (tips kept); 0 = level 1 as split top-down",
     )
+    level1_area_fraction: bpy.props.FloatProperty(
+        name="Level 1 Area Fraction",
+        default=0.35,
+        min=0.0,
+        max=0.95,
+        description="Level 1's boundaries found with this larger area fraction (weak necks of bent poses); 0 = with Area Fraction",
+    )
     slice_closing: bpy.props.BoolProperty(
         name="Slice Closing",
         default=True,
@@ -433,6 +440,7 @@ class SLICEKIT_OT_segment(_CoreOperator, bpy.types.Operator):
         options = dict(
             core_and_limbs=self.body_and_limbs,
             coarse_step=self.coarse_step,
+            coarse_area_fraction=self.level1_area_fraction,
             slice_closing=self.slice_closing,
             area_fraction=self.area_fraction,
             refined_msp=self.refined_msp,

@@ -215,6 +215,7 @@ Results compute_segmentation(CMeshO& m, const SegmentOptions& o, Progress p) {
   params.max_parts = std::uint32_t(std::max(0, o.max_parts));
   params.core_and_limbs = o.body_and_limbs ? 1 : 0;
   params.coarse_step = o.coarse_step;  // out of range: the core refuses it with a message
+  params.coarse_area_fraction = o.coarse_area_fraction;
   params.slice_closing = o.slice_closing ? 1 : 0;
   params.area_fraction = o.area_fraction;
   params.refined_msp = o.refined_msp ? 1 : 0;

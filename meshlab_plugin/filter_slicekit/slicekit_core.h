@@ -90,6 +90,7 @@ struct SegmentOptions {
   int max_parts = 0;  // 0 = no limit
   bool body_and_limbs = true;   // level 1 = a core and its limbs
   double coarse_step = 0.25;    // level 1 merged below this thickness step; 0 = top-down
+  double coarse_area_fraction = 0.35;  // level 1's boundaries at this area fraction; 0 = off
   bool slice_closing = true;    // close regions that separate nothing along a minimum slice
   double area_fraction = 0.25;  // area above the gradient threshold
   bool refined_msp = false;     // segment the refined MSP (slower)

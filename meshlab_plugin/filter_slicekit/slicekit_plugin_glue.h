@@ -39,6 +39,8 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
                             "Level 1 = the body (the bulkiest part) and one part per limb with all its pieces (a leg bent at the knee stays one part)."));
       par.addParam(RichFloat("CoarseStep", 0.25, "Coarse step",
                              "Level 1 = the finest parts merged where their mean thickness differs by less than this fraction (tips kept); 0 = level 1 as split top-down."));
+      par.addParam(RichFloat("CoarseAreaFraction", 0.35, "Level 1 area fraction",
+                             "Level 1's boundaries found with this larger area fraction (weak necks of bent poses); 0 = with the area fraction."));
       par.addParam(RichBool("SliceClosing", true, "Slice closing",
                             "Close a region of strong MSP change that separates nothing along the minimum slice of its thinnest vertex."));
       par.addParam(RichFloat("AreaFraction", 0.25, "Area fraction",
@@ -135,6 +137,7 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
       o.max_parts = par.getInt("MaxParts");
       o.body_and_limbs = par.getBool("BodyAndLimbs");
       o.coarse_step = par.getFloat("CoarseStep");
+      o.coarse_area_fraction = par.getFloat("CoarseAreaFraction");
       o.slice_closing = par.getBool("SliceClosing");
       o.area_fraction = par.getFloat("AreaFraction");
       o.refined_msp = par.getBool("RefinedMsp");

@@ -138,6 +138,10 @@ def test_segmentation_options_equal_the_cli(plugin, tmp_path):
         assert np.array_equal(m.face_custom_scalar_attribute_array(f"segment_level_{level}").astype(int), ref), f"level {level}"
     # The switches change level 1 of this mesh: they reach the core.
     assert not np.array_equal(np.loadtxt(tmp_path / "level1.seg"), np.loadtxt(tmp_path / "default" / "level1.seg"))
+    # Level 1 from the finest level itself (no second area fraction).
+    ms.apply_filter("msp_hierarchical_segmentation", levels=3, level=1, coarseareafraction=0.0)
+    cli("segment", TRICERATOPS, "--levels", 3, "--coarse-area-fraction", 0, "--all-levels", tmp_path / "caf0")
+    assert np.array_equal(m.face_scalar_array().astype(int), np.loadtxt(tmp_path / "caf0" / "level1.seg", dtype=int))
 
 
 @pytest.mark.parametrize("mesh,genus", [(HUMAN, 0), (CUP, 1)], ids=["psb-1", "psb-21-cup"])
@@ -301,6 +305,7 @@ MLX = """<!DOCTYPE FilterScript>
   <Param type="RichInt" name="MaxParts" value="0"/>
   <Param type="RichBool" name="BodyAndLimbs" value="true"/>
   <Param type="RichFloat" name="CoarseStep" value="0.25"/>
+  <Param type="RichFloat" name="CoarseAreaFraction" value="0.35"/>
   <Param type="RichBool" name="SliceClosing" value="true"/>
   <Param type="RichFloat" name="AreaFraction" value="0.25"/>
   <Param type="RichBool" name="RefinedMsp" value="false"/>
