@@ -316,6 +316,28 @@ fn poses_get_similar_parts() {
 }
 
 #[test]
+fn a_cancel_during_the_levels_stops_both_threads() {
+    // A torus, cancelled once the MSP is done (60 %) and the levels begin:
+    // the call returns Cancelled, and the callback stays on this thread.
+    let m = shapes::torus(3.0, 1.0, 80, 40);
+    let t = Topology::new(&m);
+    let me = std::thread::current().id();
+    let calls = std::sync::atomic::AtomicUsize::new(0);
+    let stop = |f: f32| {
+        assert_eq!(
+            std::thread::current().id(),
+            me,
+            "progress off the calling thread"
+        );
+        calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        f <= 0.6
+    };
+    let r = segment::segment_with_progress(&m, &t, None, &Params::default(), Some(&stop));
+    assert_eq!(r, Err(segment::SegError::Cancelled));
+    assert!(calls.load(std::sync::atomic::Ordering::Relaxed) > 1);
+}
+
+#[test]
 fn separate_components_are_separate_parts() {
     let a = shapes::icosphere(1.0, 3);
     let n = a.n_vertices() as u32;

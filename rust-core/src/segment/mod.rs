@@ -355,13 +355,31 @@ pub fn segment_with_progress(
         });
     // The levels on this thread (progress is reported from it: hosts' callbacks
     // stay on their thread), level 1's own boundaries beside them.
+    // A cancel seen here stops the other thread too (it never calls the host).
+    let cancelled = std::sync::atomic::AtomicBool::new(false);
+    let relay = |f: f32| {
+        let go = progress.is_none_or(|p| p(f));
+        if !go {
+            cancelled.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        go
+    };
+    let watch = |_: f32| !cancelled.load(std::sync::atomic::Ordering::Relaxed);
+    let main_progress: Option<msp::Progress> = progress.map(|_| &relay as msp::Progress);
+    let side_progress: Option<msp::Progress> = progress.map(|_| &watch as msp::Progress);
     let (seg, detect) = std::thread::scope(|scope| {
         let side = detect_params.as_ref().map(|p| {
             let field = &field;
-            scope.spawn(move || build_levels(mesh, topo, field, p, mean_edge, None))
+            scope.spawn(move || build_levels(mesh, topo, field, p, mean_edge, side_progress))
         });
-        let seg = build_levels(mesh, topo, &field, params, mean_edge, progress)
-            .and_then(|first| choose_retry(mesh, topo, &field, params, mean_edge, progress, first));
+        let seg =
+            build_levels(mesh, topo, &field, params, mean_edge, main_progress).and_then(|first| {
+                choose_retry(mesh, topo, &field, params, mean_edge, main_progress, first)
+            });
+        if seg.is_err() {
+            // An error here (a cancel) ends the other thread's work early.
+            cancelled.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
         // A panic there is passed on as it is (the C ABI's guard catches it).
         let detect = side.map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
         (seg, detect)
