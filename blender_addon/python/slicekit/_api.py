@@ -163,23 +163,27 @@ def slice_polyline(mesh, vertex, normal):
     return pts, bool(is_open.value)
 
 
+def _flag(x):
+    return int(bool(x))
+
+
 # segment()'s options: keyword → (SegmentParams field, conversion). None keeps the default.
 _SEGMENT_OPTIONS = {
     "area_fraction": ("area_fraction", float),
     "min_part": ("min_part", float),
     "max_parts": ("max_parts", int),
     "radius": ("radius", float),
-    "salience_gap": ("salience_gap", lambda x: int(bool(x))),
+    "salience_gap": ("salience_gap", _flag),
     "slices": ("slices", int),
     "retry_area_fraction": ("retry_area_fraction", float),
     "min_thickness_step": ("min_thickness_step", float),
-    "refined_msp": ("refined_msp", lambda x: int(bool(x))),
+    "refined_msp": ("refined_msp", _flag),
     "min_part_width": ("min_part_width", float),
     "min_boundary_concavity": ("min_boundary_concavity_deg", float),
     "keep_thickness_step": ("keep_thickness_step", float),
-    "slice_closing": ("slice_closing", lambda x: int(bool(x))),
+    "slice_closing": ("slice_closing", _flag),
     "coarse_step": ("coarse_step", float),
-    "core_and_limbs": ("core_and_limbs", lambda x: int(bool(x))),
+    "core_and_limbs": ("core_and_limbs", _flag),
     "coarse_area_fraction": ("coarse_area_fraction", float),
 }
 

@@ -376,16 +376,12 @@ pub fn segment_with_progress(
             build_levels(mesh, topo, &field, params, mean_edge, main_progress).and_then(|first| {
                 choose_retry(mesh, topo, &field, params, mean_edge, main_progress, first)
             });
-        if seg.is_err() {
-            // An error here (a cancel) ends the other thread's work early.
-            cancelled.store(true, std::sync::atomic::Ordering::Relaxed);
-        }
         // A panic there is passed on as it is (the C ABI's guard catches it).
         let detect = side.map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
         (seg, detect)
     });
     let seg = seg?;
-    let detect = detect.transpose()?.and_then(|d| d.levels.last().cloned());
+    let detect = detect.transpose()?.and_then(|mut d| d.levels.pop());
     Ok(coarsen_first_level(
         mesh,
         topo,
@@ -497,7 +493,7 @@ fn coarsen_first_level(
     };
     let coarse = match detect {
         Some(_) => {
-            let snapped = snap_small_pieces(topo, field, &coarse, &seg.levels[n - 1]);
+            let snapped = snap_small_pieces(field, &coarse, &seg.levels[n - 1]);
             // Snapping can leave crumbs of a part: cleaned as a split is.
             clean_within(mesh, topo, field, params, &vec![0; snapped.len()], &snapped)
         }
@@ -526,8 +522,9 @@ fn coarsen_first_level(
 /// Level 1 found on another hierarchy cuts finest parts in pieces: a piece
 /// smaller than [`SNAP_PIECE`] of the area takes the level-1 label of the
 /// largest piece of its finest part, so that level 1 adds no small parts to
-/// the finest level. Labels are then the connected pieces.
-fn snap_small_pieces(topo: &Topology, field: &Field, coarse: &[u32], finest: &[u32]) -> Vec<u32> {
+/// the finest level. A level-1 label may then lie in several pieces: the
+/// caller's [`clean_within`] makes them parts.
+fn snap_small_pieces(field: &Field, coarse: &[u32], finest: &[u32]) -> Vec<u32> {
     let min_area = SNAP_PIECE * field.total_area;
     let mut area: HashMap<(u32, u32), f64> = HashMap::new();
     for f in 0..coarse.len() {
@@ -540,7 +537,7 @@ fn snap_small_pieces(topo: &Topology, field: &Field, coarse: &[u32], finest: &[u
             *e = (a, c);
         }
     }
-    let snapped: Vec<u32> = (0..coarse.len())
+    (0..coarse.len())
         .map(|f| {
             let (p, c) = (finest[f], coarse[f]);
             if area[&(p, c)] < min_area {
@@ -549,8 +546,7 @@ fn snap_small_pieces(topo: &Topology, field: &Field, coarse: &[u32], finest: &[u
                 c
             }
         })
-        .collect();
-    intersect(topo, &snapped, &snapped)
+        .collect()
 }
 
 /// See [`snap_small_pieces`]. On the benchmark 0.01 left one model (glasses
@@ -592,16 +588,8 @@ fn clean_within(
         base += top;
     }
     // Dense labels, in order of first face.
-    let mut map = vec![NONE; base as usize];
-    let mut next = 0;
-    for l in &mut out {
-        if map[*l as usize] == NONE {
-            map[*l as usize] = next;
-            next += 1;
-        }
-        *l = map[*l as usize];
-    }
-    out
+    let mut identity: Vec<u32> = (0..base).collect();
+    salience::relabel(&vec![true; out.len()], &out, &mut identity)
 }
 
 /// The labels adjacent to each label (across a mesh edge), `k` labels.
@@ -1057,12 +1045,12 @@ mod tests {
             |t: f64| -> Vec<u32> { (0..m.n_faces()).map(|f| u32::from(z(f) > t)).collect() };
         let finest = split(0.0);
         // Level 1 a row above the finest boundary: the row follows its finest part.
-        let snapped = snap_small_pieces(&topo, &field, &split(0.1), &finest);
+        let snapped = snap_small_pieces(&field, &split(0.1), &finest);
         assert!(same_partition(&snapped, &finest));
         // Two units above: a fifth of the area, a real level-1 boundary, kept.
         let far = split(2.0);
         assert!(same_partition(
-            &snap_small_pieces(&topo, &field, &far, &finest),
+            &snap_small_pieces(&field, &far, &finest),
             &far
         ));
     }
