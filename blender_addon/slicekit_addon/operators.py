@@ -232,7 +232,7 @@ class SLICEKIT_AP_preferences(bpy.types.AddonPreferences):
         name="Show Slice Preview", default=True, description="After MSP, show the minimum slice of the active vertex as a curve"
     )
     levels: bpy.props.IntProperty(name="Segment Levels", default=3, min=1, max=8)
-    salience: bpy.props.FloatProperty(name="Skeleton Salience", default=5000.0, min=0.0)
+    salience: bpy.props.FloatProperty(name="Skeleton Salience", default=2000.0, min=0.0)
     bone_fraction: bpy.props.FloatProperty(
         name="Bone Length (of object size)", default=0.04, min=0.001, max=1.0, description="Default bone length as a fraction of the object's size"
     )
@@ -503,7 +503,7 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
     bl_label = "SliceKit: Skeleton → Armature"
     bl_options = {"REGISTER", "UNDO"}
 
-    salience: bpy.props.FloatProperty(name="Salience", default=5000.0, min=0.0, description="Branch removal threshold (Eq. 5.6); 0 keeps every node")
+    salience: bpy.props.FloatProperty(name="Salience", default=2000.0, min=0.0, description="Branch removal threshold (Eq. 5.6); 0 keeps every node")
     bone_length: bpy.props.FloatProperty(
         name="Bone Length", default=0.0, min=0.0, description="Target bone length (0: the preferences' fraction of the object's size, 4 %); junctions and tips always end a bone"
     )

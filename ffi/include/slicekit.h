@@ -190,7 +190,7 @@ typedef struct {
 typedef struct {
   // `sizeof(SkSkeletonParams)`, set by the initialiser.
   uint32_t struct_size;
-  // Branch-removal salience threshold (Eq. 5.6); 0 keeps every vertex (default 5000).
+  // Branch-removal salience threshold (Eq. 5.6); 0 keeps every vertex (default 2000).
   double salience;
   // Nonzero: path smoothing after each swap (default 0).
   int smoothing;

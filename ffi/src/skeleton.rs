@@ -14,7 +14,7 @@ use std::ffi::{c_char, c_int, c_void, CString};
 pub struct SkSkeletonParams {
     /// `sizeof(SkSkeletonParams)`, set by the initialiser.
     pub struct_size: u32,
-    /// Branch-removal salience threshold (Eq. 5.6); 0 keeps every vertex (default 5000).
+    /// Branch-removal salience threshold (Eq. 5.6); 0 keeps every vertex (default 2000).
     pub salience: f64,
     /// Nonzero: path smoothing after each swap (default 0).
     pub smoothing: c_int,

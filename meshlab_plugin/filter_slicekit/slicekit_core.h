@@ -100,7 +100,7 @@ struct SegmentOptions {
 Results compute_segmentation(CMeshO& m, const SegmentOptions& o, Progress p);
 
 struct SkeletonOptions {
-  double salience = 5000;  // Eq. 5.6 threshold; 0 keeps every node
+  double salience = 2000;  // Eq. 5.6 threshold; 0 keeps every node
   bool smoothing = false;  // path smoothing, Eq. 5.4-5.5
   bool retrace = false;    // chains retraced along the surface and smoothed
 };

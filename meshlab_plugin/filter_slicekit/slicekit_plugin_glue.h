@@ -48,7 +48,7 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
       par.addParam(RichBool("RefinedMsp", false, "Refined MSP", "Segment the refined MSP (Eq. 3.3-3.4): part counts nearer a human's, about 3x slower."));
       break;
     case SKELETON:
-      par.addParam(RichFloat("Salience", 5000, "Salience threshold",
+      par.addParam(RichFloat("Salience", 2000, "Salience threshold",
                              "Branch-removal threshold (thesis Eq. 5.6): higher gives fewer branches; 0 keeps every node."));
       par.addParam(RichBool("Smoothing", false, "Path smoothing", "Path smoothing after each swap (Eq. 5.4-5.5)."));
       par.addParam(RichBool("Retrace", false, "Retrace chains", "Retrace the skeleton's chains along the surface and smooth them: clean curves instead of zigzagging chords, same branches."));

@@ -311,7 +311,7 @@ MLX = """<!DOCTYPE FilterScript>
   <Param type="RichBool" name="RefinedMsp" value="false"/>
  </filter>
  <filter name="MSP Curve Skeleton">
-  <Param type="RichFloat" name="Salience" value="5000"/>
+  <Param type="RichFloat" name="Salience" value="2000"/>
   <Param type="RichBool" name="Smoothing" value="false"/>
   <Param type="RichBool" name="Retrace" value="false"/>
  </filter>

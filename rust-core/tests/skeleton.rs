@@ -533,3 +533,60 @@ fn retraced_chains_keep_the_topology_and_get_shorter() {
         assert!(l1 < l0, "{name}: total edge length {l0} → {l1}");
     }
 }
+
+/// Raw-graph edges (salience 0) that are neither a surface edge nor within
+/// the balls of their ends (`|p_i − p_j| ≤ r_i + r_j`, `r = MSP / 2π`).
+fn chords(m: &Mesh, s: &Skeleton) -> usize {
+    let surface: HashSet<(u32, u32)> = m
+        .triangles
+        .iter()
+        .flat_map(|t| (0..3).map(move |i| (t[i].min(t[(i + 1) % 3]), t[i].max(t[(i + 1) % 3]))))
+        .collect();
+    s.edges
+        .iter()
+        .filter(|e| {
+            let (a, b) = (&s.nodes[e[0] as usize], &s.nodes[e[1] as usize]);
+            let d = glam::DVec3::from_array(a.p).distance(glam::DVec3::from_array(b.p));
+            !surface.contains(&(e[0].min(e[1]), e[0].max(e[1])))
+                && d > (a.msp + b.msp) / std::f64::consts::TAU
+        })
+        .count()
+}
+
+#[test]
+fn deferred_chords_leave_only_local_edges() {
+    // With chord deferral (the default) no flip that joins distant parts of
+    // the shrunk mesh is needed on these models: a free triangle could
+    // always be collapsed instead. Without it (the plain Eq. 5.3 order)
+    // hundreds of chords remain, the tangle the README shows.
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    for name in [
+        "models/cow_6k_libigl.off.gz",
+        "poses/sumner_cat/cat-reference.obj.gz",
+        "models/fertility_9k_libigl.off.gz",
+    ] {
+        let m = read_mesh(&dir.join(name)).unwrap().mesh;
+        let raw = |chord: f64| {
+            skel(
+                &m,
+                &Params {
+                    salience: 0.0,
+                    chord,
+                    ..Params::default()
+                },
+            )
+        };
+        let (new, old) = (raw(Params::default().chord), raw(0.0));
+        let (cn, co) = (chords(&m, &new), chords(&m, &old));
+        println!(
+            "{name}: chords {cn} with deferral ({} chord flips, {} collapses), {co} without",
+            new.stats.chord_flips, new.stats.collapses
+        );
+        assert_eq!(new.stats.chord_flips, 0, "{name}");
+        assert_eq!(cn, 0, "{name}");
+        assert!(co > 100, "{name}: {co}");
+        assert_eq!(cycle_rank(&new), cycle_rank(&old), "{name}");
+    }
+}

@@ -26,7 +26,19 @@
 //! result has cycle rank g with the handle (not tube) cycles surviving.
 //!
 //! Priority: the highest cost C(e) of Eq. 5.3 first, PEEL/CUT ahead of FLIP
-//! (tiering, which halves the step count in the prototype). After each swap
+//! (tiering, which halves the step count in the prototype), and *chord*
+//! flips — whose new edge cd is longer than `chord` × (r_c + r_d), the ball
+//! radii MSP / 2π — behind every other flip; when one is next, a triangle
+//! with a free edge (there are some around the first puncture) is
+//! collapsed instead while one exists. Each vertex leaves the surface
+//! hanging on a neighbour it has then, so the graph is as local as the
+//! surface is when it leaves: in the plain order the surface coarsens like
+//! a decimation and late vertices hang on far ones (fans of chords from a
+//! tail into the body); deferred, no chord flip was needed on the test
+//! models and limbs degenerate to chains along their axis. Any order keeps
+//! the rules' guarantees, and a collapse is an elementary collapse (the
+//! homotopy type is kept), so termination and topology are unchanged.
+//! After each swap
 //! the new edge's end vertices are smoothed towards the swapped edge
 //! (Eq. 5.4–5.5).
 
@@ -57,6 +69,7 @@ impl std::ops::AddAssign for Stats {
         self.collapses += o.collapses;
         self.punctures += o.punctures;
         self.rescans += o.rescans;
+        self.chord_flips += o.chord_flips;
     }
 }
 
@@ -71,6 +84,8 @@ pub struct Stats {
     pub punctures: usize,
     /// Full re-examinations of every edge (after a CUT or when the heap ran dry).
     pub rescans: usize,
+    /// Flips with a chord for their new edge (no free triangle was left).
+    pub chord_flips: usize,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -89,10 +104,29 @@ impl Ord for Entry {
     }
 }
 
+/// A free edge (one triangle) waiting to be collapsed, longest first.
+#[derive(Clone, Copy, Debug)]
+struct Free {
+    len: f64,
+    key: u64,
+    slot: u32,
+}
+crate::order_from_cmp!(Free);
+impl Ord for Free {
+    fn cmp(&self, o: &Self) -> Ordering {
+        self.len.total_cmp(&o.len).then(o.key.cmp(&self.key))
+    }
+}
+
 /// Per-vertex inputs of the cost and the smoothing.
 pub struct Inputs<'a> {
     /// Slice-deviation error c_dev per vertex (radians).
     pub dev: &'a [f64],
+    /// Ball radius MSP/(2π) per vertex.
+    pub radius: &'a [f64],
+    /// A flip is a chord when its new edge is longer than this many times
+    /// the sum of its ends' ball radii (0 = no flip is one).
+    pub chord: f64,
     /// Smooth after each swap (Eq. 5.4–5.5).
     pub smoothing: bool,
     /// Run an exact Betti check every this many steps (0 = never; tests).
@@ -109,6 +143,8 @@ pub struct Degenerator<'a> {
     e_mean: f64,
     /// The candidates, one entry per edge slot.
     heap: SlotHeap<Entry>,
+    /// Free edges, for collapses.
+    free: std::collections::BinaryHeap<Free>,
     /// Reused buffers: neighbours in `protrusion`, edge slots in `dirty`.
     scratch: Vec<u32>,
     scratch_slots: Vec<u32>,
@@ -181,6 +217,7 @@ impl<'a> Degenerator<'a> {
             inputs,
             e_max,
             heap: SlotHeap::new(),
+            free: Default::default(),
             scratch: Vec::new(),
             scratch_slots: Vec::new(),
             stats: Stats::default(),
@@ -285,6 +322,26 @@ impl<'a> Degenerator<'a> {
         self.c.pos[v as usize].distance(mean)
     }
 
+    /// The heap tier of a legal move: PEEL and CUT first, then the flips
+    /// whose new edge cd stays within the balls of its ends, then the
+    /// *chord* flips (`|cd| > chord × (r_c + r_d)`), which are only taken
+    /// when no free triangle can be collapsed instead ([`Degenerator::run`]).
+    fn tier(&self, m: Move, c: u32, d: u32) -> u8 {
+        match m {
+            Move::Flip => {
+                let r = &self.inputs.radius;
+                let rr = r[c as usize] + r[d as usize];
+                let cd = self.c.pos[c as usize].distance(self.c.pos[d as usize]);
+                if self.inputs.chord > 0.0 && cd > self.inputs.chord * rr {
+                    0
+                } else {
+                    1
+                }
+            }
+            _ => 2,
+        }
+    }
+
     /// Eq. 5.3: `C(e) = c_dev(e)/π + (c_s(e) + c_p(e) + c_A(e)) / (3·|e_max|)`.
     fn cost(&self, a: u32, b: u32, c: u32, d: u32) -> f64 {
         let p = |v: u32| self.c.pos[v as usize];
@@ -322,7 +379,7 @@ impl<'a> Degenerator<'a> {
         let Some(m) = self.classify_at(a, b, c, d) else {
             return;
         };
-        let tier = if matches!(m, Move::Flip) { 0 } else { 1 };
+        let tier = self.tier(m, c, d);
         let cost = self.cost(a, b, c, d);
         self.heap.set(
             slot,
@@ -450,29 +507,49 @@ impl<'a> Degenerator<'a> {
     }
 
     /// A triangle with a free edge, collapsed through its longest free edge.
+    /// Collapses the triangle of the longest free edge (an edge with one
+    /// triangle: elementary collapse, the homotopy type is kept), if any.
     fn collapse_free(&mut self) -> bool {
-        let mut best: Option<(f64, u32, u32, u32)> = None;
-        for (a, b) in self.c.edges() {
-            let ts = self.c.edge_tris(a, b);
-            if ts.len() == 1 {
-                let l = self.c.pos[a as usize].distance(self.c.pos[b as usize]);
-                if best.is_none_or(|x| l > x.0) {
-                    best = Some((l, a, b, ts[0]));
-                }
-            }
+        let fresh = std::mem::take(&mut self.scratch_slots);
+        let mut fresh = fresh;
+        fresh.clear();
+        fresh.extend(self.c.take_newly_free());
+        for &s in &fresh {
+            self.push_free(s);
         }
-        let Some((_, a, b, t)) = best else {
-            return false;
-        };
-        let tr = self.c.tri(t);
-        self.c.remove_tri(t);
-        self.c.remove_edge(a, b);
-        self.stats.collapses += 1;
-        self.stats.steps += 1;
-        let mut vs = tr.to_vec();
-        vs.push(a);
-        self.dirty(&vs);
-        true
+        self.scratch_slots = fresh;
+        while let Some(f) = self.free.pop() {
+            let s = f.slot;
+            if !self.c.slot_present(s) || self.c.slot_tris(s).len() != 1 {
+                continue;
+            }
+            let (a, b) = unkey(self.c.slot_key(s));
+            if self.c.pos[a as usize].distance(self.c.pos[b as usize]) != f.len {
+                // Smoothing moved an end: queue it at its length now.
+                self.push_free(s);
+                continue;
+            }
+            let t = self.c.slot_tris(s)[0];
+            let tr = self.c.tri(t);
+            self.c.remove_tri(t);
+            self.c.remove_edge(a, b);
+            self.stats.collapses += 1;
+            self.stats.steps += 1;
+            self.dirty(&tr);
+            return true;
+        }
+        false
+    }
+
+    fn push_free(&mut self, s: u32) {
+        if self.c.slot_present(s) && self.c.slot_tris(s).len() == 1 {
+            let (a, b) = unkey(self.c.slot_key(s));
+            self.free.push(Free {
+                len: self.c.pos[a as usize].distance(self.c.pos[b as usize]),
+                key: self.c.slot_key(s),
+                slot: s,
+            });
+        }
     }
 
     fn check(&self) -> Result<(), SkeletonError> {
@@ -528,16 +605,25 @@ impl<'a> Degenerator<'a> {
             let mut moved = false;
             while let Some((e, slot)) = self.heap.pop() {
                 let (a, b) = unkey(e.edge);
-                let Some(m) = self
-                    .apexes_at(a, b, slot)
-                    .and_then(|(c, d, _, _)| self.classify_at(a, b, c, d))
-                else {
+                let Some((m, tier)) = self.apexes_at(a, b, slot).and_then(|(c, d, _, _)| {
+                    self.classify_at(a, b, c, d)
+                        .map(|m| (m, self.tier(m, c, d)))
+                }) else {
                     continue;
                 };
-                let tier = if matches!(m, Move::Flip) { 0 } else { 1 };
                 if tier != e.tier {
                     self.push(a, b);
                     continue;
+                }
+                if tier == 0 {
+                    // A chord flip would join distant parts of the shrunk
+                    // mesh: eat into the hole instead while it has an edge.
+                    self.push_slot(slot);
+                    if self.collapse_free() {
+                        moved = true;
+                        break;
+                    }
+                    self.stats.chord_flips += 1;
                 }
                 self.apply(a, b, m);
                 moved = true;

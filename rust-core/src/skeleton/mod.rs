@@ -43,16 +43,25 @@ pub enum SkeletonError {
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Params {
     /// Salience threshold of branch removal (Eq. 5.6); 0 keeps every node.
-    /// Default 5000: on the cow, camel and armadillo it leaves the limbs,
-    /// head and tail as branches (see README).
+    /// Default 2000: with chord deferral, the horse at 40 k and 97 k faces
+    /// and five TOSCA horse poses keep their four legs, head and ears (7–9
+    /// tips), the cow 7 (README, Skeleton: the sweep).
     pub salience: f64,
-    /// Path smoothing after each swap (Eq. 5.4–5.5), default false: our
-    /// flips are not local in space, and smoothing (even restricted to
-    /// swaps within two mean edge lengths) moved nodes out of the solid —
-    /// 86–99 % inside with it, 99–100 % without (README).
+    /// Path smoothing after each swap (Eq. 5.4–5.5), default false:
+    /// smoothing (restricted to swaps within two mean edge lengths) moves
+    /// nodes out of the solid — 93–99 % inside with it, 99–100 % without
+    /// (README).
     pub smoothing: bool,
     /// MSP slices (default 8).
     pub slices: usize,
+    /// Chord deferral (default 1; 0 = off, the swaps in Eq. 5.3 order
+    /// only). A flip whose new edge is longer than `chord` × the sum of its
+    /// ends' ball radii (MSP / 2π) would join distant parts of the shrunk
+    /// mesh; such flips wait until no other swap is legal, and even then a
+    /// triangle with a free edge (around the first puncture) is collapsed
+    /// first. Limbs then degenerate to chains along their axis instead of
+    /// fans of chords into the body (README, Skeleton).
+    pub chord: f64,
     /// Put pruned nodes that lie along a kept edge back on it, one per mean
     /// surface edge length (dense nodes, thesis §5.2.5); default true.
     pub dense: bool,
@@ -84,9 +93,10 @@ pub struct Params {
 impl Default for Params {
     fn default() -> Self {
         Params {
-            salience: 5000.0,
+            salience: 2000.0,
             smoothing: false,
             slices: 8,
+            chord: 1.0,
             dense: true,
             node_spacing: 0.25,
             reembed: true,
@@ -208,6 +218,12 @@ pub fn skeletonize(
             topo.inconsistent_edges.len()
         )));
     }
+    if !(params.chord.is_finite() && params.chord >= 0.0) {
+        return Err(SkeletonError::Input(format!(
+            "chord ratio {} must be finite and ≥ 0",
+            params.chord
+        )));
+    }
     if !(params.salience.is_finite() && params.salience >= 0.0) {
         return Err(SkeletonError::Input(format!(
             "salience {} must be finite and ≥ 0",
@@ -291,8 +307,14 @@ pub fn skeletonize(
             cx.cochain = Some(ch);
         }
         let ldev: Vec<f64> = global.iter().map(|&v| dev[v as usize]).collect();
+        let lrad: Vec<f64> = global
+            .iter()
+            .map(|&v| mspv[v as usize] / std::f64::consts::TAU)
+            .collect();
         let inputs = edge_swap::Inputs {
             dev: &ldev,
+            radius: &lrad,
+            chord: params.chord,
             smoothing: params.smoothing,
             check_every: params.check_every,
         };

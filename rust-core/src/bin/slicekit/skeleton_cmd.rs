@@ -17,6 +17,11 @@ pub struct SkeletonArgs {
     /// Branch-removal salience threshold (Eq. 5.6); 0 keeps every vertex as a node.
     #[arg(long, default_value_t = Params::default().salience)]
     pub salience: f64,
+    /// Chord deferral: a flip whose new edge is longer than this many times
+    /// the sum of its ends' ball radii waits, and a free triangle is
+    /// collapsed first; 0 = the thesis's order only.
+    #[arg(long, default_value_t = Params::default().chord)]
+    pub chord: f64,
     /// Path smoothing after each swap (Eq. 5.4–5.5; off by default, see README).
     #[arg(long)]
     pub smoothing: bool,
@@ -70,6 +75,7 @@ pub fn run(a: SkeletonArgs) -> CliResult {
         salience: a.salience,
         smoothing: a.smoothing,
         retrace: a.retrace,
+        chord: a.chord,
         ..Params::default()
     };
     let s = crate::msp_cmd::with_bar("skeleton", |p| {
