@@ -708,17 +708,27 @@ pub fn reembed_cycles(
         // within 3× the segment (no re-embedding) is found early.
         heap.clear();
         // Most searches that find nothing would visit every reachable state
-        // first (fertility 36 k: 13 of 22): decide reachability by linear
-        // algebra instead, then search only when the target is reachable.
+        // first (fertility 36 k: 13 of 22): once a search has reached
+        // `DECIDE` states, reachability is decided by linear algebra (a few
+        // ms: it walks the whole component), and the search stops if the
+        // target cannot be reached. Most searches end before that (with
+        // chord deferral a cycle has many short edges, nearly all with a
+        // short path: deciding first took neptune's embedding 0.1 → 0.5 s).
+        // The result is the same as deciding first.
+        const DECIDE: usize = 4096;
         let allowed = |y: u32| !g.alive[y as usize] && !used[y as usize];
-        if !word_reachable(u, v, target % layers, surface_adj, &sw, allowed) {
-            continue;
-        }
+        let mut decided = false;
         heap.push(Reverse((OrdF(straight), OrdF(0.0), start)));
         let mut found = false;
         while let Some(Reverse((_, OrdF(d), st))) = heap.pop() {
             if d > dist(&state, st) {
                 continue;
+            }
+            if !decided && state.len() > DECIDE {
+                decided = true;
+                if !word_reachable(u, v, target % layers, surface_adj, &sw, allowed) {
+                    break;
+                }
             }
             if st == target {
                 found = true;
