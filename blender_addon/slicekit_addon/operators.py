@@ -516,6 +516,13 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
     retrace: bpy.props.BoolProperty(
         name="Retrace", default=False, description="Retrace the skeleton's chains along the surface and smooth them: clean curves instead of zigzagging chords (same branches)"
     )
+    chord: bpy.props.FloatProperty(
+        name="Chord Deferral",
+        default=1.0,
+        min=0.0,
+        soft_max=4.0,
+        description="A swap whose new edge is longer than this many times its ends' ball radii waits and a free triangle is collapsed first, so limbs become chains; 0 = the thesis's swap order only",
+    )
 
     def plan(self, context):
         _apply_prefs(self, context, ("salience",))
@@ -526,10 +533,10 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         if got is None:
             return None
         m, co, _, _ = got
-        salience, retrace = self.salience, self.retrace  # read here: work() runs off the main thread (no bpy there)
+        salience, retrace, chord = self.salience, self.retrace, self.chord  # read here: work() runs off the main thread (no bpy there)
 
         def work(tick):
-            return sk.skeleton(m, salience=salience, progress=tick, retrace=retrace)
+            return sk.skeleton(m, salience=salience, progress=tick, retrace=retrace, chord=chord)
 
         def apply(s, context):  # the context of the call that applies
             pos, edges = s["positions"], s["edges"]

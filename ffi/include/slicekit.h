@@ -7,7 +7,7 @@
 #include <stdint.h>
 
 // ABI version: bumped on any incompatible change of this header.
-#define SK_ABI_VERSION 2
+#define SK_ABI_VERSION 3
 
 // Success.
 #define SK_OK 0
@@ -197,6 +197,11 @@ typedef struct {
   // Nonzero: retrace the tree chains along the surface and smooth them —
   // clean curves instead of zigzagging chords, same topology (default 0).
   int retrace;
+  // Chord deferral: a flip whose new edge is longer than this many times
+  // the sum of its ends' ball radii waits behind every other swap, and a
+  // free triangle is collapsed first; 0 = the thesis's order only
+  // (default 1).
+  double chord;
   SkProgressFn progress;
   void *progress_user;
 } SkSkeletonParams;

@@ -21,6 +21,11 @@ pub struct SkSkeletonParams {
     /// Nonzero: retrace the tree chains along the surface and smooth them —
     /// clean curves instead of zigzagging chords, same topology (default 0).
     pub retrace: c_int,
+    /// Chord deferral: a flip whose new edge is longer than this many times
+    /// the sum of its ends' ball radii waits behind every other swap, and a
+    /// free triangle is collapsed first; 0 = the thesis's order only
+    /// (default 1).
+    pub chord: f64,
     pub progress: SkProgressFn,
     pub progress_user: *mut c_void,
 }
@@ -40,6 +45,7 @@ pub extern "C" fn sk_skeleton_params_default() -> SkSkeletonParams {
         salience: d.salience,
         smoothing: d.smoothing as c_int,
         retrace: d.retrace as c_int,
+        chord: d.chord,
         progress: None,
         progress_user: std::ptr::null_mut(),
     }
@@ -72,6 +78,7 @@ pub unsafe extern "C" fn sk_skeleton(
             salience: p.salience,
             smoothing: p.smoothing != 0,
             retrace: p.retrace != 0,
+            chord: p.chord,
             ..Default::default()
         };
         let sk = with_progress(p.progress, p.progress_user, |prog| {

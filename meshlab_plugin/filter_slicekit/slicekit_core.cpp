@@ -259,6 +259,7 @@ slicekit::SkeletonResult compute_skeleton(CMeshO& m, const SkeletonOptions& o, P
   params.salience = o.salience;
   params.smoothing = o.smoothing ? 1 : 0;
   params.retrace = o.retrace ? 1 : 0;
+  params.chord = o.chord;
   attach(params, p);
   slicekit::SkeletonResult s = mesh.skeleton(params);
   for (std::size_t i = 0; i < f.verts.size(); i++) f.verts[i]->Q() = Scalarm(s.vertex_to_node[i]);

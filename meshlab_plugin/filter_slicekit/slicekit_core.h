@@ -102,6 +102,7 @@ Results compute_segmentation(CMeshO& m, const SegmentOptions& o, Progress p);
 struct SkeletonOptions {
   double salience = 2000;  // Eq. 5.6 threshold; 0 keeps every node
   bool smoothing = false;  // path smoothing, Eq. 5.4-5.5
+  double chord = 1;        // chord deferral (0 = the thesis's swap order only)
   bool retrace = false;    // chains retraced along the surface and smoothed
 };
 /// The curve skeleton of `m`; the input's vertex quality becomes the node id

@@ -52,6 +52,8 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
                              "Branch-removal threshold (thesis Eq. 5.6): higher gives fewer branches; 0 keeps every node."));
       par.addParam(RichBool("Smoothing", false, "Path smoothing", "Path smoothing after each swap (Eq. 5.4-5.5)."));
       par.addParam(RichBool("Retrace", false, "Retrace chains", "Retrace the skeleton's chains along the surface and smooth them: clean curves instead of zigzagging chords, same branches."));
+      par.addParam(RichFloat("ChordRatio", 1, "Chord deferral",
+                             "A swap whose new edge is longer than this many times its ends' ball radii waits and a free triangle is collapsed first (limbs become chains); 0 = the thesis's swap order only."));
       break;
     case SIMPLIFY: {
       par.addParam(RichInt("TargetFaceNum", std::max(1, m.fn / 2), "Target number of faces", "The face count of the result."));
@@ -149,6 +151,7 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
       o.salience = par.getFloat("Salience");
       o.smoothing = par.getBool("Smoothing");
       o.retrace = par.getBool("Retrace");
+      o.chord = par.getFloat("ChordRatio");
       slicekit::SkeletonResult s = compute_skeleton(mm->cm, o, p, r);
       MeshModel* layer = md.addNewMesh("", "Skeleton of " + mm->label(), false);
       fill_edge_mesh(layer->cm, s);

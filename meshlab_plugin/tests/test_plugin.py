@@ -163,6 +163,13 @@ def test_skeleton_layer_equals_the_cli(plugin, mesh, genus, tmp_path):
     assert np.array_equal(np.sort(edges, 1), np.sort(np.array(ref["edges"]), 1))
     # Cycle rank of the skeleton graph = genus (E - V + components, one component).
     assert sk.edge_number() - sk.vertex_number() + 1 == genus
+    # Chord deferral off (the thesis's swap order) reaches the core: the CLI's --chord 0 skeleton.
+    ms = load(mesh)
+    r0 = ms.apply_filter("msp_curve_skeleton", chordratio=0.0)
+    cli("skeleton", mesh, "--chord", "0", "-o", tmp_path / "sk0.json")
+    ref0 = json.loads((tmp_path / "sk0.json").read_text())
+    assert np.array_equal(ms.current_mesh().vertex_scalar_array().astype(int), ref0["vertex_to_node"])
+    assert r0["nodes"] == len(ref0["nodes"]) != len(ref["nodes"])
 
 
 def test_simplification_equals_the_cli(plugin, tmp_path):
@@ -314,6 +321,7 @@ MLX = """<!DOCTYPE FilterScript>
   <Param type="RichFloat" name="Salience" value="2000"/>
   <Param type="RichBool" name="Smoothing" value="false"/>
   <Param type="RichBool" name="Retrace" value="false"/>
+  <Param type="RichFloat" name="ChordRatio" value="1"/>
  </filter>
 </FilterScript>
 """

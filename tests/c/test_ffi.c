@@ -376,6 +376,10 @@ static void skeleton_test(const char* mesh_path, const char* cli_json) {
   SkSkeletonParams p = sk_skeleton_params_default();
   p.salience = NAN;
   CHECK(sk_skeleton(m, &p, &s) == SK_ERR_INVALID_ARGUMENT && s == NULL, "NaN salience");
+  p = sk_skeleton_params_default();
+  CHECK(p.chord == 1.0, "chord deferral on by default");
+  p.chord = -1;
+  CHECK(sk_skeleton(m, &p, &s) == SK_ERR_INVALID_ARGUMENT && s == NULL, "negative chord ratio");
   int calls = 0;
   p = sk_skeleton_params_default();
   p.progress = cancel_now;

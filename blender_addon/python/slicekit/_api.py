@@ -229,13 +229,16 @@ def segment(mesh, levels=3, progress=None, **options):
     return {"levels": out, "tree": tree}
 
 
-def skeleton(mesh, salience=None, smoothing=False, progress=None, retrace=False):
+def skeleton(mesh, salience=None, smoothing=False, progress=None, retrace=False, chord=None):
     """Curve skeleton: ``{"positions": (k, 3), "radius": (k,), "msp": (k,), "edges": (e, 2),
     "vertex_to_node": (n,), "branches": [[node ids], …]}``. ``retrace``: chains retraced along
-    the surface and smoothed (clean curves, same topology)."""
+    the surface and smoothed (clean curves, same topology). ``chord``: chord-deferral ratio
+    (default 1; 0 = the thesis's swap order only, the tangled skeleton of earlier versions)."""
     p = f.sk_skeleton_params_default()
     if salience is not None:
         p.salience = float(salience)
+    if chord is not None:
+        p.chord = float(chord)
     p.smoothing = int(bool(smoothing))
     p.retrace = int(bool(retrace))
     cb = _progress(progress)

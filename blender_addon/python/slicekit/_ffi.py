@@ -5,7 +5,7 @@ import os
 import sys
 from pathlib import Path
 
-ABI_VERSION = 2
+ABI_VERSION = 3
 
 SK_OK = 0
 SK_ERR_NULL_POINTER = 1
@@ -84,6 +84,7 @@ class SkeletonParams(ctypes.Structure):
         ("salience", ctypes.c_double),
         ("smoothing", ctypes.c_int),
         ("retrace", ctypes.c_int),
+        ("chord", ctypes.c_double),
         ("progress", PROGRESS),
         ("progress_user", ctypes.c_void_p),
     ]

@@ -28,7 +28,7 @@ def torus(nu=60, nv=30, big=3.0, small=1.0):
 
 
 def test_version_and_library():
-    assert slicekit.abi_version() == 2
+    assert slicekit.abi_version() == 3
     assert slicekit.version()
     assert Path(slicekit.library_path()).is_file()
     if os.environ.get("SLICEKIT_EXPECT_WHEEL"):  # run against the installed wheel
@@ -159,6 +159,17 @@ def test_skeleton_of_a_torus_has_one_cycle_and_maps_every_vertex():
         return float(np.linalg.norm(p[e[:, 0]] - p[e[:, 1]], axis=1).sum())
 
     assert total(r) < total(d)
+    # Without chord deferral (the thesis's swap order): another skeleton, with chords.
+    c = slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS), chord=0)
+    assert len(c["edges"]) == len(c["radius"]) - 1 and len(c["radius"]) != len(d["radius"])
+
+    def longest(s):
+        p, e = s["positions"], s["edges"].astype(np.int64)
+        return float(np.linalg.norm(p[e[:, 0]] - p[e[:, 1]], axis=1).max())
+
+    assert longest(c) > longest(d)
+    with pytest.raises(slicekit.SliceKitError, match="chord"):
+        slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS), chord=-1)
 
 
 def test_progressive_mesh_extract_weight_refine_and_cache(tmp_path):
