@@ -282,6 +282,8 @@ fn every_shared_mesh_gives_msp_or_a_clear_error() {
         f.sort();
         files.push(f[0].clone());
     }
+    // A pose with self-crossing slices (area centroids far off before the fix).
+    files.push(dir.join("poses/tosca_horse/horse10.off.gz"));
     files.sort();
     let (mut ok, mut refused) = (0, 0);
     for f in &files {
@@ -308,6 +310,16 @@ fn every_shared_mesh_gives_msp_or_a_clear_error() {
                 if t.boundary_edges.is_empty() {
                     assert_eq!(open, 0, "{}: closed mesh with open slices", f.display());
                 }
+                // A slice through p lies within its length of p; so must its centroid.
+                let far = (field.vertices.iter().zip(&m.positions))
+                    .filter(|(v, p)| v.centroid.distance(**p) > v.msp * (1.0 + 1e-9))
+                    .count();
+                assert_eq!(
+                    far,
+                    0,
+                    "{}: centroids farther than the slice length",
+                    f.display()
+                );
             }
             Err(msp::MspError::Mesh(e)) => {
                 refused += 1;

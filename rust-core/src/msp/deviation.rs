@@ -143,10 +143,17 @@ impl<'a> SliceMeasure<'a> {
     }
 
     /// Slice centroid relative to `p`; `tiny_area2` is twice the area below
-    /// which the length-weighted centroid is used instead.
+    /// which the length-weighted centroid is used instead. So is it when the
+    /// area centroid lies farther from `p` than the slice's length: every
+    /// point of a slice through `p` is within its length of `p`, and so is
+    /// the centroid of the area a simple slice bounds — farther, the signed
+    /// areas of a self-crossing slice cancelled (TOSCA horse10, vertex 17816:
+    /// a slice 11 long whose area centroid was 430 away, a spike out of the
+    /// shrunk mesh and a skeleton edge across the scene).
     pub fn centroid(&self, tiny_area2: f64) -> Vec3 {
-        if self.area2.abs() > tiny_area2 {
-            self.cen / (3.0 * self.area2)
+        let area_centroid = (self.area2.abs() > tiny_area2).then(|| self.cen / (3.0 * self.area2));
+        if let Some(c) = area_centroid.filter(|c| c.length() <= self.length) {
+            c
         } else if self.length > 0.0 {
             self.lcen / self.length
         } else {
