@@ -245,9 +245,11 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
 /// Dense nodes (thesis §5.2.5): pruned nodes that lie along a kept edge —
 /// projection inside the segment, within the ball radius interpolated
 /// between its ends, the nearest such edge — are put back on that edge, at
-/// least `spacing` apart, at their own positions; the surface vertices of
-/// the edge's ends then go to the nearest node on it or its new edges. `map`
-/// (surface vertex → node) is updated. Returns nodes added.
+/// least `spacing` apart; the surface vertices of the edge's ends then go
+/// to the nearest node on it or its new edges (by the nodes' own
+/// positions). `map` (surface vertex → node) is updated, and `on_edge`
+/// gets each added node's projection onto its edge (the caller moves it
+/// there). Returns nodes added.
 ///
 /// Any kept edge qualifies, not only the edges of the junction a node was
 /// pruned into: a hair's nodes often lie along the core path a few
@@ -259,6 +261,7 @@ pub fn densify(
     radius: &[f64],
     map: &mut [u32],
     spacing: f64,
+    on_edge: &mut Vec<(u32, Vec3)>,
 ) -> usize {
     use rayon::prelude::*;
     let n = g.adj.len();
@@ -323,7 +326,8 @@ pub fn densify(
         g.adj[a as usize].remove(&b);
         g.adj[b as usize].remove(&a);
         let mut prev = a;
-        for &(_, v) in &chosen {
+        for &(t, v) in &chosen {
+            on_edge.push((v, pa + (pb - pa) * t));
             g.alive[v as usize] = true;
             g.adj[prev as usize].insert(v);
             g.adj[v as usize].insert(prev);
