@@ -506,12 +506,10 @@ impl<'a> Degenerator<'a> {
         }
     }
 
-    /// A triangle with a free edge, collapsed through its longest free edge.
     /// Collapses the triangle of the longest free edge (an edge with one
     /// triangle: elementary collapse, the homotopy type is kept), if any.
     fn collapse_free(&mut self) -> bool {
-        let fresh = std::mem::take(&mut self.scratch_slots);
-        let mut fresh = fresh;
+        let mut fresh = std::mem::take(&mut self.scratch_slots);
         fresh.clear();
         fresh.extend(self.c.take_newly_free());
         for &s in &fresh {
@@ -617,7 +615,7 @@ impl<'a> Degenerator<'a> {
                 }
                 if tier == 0 {
                     // A chord flip would join distant parts of the shrunk
-                    // mesh: eat into the hole instead while it has an edge.
+                    // mesh: collapse a free triangle instead while there is one.
                     self.push_slot(slot);
                     if self.collapse_free() {
                         moved = true;
