@@ -407,12 +407,17 @@ fn consistency_across_resolutions_and_poses_is_reported() {
             "models/armadillo_73k_vmas.off.gz",
         ],
     );
-    report(
+    // The horse at 40 k and 97 k faces: four legs, head and ears at both.
+    let horse = report(
         "resolution",
         &[
             "models/horse_40k_vhacd.off.gz",
             "models/horse_97k_cyberware.ply.gz",
         ],
+    );
+    assert_eq!(
+        horse[0], horse[1],
+        "horse tips at two resolutions: {horse:?}"
     );
     let cats: Vec<String> = std::fs::read_dir(dir.join("poses/sumner_cat"))
         .unwrap()
