@@ -247,9 +247,9 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
 /// between its ends, the nearest such edge — are put back on that edge, at
 /// least `spacing` apart; the surface vertices of the edge's ends then go
 /// to the nearest node on it or its new edges (by the nodes' own
-/// positions). `map` (surface vertex → node) is updated, and `on_edge`
-/// gets each added node's projection onto its edge (the caller moves it
-/// there). Returns nodes added.
+/// positions), and each added node moves onto its edge (at its own slice
+/// centroid the chain zigzagged by up to a ball radius). `map` (surface
+/// vertex → node) and `pos` are updated. Returns nodes added.
 ///
 /// Any kept edge qualifies, not only the edges of the junction a node was
 /// pruned into: a hair's nodes often lie along the core path a few
@@ -257,11 +257,10 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
 /// of 6.3 %, README).
 pub fn densify(
     g: &mut Graph,
-    pos: &[Vec3],
+    pos: &mut [Vec3],
     radius: &[f64],
     map: &mut [u32],
     spacing: f64,
-    on_edge: &mut Vec<(u32, Vec3)>,
 ) -> usize {
     use rayon::prelude::*;
     let n = g.adj.len();
@@ -307,6 +306,7 @@ pub fn densify(
     keys.sort_unstable();
     let mut added = 0;
     let mut inserted_at: rustc_hash::FxHashMap<u32, Vec<u32>> = Default::default();
+    let mut on_edge = Vec::new();
     for (a, b) in keys {
         let mut c = per_edge.remove(&(a, b)).unwrap_or_default();
         c.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
@@ -357,6 +357,9 @@ pub fn densify(
             }
             map[s] = best.1;
         }
+    }
+    for (v, p) in on_edge {
+        pos[v as usize] = p;
     }
     added
 }

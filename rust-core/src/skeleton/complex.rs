@@ -51,10 +51,6 @@ pub struct Complex {
     /// Slots of the present edges at each vertex.
     vedge: Vec<Vec<u32>>,
     pub n_tris: usize,
-    /// Slots whose edge was left with exactly one triangle by a triangle
-    /// added or removed since the last [`Complex::take_newly_free`]
-    /// (candidates: a later move may have changed them again).
-    newly_free: Vec<u32>,
     /// An optional real 1-cochain carried along (tests: angle about an axis),
     /// stored for the direction min → max of each key.
     pub cochain: Option<HashMap<u64, f64>>,
@@ -75,13 +71,6 @@ impl Complex {
             }
             c.add_tri(t[0], t[1], t[2]);
         }
-        let free: Vec<u32> = c
-            .newly_free
-            .iter()
-            .copied()
-            .filter(|&s| c.edges[s as usize].tris.len() == 1)
-            .collect();
-        c.newly_free = free;
         c
     }
 
@@ -183,11 +172,7 @@ impl Complex {
             let k = key(t[i], t[(i + 1) % 3]);
             let s = self.slot_or_new(k);
             debug_assert!(self.edges[s as usize].present, "triangle on a missing edge");
-            let e = &mut self.edges[s as usize];
-            e.tris.push(id);
-            if e.tris.len() == 1 {
-                self.newly_free.push(s);
-            }
+            self.edges[s as usize].tris.push(id);
             self.vtri[t[i] as usize].push(id);
         }
         self.n_tris += 1;
@@ -202,20 +187,11 @@ impl Complex {
         let t = self.tris[id as usize];
         for i in 0..3 {
             if let Some(s) = self.slot(t[i], t[(i + 1) % 3]) {
-                let e = &mut self.edges[s as usize];
-                e.tris.retain(|&x| x != id);
-                if e.tris.len() == 1 {
-                    self.newly_free.push(s);
-                }
+                self.edges[s as usize].tris.retain(|&x| x != id);
             }
             self.vtri[t[i] as usize].retain(|&x| x != id);
         }
         self.n_tris -= 1;
-    }
-
-    /// The slots collected in `newly_free` since the last call.
-    pub fn take_newly_free(&mut self) -> std::vec::Drain<'_, u32> {
-        self.newly_free.drain(..)
     }
 
     /// Removes a triangle by its corners (one copy).

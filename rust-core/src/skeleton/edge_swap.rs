@@ -372,6 +372,10 @@ impl<'a> Degenerator<'a> {
 
     /// [`Degenerator::push`] by slot.
     fn push_slot(&mut self, slot: u32) {
+        // An edge left with one triangle is a collapse candidate. Every
+        // edge whose triangles change is a spoke of a moved vertex, so
+        // `dirty` offers each such edge here.
+        self.push_free(slot);
         let (a, b) = unkey(self.c.slot_key(slot));
         let Some((c, d, _, _)) = self.apexes_at(a, b, slot) else {
             return;
@@ -509,13 +513,6 @@ impl<'a> Degenerator<'a> {
     /// Collapses the triangle of the longest free edge (an edge with one
     /// triangle: elementary collapse, the homotopy type is kept), if any.
     fn collapse_free(&mut self) -> bool {
-        let mut fresh = std::mem::take(&mut self.scratch_slots);
-        fresh.clear();
-        fresh.extend(self.c.take_newly_free());
-        for &s in &fresh {
-            self.push_free(s);
-        }
-        self.scratch_slots = fresh;
         while let Some(f) = self.free.pop() {
             let s = f.slot;
             if !self.c.slot_present(s) || self.c.slot_tris(s).len() != 1 {
@@ -615,9 +612,10 @@ impl<'a> Degenerator<'a> {
                 }
                 if tier == 0 {
                     // A chord flip would join distant parts of the shrunk
-                    // mesh: collapse a free triangle instead while there is one.
-                    self.push_slot(slot);
+                    // mesh: collapse a free triangle instead while there is
+                    // one (and keep the flip a candidate).
                     if self.collapse_free() {
+                        self.push_slot(slot);
                         moved = true;
                         break;
                     }

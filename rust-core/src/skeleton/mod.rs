@@ -410,13 +410,7 @@ pub fn skeletonize(
     }
     if params.dense && params.salience > 0.0 {
         let spacing = params.node_spacing * crate::mesh::geometry::mean_edge_length(mesh, topo);
-        let mut on_edge = Vec::new();
-        branches::densify(&mut g, &final_pos, &radius, &mut map, spacing, &mut on_edge);
-        // Each dense node moves onto the edge it was put back on: at its
-        // own slice centroid the chain zigzagged by up to a ball radius.
-        for (v, p) in on_edge {
-            final_pos[v as usize] = p;
-        }
+        branches::densify(&mut g, &mut final_pos, &radius, &mut map, spacing);
     }
     if params.reembed && params.salience > 0.0 {
         branches::reembed(&mut g, &final_pos, &radius, &surface_adj, 2.0);
