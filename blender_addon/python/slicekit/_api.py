@@ -239,8 +239,8 @@ def skeleton(mesh, salience=None, smoothing=False, progress=None, retrace=False,
         p.salience = float(salience)
     if chord is not None:
         p.chord = float(chord)
-    p.smoothing = int(bool(smoothing))
-    p.retrace = int(bool(retrace))
+    p.smoothing = _flag(smoothing)
+    p.retrace = _flag(retrace)
     cb = _progress(progress)
     p.progress = cb
     h = ctypes.c_void_p()
