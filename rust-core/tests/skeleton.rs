@@ -370,7 +370,8 @@ fn consistency_across_resolutions_and_poses_is_reported() {
     let Some(dir) = common::data_dir() else {
         return;
     };
-    let report = |label: &str, names: &[&str]| {
+    // `dense`: assert the kept fraction (models whose limbs are found).
+    let report = |label: &str, names: &[&str], dense: bool| {
         let mut tips = Vec::new();
         for n in names {
             let m = read_mesh(&dir.join(n)).unwrap().mesh;
@@ -384,10 +385,18 @@ fn consistency_across_resolutions_and_poses_is_reported() {
             }
             let s = skeleton::skeletonize(&m, &t, &Params::default(), None).unwrap();
             let (tp, j) = structure(&s);
+            let kept = s.nodes.len() as f64 / m.n_vertices() as f64;
             println!(
-                "{label}: {n}: {} nodes, {} branches, {tp} tips, junction degrees {j:?}",
+                "{label}: {n}: {} nodes ({:.1} % of V), {} branches, {tp} tips, junction degrees {j:?}",
                 s.nodes.len(),
+                100.0 * kept,
                 s.branches.len()
+            );
+            // Dense nodes: the thesis keeps 10–40 % of the vertices (Table 5.1).
+            assert!(
+                !dense || (0.10..=0.40).contains(&kept),
+                "{n}: {:.1} % of the vertices kept",
+                100.0 * kept
             );
             tips.push(tp);
         }
@@ -399,6 +408,7 @@ fn consistency_across_resolutions_and_poses_is_reported() {
             "models/fertility_9k_libigl.off.gz",
             "models/fertility_36k_vmas.off.gz",
         ],
+        true,
     );
     report(
         "resolution",
@@ -406,6 +416,7 @@ fn consistency_across_resolutions_and_poses_is_reported() {
             "models/armadillo_29k_odedstein.obj.gz",
             "models/armadillo_73k_vmas.off.gz",
         ],
+        true,
     );
     // The horse at 40 k and 97 k faces: four legs, head and ears at both.
     let horse = report(
@@ -414,6 +425,7 @@ fn consistency_across_resolutions_and_poses_is_reported() {
             "models/horse_40k_vhacd.off.gz",
             "models/horse_97k_cyberware.ply.gz",
         ],
+        true,
     );
     assert_eq!(
         horse[0], horse[1],
@@ -430,7 +442,9 @@ fn consistency_across_resolutions_and_poses_is_reported() {
         .collect();
     let mut cats: Vec<&str> = cats.iter().map(|s| s.as_str()).collect();
     cats.sort();
-    report("poses", &cats);
+    // The crouching cats lose their limbs at the default threshold (cat-07:
+    // 3 tips, 3 % of the vertices kept; README), so only reported.
+    report("poses", &cats, false);
     let horses: Vec<String> = std::fs::read_dir(dir.join("poses/tosca_horse"))
         .unwrap()
         .map(|e| {
@@ -442,7 +456,7 @@ fn consistency_across_resolutions_and_poses_is_reported() {
         .collect();
     let mut horses: Vec<&str> = horses.iter().map(|s| s.as_str()).collect();
     horses.sort();
-    report("poses", &horses);
+    report("poses", &horses, true);
 }
 
 #[test]

@@ -148,9 +148,19 @@ impl Salience<'_> {
 /// at most `limit`. Removing a chain can only lengthen the chains through
 /// its junction, and every value used here only grows with the chain, so a
 /// popped value that is still current is the true minimum.
+///
+/// `weight[x]`: the surface vertices node `x` stands for (itself and the
+/// nodes merged into it); a removed chain's weight goes to its junction. A
+/// chain that stands for half its component's vertices or more is never
+/// removed: it is the trunk, not a branch (a thick body's Eq. 5.6 salience
+/// is low; once its side branches are gone the trunk is a tip chain too —
+/// the curled Sumner cat-07 lost body, legs and tail and kept its head).
+/// Weights only grow, so a chain once protected stays protected.
 fn remove_tips(
     g: &mut Graph,
     map: &mut [u32],
+    weight: &mut [u64],
+    half: &[u64],
     limit: f64,
     mut value: impl FnMut(&Graph, &[u32], u32) -> f64,
 ) {
@@ -179,10 +189,15 @@ fn remove_tips(
             heap.push(Reverse((OrdF(now), t)));
             continue;
         }
+        let w: u64 = chain.iter().map(|&x| weight[x as usize]).sum();
+        if w >= half[j as usize] {
+            continue;
+        }
         for &x in &chain {
             g.remove_node(x);
             map[x as usize] = j;
         }
+        weight[j as usize] += w;
     }
 }
 
@@ -198,9 +213,33 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
     }
     let radius = sal.radius;
     let grid = Grid::new(sal.pos, radius);
+    // Half the node count of each node's connected component.
+    let mut weight = vec![1u64; n];
+    let mut half = vec![0u64; n];
+    let mut seen = vec![false; n];
+    for s in 0..n {
+        if seen[s] || !g.alive[s] {
+            continue;
+        }
+        let (mut comp, mut stack) = (vec![s as u32], vec![s as u32]);
+        seen[s] = true;
+        while let Some(x) = stack.pop() {
+            for &y in &g.adj[x as usize] {
+                if !seen[y as usize] {
+                    seen[y as usize] = true;
+                    comp.push(y);
+                    stack.push(y);
+                }
+            }
+        }
+        let h = (comp.len() as u64).div_ceil(2);
+        for x in comp {
+            half[x as usize] = h;
+        }
+    }
     // The nodes of the chain being valued: `mark[x] == stamp`.
     let (mut mark, mut stamp) = (vec![0u32; n], 0u32);
-    remove_tips(g, &mut map, 1.5, |g, chain, j| {
+    remove_tips(g, &mut map, &mut weight, &half, 1.5, |g, chain, j| {
         let pj = sal.pos[j as usize];
         let tip = sal.pos[chain[0] as usize];
         let dir = (tip - pj).normalize_or_zero();
@@ -230,7 +269,9 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
             .fold(0.0, f64::max);
         extent / radius[j as usize].max(1e-12)
     });
-    remove_tips(g, &mut map, threshold, |_, chain, j| sal.of_chain(chain, j));
+    remove_tips(g, &mut map, &mut weight, &half, threshold, |_, chain, j| {
+        sal.of_chain(chain, j)
+    });
     // Resolve chains of maps to live nodes.
     for v in 0..n {
         let mut x = map[v];
@@ -244,12 +285,17 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
 
 /// Dense nodes (thesis §5.2.5): pruned nodes that lie along a kept edge —
 /// projection inside the segment, within the ball radius interpolated
-/// between its ends, the nearest such edge — are put back on that edge, at
-/// least `spacing` apart; the surface vertices of the edge's ends then go
-/// to the nearest node on it or its new edges (by the nodes' own
-/// positions), and each added node moves onto its edge (at its own slice
-/// centroid the chain zigzagged by up to a ball radius). `map` (surface
-/// vertex → node) and `pos` are updated. Returns nodes added.
+/// between its ends, the nearest such edge — are put back on that edge; the
+/// surface vertices of the edge's ends then go to the nearest node on it or
+/// its new edges (by the nodes' own positions), and each added node moves
+/// onto its edge (at its own slice centroid the chain zigzagged by up to a
+/// ball radius). `map` (surface vertex → node) and `pos` are updated.
+/// Returns nodes added.
+///
+/// Of the `n` candidates of an edge, `round(fraction · n)` go back, evenly
+/// spread over them in order along the edge, so that a dense node stands for
+/// about `1 / fraction` surface vertices at any resolution; none closer than
+/// `min_gap` to the previous node or to the edge's far end.
 ///
 /// Any kept edge qualifies, not only the edges of the junction a node was
 /// pruned into: a hair's nodes often lie along the core path a few
@@ -260,7 +306,8 @@ pub fn densify(
     pos: &mut [Vec3],
     radius: &[f64],
     map: &mut [u32],
-    spacing: f64,
+    fraction: f64,
+    min_gap: f64,
 ) -> usize {
     use rayon::prelude::*;
     let n = g.adj.len();
@@ -314,8 +361,10 @@ pub fn densify(
         let len = pa.distance(pb);
         let mut chosen = Vec::new();
         let mut last = 0.0;
-        for (t, v) in c {
-            if (t - last) * len >= spacing && (1.0 - t) * len >= spacing {
+        let k = (fraction * c.len() as f64).round() as usize;
+        for i in 0..k {
+            let (t, v) = c[((i as f64 + 0.5) * c.len() as f64 / k as f64) as usize];
+            if (t - last) * len >= min_gap && (1.0 - t) * len >= min_gap {
                 chosen.push((t, v));
                 last = t;
             }
@@ -1105,6 +1154,58 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A thick trunk (low Eq. 5.6 salience) ending at a junction with two
+    /// thin, salient branches: the trunk is a tip chain below the threshold,
+    /// but it stands for most of the vertices, so it stays.
+    #[test]
+    fn the_trunk_is_never_pruned() {
+        let mut pos = Vec::new();
+        let mut radius = Vec::new();
+        let mut edges = Vec::new();
+        // Trunk: nodes 0..60 along −x, r = 3; node 60 is the junction.
+        for i in 0..=60u32 {
+            pos.push(Vec3::new(i as f64 - 60.0, 0.0, 0.0));
+            radius.push(if i == 60 { 0.5 } else { 3.0 });
+            if i > 0 {
+                edges.push((i - 1, i));
+            }
+        }
+        // Two thin branches of 5 nodes along ±y, r = 0.5.
+        for side in [1.0, -1.0] {
+            let mut prev = 60u32;
+            for k in 1..=5 {
+                let id = pos.len() as u32;
+                pos.push(Vec3::new(0.0, side * k as f64, 0.0));
+                radius.push(0.5);
+                edges.push((prev, id));
+                prev = id;
+            }
+        }
+        let msp: Vec<f64> = radius.iter().map(|r| std::f64::consts::TAU * r).collect();
+        let dev = vec![0.0; pos.len()];
+        let sal = Salience {
+            pos: &pos,
+            radius: &radius,
+            msp: &msp,
+            dev: &dev,
+            scale: 1.0,
+        };
+        let trunk: Vec<u32> = (0..60).collect();
+        let branch: Vec<u32> = (61..66).collect();
+        let (st, sb) = (sal.of_chain(&trunk, 60), sal.of_chain(&branch, 60));
+        assert!(st < 50.0 && sb > 50.0, "salience trunk {st}, branch {sb}");
+        let mut g = Graph::new(pos.len(), &edges);
+        let map = prune(&mut g, &sal, 50.0);
+        assert!(g.alive.iter().all(|&a| a), "every node kept");
+        assert!(map.iter().enumerate().all(|(v, &m)| m == v as u32));
+        // Above the branches' salience too: one branch goes (the rest is a
+        // path, nothing more to prune), the trunk stays.
+        let mut g = Graph::new(pos.len(), &edges);
+        prune(&mut g, &sal, 10.0 * sb);
+        assert!(trunk.iter().all(|&v| g.alive[v as usize]));
+        assert_eq!(g.alive.iter().filter(|&&a| a).count(), 66);
+    }
 
     /// The states a search over (vertex, word) reaches from (u, 0), by
     /// breadth-first search in the product graph: the reference for

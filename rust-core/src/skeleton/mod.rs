@@ -62,12 +62,18 @@ pub struct Params {
     /// first. Limbs then degenerate to chains along their axis instead of
     /// fans of chords into the body (README, Skeleton).
     pub chord: f64,
-    /// Put pruned nodes that lie along a kept edge back on it, one per mean
-    /// surface edge length (dense nodes, thesis §5.2.5); default true.
+    /// Put pruned nodes that lie along a kept edge back on it (dense nodes,
+    /// thesis §5.2.5), [`Params::node_fraction`] of them; default true.
     pub dense: bool,
-    /// Dense nodes' minimum spacing along an edge, in mean surface edge
-    /// lengths (default 0.25).
-    pub node_spacing: f64,
+    /// Dense nodes per candidate (in (0, 1], default 0.25). The candidates
+    /// of a kept edge are the pruned nodes along it (each a surface vertex
+    /// whose slice centroid lies there); a quarter of them go back, spread
+    /// evenly along the edge, so a dense node stands for about four surface
+    /// vertices at any resolution. The spacing once was a fixed 0.25 mean
+    /// edge lengths — as many nodes per length at every resolution, so the
+    /// kept fraction fell as the resolution rose (armadillo 29 k / 73 k:
+    /// 6.9 / 4.3 %); now 10.5–34.6 % on 15 models (README, Skeleton).
+    pub node_fraction: f64,
     /// Re-embed cycle edges that hide their loop and long edges (flip
     /// chords) along the shrunk surface, through pruned vertices (default true).
     pub reembed: bool,
@@ -98,7 +104,7 @@ impl Default for Params {
             slices: 8,
             chord: 1.0,
             dense: true,
-            node_spacing: 0.25,
+            node_fraction: 0.25,
             reembed: true,
             retrace: false,
             check_every: 0,
@@ -222,6 +228,12 @@ pub fn skeletonize(
         return Err(SkeletonError::Input(format!(
             "chord ratio {} must be finite and ≥ 0",
             params.chord
+        )));
+    }
+    if !(params.node_fraction > 0.0 && params.node_fraction <= 1.0) {
+        return Err(SkeletonError::Input(format!(
+            "node fraction {} must be in (0, 1]",
+            params.node_fraction
         )));
     }
     if !(params.salience.is_finite() && params.salience >= 0.0) {
@@ -409,8 +421,15 @@ pub fn skeletonize(
         }
     }
     if params.dense && params.salience > 0.0 {
-        let spacing = params.node_spacing * crate::mesh::geometry::mean_edge_length(mesh, topo);
-        branches::densify(&mut g, &mut final_pos, &radius, &mut map, spacing);
+        let min_gap = 0.05 * crate::mesh::geometry::mean_edge_length(mesh, topo);
+        branches::densify(
+            &mut g,
+            &mut final_pos,
+            &radius,
+            &mut map,
+            params.node_fraction,
+            min_gap,
+        );
     }
     if params.reembed && params.salience > 0.0 {
         branches::reembed(&mut g, &final_pos, &radius, &surface_adj, 2.0);
