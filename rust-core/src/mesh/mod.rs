@@ -6,7 +6,6 @@ mod build;
 pub mod distance;
 mod error;
 pub mod geometry;
-pub mod point_grid;
 mod report;
 pub mod shapes;
 mod topology;

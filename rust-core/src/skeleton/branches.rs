@@ -7,9 +7,9 @@
 //! `r(x) = MSP(t(x))² / (8π² |x − t(x)|) + |x − t(x)|/2`, all lengths
 //! divided by `r_M` (half the bounding-box diagonal). Branches below the
 //! threshold are removed, least salient first, as long as their junction
-//! keeps at least two other edges; their surface vertices map to the
-//! junction. Rounds repeat until nothing is removed, so a higher threshold
-//! removes a superset: the level of detail is monotone.
+//! keeps at least two other edges and they stand for less than half their
+//! component's vertices. Rounds repeat until nothing is removed, so a higher
+//! threshold removes a superset: the level of detail is monotone.
 
 use crate::mesh::Vec3;
 use rustc_hash::FxHashSet as HashSet;
@@ -285,12 +285,9 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
 
 /// Dense nodes (thesis §5.2.5): pruned nodes that lie along a kept edge —
 /// projection inside the segment, within the ball radius interpolated
-/// between its ends, the nearest such edge — are put back on that edge; the
-/// surface vertices of the edge's ends then go to the nearest node on it or
-/// its new edges (by the nodes' own positions), and each added node moves
-/// onto its edge (at its own slice centroid the chain zigzagged by up to a
-/// ball radius). `map` (surface vertex → node) and `pos` are updated.
-/// Returns nodes added.
+/// between its ends, the nearest such edge — are put back on that edge, and
+/// each added node moves onto its edge (at its own slice centroid the chain
+/// zigzagged by up to a ball radius; `pos` is updated). Returns nodes added.
 ///
 /// Of the `n` candidates of an edge, `round(fraction · n)` go back, evenly
 /// spread over them in order along the edge, so that a dense node stands for
@@ -305,7 +302,6 @@ pub fn densify(
     g: &mut Graph,
     pos: &mut [Vec3],
     radius: &[f64],
-    map: &mut [u32],
     fraction: f64,
     min_gap: f64,
 ) -> usize {
@@ -352,7 +348,6 @@ pub fn densify(
     let mut keys: Vec<(u32, u32)> = per_edge.keys().copied().collect();
     keys.sort_unstable();
     let mut added = 0;
-    let mut inserted_at: rustc_hash::FxHashMap<u32, Vec<u32>> = Default::default();
     let mut on_edge = Vec::new();
     for (a, b) in keys {
         let mut c = per_edge.remove(&(a, b)).unwrap_or_default();
@@ -380,32 +375,11 @@ pub fn densify(
             g.alive[v as usize] = true;
             g.adj[prev as usize].insert(v);
             g.adj[v as usize].insert(prev);
-            inserted_at.entry(a).or_default().push(v);
-            inserted_at.entry(b).or_default().push(v);
             prev = v;
             added += 1;
         }
         g.adj[prev as usize].insert(b);
         g.adj[b as usize].insert(prev);
-    }
-    // Re-map the junctions' surface vertices to the nearest node nearby.
-    for s in 0..map.len() {
-        let j = map[s];
-        if g.alive[s] {
-            map[s] = s as u32;
-            continue;
-        }
-        if let Some(list) = inserted_at.get(&j) {
-            let p = pos[s];
-            let mut best = (pos[j as usize].distance(p), j);
-            for &v in list {
-                let d = pos[v as usize].distance(p);
-                if d < best.0 {
-                    best = (d, v);
-                }
-            }
-            map[s] = best.1;
-        }
     }
     for (v, p) in on_edge {
         pos[v as usize] = p;
@@ -996,69 +970,47 @@ pub fn decompose(g: &Graph) -> Vec<Vec<u32>> {
     out
 }
 
-/// Makes every node's mapped surface vertices connected on the surface:
-/// a piece not containing the node's own vertex moves to the node of a
-/// surface neighbour outside it. `map[v]` = node of surface vertex v.
-pub fn connect_regions(map: &mut [u32], surface_adj: &[Vec<u32>]) {
-    for _round in 0..32 {
-        let mut changed = false;
-        let n = map.len();
-        let mut comp = vec![u32::MAX; n];
-        let mut pieces: Vec<(u32, Vec<u32>)> = Vec::new();
-        for s in 0..n {
-            if comp[s] != u32::MAX {
-                continue;
-            }
-            let node = map[s];
-            let id = pieces.len() as u32;
-            let mut stack = vec![s as u32];
-            comp[s] = id;
-            let mut verts = Vec::new();
-            while let Some(v) = stack.pop() {
-                verts.push(v);
-                for &w in &surface_adj[v as usize] {
-                    if comp[w as usize] == u32::MAX && map[w as usize] == node {
-                        comp[w as usize] = id;
-                        stack.push(w);
-                    }
-                }
-            }
-            pieces.push((node, verts));
-        }
-        for (node, verts) in &pieces {
-            // The node's own vertex anchors its region (nodes are surface vertices).
-            if verts.contains(node) {
-                continue;
-            }
-            // Is there a piece with this node that contains the node's vertex?
-            if map[*node as usize] != *node {
-                // the node's own vertex is mapped elsewhere: the largest piece stays
-                let biggest = pieces
-                    .iter()
-                    .filter(|(m, _)| m == node)
-                    .max_by_key(|(_, v)| (v.len(), std::cmp::Reverse(v[0])))
-                    .map(|(_, v)| v[0]);
-                if biggest == Some(verts[0]) {
-                    continue;
-                }
-            }
-            let outside = verts
-                .iter()
-                .flat_map(|&v| surface_adj[v as usize].iter().copied())
-                .filter(|&w| map[w as usize] != *node)
-                .map(|w| map[w as usize])
-                .min();
-            if let Some(target) = outside {
-                for &v in verts {
-                    map[v as usize] = target;
-                }
-                changed = true;
+/// The surface-vertex → node map, grown over the surface: every node's own
+/// surface vertex seeds its region, and regions grow best offer first — a
+/// vertex beside a region is offered to that region's node at the distance
+/// from the vertex's shrunk position (`pos`) to the node (`pos` of an alive
+/// node is the node). Regions are connected by construction (every vertex
+/// joins through a neighbour), and a node on a limb's chain takes the band
+/// of surface around it: the shrunk positions of its cross-section ring all
+/// lie near it. Each surface component needs an alive node.
+pub fn grow_regions(alive: &[bool], pos: &[Vec3], surface_adj: &[Vec<u32>]) -> Vec<u32> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let n = alive.len();
+    let mut map = vec![u32::MAX; n];
+    let mut heap = BinaryHeap::new();
+    let offer = |heap: &mut BinaryHeap<_>, map: &[u32], v: u32, node: u32| {
+        let pn = pos[node as usize];
+        for &w in &surface_adj[v as usize] {
+            if map[w as usize] == u32::MAX {
+                heap.push(Reverse((OrdF(pos[w as usize].distance(pn)), w, node)));
             }
         }
-        if !changed {
-            break;
+    };
+    // Seeds first: a node's own vertex is its own, whatever lies at distance 0.
+    for v in 0..n as u32 {
+        if alive[v as usize] {
+            map[v as usize] = v;
         }
     }
+    for v in 0..n as u32 {
+        if alive[v as usize] {
+            offer(&mut heap, &map, v, v);
+        }
+    }
+    while let Some(Reverse((_, v, node))) = heap.pop() {
+        if map[v as usize] != u32::MAX {
+            continue;
+        }
+        map[v as usize] = node;
+        offer(&mut heap, &map, v, node);
+    }
+    map
 }
 
 /// A uniform grid over node positions for "is p inside some node's ball" queries.
@@ -1154,6 +1106,40 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A tube of 13 rings: nodes on every third ring, every shrunk position
+    /// on the axis. Each ring goes whole to the node at the nearest level —
+    /// a band, though the node's own vertex is on one side of it.
+    #[test]
+    fn regions_grow_as_bands_around_the_chain() {
+        let (m, rings) = (8u32, 13u32);
+        let id = |r: u32, k: u32| r * m + k % m;
+        let mut adj = vec![Vec::new(); (m * rings) as usize];
+        let mut link = |a: u32, b: u32| {
+            adj[a as usize].push(b);
+            adj[b as usize].push(a);
+        };
+        for r in 0..rings {
+            for k in 0..m {
+                link(id(r, k), id(r, k + 1));
+                if r + 1 < rings {
+                    link(id(r, k), id(r + 1, k));
+                    link(id(r, k), id(r + 1, k + 1));
+                }
+            }
+        }
+        let pos: Vec<Vec3> = (0..m * rings)
+            .map(|v| Vec3::new(0.0, 0.0, (v / m) as f64))
+            .collect();
+        let alive: Vec<bool> = (0..m * rings)
+            .map(|v| v % m == 0 && (v / m) % 3 == 0)
+            .collect();
+        let map = grow_regions(&alive, &pos, &adj);
+        for v in 0..m * rings {
+            let level = ((v / m) as f64 / 3.0).round() as u32 * 3;
+            assert_eq!(map[v as usize], id(level, 0), "vertex {v}");
+        }
+    }
 
     /// A thick trunk (low Eq. 5.6 salience) ending at a junction with two
     /// thin, salient branches: the trunk is a tip chain below the threshold,

@@ -8,11 +8,14 @@
 //!    see [`edge_swap`] for the rules and why the loop terminates. Every
 //!    vertex survives: the graph is dense, and its cycle rank is the genus.
 //! 3. Remove branches whose salience (Eq. 5.6) is below the one user
-//!    threshold ([`branches`]); their surface vertices map to the junction.
+//!    threshold ([`branches`]); a chain standing for half its component
+//!    (the trunk) is never removed.
 //! 4. Embed: cycle edges whose segment hides the loop they stand for follow
 //!    a surface path with the same cocycle word ([`branches::reembed_cycles`]);
 //!    dense nodes go back along kept edges; long chords follow the surface
 //!    ([`branches::reembed`]).
+//! 5. Map: each node's surface region grows from its own vertex over the
+//!    surface ([`branches::grow_regions`]).
 //!
 //! Each connected component is skeletonised on its own.
 
@@ -384,7 +387,7 @@ pub fn skeletonize(
         dev: &dev,
         scale: (diag / 2.0).max(f64::MIN_POSITIVE),
     };
-    let mut map = branches::prune(&mut g, &sal, params.salience);
+    branches::prune(&mut g, &sal, params.salience);
     phases.prune = lap();
     let mut surface_adj: Vec<Vec<u32>> = vec![Vec::new(); nv];
     for &[a, b] in &topo.edges {
@@ -426,7 +429,6 @@ pub fn skeletonize(
             &mut g,
             &mut final_pos,
             &radius,
-            &mut map,
             params.node_fraction,
             min_gap,
         );
@@ -438,32 +440,9 @@ pub fn skeletonize(
     if params.retrace && params.salience > 0.0 {
         branches::smooth_chains(&g, &mut final_pos, &radius);
     }
-    // Each pruned vertex goes to the kept node nearest its shrunk position
-    // (spatially coherent regions along the limbs), then regions are made
-    // connected on the surface.
-    {
-        use rayon::prelude::*;
-        let kept: Vec<u32> = (0..nv as u32).filter(|&v| g.alive[v as usize]).collect();
-        let kept_pos: Vec<Vec3> = kept.iter().map(|&v| final_pos[v as usize]).collect();
-        let grid = crate::mesh::point_grid::PointGrid::new(&kept_pos, &final_pos);
-        let nearest: Vec<Option<u32>> = (0..nv)
-            .into_par_iter()
-            .map(|v| {
-                if g.alive[v] {
-                    return None;
-                }
-                grid.nearest(final_pos[v]).map(|i| kept[i as usize])
-            })
-            .collect();
-        for (v, n) in nearest.into_iter().enumerate() {
-            map[v] = if g.alive[v] {
-                v as u32
-            } else {
-                n.unwrap_or(map[v])
-            };
-        }
-    }
-    branches::connect_regions(&mut map, &surface_adj);
+    // Each node's surface region, grown from its own vertex over the
+    // surface (connected by construction; a chain node takes the band around it).
+    let map = branches::grow_regions(&g.alive, &final_pos, &surface_adj);
     // Compact node ids.
     let mut id = vec![u32::MAX; nv];
     let mut nodes = Vec::new();
