@@ -36,6 +36,10 @@ pub struct Sample {
 
 /// Receives the segments of a slice as they are walked.
 pub trait SliceSink {
+    /// The sink ignores segments: walks may then take the square roots of
+    /// their segment lengths in batches and test their bounds every few
+    /// steps ([`Walker::run_to`]).
+    const IGNORES_SEGMENTS: bool = false;
     /// A segment `s0 → s1` of length `len`; `sign` is its orientation within
     /// its closed loop (±1), for signed areas.
     fn segment(&mut self, s0: &Sample, s1: &Sample, len: f64, sign: f64);
@@ -46,6 +50,7 @@ pub trait SliceSink {
 /// A sink that ignores everything: perimeter only.
 pub struct NullSink;
 impl SliceSink for NullSink {
+    const IGNORES_SEGMENTS: bool = true;
     #[inline(always)]
     fn segment(&mut self, _: &Sample, _: &Sample, _: f64, _: f64) {}
 }
@@ -353,6 +358,9 @@ impl Walker {
         max_steps: usize,
         sink: &mut S,
     ) -> Option<f64> {
+        if S::IGNORES_SEGMENTS {
+            return self.plain_steps_batched(surf, bound, limit, max_steps);
+        }
         let (p, pp, n) = (self.p, self.pp, self.n);
         let (before, anchor, sign) = (self.before, self.anchor, self.sign);
         let mut next = self.rec.adj[self.s];
@@ -386,6 +394,77 @@ impl Walker {
                 break Some(lb);
             }
         };
+        if let Some(r) = moved {
+            (self.rec, self.s) = (*r, s);
+            (self.u, self.w, self.du, self.dw) = (u, w, du, dw);
+            (self.prev, self.len, self.steps) = (prev, len, steps);
+        }
+        out
+    }
+
+    /// [`Walker::plain_steps`] for a sink that ignores segments: the square
+    /// roots of four segment lengths are taken together, and the lower bound
+    /// is tested after every fourth step. The lower bound never decreases
+    /// along a walk (triangle inequality: a segment is at least as long as
+    /// the change of the straight way back to the anchor), so a bound passed
+    /// between two tests is still passed at the next one, or at the next
+    /// step [`Walker::step`] takes; the walk stops at most three steps later
+    /// and the result is the same. `len` adds the same terms in the same
+    /// order: the same bits.
+    #[inline(always)]
+    fn plain_steps_batched(
+        &mut self,
+        surf: &SliceSurface,
+        bound: f64,
+        limit: f64,
+        max_steps: usize,
+    ) -> Option<f64> {
+        const K: usize = 4;
+        let (p, pp, n) = (self.p, self.pp, self.n);
+        let (before, anchor) = (self.before, self.anchor);
+        let mut next = self.rec.adj[self.s];
+        let mut s = self.s;
+        let (mut u, mut w, mut du, mut dw) = (self.u, self.w, self.du, self.dw);
+        let (mut prev, mut len, mut steps) = (self.prev, self.len, self.steps);
+        let mut moved = None;
+        let mut sq = [0.0f64; K];
+        let mut k = 0;
+        let out = loop {
+            if steps + 1 > max_steps || next == NONE {
+                break None;
+            }
+            let t = (next & 3) as usize;
+            let r = &surf.faces[(next >> 2) as usize];
+            let c = r.v[PREV[t]];
+            if c == p {
+                break None;
+            }
+            let x = crossing(surf, pp, u, du, w, dw);
+            sq[k] = (x.y - prev.y).length_squared();
+            k += 1;
+            steps += 1;
+            let dc = (surf.pos[c as usize] - pp).dot(n);
+            (s, u, du, w, dw) = exit_edge(r, t, c, dc, (u, du, dw));
+            next = r.adj[s];
+            moved = Some(r);
+            prev = x;
+            if k == K {
+                k = 0;
+                for q in sq {
+                    len += q.sqrt();
+                }
+                let lb = before + len + (prev.y - anchor).length();
+                if lb > bound {
+                    break None;
+                }
+                if lb > limit {
+                    break Some(lb);
+                }
+            }
+        };
+        for q in &sq[..k] {
+            len += q.sqrt();
+        }
         if let Some(r) = moved {
             (self.rec, self.s) = (*r, s);
             (self.u, self.w, self.du, self.dw) = (u, w, du, dw);
