@@ -349,6 +349,15 @@ impl Walker {
 
     /// The plain steps of [`Walker::run_to`]: `Some(lb)` after the step whose
     /// lower bound passed `limit`, `None` before a step that is not plain.
+    ///
+    /// The lower bound is tested after every fourth step only. It never
+    /// decreases along a walk (triangle inequality: a segment is at least as
+    /// long as the change of the straight way back to the anchor), so a
+    /// bound passed between two tests is still passed at the next one, or at
+    /// the next step [`Walker::step`] takes: the walk stops at most three
+    /// steps later, with the same result. For a sink that ignores segments
+    /// the square roots of the four segment lengths are taken together.
+    /// `len` adds the same terms in the same order: the same bits.
     #[inline(always)]
     fn plain_steps<S: SliceSink>(
         &mut self,
@@ -358,70 +367,9 @@ impl Walker {
         max_steps: usize,
         sink: &mut S,
     ) -> Option<f64> {
-        if S::IGNORES_SEGMENTS {
-            return self.plain_steps_batched(surf, bound, limit, max_steps);
-        }
-        let (p, pp, n) = (self.p, self.pp, self.n);
-        let (before, anchor, sign) = (self.before, self.anchor, self.sign);
-        let mut next = self.rec.adj[self.s];
-        let mut s = self.s;
-        let (mut u, mut w, mut du, mut dw) = (self.u, self.w, self.du, self.dw);
-        let (mut prev, mut len, mut steps) = (self.prev, self.len, self.steps);
-        let mut moved = None;
-        let out = loop {
-            let x = crossing(surf, pp, u, du, w, dw);
-            let seg = (x.y - prev.y).length();
-            let len1 = len + seg;
-            let lb = before + len1 + (x.y - anchor).length();
-            if lb > bound || steps + 1 > max_steps || next == NONE {
-                break None;
-            }
-            let t = (next & 3) as usize;
-            let r = &surf.faces[(next >> 2) as usize];
-            let c = r.v[PREV[t]];
-            if c == p {
-                break None;
-            }
-            sink.segment(&prev, &x, seg, sign);
-            len = len1;
-            steps += 1;
-            let dc = (surf.pos[c as usize] - pp).dot(n);
-            (s, u, du, w, dw) = exit_edge(r, t, c, dc, (u, du, dw));
-            next = r.adj[s];
-            moved = Some(r);
-            prev = x;
-            if lb > limit {
-                break Some(lb);
-            }
-        };
-        if let Some(r) = moved {
-            (self.rec, self.s) = (*r, s);
-            (self.u, self.w, self.du, self.dw) = (u, w, du, dw);
-            (self.prev, self.len, self.steps) = (prev, len, steps);
-        }
-        out
-    }
-
-    /// [`Walker::plain_steps`] for a sink that ignores segments: the square
-    /// roots of four segment lengths are taken together, and the lower bound
-    /// is tested after every fourth step. The lower bound never decreases
-    /// along a walk (triangle inequality: a segment is at least as long as
-    /// the change of the straight way back to the anchor), so a bound passed
-    /// between two tests is still passed at the next one, or at the next
-    /// step [`Walker::step`] takes; the walk stops at most three steps later
-    /// and the result is the same. `len` adds the same terms in the same
-    /// order: the same bits.
-    #[inline(always)]
-    fn plain_steps_batched(
-        &mut self,
-        surf: &SliceSurface,
-        bound: f64,
-        limit: f64,
-        max_steps: usize,
-    ) -> Option<f64> {
         const K: usize = 4;
         let (p, pp, n) = (self.p, self.pp, self.n);
-        let (before, anchor) = (self.before, self.anchor);
+        let (before, anchor, sign) = (self.before, self.anchor, self.sign);
         let mut next = self.rec.adj[self.s];
         let mut s = self.s;
         let (mut u, mut w, mut du, mut dw) = (self.u, self.w, self.du, self.dw);
@@ -440,7 +388,13 @@ impl Walker {
                 break None;
             }
             let x = crossing(surf, pp, u, du, w, dw);
-            sq[k] = (x.y - prev.y).length_squared();
+            if S::IGNORES_SEGMENTS {
+                sq[k] = (x.y - prev.y).length_squared();
+            } else {
+                let seg = (x.y - prev.y).length();
+                sink.segment(&prev, &x, seg, sign);
+                len += seg;
+            }
             k += 1;
             steps += 1;
             let dc = (surf.pos[c as usize] - pp).dot(n);
@@ -450,8 +404,10 @@ impl Walker {
             prev = x;
             if k == K {
                 k = 0;
-                for q in sq {
-                    len += q.sqrt();
+                if S::IGNORES_SEGMENTS {
+                    for q in sq {
+                        len += q.sqrt();
+                    }
                 }
                 let lb = before + len + (prev.y - anchor).length();
                 if lb > bound {
@@ -462,8 +418,10 @@ impl Walker {
                 }
             }
         };
-        for q in &sq[..k] {
-            len += q.sqrt();
+        if S::IGNORES_SEGMENTS {
+            for q in &sq[..k] {
+                len += q.sqrt();
+            }
         }
         if let Some(r) = moved {
             (self.rec, self.s) = (*r, s);
