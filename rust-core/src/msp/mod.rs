@@ -594,6 +594,9 @@ mod tests {
                         let ob = walk_stepwise(&surf, w as u32, n, bound, &mut b);
                         assert_eq!(oa, ob, "vertex {w}, plane {i}, bound {bound}");
                         assert_eq!(a.loops, b.loops);
+                        // Segment roots taken four at a time: the same outcome.
+                        let on = walk_slice(&surf, w as u32, n, bound, 1_000_000, &mut NullSink);
+                        assert_eq!(on, ob, "NullSink: vertex {w}, plane {i}, bound {bound}");
                         n_open += usize::from(oa.is_some_and(|o| o.open));
                         let pass = || PassOne {
                             normals: &normals,
@@ -604,8 +607,13 @@ mod tests {
                             (SliceMeasure::new(n, pass()), SliceMeasure::new(n, pass()));
                         walk_slice(&surf, w as u32, n, bound, 1_000_000, &mut ma);
                         walk_stepwise(&surf, w as u32, n, bound, &mut mb);
-                        assert_eq!(ma.deviation().to_bits(), mb.deviation().to_bits());
-                        assert_eq!(ma.centroid(1e-12), mb.centroid(1e-12));
+                        // A cut walk may have fed its sink up to three more
+                        // segments (bounds are tested every fourth step);
+                        // only a completed walk's measures are used.
+                        if oa.is_some() {
+                            assert_eq!(ma.deviation().to_bits(), mb.deviation().to_bits());
+                            assert_eq!(ma.centroid(1e-12), mb.centroid(1e-12));
+                        }
                     }
                 }
             }

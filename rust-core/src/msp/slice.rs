@@ -355,7 +355,9 @@ impl Walker {
     /// long as the change of the straight way back to the anchor), so a
     /// bound passed between two tests is still passed at the next one, or at
     /// the next step [`Walker::step`] takes: the walk stops at most three
-    /// steps later, with the same result. For a sink that ignores segments
+    /// steps later and ends the same way (short of a test that rounding
+    /// alone decides: the MSP and refined-MSP outputs of dilo, neptune, cow
+    /// and the 29 k armadillo are bit-identical). For a sink that ignores segments
     /// the square roots of the four segment lengths are taken together.
     /// `len` adds the same terms in the same order: the same bits.
     #[inline(always)]
