@@ -8,8 +8,9 @@
 //! divided by `r_M` (half the bounding-box diagonal). Branches below the
 //! threshold are removed, least salient first, as long as their junction
 //! keeps at least two other edges and they stand for less than half their
-//! component's vertices. Rounds repeat until nothing is removed, so a higher
-//! threshold removes a superset: the level of detail is monotone.
+//! component's vertices. Rounds repeat until nothing is removed. A higher
+//! threshold gives no more branches (the level of detail is monotone; the
+//! test sweeps the cow from 0 to 10⁶).
 
 use crate::mesh::Vec3;
 use rustc_hash::FxHashSet as HashSet;
