@@ -523,6 +523,13 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         soft_max=4.0,
         description="A swap whose new edge is longer than this many times its ends' ball radii waits and a free triangle is collapsed first, so limbs become chains; 0 = the thesis's swap order only",
     )
+    node_fraction: bpy.props.FloatProperty(
+        name="Dense Nodes",
+        default=0.25,
+        min=0.01,
+        max=1.0,
+        description="Fraction of the pruned nodes along each kept edge put back on it (0.25: a skeleton node for about four surface vertices)",
+    )
 
     def plan(self, context):
         _apply_prefs(self, context, ("salience",))
@@ -533,10 +540,10 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         if got is None:
             return None
         m, co, _, _ = got
-        salience, retrace, chord = self.salience, self.retrace, self.chord  # read here: work() runs off the main thread (no bpy there)
+        salience, retrace, chord, dense = self.salience, self.retrace, self.chord, self.node_fraction  # read here: work() runs off the main thread (no bpy there)
 
         def work(tick):
-            return sk.skeleton(m, salience=salience, progress=tick, retrace=retrace, chord=chord)
+            return sk.skeleton(m, salience=salience, progress=tick, retrace=retrace, chord=chord, node_fraction=dense)
 
         def apply(s, context):  # the context of the call that applies
             pos, edges = s["positions"], s["edges"]

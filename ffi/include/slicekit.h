@@ -7,7 +7,7 @@
 #include <stdint.h>
 
 // ABI version: bumped on any incompatible change of this header.
-#define SK_ABI_VERSION 3
+#define SK_ABI_VERSION 4
 
 // Success.
 #define SK_OK 0
@@ -202,6 +202,10 @@ typedef struct {
   // free triangle is collapsed first; 0 = the thesis's order only
   // (default 1).
   double chord;
+  // Dense nodes: the fraction of the pruned nodes along each kept edge
+  // put back on it, in (0, 1] (default 0.25: a node for about four
+  // surface vertices).
+  double node_fraction;
   SkProgressFn progress;
   void *progress_user;
 } SkSkeletonParams;

@@ -26,6 +26,10 @@ pub struct SkSkeletonParams {
     /// free triangle is collapsed first; 0 = the thesis's order only
     /// (default 1).
     pub chord: f64,
+    /// Dense nodes: the fraction of the pruned nodes along each kept edge
+    /// put back on it, in (0, 1] (default 0.25: a node for about four
+    /// surface vertices).
+    pub node_fraction: f64,
     pub progress: SkProgressFn,
     pub progress_user: *mut c_void,
 }
@@ -46,6 +50,7 @@ pub extern "C" fn sk_skeleton_params_default() -> SkSkeletonParams {
         smoothing: d.smoothing as c_int,
         retrace: d.retrace as c_int,
         chord: d.chord,
+        node_fraction: d.node_fraction,
         progress: None,
         progress_user: std::ptr::null_mut(),
     }
@@ -79,6 +84,7 @@ pub unsafe extern "C" fn sk_skeleton(
             smoothing: p.smoothing != 0,
             retrace: p.retrace != 0,
             chord: p.chord,
+            node_fraction: p.node_fraction,
             ..Default::default()
         };
         let sk = with_progress(p.progress, p.progress_user, |prog| {

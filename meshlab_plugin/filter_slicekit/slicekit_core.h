@@ -103,6 +103,7 @@ struct SkeletonOptions {
   double salience = 2000;  // Eq. 5.6 threshold; 0 keeps every node
   bool smoothing = false;  // path smoothing, Eq. 5.4-5.5
   double chord = 1;        // chord deferral (0 = the thesis's swap order only)
+  double node_fraction = 0.25;  // dense nodes: fraction of the candidates put back
   bool retrace = false;    // chains retraced along the surface and smoothed
 };
 /// The curve skeleton of `m`; the input's vertex quality becomes the node id

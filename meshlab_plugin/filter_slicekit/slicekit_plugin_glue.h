@@ -54,6 +54,8 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
       par.addParam(RichBool("Retrace", false, "Retrace chains", "Retrace the skeleton's chains along the surface and smooth them: clean curves instead of zigzagging chords, same branches."));
       par.addParam(RichFloat("ChordRatio", 1, "Chord deferral",
                              "A swap whose new edge is longer than this many times its ends' ball radii waits and a free triangle is collapsed first (limbs become chains); 0 = the thesis's swap order only."));
+      par.addParam(RichFloat("NodeFraction", 0.25, "Dense nodes",
+                             "Fraction of the pruned nodes along each kept edge put back on it, in (0, 1]: 0.25 gives a skeleton node for about four surface vertices."));
       break;
     case SIMPLIFY: {
       par.addParam(RichInt("TargetFaceNum", std::max(1, m.fn / 2), "Target number of faces", "The face count of the result."));
@@ -152,6 +154,7 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
       o.smoothing = par.getBool("Smoothing");
       o.retrace = par.getBool("Retrace");
       o.chord = par.getFloat("ChordRatio");
+      o.node_fraction = par.getFloat("NodeFraction");
       slicekit::SkeletonResult s = compute_skeleton(mm->cm, o, p, r);
       MeshModel* layer = md.addNewMesh("", "Skeleton of " + mm->label(), false);
       fill_edge_mesh(layer->cm, s);

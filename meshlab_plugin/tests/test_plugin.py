@@ -170,6 +170,10 @@ def test_skeleton_layer_equals_the_cli(plugin, mesh, genus, tmp_path):
     ref0 = json.loads((tmp_path / "sk0.json").read_text())
     assert np.array_equal(ms.current_mesh().vertex_scalar_array().astype(int), ref0["vertex_to_node"])
     assert r0["nodes"] == len(ref0["nodes"]) != len(ref["nodes"])
+    # Every candidate back as a dense node: more nodes, the same branches.
+    ms = load(mesh)
+    r1 = ms.apply_filter("msp_curve_skeleton", nodefraction=1.0)
+    assert r1["nodes"] > r["nodes"] and r1["branches"] == r["branches"]
 
 
 def test_simplification_equals_the_cli(plugin, tmp_path):
@@ -322,6 +326,7 @@ MLX = """<!DOCTYPE FilterScript>
   <Param type="RichBool" name="Smoothing" value="false"/>
   <Param type="RichBool" name="Retrace" value="false"/>
   <Param type="RichFloat" name="ChordRatio" value="1"/>
+  <Param type="RichFloat" name="NodeFraction" value="0.25"/>
  </filter>
 </FilterScript>
 """

@@ -380,6 +380,12 @@ static void skeleton_test(const char* mesh_path, const char* cli_json) {
   CHECK(p.chord == 1.0, "chord deferral on by default");
   p.chord = -1;
   CHECK(sk_skeleton(m, &p, &s) == SK_ERR_INVALID_ARGUMENT && s == NULL, "negative chord ratio");
+  p = sk_skeleton_params_default();
+  CHECK(p.node_fraction == 0.25, "a dense node per four candidates by default");
+  p.node_fraction = 0;
+  CHECK(sk_skeleton(m, &p, &s) == SK_ERR_INVALID_ARGUMENT && s == NULL, "zero node fraction");
+  p.node_fraction = NAN;
+  CHECK(sk_skeleton(m, &p, &s) == SK_ERR_INVALID_ARGUMENT && s == NULL, "NaN node fraction");
   int calls = 0;
   p = sk_skeleton_params_default();
   p.progress = cancel_now;

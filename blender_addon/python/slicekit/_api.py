@@ -229,16 +229,20 @@ def segment(mesh, levels=3, progress=None, **options):
     return {"levels": out, "tree": tree}
 
 
-def skeleton(mesh, salience=None, smoothing=False, progress=None, retrace=False, chord=None):
+def skeleton(mesh, salience=None, smoothing=False, progress=None, retrace=False, chord=None, node_fraction=None):
     """Curve skeleton: ``{"positions": (k, 3), "radius": (k,), "msp": (k,), "edges": (e, 2),
     "vertex_to_node": (n,), "branches": [[node ids], …]}``. ``retrace``: chains retraced along
     the surface and smoothed (clean curves, same topology). ``chord``: chord-deferral ratio
-    (default 1; 0 = the thesis's swap order only, the tangled skeleton of earlier versions)."""
+    (default 1; 0 = the thesis's swap order only, the tangled skeleton of earlier versions).
+    ``node_fraction``: dense nodes, the fraction of the pruned nodes along each kept edge put
+    back on it, in (0, 1] (default 0.25: a node for about four surface vertices)."""
     p = f.sk_skeleton_params_default()
     if salience is not None:
         p.salience = float(salience)
     if chord is not None:
         p.chord = float(chord)
+    if node_fraction is not None:
+        p.node_fraction = float(node_fraction)
     p.smoothing = _flag(smoothing)
     p.retrace = _flag(retrace)
     cb = _progress(progress)

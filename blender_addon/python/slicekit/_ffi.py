@@ -5,7 +5,7 @@ import os
 import sys
 from pathlib import Path
 
-ABI_VERSION = 3
+ABI_VERSION = 4
 
 SK_OK = 0
 SK_ERR_NULL_POINTER = 1
@@ -85,6 +85,7 @@ class SkeletonParams(ctypes.Structure):
         ("smoothing", ctypes.c_int),
         ("retrace", ctypes.c_int),
         ("chord", ctypes.c_double),
+        ("node_fraction", ctypes.c_double),
         ("progress", PROGRESS),
         ("progress_user", ctypes.c_void_p),
     ]

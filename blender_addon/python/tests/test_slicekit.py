@@ -28,7 +28,7 @@ def torus(nu=60, nv=30, big=3.0, small=1.0):
 
 
 def test_version_and_library():
-    assert slicekit.abi_version() == 3
+    assert slicekit.abi_version() == 4
     assert slicekit.version()
     assert Path(slicekit.library_path()).is_file()
     if os.environ.get("SLICEKIT_EXPECT_WHEEL"):  # run against the installed wheel
@@ -170,6 +170,11 @@ def test_skeleton_of_a_torus_has_one_cycle_and_maps_every_vertex():
     assert longest(c) > longest(d)
     with pytest.raises(slicekit.SliceKitError, match="chord"):
         slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS), chord=-1)
+    # Dense nodes: more of the candidates back, more nodes, the same branches.
+    n = slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS), node_fraction=1.0)
+    assert len(n["radius"]) > len(d["radius"]) and len(n["branches"]) == len(d["branches"])
+    with pytest.raises(slicekit.SliceKitError, match="node fraction"):
+        slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS), node_fraction=0)
 
 
 def test_progressive_mesh_extract_weight_refine_and_cache(tmp_path):
