@@ -159,7 +159,6 @@ impl Salience<'_> {
 /// Weights only grow, so a chain once protected stays protected.
 fn remove_tips(
     g: &mut Graph,
-    map: &mut [u32],
     weight: &mut [u64],
     half: &[u64],
     limit: f64,
@@ -196,7 +195,6 @@ fn remove_tips(
         }
         for &x in &chain {
             g.remove_node(x);
-            map[x as usize] = j;
         }
         weight[j as usize] += w;
     }
@@ -205,12 +203,12 @@ fn remove_tips(
 /// Removes, first, hairs and redundant strands (a tip chain that stays
 /// within 1.5 ball radii of its junction, or whose tip lies inside the ball
 /// of a node beside or beyond it), then branches with salience below
-/// `threshold`; returns, for every node, the node its surface vertex maps to.
-pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
+/// `threshold`. The surface-vertex → node map is made afterwards, by
+/// [`grow_regions`].
+pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) {
     let n = g.adj.len();
-    let mut map: Vec<u32> = (0..n as u32).collect();
     if threshold <= 0.0 {
-        return map;
+        return;
     }
     let radius = sal.radius;
     let grid = Grid::new(sal.pos, radius);
@@ -240,7 +238,7 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
     }
     // The nodes of the chain being valued: `mark[x] == stamp`.
     let (mut mark, mut stamp) = (vec![0u32; n], 0u32);
-    remove_tips(g, &mut map, &mut weight, &half, 1.5, |g, chain, j| {
+    remove_tips(g, &mut weight, &half, 1.5, |g, chain, j| {
         let pj = sal.pos[j as usize];
         let tip = sal.pos[chain[0] as usize];
         let dir = (tip - pj).normalize_or_zero();
@@ -270,18 +268,9 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) -> Vec<u32> {
             .fold(0.0, f64::max);
         extent / radius[j as usize].max(1e-12)
     });
-    remove_tips(g, &mut map, &mut weight, &half, threshold, |_, chain, j| {
+    remove_tips(g, &mut weight, &half, threshold, |_, chain, j| {
         sal.of_chain(chain, j)
     });
-    // Resolve chains of maps to live nodes.
-    for v in 0..n {
-        let mut x = map[v];
-        while !g.alive[x as usize] {
-            x = map[x as usize];
-        }
-        map[v] = x;
-    }
-    map
 }
 
 /// Dense nodes (thesis §5.2.5): pruned nodes that lie along a kept edge —
@@ -1183,9 +1172,8 @@ mod tests {
         let (st, sb) = (sal.of_chain(&trunk, 60), sal.of_chain(&branch, 60));
         assert!(st < 50.0 && sb > 50.0, "salience trunk {st}, branch {sb}");
         let mut g = Graph::new(pos.len(), &edges);
-        let map = prune(&mut g, &sal, 50.0);
+        prune(&mut g, &sal, 50.0);
         assert!(g.alive.iter().all(|&a| a), "every node kept");
-        assert!(map.iter().enumerate().all(|(v, &m)| m == v as u32));
         // Above the branches' salience too: one branch goes (the rest is a
         // path, nothing more to prune), the trunk stays.
         let mut g = Graph::new(pos.len(), &edges);
