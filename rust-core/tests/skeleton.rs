@@ -442,8 +442,8 @@ fn consistency_across_resolutions_and_poses_is_reported() {
         .collect();
     let mut cats: Vec<&str> = cats.iter().map(|s| s.as_str()).collect();
     cats.sort();
-    // The crouching cats lose their limbs at the default threshold (cat-07:
-    // 3 tips, 3 % of the vertices kept; README), so only reported.
+    // The crouching cats lose their limbs at the default threshold (cat-09:
+    // 2 tips, 8.3 % of the vertices kept; README), so only reported.
     report("poses", &cats, false);
     let horses: Vec<String> = std::fs::read_dir(dir.join("poses/tosca_horse"))
         .unwrap()
