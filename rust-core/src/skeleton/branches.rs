@@ -1003,13 +1003,22 @@ pub fn grow_regions(alive: &[bool], pos: &[Vec3], surface_adj: &[Vec<u32>]) -> V
     map
 }
 
-/// A uniform grid over node positions for "is p inside some node's ball" queries.
+/// A uniform grid of node centres for "is p inside some node's ball"
+/// queries, searched shell by shell outwards from `p`: nearly every query
+/// is answered by a node a few cells away. Cells of a quarter of the median
+/// radius (at most 32 per node), in a compressed (CSR) list. The shells
+/// reach the 95th-percentile radius; the larger balls are then checked one
+/// by one.
 struct Grid {
     lo: Vec3,
     cell: f64,
     dims: [usize; 3],
-    cells: rustc_hash::FxHashMap<[usize; 3], Vec<u32>>,
+    /// Nodes by cell: `ids[start[c]..start[c + 1]]`.
+    start: Vec<u32>,
+    ids: Vec<u32>,
+    /// Radius reached by the shell search (95th percentile).
     r_max: f64,
+    /// Nodes with a larger radius.
     big: Vec<u32>,
 }
 
@@ -1019,16 +1028,34 @@ impl Grid {
         let mut rs: Vec<f64> = radius.iter().copied().filter(|r| r.is_finite()).collect();
         rs.sort_by(f64::total_cmp);
         let median = rs.get(rs.len() / 2).copied().unwrap_or(1.0).max(1e-9);
-        let cell = median.max((hi - lo).max_element() / 128.0).max(1e-9);
-        let dims = [0, 1, 2].map(|i| (((hi - lo)[i] / cell) as usize + 1).min(4096));
-        let mut cells: rustc_hash::FxHashMap<[usize; 3], Vec<u32>> = Default::default();
-        let idx =
-            |p: Vec3| [0, 1, 2].map(|i| (((p - lo)[i] / cell).max(0.0) as usize).min(dims[i] - 1));
-        for (v, &p) in pos.iter().enumerate() {
-            cells.entry(idx(p)).or_default().push(v as u32);
+        let ext = hi - lo;
+        let mut cell = (0.25 * median).max(ext.max_element() / 1024.0).max(1e-9);
+        let count = |cell: f64| [0, 1, 2].map(|i| (ext[i] / cell) as usize + 1);
+        let n_of = |d: [usize; 3]| d[0] * d[1] * d[2];
+        while n_of(count(cell)) > 32 * pos.len().max(1) {
+            cell *= 1.25;
         }
-        // Searches reach the 95th-percentile radius; the few larger balls
-        // (poor slices) are checked one by one.
+        let dims = count(cell);
+        let n_cells = n_of(dims);
+        let at = |p: Vec3| {
+            let c = [0, 1, 2]
+                .map(|i| ((p[i] - lo[i]) / cell).max(0.0).min((dims[i] - 1) as f64) as usize);
+            (c[2] * dims[1] + c[1]) * dims[0] + c[0]
+        };
+        let mut start = vec![0u32; n_cells + 1];
+        for &p in pos {
+            start[at(p) + 1] += 1;
+        }
+        for c in 0..n_cells {
+            start[c + 1] += start[c];
+        }
+        let mut next = start.clone();
+        let mut ids = vec![0u32; pos.len()];
+        for (v, &p) in pos.iter().enumerate() {
+            let c = at(p);
+            ids[next[c] as usize] = v as u32;
+            next[c] += 1;
+        }
         let r_max = rs.get(rs.len() * 95 / 100).copied().unwrap_or(0.0);
         let big = (0..pos.len() as u32)
             .filter(|&v| radius[v as usize] > r_max)
@@ -1037,7 +1064,8 @@ impl Grid {
             lo,
             cell,
             dims,
-            cells,
+            start,
+            ids,
             r_max,
             big,
         }
@@ -1052,44 +1080,48 @@ impl Grid {
         pos: &[Vec3],
         radius: &[f64],
     ) -> bool {
-        if self
-            .big
-            .iter()
-            .any(|&m| pos[m as usize].distance(p) <= radius[m as usize].max(floor) && ok(m))
-        {
-            return true;
-        }
-        let reach = (self.r_max.max(floor) / self.cell).ceil().min(64.0) as i64;
-        let c = [0, 1, 2]
-            .map(|i| (((p - self.lo)[i] / self.cell).max(0.0) as i64).min(self.dims[i] as i64 - 1));
-        // Search outwards shell by shell; stop when no node can reach p.
-        for dx in -reach..=reach {
-            for dy in -reach..=reach {
-                for dz in -reach..=reach {
-                    let q = [c[0] + dx, c[1] + dy, c[2] + dz];
-                    if q.iter()
-                        .zip(self.dims)
-                        .any(|(&x, d)| x < 0 || x >= d as i64)
-                    {
-                        continue;
-                    }
-                    if let Some(list) =
-                        self.cells
-                            .get(&[q[0] as usize, q[1] as usize, q[2] as usize])
-                    {
-                        for &m in list {
-                            if radius[m as usize] <= self.r_max
-                                && pos[m as usize].distance(p) <= radius[m as usize].max(floor)
-                                && ok(m)
-                            {
-                                return true;
-                            }
+        let hit = |m: u32| pos[m as usize].distance(p) <= radius[m as usize].max(floor) && ok(m);
+        let dims = self.dims.map(|d| d as i64);
+        let c =
+            [0, 1, 2].map(|i| (((p[i] - self.lo[i]) / self.cell).max(0.0) as i64).min(dims[i] - 1));
+        // Every node within `reach` of p lies in the shells up to `last`.
+        let reach = self.r_max.max(floor);
+        let last = (reach / self.cell).ceil() as i64 + 1;
+        let cells_row = |y: i64, z: i64, x0: i64, x1: i64| {
+            let (x0, x1) = (x0.max(0), x1.min(dims[0] - 1));
+            if y < 0 || y >= dims[1] || z < 0 || z >= dims[2] || x0 > x1 {
+                return 0..0;
+            }
+            let row = ((z * dims[1] + y) * dims[0]) as usize;
+            self.start[row + x0 as usize] as usize..self.start[row + x1 as usize + 1] as usize
+        };
+        for s in 0..=last {
+            // The shell at Chebyshev distance s: whole rows on its two
+            // z faces and two y faces, the two x ends elsewhere.
+            for dz in -s..=s {
+                for dy in -s..=s {
+                    let (y, z) = (c[1] + dy, c[2] + dz);
+                    let ranges = if dz.abs() == s || dy.abs() == s {
+                        [cells_row(y, z, c[0] - s, c[0] + s), 0..0]
+                    } else {
+                        [
+                            cells_row(y, z, c[0] - s, c[0] - s),
+                            cells_row(y, z, c[0] + s, c[0] + s),
+                        ]
+                    };
+                    for r in ranges {
+                        if self.ids[r].iter().any(|&m| hit(m)) {
+                            return true;
                         }
                     }
                 }
             }
+            if s > 0 && ((s - 1) as f64) * self.cell > reach {
+                break;
+            }
         }
-        false
+        // Larger balls may reach p from farther away.
+        self.big.iter().any(|&m| hit(m))
     }
 }
 

@@ -34,8 +34,8 @@ struct Edge {
     key: u64,
     word: u64,
     present: bool,
-    /// Alive triangles on the edge.
-    tris: Vec<u32>,
+    /// Alive triangles on the edge (two but for pillows and fins: inline).
+    tris: smallvec::SmallVec<[u32; 2]>,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -95,6 +95,12 @@ impl Complex {
             });
         }
         s
+    }
+
+    /// Number of slots (edges that ever existed).
+    #[inline]
+    pub fn n_slots(&self) -> usize {
+        self.edges.len()
     }
 
     /// The vertex pair key of a slot.
@@ -187,7 +193,7 @@ impl Complex {
         let t = self.tris[id as usize];
         for i in 0..3 {
             if let Some(s) = self.slot(t[i], t[(i + 1) % 3]) {
-                self.edges[s as usize].tris.retain(|&x| x != id);
+                self.edges[s as usize].tris.retain(|x| *x != id);
             }
             self.vtri[t[i] as usize].retain(|&x| x != id);
         }

@@ -88,19 +88,34 @@ pub struct Stats {
     pub chord_flips: usize,
 }
 
-#[derive(Clone, Copy, Debug)]
-struct Entry {
-    tier: u8,
-    cost: f64,
-    edge: u64,
-}
-crate::order_from_cmp!(Entry);
-impl Ord for Entry {
-    fn cmp(&self, o: &Self) -> Ordering {
-        self.tier
-            .cmp(&o.tier)
-            .then(self.cost.total_cmp(&o.cost))
-            .then(o.edge.cmp(&self.edge))
+/// A candidate's priority, packed so that one integer compare orders it:
+/// tier (2 bits), then the cost C(e) (63 bits: a non-negative float's bits
+/// order as the float does), then the lower edge key first (63 bits: vertex
+/// ids below 2³¹). The same order as comparing (tier, cost, reversed key).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct Entry(u128);
+
+const KEY_BITS: u32 = 63;
+const KEY_MASK: u64 = (1 << KEY_BITS) - 1;
+
+impl Entry {
+    fn new(tier: u8, cost: f64, edge: u64) -> Entry {
+        debug_assert!(tier < 4 && edge <= KEY_MASK);
+        // C(e) ≥ 0 (a −0.0 or a NaN would not come out of Eq. 5.3).
+        let cost = if cost > 0.0 { cost.to_bits() } else { 0 };
+        Entry(
+            (tier as u128) << 126
+                | ((cost & KEY_MASK) as u128) << KEY_BITS
+                | (KEY_MASK - (edge & KEY_MASK)) as u128,
+        )
+    }
+
+    fn tier(self) -> u8 {
+        (self.0 >> 126) as u8
+    }
+
+    fn edge(self) -> u64 {
+        KEY_MASK - (self.0 as u64 & KEY_MASK)
     }
 }
 
@@ -148,6 +163,10 @@ pub struct Degenerator<'a> {
     /// Reused buffers: neighbours in `protrusion`, edge slots in `dirty`.
     scratch: Vec<u32>,
     scratch_slots: Vec<u32>,
+    /// `seen[v] == stamp`: vertex `v` (or, in `dirty`, slot `v`) is already
+    /// collected — deduplication without sorting.
+    seen: Vec<u32>,
+    stamp: u32,
     /// c_s and c_p per vertex (Eq. 5.1–5.2), refreshed for the vertices a move touches.
     shape: Vec<(f64, f64)>,
     pub stats: Stats,
@@ -220,6 +239,8 @@ impl<'a> Degenerator<'a> {
             free: Default::default(),
             scratch: Vec::new(),
             scratch_slots: Vec::new(),
+            seen: Vec::new(),
+            stamp: 0,
             stats: Stats::default(),
             cut_masks: Vec::new(),
         };
@@ -231,8 +252,38 @@ impl<'a> Degenerator<'a> {
 
     fn refresh(&mut self, v: u32) {
         let mut nb = std::mem::take(&mut self.scratch);
-        self.shape[v as usize] = (self.sparseness(v), self.protrusion(v, &mut nb));
+        self.neighbours(v, &mut nb);
+        self.shape[v as usize] = (self.sparseness(v), self.protrusion(v, &nb));
         self.scratch = nb;
+    }
+
+    /// A new stamp for [`Degenerator::seen`], which grows to hold index `n - 1`.
+    fn next_stamp(&mut self, n: usize) -> u32 {
+        if self.seen.len() < n {
+            self.seen.resize(n, 0);
+        }
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.seen.fill(0);
+            self.stamp = 1;
+        }
+        self.stamp
+    }
+
+    /// The corners of the triangles at `v` other than `v`, each once, in
+    /// increasing order (so that the sum in `protrusion` has a fixed order).
+    fn neighbours(&mut self, v: u32, nb: &mut Vec<u32>) {
+        let stamp = self.next_stamp(self.c.n_vertices());
+        nb.clear();
+        for &t in self.c.vertex_tris(v) {
+            for w in self.c.tri(t) {
+                if w != v && self.seen[w as usize] != stamp {
+                    self.seen[w as usize] = stamp;
+                    nb.push(w);
+                }
+            }
+        }
+        nb.sort_unstable();
     }
 
     /// The swap's apexes c, d (and ab's two triangles), if ab has exactly
@@ -308,13 +359,8 @@ impl<'a> Degenerator<'a> {
         s / ts.len() as f64
     }
 
-    /// `nb`: a reusable buffer.
-    fn protrusion(&self, v: u32, nb: &mut Vec<u32>) -> f64 {
-        let ts = self.c.vertex_tris(v);
-        nb.clear();
-        nb.extend(ts.iter().flat_map(|&t| self.c.tri(t)).filter(|&w| w != v));
-        nb.sort_unstable();
-        nb.dedup();
+    /// Distance from `v` to the mean of its neighbours `nb` ([`Degenerator::neighbours`]).
+    fn protrusion(&self, v: u32, nb: &[u32]) -> f64 {
         if nb.is_empty() {
             return 0.0;
         }
@@ -385,14 +431,8 @@ impl<'a> Degenerator<'a> {
         };
         let tier = self.tier(m, c, d);
         let cost = self.cost(a, b, c, d);
-        self.heap.set(
-            slot,
-            Entry {
-                tier,
-                cost,
-                edge: self.c.slot_key(slot),
-            },
-        );
+        self.heap
+            .set(slot, Entry::new(tier, cost, self.c.slot_key(slot)));
     }
 
     /// Re-examines every edge at the given vertices.
@@ -409,11 +449,15 @@ impl<'a> Degenerator<'a> {
         // (its keys are distinct per edge).
         let mut slots = std::mem::take(&mut self.scratch_slots);
         slots.clear();
+        let stamp = self.next_stamp(self.c.n_slots());
         for &v in vs {
-            slots.extend_from_slice(self.c.vertex_edges(v));
+            for &s in self.c.vertex_edges(v) {
+                if self.seen[s as usize] != stamp {
+                    self.seen[s as usize] = stamp;
+                    slots.push(s);
+                }
+            }
         }
-        slots.sort_unstable();
-        slots.dedup();
         for &s in &slots {
             self.push_slot(s);
         }
@@ -424,8 +468,10 @@ impl<'a> Degenerator<'a> {
         self.stats.rescans += 1;
         // Every legal candidate is pushed again: the old entries are redundant.
         self.heap.clear();
-        for (a, b) in self.c.edges() {
-            self.push(a, b);
+        for slot in 0..self.c.n_slots() as u32 {
+            if self.c.slot_present(slot) {
+                self.push_slot(slot);
+            }
         }
     }
 
@@ -599,14 +645,14 @@ impl<'a> Degenerator<'a> {
             }
             let mut moved = false;
             while let Some((e, slot)) = self.heap.pop() {
-                let (a, b) = unkey(e.edge);
+                let (a, b) = unkey(e.edge());
                 let Some((m, tier)) = self.apexes_at(a, b, slot).and_then(|(c, d, _, _)| {
                     self.classify_at(a, b, c, d)
                         .map(|m| (m, self.tier(m, c, d)))
                 }) else {
                     continue;
                 };
-                if tier != e.tier {
+                if tier != e.tier() {
                     self.push(a, b);
                     continue;
                 }
@@ -729,6 +775,52 @@ pub fn bridges(n: usize, edges: &[(u32, u32)]) -> Vec<bool> {
 
 #[cfg(test)]
 mod tests {
+    use super::Entry;
+    use std::cmp::Ordering;
+
+    /// The packed key orders as (tier, cost by `total_cmp`, lower edge
+    /// first) does, ties of cost included.
+    #[test]
+    fn packed_entries_order_as_tier_cost_edge() {
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let costs = [
+            0.0,
+            1e-300,
+            0.1,
+            0.1 + 1e-17,
+            0.5,
+            1.0,
+            2.5,
+            1e6,
+            f64::INFINITY,
+        ];
+        let mut all = Vec::new();
+        for _ in 0..400 {
+            let tier = (rnd() % 3) as u8;
+            let cost = costs[(rnd() % costs.len() as u64) as usize] * (1.0 + (rnd() % 3) as f64);
+            let (a, b) = ((rnd() % 50) as u32, (rnd() as u32) >> 1);
+            all.push((tier, cost, super::key(a, b)));
+        }
+        for p in &all {
+            for q in &all {
+                let want = p.0.cmp(&q.0).then(p.1.total_cmp(&q.1)).then(q.2.cmp(&p.2));
+                let (ep, eq) = (Entry::new(p.0, p.1, p.2), Entry::new(q.0, q.1, q.2));
+                assert_eq!(ep.cmp(&eq), want, "{p:?} vs {q:?}");
+                assert_eq!((ep.tier(), ep.edge()), (p.0, p.2));
+            }
+        }
+        assert_eq!(
+            Entry::new(1, 0.5, 7).cmp(&Entry::new(1, 0.5, 7)),
+            Ordering::Equal
+        );
+    }
+
     #[test]
     fn bridges_of_a_cycle_with_a_tail() {
         // 0-1-2-0 cycle, 2-3 tail.

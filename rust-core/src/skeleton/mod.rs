@@ -227,6 +227,12 @@ pub fn skeletonize(
             topo.inconsistent_edges.len()
         )));
     }
+    if mesh.n_vertices() >= 1 << 31 {
+        return Err(SkeletonError::Input(format!(
+            "{} vertices: the skeleton takes at most 2³¹ − 1",
+            mesh.n_vertices()
+        )));
+    }
     if !(params.chord.is_finite() && params.chord >= 0.0) {
         return Err(SkeletonError::Input(format!(
             "chord ratio {} must be finite and ≥ 0",
