@@ -97,6 +97,12 @@ impl Complex {
         s
     }
 
+    /// Number of triangle ids handed out (alive or not).
+    #[inline]
+    pub fn n_tri_ids(&self) -> usize {
+        self.tris.len()
+    }
+
     /// Number of slots (edges that ever existed).
     #[inline]
     pub fn n_slots(&self) -> usize {

@@ -167,6 +167,8 @@ pub struct Degenerator<'a> {
     /// collected — deduplication without sorting.
     seen: Vec<u32>,
     stamp: u32,
+    /// [`corner_dists`] per triangle id (NaN until first needed).
+    tri_dists: Vec<[f64; 3]>,
     /// c_s and c_p per vertex (Eq. 5.1–5.2), refreshed for the vertices a move touches.
     shape: Vec<(f64, f64)>,
     pub stats: Stats,
@@ -191,10 +193,11 @@ pub fn apply_cuts(w: u64, cuts: &[u64]) -> u64 {
     cuts.iter().fold(w, |w, &s| after_cut(w, s))
 }
 
+/// The corner of triangle `t` other than `a` and `b` (both corners of it).
+#[inline]
 fn third(t: [u32; 3], a: u32, b: u32) -> u32 {
-    t.into_iter()
-        .find(|&v| v != a && v != b)
-        .unwrap_or(u32::MAX)
+    debug_assert!(t.contains(&a) && t.contains(&b) && a != b);
+    t[0] ^ t[1] ^ t[2] ^ a ^ b
 }
 
 fn seg_dist(p: Vec3, a: Vec3, b: Vec3) -> f64 {
@@ -206,6 +209,13 @@ fn seg_dist(p: Vec3, a: Vec3, b: Vec3) -> f64 {
         0.0
     };
     p.distance(a + ab * t)
+}
+
+/// The distance from each corner of a triangle to its opposite edge (corner
+/// `i` to the edge from corner `i + 1` to `i + 2`).
+fn corner_dists(c: &Complex, tr: [u32; 3]) -> [f64; 3] {
+    let p = |i: usize| c.pos[tr[i % 3] as usize];
+    [0, 1, 2].map(|i| seg_dist(p(i), p(i + 1), p(i + 2)))
 }
 
 fn area(a: Vec3, b: Vec3, c: Vec3) -> f64 {
@@ -241,6 +251,7 @@ impl<'a> Degenerator<'a> {
             scratch_slots: Vec::new(),
             seen: Vec::new(),
             stamp: 0,
+            tri_dists: Vec::new(),
             stats: Stats::default(),
             cut_masks: Vec::new(),
         };
@@ -253,7 +264,9 @@ impl<'a> Degenerator<'a> {
     fn refresh(&mut self, v: u32) {
         let mut nb = std::mem::take(&mut self.scratch);
         self.neighbours(v, &mut nb);
-        self.shape[v as usize] = (self.sparseness(v), self.protrusion(v, &nb));
+        let cs = self.sparseness(v);
+        let cp = self.protrusion(v, &nb);
+        self.shape[v as usize] = (cs, cp);
         self.scratch = nb;
     }
 
@@ -341,21 +354,37 @@ impl<'a> Degenerator<'a> {
         }
     }
 
-    fn sparseness(&self, v: u32) -> f64 {
+    /// Eq. 5.1's c_s: the mean distance from `v` to the opposite edges of
+    /// its triangles. Without smoothing positions never move, so each
+    /// triangle's three corner distances are computed once ([`corner_dists`]).
+    fn sparseness(&mut self, v: u32) -> f64 {
         let ts = self.c.vertex_tris(v);
         if ts.is_empty() {
             return 0.0;
         }
-        let p = self.c.pos[v as usize];
-        let s: f64 = ts
-            .iter()
-            .map(|&t| {
-                let tr = self.c.tri(t);
-                let i = tr.iter().position(|&w| w == v).unwrap_or(0);
-                let (x, y) = (tr[(i + 1) % 3], tr[(i + 2) % 3]);
-                seg_dist(p, self.c.pos[x as usize], self.c.pos[y as usize])
-            })
-            .sum();
+        let corner = |tr: [u32; 3]| tr.iter().position(|&w| w == v).unwrap_or(0);
+        let s: f64 = if self.inputs.smoothing {
+            ts.iter()
+                .map(|&t| {
+                    let tr = self.c.tri(t);
+                    corner_dists(&self.c, tr)[corner(tr)]
+                })
+                .sum()
+        } else {
+            if self.tri_dists.len() < self.c.n_tri_ids() {
+                self.tri_dists.resize(self.c.n_tri_ids(), [f64::NAN; 3]);
+            }
+            ts.iter()
+                .map(|&t| {
+                    let tr = self.c.tri(t);
+                    let d = &mut self.tri_dists[t as usize];
+                    if d[0].is_nan() {
+                        *d = corner_dists(&self.c, tr);
+                    }
+                    d[corner(tr)]
+                })
+                .sum()
+        };
         s / ts.len() as f64
     }
 
