@@ -299,7 +299,10 @@ pub fn densify(
     let n = g.adj.len();
     // Sorted, so that exact ties go to the same edge whatever the set order.
     let kept_edges = g.edges();
-    // The nearest kept edge along which each pruned node lies: (t from a, edge).
+    // The nearest kept edge along which each pruned node lies: (t from a,
+    // edge); equal distances go to the first edge in sorted order. Only the
+    // edges whose inflated boxes meet the node's cell can hold it.
+    let grid = EdgeGrid::new(&kept_edges, pos, radius);
     let along: Vec<Option<(f64, (u32, u32))>> = (0..n)
         .into_par_iter()
         .map(|v| {
@@ -307,8 +310,9 @@ pub fn densify(
                 return None;
             }
             let pv = pos[v];
-            let mut best: Option<(f64, f64, (u32, u32))> = None;
-            for &(a, b) in &kept_edges {
+            let mut best: Option<(f64, u32, f64)> = None;
+            for i in grid.candidates(pv) {
+                let (a, b) = kept_edges[i as usize];
                 let (pa, pb) = (pos[a as usize], pos[b as usize]);
                 let d = pb - pa;
                 let l2 = d.length_squared();
@@ -321,11 +325,11 @@ pub fn densify(
                 }
                 let dist = pv.distance(pa + d * t);
                 let r = (1.0 - t) * radius[a as usize] + t * radius[b as usize];
-                if dist <= r && best.is_none_or(|x| dist < x.0) {
-                    best = Some((dist, t, (a, b)));
+                if dist <= r && best.is_none_or(|x| (dist, i) < (x.0, x.1)) {
+                    best = Some((dist, i, t));
                 }
             }
-            best.map(|(_, t, ab)| (t, ab))
+            best.map(|(_, i, t)| (t, kept_edges[i as usize]))
         })
         .collect();
     // Candidates per undirected kept edge (a < b): (t from a, node).
@@ -1001,6 +1005,115 @@ pub fn grow_regions(alive: &[bool], pos: &[Vec3], surface_adj: &[Vec<u32>]) -> V
         offer(&mut heap, &map, v, node);
     }
     map
+}
+
+/// Graph edges by the grid cells met by their boxes inflated by the larger
+/// ball radius of their ends: every point within that radius of an edge lies
+/// in a cell that lists it. Cells of the median inflation (at most eight per
+/// edge overall); an edge that would meet over 512 cells is listed apart.
+struct EdgeGrid {
+    lo: Vec3,
+    cell: f64,
+    dims: [usize; 3],
+    start: Vec<u32>,
+    ids: Vec<u32>,
+    big: Vec<u32>,
+}
+
+impl EdgeGrid {
+    fn new(edges: &[(u32, u32)], pos: &[Vec3], radius: &[f64]) -> EdgeGrid {
+        // A radius that is not finite lists its edge apart.
+        let inflation = |&(a, b): &(u32, u32)| radius[a as usize].max(radius[b as usize]).max(0.0);
+        let boxes: Vec<(Vec3, Vec3)> = edges
+            .iter()
+            .map(|e| {
+                let (pa, pb) = (pos[e.0 as usize], pos[e.1 as usize]);
+                let r = inflation(e);
+                let r = if r.is_finite() { r } else { 0.0 };
+                (pa.min(pb) - Vec3::splat(r), pa.max(pb) + Vec3::splat(r))
+            })
+            .collect();
+        let apart = |i: usize, n: usize| n > 512 || !inflation(&edges[i]).is_finite();
+        let (mut lo, mut hi) = crate::mesh::geometry::bounds(pos);
+        for &(a, b) in &boxes {
+            lo = lo.min(a);
+            hi = hi.max(b);
+        }
+        let ext = hi - lo;
+        let mut sizes: Vec<f64> = boxes.iter().map(|(a, b)| (*b - *a).max_element()).collect();
+        sizes.sort_by(f64::total_cmp);
+        let median = sizes.get(sizes.len() / 2).copied().unwrap_or(1.0);
+        let mut cell = median.max(ext.max_element() / 256.0).max(1e-9);
+        let count = |cell: f64| [0, 1, 2].map(|i| (ext[i] / cell) as usize + 1);
+        let n_of = |d: [usize; 3]| d[0] * d[1] * d[2];
+        while n_of(count(cell)) > 8 * edges.len().max(1) {
+            cell *= 1.25;
+        }
+        let dims = count(cell);
+        let n_cells = n_of(dims);
+        let coord =
+            |x: f64, i: usize| ((x - lo[i]) / cell).max(0.0).min((dims[i] - 1) as f64) as usize;
+        let range = |(a, b): (Vec3, Vec3)| {
+            let (a, b) = (
+                [0, 1, 2].map(|i| coord(a[i], i)),
+                [0, 1, 2].map(|i| coord(b[i], i)),
+            );
+            let n = (b[0] - a[0] + 1) * (b[1] - a[1] + 1) * (b[2] - a[2] + 1);
+            (a, b, n)
+        };
+        let mut start = vec![0u32; n_cells + 1];
+        let mut big = Vec::new();
+        let each = |f: &mut dyn FnMut(usize, u32)| {
+            for (i, &bx) in boxes.iter().enumerate() {
+                let (a, b, n) = range(bx);
+                if apart(i, n) {
+                    continue;
+                }
+                for z in a[2]..=b[2] {
+                    for y in a[1]..=b[1] {
+                        for x in a[0]..=b[0] {
+                            f((z * dims[1] + y) * dims[0] + x, i as u32);
+                        }
+                    }
+                }
+            }
+        };
+        each(&mut |c, _| start[c + 1] += 1);
+        for c in 0..n_cells {
+            start[c + 1] += start[c];
+        }
+        let mut next = start.clone();
+        let mut ids = vec![0u32; start[n_cells] as usize];
+        each(&mut |c, i| {
+            ids[next[c] as usize] = i;
+            next[c] += 1;
+        });
+        for (i, &bx) in boxes.iter().enumerate() {
+            if apart(i, range(bx).2) {
+                big.push(i as u32);
+            }
+        }
+        EdgeGrid {
+            lo,
+            cell,
+            dims,
+            start,
+            ids,
+            big,
+        }
+    }
+
+    /// The edges that may lie within their radius of `p` (a superset).
+    fn candidates(&self, p: Vec3) -> impl Iterator<Item = u32> + '_ {
+        let c = [0, 1, 2].map(|i| {
+            ((p[i] - self.lo[i]) / self.cell)
+                .max(0.0)
+                .min((self.dims[i] - 1) as f64) as usize
+        });
+        let c = (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0];
+        let (a, b) = (self.start[c] as usize, self.start[c + 1] as usize);
+        self.ids[a..b].iter().chain(&self.big).copied()
+    }
 }
 
 /// A uniform grid of node centres for "is p inside some node's ball"
