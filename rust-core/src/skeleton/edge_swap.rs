@@ -218,6 +218,21 @@ fn corner_dists(c: &Complex, tr: [u32; 3]) -> [f64; 3] {
     [0, 1, 2].map(|i| seg_dist(p(i), p(i + 1), p(i + 2)))
 }
 
+/// The index of corner `v` in triangle `tr`.
+#[inline]
+fn corner_of(tr: [u32; 3], v: u32) -> usize {
+    tr.iter().position(|&w| w == v).unwrap_or(0)
+}
+
+/// Eq. 5.2's c_p: the distance from `v` to the mean of its neighbours `nb`.
+fn protrusion(c: &Complex, v: u32, nb: &[u32]) -> f64 {
+    if nb.is_empty() {
+        return 0.0;
+    }
+    let mean = nb.iter().map(|&w| c.pos[w as usize]).sum::<Vec3>() / nb.len() as f64;
+    c.pos[v as usize].distance(mean)
+}
+
 fn area(a: Vec3, b: Vec3, c: Vec3) -> f64 {
     0.5 * (b - a).cross(c - a).length()
 }
@@ -255,9 +270,35 @@ impl<'a> Degenerator<'a> {
             stats: Stats::default(),
             cut_masks: Vec::new(),
         };
-        for v in 0..d.c.n_vertices() as u32 {
-            d.refresh(v);
-        }
+        // Every vertex's c_s and c_p, in parallel: the values `refresh`
+        // computes, summed in the same order.
+        use rayon::prelude::*;
+        let c = &d.c;
+        d.shape = (0..c.n_vertices() as u32)
+            .into_par_iter()
+            .map_init(Vec::new, |nb, v| {
+                nb.clear();
+                nb.extend(
+                    c.vertex_tris(v)
+                        .iter()
+                        .flat_map(|&t| c.tri(t))
+                        .filter(|&w| w != v),
+                );
+                nb.sort_unstable();
+                nb.dedup();
+                let ts = c.vertex_tris(v);
+                let cs = if ts.is_empty() {
+                    0.0
+                } else {
+                    let s: f64 = ts
+                        .iter()
+                        .map(|&t| corner_dists(c, c.tri(t))[corner_of(c.tri(t), v)])
+                        .sum();
+                    s / ts.len() as f64
+                };
+                (cs, protrusion(c, v, nb))
+            })
+            .collect();
         d
     }
 
@@ -362,7 +403,7 @@ impl<'a> Degenerator<'a> {
         if ts.is_empty() {
             return 0.0;
         }
-        let corner = |tr: [u32; 3]| tr.iter().position(|&w| w == v).unwrap_or(0);
+        let corner = |tr: [u32; 3]| corner_of(tr, v);
         let s: f64 = if self.inputs.smoothing {
             ts.iter()
                 .map(|&t| {
@@ -390,11 +431,7 @@ impl<'a> Degenerator<'a> {
 
     /// Distance from `v` to the mean of its neighbours `nb` ([`Degenerator::neighbours`]).
     fn protrusion(&self, v: u32, nb: &[u32]) -> f64 {
-        if nb.is_empty() {
-            return 0.0;
-        }
-        let mean = nb.iter().map(|&w| self.c.pos[w as usize]).sum::<Vec3>() / nb.len() as f64;
-        self.c.pos[v as usize].distance(mean)
+        protrusion(&self.c, v, nb)
     }
 
     /// The heap tier of a legal move: PEEL and CUT first, then the flips
@@ -451,17 +488,19 @@ impl<'a> Degenerator<'a> {
         // edge whose triangles change is a spoke of a moved vertex, so
         // `dirty` offers each such edge here.
         self.push_free(slot);
+        if let Some(e) = self.entry(slot) {
+            self.heap.set(slot, e);
+        }
+    }
+
+    /// The queue entry of a slot's edge, if its swap is legal.
+    fn entry(&self, slot: u32) -> Option<Entry> {
         let (a, b) = unkey(self.c.slot_key(slot));
-        let Some((c, d, _, _)) = self.apexes_at(a, b, slot) else {
-            return;
-        };
-        let Some(m) = self.classify_at(a, b, c, d) else {
-            return;
-        };
+        let (c, d, _, _) = self.apexes_at(a, b, slot)?;
+        let m = self.classify_at(a, b, c, d)?;
         let tier = self.tier(m, c, d);
         let cost = self.cost(a, b, c, d);
-        self.heap
-            .set(slot, Entry::new(tier, cost, self.c.slot_key(slot)));
+        Some(Entry::new(tier, cost, self.c.slot_key(slot)))
     }
 
     /// Re-examines every edge at the given vertices.
@@ -496,10 +535,20 @@ impl<'a> Degenerator<'a> {
     fn push_all(&mut self) {
         self.stats.rescans += 1;
         // Every legal candidate is pushed again: the old entries are redundant.
+        // The entries are computed in parallel, then queued in slot order
+        // (the heap pops the same sequence whatever the order).
+        use rayon::prelude::*;
         self.heap.clear();
-        for slot in 0..self.c.n_slots() as u32 {
-            if self.c.slot_present(slot) {
-                self.push_slot(slot);
+        let this = &*self;
+        let entries: Vec<(u32, Option<Entry>)> = (0..this.c.n_slots() as u32)
+            .into_par_iter()
+            .filter(|&s| this.c.slot_present(s))
+            .map(|s| (s, this.entry(s)))
+            .collect();
+        for (slot, e) in entries {
+            self.push_free(slot);
+            if let Some(e) = e {
+                self.heap.set(slot, e);
             }
         }
     }

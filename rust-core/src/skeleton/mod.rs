@@ -179,6 +179,9 @@ struct Part {
     /// The component in local numbers.
     sub: Mesh,
     cc: cocycle::Cocycles,
+    /// The component's complex with its cocycle words; positions are set
+    /// once the shrunk positions are known.
+    cx: complex::Complex,
 }
 
 /// The connected components with their cocycle words.
@@ -208,7 +211,14 @@ fn components(mesh: &Mesh, topo: &Topology) -> Vec<Part> {
                 triangles: tris,
             };
             let cc = cocycle::compute(&sub, &Topology::new(&sub));
-            Part { global, sub, cc }
+            let mut cx = complex::Complex::new(vec![Vec3::ZERO; global.len()], &sub.triangles);
+            cx.set_words(&cc.words);
+            Part {
+                global,
+                sub,
+                cc,
+                cx,
+            }
         })
         .collect()
 }
@@ -258,8 +268,8 @@ pub fn skeletonize(
         t
     };
     let mut phases = Phases::default();
-    // The cocycles need only the surface: they are computed while the MSP
-    // runs (on whichever thread is idle between its batches).
+    // The cocycles and the complexes need only the surface: they are built
+    // while the MSP runs (on whichever thread is idle between its batches).
     // Progress: the MSP is about a third of the work, the degeneration the rest.
     const MSP_SHARE: f32 = 0.35;
     let msp_progress = |f: f32| progress.is_none_or(|cb| cb(MSP_SHARE * f));
@@ -294,17 +304,20 @@ pub fn skeletonize(
     let mut surface_word: rustc_hash::FxHashMap<u64, u64> = Default::default();
     let total_v = nv.max(1) as f32;
     let mut done_v = 0usize;
-    for Part { global, sub, cc } in parts {
+    for Part {
+        global,
+        sub,
+        cc,
+        mut cx,
+    } in parts
+    {
         if cc.genus > 32 {
             return Err(SkeletonError::Input(format!(
                 "genus {} is above the supported 32",
                 cc.genus
             )));
         }
-        let mut cx = complex::Complex::new(
-            global.iter().map(|&v| shrunk[v as usize]).collect(),
-            &sub.triangles,
-        );
+        cx.pos = global.iter().map(|&v| shrunk[v as usize]).collect();
         // The surface edges' words, for `branches::reembed_cycles` (which
         // runs only with re-embedding and branch removal on).
         let cycles_too = params.reembed && params.salience > 0.0;
@@ -313,7 +326,6 @@ pub fn skeletonize(
         } else {
             Default::default()
         };
-        cx.set_words(&cc.words);
         if let Some(f) = params.transport {
             let ch = cx
                 .edges()
