@@ -216,6 +216,25 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         .unwrap();
     assert_eq!(o.status.code(), Some(0));
     assert!(dir.join("t.stl").exists());
+    // The skeleton benchmark refuses an absurd repetition count, and runs
+    // (without the peer) with a sensible one.
+    let bench = |reps: &str| {
+        slicekit()
+            .args(["bench", "skeleton", "--no-peer", "--json", "--reps", reps])
+            .arg(&good)
+            .output()
+            .unwrap()
+    };
+    let o = bench("0");
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--reps must be in 1..=100"));
+    let o = bench("2");
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let o = slicekit().arg("demo").output().unwrap();
     assert_eq!(
         o.status.code(),

@@ -78,6 +78,9 @@ pub enum BenchWhat {
         /// Skip CGAL.
         #[arg(long)]
         no_peer: bool,
+        /// Repetitions, ours and CGAL's alternating (the medians are reported).
+        #[arg(long, default_value_t = 1)]
+        reps: usize,
         #[arg(long)]
         json: bool,
     },
@@ -93,7 +96,7 @@ pub enum BenchWhat {
     },
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
+pub fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
 }
@@ -116,8 +119,9 @@ pub fn run(a: BenchArgs) -> CliResult {
         BenchWhat::Skeleton {
             meshes,
             no_peer,
+            reps,
             json,
-        } => crate::bench_skeleton::run(&meshes, no_peer, json),
+        } => crate::bench_skeleton::run(&meshes, no_peer, reps, json),
         BenchWhat::Simplify {
             meshes,
             ratio,

@@ -58,7 +58,10 @@ fn cgal(mesh: &Mesh) -> Result<(f64, Vec<Vec3>, usize), String> {
     Ok((secs, pts, edges))
 }
 
-pub fn run(meshes: &[PathBuf], no_peer: bool, json_out: bool) -> CliResult {
+pub fn run(meshes: &[PathBuf], no_peer: bool, reps: usize, json_out: bool) -> CliResult {
+    if !(1..=100).contains(&reps) {
+        return Err(format!("--reps must be in 1..=100, got {reps}").into());
+    }
     let threads = rayon::current_num_threads();
     let mut rows = Vec::new();
     if !json_out {
@@ -86,19 +89,35 @@ pub fn run(meshes: &[PathBuf], no_peer: bool, json_out: bool) -> CliResult {
         let name = path
             .file_name()
             .map_or("?".into(), |n| n.to_string_lossy().to_string());
-        let t0 = Instant::now();
-        let topo = Topology::new(&mesh);
-        let s = skeleton::skeletonize(&mesh, &topo, &Params::default(), None)
-            .map_err(|e| format!("{name}: {e}"))?;
-        let ours_s = t0.elapsed().as_secs_f64();
+        // Ours and CGAL's alternate, so that both see the machine alike.
+        let (mut ours, mut theirs) = (Vec::new(), Vec::new());
+        let mut last = None;
+        let mut peer = Err("skipped".to_string());
+        for _ in 0..reps {
+            let t0 = Instant::now();
+            let topo = Topology::new(&mesh);
+            let s = skeleton::skeletonize(&mesh, &topo, &Params::default(), None)
+                .map_err(|e| format!("{name}: {e}"))?;
+            ours.push(t0.elapsed().as_secs_f64());
+            last = Some(s);
+            if !no_peer {
+                peer = cgal(&mesh);
+                match &peer {
+                    Ok((secs, _, _)) => theirs.push(*secs),
+                    Err(_) => break,
+                }
+            }
+        }
+        let Some(s) = last else {
+            return Err(format!("{name}: no run").into());
+        };
+        let ours_s = crate::bench::median(ours);
+        if let Ok(p) = &mut peer {
+            p.0 = crate::bench::median(theirs);
+        }
         let pts: Vec<Vec3> = s.nodes.iter().map(|n| Vec3::from_array(n.p)).collect();
         let inside = inside_fraction(&mesh, &pts);
         let nv = mesh.n_vertices().max(1);
-        let peer = if no_peer {
-            Err("skipped".to_string())
-        } else {
-            cgal(&mesh)
-        };
         let (c_s, c_n, c_in) = match &peer {
             Ok((secs, p, _)) => (
                 format!("{secs:.2}"),
