@@ -65,11 +65,12 @@ pub fn run(o: Opts) -> CliResult {
     let mut rows = Vec::new();
     if !o.json {
         println!(
-            "{:<30} {:>8} {:>8} {:>10} {:>10} {:>8} {:>8} {:>9} {:>4}",
+            "{:<30} {:>8} {:>8} {:>10} {:>9} {:>10} {:>8} {:>8} {:>9} {:>4}",
             "mesh",
             "faces",
             "topo s",
             "MSP k=8 s",
+            "perim. s",
             "refined s",
             "SDF s",
             "CGAL s",
@@ -131,6 +132,20 @@ fn bench_one(
         msp::compute(mesh, &topo, &msp::Params::default(), None)
     });
     f.map_err(|e| format!("{label}: {e}"))?;
+    // The perimeters, plane normals and open flags alone (no second walk for
+    // centroids and c_dev): what the segmentation computes.
+    let (t_perim, f) = time(o.reps, || {
+        msp::compute(
+            mesh,
+            &topo,
+            &msp::Params {
+                slice_stats: false,
+                ..Default::default()
+            },
+            None,
+        )
+    });
+    f.map_err(|e| format!("{label}: {e}"))?;
     let t_ref = if o.refine {
         let (t, r) = time(o.reps, || {
             msp::compute(
@@ -166,11 +181,12 @@ fn bench_one(
     if !o.json {
         let opt = |t: Option<f64>| t.map_or("-".to_string(), |t| format!("{t:.3}"));
         println!(
-            "{:<30} {:>8} {:>8.3} {:>10.3} {:>10} {:>8} {:>8} {:>9} {:>4}",
+            "{:<30} {:>8} {:>8.3} {:>10.3} {:>9.3} {:>10} {:>8} {:>8} {:>9} {:>4}",
             label,
             mesh.n_faces(),
             t_topo,
             t_msp,
+            t_perim,
             opt(t_ref),
             opt(t_sdf),
             opt(cgal.as_ref().and_then(|c| c.as_ref().ok().copied())),
@@ -183,7 +199,7 @@ fn bench_one(
     }
     Ok(
         json!({"mesh": label, "faces": mesh.n_faces(), "topology_s": t_topo, "msp_s": t_msp,
-        "refined_msp_s": t_ref, "sdf_s": t_sdf, "cgal_sdf_s": cgal.and_then(|c| c.ok()),
+        "msp_perimeters_only_s": t_perim, "refined_msp_s": t_ref, "sdf_s": t_sdf, "cgal_sdf_s": cgal.and_then(|c| c.ok()),
         "msp_peak_bytes_per_face": bpf, "threads": threads}),
     )
 }
