@@ -1199,7 +1199,8 @@ impl Grid {
             [0, 1, 2].map(|i| (((p[i] - self.lo[i]) / self.cell).max(0.0) as i64).min(dims[i] - 1));
         // Every node within `reach` of p lies in the shells up to `last`.
         let reach = self.r_max.max(floor);
-        let last = (reach / self.cell).ceil() as i64 + 1;
+        // (Beyond the largest dimension every shell lies outside the grid.)
+        let last = ((reach / self.cell).ceil() as i64 + 1).min(*dims.iter().max().unwrap_or(&1));
         let cells_row = |y: i64, z: i64, x0: i64, x1: i64| {
             let (x0, x1) = (x0.max(0), x1.min(dims[0] - 1));
             if y < 0 || y >= dims[1] || z < 0 || z >= dims[2] || x0 > x1 {
@@ -1241,6 +1242,76 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn random_points(n: usize, seed: u64) -> (Vec<Vec3>, Vec<f64>) {
+        let mut x = seed;
+        let mut rnd = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut pos = Vec::new();
+        let mut radius = Vec::new();
+        for i in 0..n {
+            // Clustered along a curve, as shrunk positions are, with a few far out.
+            let t = rnd();
+            let p = Vec3::new(t, (3.0 * t).sin() * 0.3, 0.1 * rnd());
+            pos.push(if i % 50 == 0 { p * 3.0 } else { p });
+            let r = 0.02 + 0.05 * rnd();
+            radius.push(if i % 37 == 0 { r * 20.0 } else { r });
+        }
+        (pos, radius)
+    }
+
+    /// The shell search answers exactly as trying every node does.
+    #[test]
+    fn ball_grid_answers_as_brute_force() {
+        let (pos, radius) = random_points(3000, 7);
+        let grid = Grid::new(&pos, &radius);
+        let (q, _) = random_points(400, 99);
+        let mut hits = 0;
+        for (i, &p) in q.iter().enumerate() {
+            let floor = [0.0, 0.01, 0.08, 0.5][i % 4];
+            let ok = |m: u32| m % 3 != 0 && (pos[m as usize] - p).x >= -0.05;
+            let want = (0..pos.len() as u32)
+                .any(|m| pos[m as usize].distance(p) <= radius[m as usize].max(floor) && ok(m));
+            assert_eq!(
+                grid.any_covering(p, floor, ok, &pos, &radius),
+                want,
+                "query {i}"
+            );
+            hits += want as usize;
+        }
+        assert!(hits > 0 && hits < q.len(), "{hits} of {} covered", q.len());
+    }
+
+    /// Every edge within its ends' larger radius of a point is a candidate.
+    #[test]
+    fn edge_grid_candidates_hold_every_near_edge() {
+        let (pos, radius) = random_points(2000, 3);
+        let edges: Vec<(u32, u32)> = (0..1999u32).step_by(2).map(|i| (i, i + 1)).collect();
+        let grid = EdgeGrid::new(&edges, &pos, &radius);
+        let (q, _) = random_points(300, 11);
+        let mut near = 0;
+        for &p in &q {
+            let cand: HashSet<u32> = grid.candidates(p).collect();
+            for (i, &(a, b)) in edges.iter().enumerate() {
+                let r = radius[a as usize].max(radius[b as usize]);
+                let d = {
+                    let (pa, pb) = (pos[a as usize], pos[b as usize]);
+                    let ab = pb - pa;
+                    let t = ((p - pa).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
+                    p.distance(pa + ab * t)
+                };
+                if d <= r {
+                    near += 1;
+                    assert!(cand.contains(&(i as u32)), "edge {i} at {d} ≤ {r} missed");
+                }
+            }
+        }
+        assert!(near > 100, "only {near} near pairs");
+    }
 
     /// A tube of 13 rings: nodes on every third ring, every shrunk position
     /// on the axis. Each ring goes whole to the node at the nearest level —
