@@ -1007,6 +1007,17 @@ pub fn grow_regions(alive: &[bool], pos: &[Vec3], surface_adj: &[Vec<u32>]) -> V
     map
 }
 
+/// A grid's cell size (at least `cell`, grown by 1.25× steps until the box
+/// of extent `ext` needs at most `budget` cells) and its cells per axis.
+fn grid_dims(ext: Vec3, cell: f64, budget: usize) -> (f64, [usize; 3]) {
+    let mut cell = cell.max(1e-9);
+    let count = |cell: f64| [0, 1, 2].map(|i| (ext[i] / cell) as usize + 1);
+    while count(cell).iter().fold(1usize, |n, &d| n.saturating_mul(d)) > budget.max(1) {
+        cell *= 1.25;
+    }
+    (cell, count(cell))
+}
+
 /// Graph edges by the grid cells met by their boxes inflated by the larger
 /// ball radius of their ends: every point within that radius of an edge lies
 /// in a cell that lists it. Cells of the median inflation (at most eight per
@@ -1043,14 +1054,8 @@ impl EdgeGrid {
         let mut sizes: Vec<f64> = boxes.iter().map(|(a, b)| (*b - *a).max_element()).collect();
         sizes.sort_by(f64::total_cmp);
         let median = sizes.get(sizes.len() / 2).copied().unwrap_or(1.0);
-        let mut cell = median.max(ext.max_element() / 256.0).max(1e-9);
-        let count = |cell: f64| [0, 1, 2].map(|i| (ext[i] / cell) as usize + 1);
-        let n_of = |d: [usize; 3]| d[0] * d[1] * d[2];
-        while n_of(count(cell)) > 8 * edges.len().max(1) {
-            cell *= 1.25;
-        }
-        let dims = count(cell);
-        let n_cells = n_of(dims);
+        let (cell, dims) = grid_dims(ext, median.max(ext.max_element() / 256.0), 8 * edges.len());
+        let n_cells = dims.iter().product();
         let coord =
             |x: f64, i: usize| ((x - lo[i]) / cell).max(0.0).min((dims[i] - 1) as f64) as usize;
         let range = |(a, b): (Vec3, Vec3)| {
@@ -1142,14 +1147,12 @@ impl Grid {
         rs.sort_by(f64::total_cmp);
         let median = rs.get(rs.len() / 2).copied().unwrap_or(1.0).max(1e-9);
         let ext = hi - lo;
-        let mut cell = (0.25 * median).max(ext.max_element() / 1024.0).max(1e-9);
-        let count = |cell: f64| [0, 1, 2].map(|i| (ext[i] / cell) as usize + 1);
-        let n_of = |d: [usize; 3]| d[0] * d[1] * d[2];
-        while n_of(count(cell)) > 32 * pos.len().max(1) {
-            cell *= 1.25;
-        }
-        let dims = count(cell);
-        let n_cells = n_of(dims);
+        let (cell, dims) = grid_dims(
+            ext,
+            (0.25 * median).max(ext.max_element() / 1024.0),
+            32 * pos.len(),
+        );
+        let n_cells: usize = dims.iter().product();
         let at = |p: Vec3| {
             let c = [0, 1, 2]
                 .map(|i| ((p[i] - lo[i]) / cell).max(0.0).min((dims[i] - 1) as f64) as usize);
