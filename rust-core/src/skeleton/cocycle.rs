@@ -52,6 +52,69 @@ pub fn linking_number(p: &[Vec3], q: &[Vec3]) -> i64 {
     (total / (4.0 * std::f64::consts::PI)).round() as i64
 }
 
+/// `lk(p, q) mod 2` by counting crossings in a projection: the linking
+/// number is the signed count of the crossings where `p` passes over `q`,
+/// so its parity is their plain count. No transcendental function, and
+/// segment pairs whose projected boxes are apart cost a compare or two.
+/// `None` when a test comes too close to a tie to trust (a vertex nearly on
+/// a projected segment, or the two curves nearly at one height at a
+/// crossing): the caller then uses [`linking_number`].
+pub fn linking_parity(p: &[Vec3], q: &[Vec3]) -> Option<i64> {
+    // A direction with no special relation to mesh axes.
+    let d = Vec3::new(0.372_119_2, 0.614_389_7, 0.695_672_3).normalize();
+    let u = d.any_orthonormal_vector();
+    let v = d.cross(u);
+    let flat = |c: &[Vec3]| -> Vec<(f64, f64, f64)> {
+        c.iter().map(|x| (x.dot(u), x.dot(v), x.dot(d))).collect()
+    };
+    let (a, b) = (flat(p), flat(q));
+    let (n, m) = (a.len(), b.len());
+    if n < 2 || m < 2 {
+        return Some(0);
+    }
+    let ext = a.iter().chain(&b).fold(0.0f64, |e, x| {
+        e.max(x.0.abs()).max(x.1.abs()).max(x.2.abs())
+    });
+    let tiny = 1e-9 * ext * ext.max(f64::MIN_POSITIVE);
+    let orient = |o: (f64, f64, f64), x: (f64, f64, f64), y: (f64, f64, f64)| {
+        (x.0 - o.0) * (y.1 - o.1) - (x.1 - o.1) * (y.0 - o.0)
+    };
+    let mut count = 0i64;
+    for i in 0..n {
+        let (a1, a2) = (a[i], a[(i + 1) % n]);
+        let (ax0, ax1) = (a1.0.min(a2.0), a1.0.max(a2.0));
+        let (ay0, ay1) = (a1.1.min(a2.1), a1.1.max(a2.1));
+        for j in 0..m {
+            let (b1, b2) = (b[j], b[(j + 1) % m]);
+            if b1.0.max(b2.0) < ax0
+                || b1.0.min(b2.0) > ax1
+                || b1.1.max(b2.1) < ay0
+                || b1.1.min(b2.1) > ay1
+            {
+                continue;
+            }
+            let (o1, o2) = (orient(a1, a2, b1), orient(a1, a2, b2));
+            let (o3, o4) = (orient(b1, b2, a1), orient(b1, b2, a2));
+            if [o1, o2, o3, o4].iter().any(|o| o.abs() <= tiny) {
+                return None;
+            }
+            if (o1 > 0.0) == (o2 > 0.0) || (o3 > 0.0) == (o4 > 0.0) {
+                continue;
+            }
+            let s = o3 / (o3 - o4);
+            let t = o1 / (o1 - o2);
+            let (ha, hb) = (a1.2 + s * (a2.2 - a1.2), b1.2 + t * (b2.2 - b1.2));
+            if (ha - hb).abs() <= 1e-9 * ext {
+                return None;
+            }
+            if ha > hb {
+                count += 1;
+            }
+        }
+    }
+    Some(count % 2)
+}
+
 /// Tree–cotree words and the solid mask of a closed, connected, manifold,
 /// oriented mesh of genus ≤ 32.
 pub fn compute(mesh: &Mesh, topo: &Topology) -> Cocycles {
@@ -175,7 +238,9 @@ pub fn compute(mesh: &Mesh, topo: &Topology) -> Cocycles {
         .iter()
         .map(|out_j| {
             inner.iter().enumerate().fold(0u64, |col, (i, in_i)| {
-                if linking_number(in_i, out_j).rem_euclid(2) == 1 {
+                let odd = linking_parity(in_i, out_j)
+                    .unwrap_or_else(|| linking_number(in_i, out_j).rem_euclid(2));
+                if odd == 1 {
                     col | 1 << i
                 } else {
                     col
@@ -255,6 +320,56 @@ mod tests {
                 c + u * t.cos() + v * t.sin()
             })
             .collect()
+    }
+
+    /// The crossing count's parity equals the Gauss integral's on linked
+    /// and unlinked pairs: circles, a (2, q) torus-knot pair, and random
+    /// polygons.
+    #[test]
+    fn crossing_parity_equals_the_gauss_integral() {
+        let a = circle(Vec3::ZERO, Vec3::X, Vec3::Y, 40);
+        let pairs = [
+            circle(Vec3::X, Vec3::X, Vec3::Z, 40),
+            circle(Vec3::new(5.0, 0.0, 0.0), Vec3::X, Vec3::Z, 40),
+            circle(Vec3::new(0.2, 0.1, 0.0), Vec3::X * 0.5, Vec3::Z * 0.5, 33),
+        ];
+        for b in &pairs {
+            assert_eq!(
+                linking_parity(&a, b),
+                Some(linking_number(&a, b).rem_euclid(2))
+            );
+        }
+        // A curve winding k times around the circle's core links it k times.
+        for k in 1..=4 {
+            let wind: Vec<Vec3> = (0..200)
+                .map(|i| {
+                    let t = i as f64 / 200.0 * std::f64::consts::TAU;
+                    let r = 1.0 + 0.3 * (k as f64 * t).cos();
+                    Vec3::new(r * t.cos(), r * t.sin(), 0.3 * (k as f64 * t).sin())
+                })
+                .collect();
+            let core = circle(Vec3::ZERO, Vec3::X, Vec3::Y, 64);
+            assert_eq!(linking_number(&core, &wind).abs(), k);
+            assert_eq!(linking_parity(&core, &wind), Some(k % 2), "k = {k}");
+            assert_eq!(linking_parity(&wind, &core), Some(k % 2), "k = {k}");
+        }
+        let mut x: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut agreed = 0;
+        for _ in 0..200 {
+            let p: Vec<Vec3> = (0..12).map(|_| Vec3::new(rnd(), rnd(), rnd())).collect();
+            let q: Vec<Vec3> = (0..12).map(|_| Vec3::new(rnd(), rnd(), rnd())).collect();
+            if let Some(par) = linking_parity(&p, &q) {
+                assert_eq!(par, linking_number(&p, &q).rem_euclid(2));
+                agreed += 1;
+            }
+        }
+        assert!(agreed > 150, "only {agreed} of 200 decided");
     }
 
     #[test]
