@@ -6,9 +6,12 @@
 //! the dual graph through non-T edges; the 2g leftover edges ℓᵢ give cocycles
 //! φᵢ (0 on T, φᵢ(ℓⱼ) = δᵢⱼ, C-edges solved leaf to root) and loops
 //! hᵢ = ℓᵢ + tree paths. The loops pushed outwards along the normals give the
-//! linking matrix `Lk_ij = lk(h_i, h_j⁺)` (Klenin–Langowski); its columns mod 2
-//! span the image of H¹(solid), and a basis change puts g independent ones in
-//! bits `0..g` (the mask `A`).
+//! linking matrix `Lk_ij = lk(h_i, h_j⁺)`, needed mod 2 only: counted as the
+//! over-crossings of a projection ([`linking_parity`]), with the
+//! Klenin–Langowski Gauss integral ([`linking_number`]) where a projection
+//! test is too close to a tie; its columns mod 2 span the image of
+//! H¹(solid), and a basis change puts g independent ones in bits `0..g` (the
+//! mask `A`).
 
 use super::complex::key;
 use crate::mesh::{Mesh, Topology, Vec3};
