@@ -1007,15 +1007,74 @@ pub fn grow_regions(alive: &[bool], pos: &[Vec3], surface_adj: &[Vec<u32>]) -> V
     map
 }
 
-/// A grid's cell size (at least `cell`, grown by 1.25× steps until the box
-/// of extent `ext` needs at most `budget` cells) and its cells per axis.
-fn grid_dims(ext: Vec3, cell: f64, budget: usize) -> (f64, [usize; 3]) {
-    let mut cell = cell.max(1e-9);
-    let count = |cell: f64| [0, 1, 2].map(|i| (ext[i] / cell) as usize + 1);
-    while count(cell).iter().fold(1usize, |n, &d| n.saturating_mul(d)) > budget.max(1) {
-        cell *= 1.25;
+/// A uniform grid of cells over a box, each cell listing ids in one
+/// compressed (CSR) array: `ids[start[c]..start[c + 1]]`. The cell size is
+/// at least the one asked, grown by 1.25× steps until the box needs at most
+/// `budget` cells.
+struct Cells {
+    lo: Vec3,
+    cell: f64,
+    dims: [usize; 3],
+    start: Vec<u32>,
+    ids: Vec<u32>,
+}
+
+impl Cells {
+    /// The grid over the box from `lo` of extent `ext`, its cells empty.
+    fn new(lo: Vec3, ext: Vec3, cell: f64, budget: usize) -> Cells {
+        let mut cell = cell.max(1e-9);
+        let count = |cell: f64| [0, 1, 2].map(|i| (ext[i] / cell) as usize + 1);
+        while count(cell).iter().fold(1usize, |n, &d| n.saturating_mul(d)) > budget.max(1) {
+            cell *= 1.25;
+        }
+        let dims = count(cell);
+        Cells {
+            lo,
+            cell,
+            dims,
+            start: vec![0u32; dims.iter().product::<usize>() + 1],
+            ids: Vec::new(),
+        }
     }
-    (cell, count(cell))
+
+    /// Lists the ids of the (cell index, id) pairs, each cell in the
+    /// pairs' order.
+    fn fill(&mut self, pairs: &[(usize, u32)]) {
+        let n_cells = self.start.len() - 1;
+        let mut start = vec![0u32; n_cells + 1];
+        for &(c, _) in pairs {
+            start[c + 1] += 1;
+        }
+        for c in 0..n_cells {
+            start[c + 1] += start[c];
+        }
+        let mut next = start.clone();
+        let mut ids = vec![0u32; pairs.len()];
+        for &(c, id) in pairs {
+            ids[next[c] as usize] = id;
+            next[c] += 1;
+        }
+        (self.start, self.ids) = (start, ids);
+    }
+
+    /// The cell coordinates of `p`, clamped to the grid.
+    fn coord(&self, p: Vec3) -> [usize; 3] {
+        [0, 1, 2].map(|i| {
+            ((p[i] - self.lo[i]) / self.cell)
+                .max(0.0)
+                .min((self.dims[i] - 1) as f64) as usize
+        })
+    }
+
+    fn index(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    /// The ids of cells `x0..=x1` of row (y, z), in one slice.
+    fn row(&self, y: usize, z: usize, x0: usize, x1: usize) -> &[u32] {
+        let (a, b) = (self.index([x0, y, z]), self.index([x1, y, z]));
+        &self.ids[self.start[a] as usize..self.start[b + 1] as usize]
+    }
 }
 
 /// Graph edges by the grid cells met by their boxes inflated by the larger
@@ -1023,17 +1082,12 @@ fn grid_dims(ext: Vec3, cell: f64, budget: usize) -> (f64, [usize; 3]) {
 /// in a cell that lists it. Cells of the median inflation (at most eight per
 /// edge overall); an edge that would meet over 512 cells is listed apart.
 struct EdgeGrid {
-    lo: Vec3,
-    cell: f64,
-    dims: [usize; 3],
-    start: Vec<u32>,
-    ids: Vec<u32>,
+    cells: Cells,
     big: Vec<u32>,
 }
 
 impl EdgeGrid {
     fn new(edges: &[(u32, u32)], pos: &[Vec3], radius: &[f64]) -> EdgeGrid {
-        // A radius that is not finite lists its edge apart.
         let inflation = |&(a, b): &(u32, u32)| radius[a as usize].max(radius[b as usize]).max(0.0);
         let boxes: Vec<(Vec3, Vec3)> = edges
             .iter()
@@ -1044,7 +1098,6 @@ impl EdgeGrid {
                 (pa.min(pb) - Vec3::splat(r), pa.max(pb) + Vec3::splat(r))
             })
             .collect();
-        let apart = |i: usize, n: usize| n > 512 || !inflation(&edges[i]).is_finite();
         let (mut lo, mut hi) = crate::mesh::geometry::bounds(pos);
         for &(a, b) in &boxes {
             lo = lo.min(a);
@@ -1054,86 +1107,56 @@ impl EdgeGrid {
         let mut sizes: Vec<f64> = boxes.iter().map(|(a, b)| (*b - *a).max_element()).collect();
         sizes.sort_by(f64::total_cmp);
         let median = sizes.get(sizes.len() / 2).copied().unwrap_or(1.0);
-        let (cell, dims) = grid_dims(ext, median.max(ext.max_element() / 256.0), 8 * edges.len());
-        let n_cells = dims.iter().product();
-        let coord =
-            |x: f64, i: usize| ((x - lo[i]) / cell).max(0.0).min((dims[i] - 1) as f64) as usize;
-        let range = |(a, b): (Vec3, Vec3)| {
-            let (a, b) = (
-                [0, 1, 2].map(|i| coord(a[i], i)),
-                [0, 1, 2].map(|i| coord(b[i], i)),
-            );
-            let n = (b[0] - a[0] + 1) * (b[1] - a[1] + 1) * (b[2] - a[2] + 1);
-            (a, b, n)
-        };
-        let mut start = vec![0u32; n_cells + 1];
+        let mut cells = Cells::new(
+            lo,
+            ext,
+            median.max(ext.max_element() / 256.0),
+            8 * edges.len(),
+        );
+        // Each edge's cell range, or `None` for an edge listed apart (over
+        // 512 cells, or a radius that is not finite).
+        let ranges: Vec<Option<([usize; 3], [usize; 3])>> = edges
+            .iter()
+            .zip(&boxes)
+            .map(|(e, &(a, b))| {
+                let (a, b) = (cells.coord(a), cells.coord(b));
+                let n = (b[0] - a[0] + 1) * (b[1] - a[1] + 1) * (b[2] - a[2] + 1);
+                (n <= 512 && inflation(e).is_finite()).then_some((a, b))
+            })
+            .collect();
+        let mut pairs = Vec::new();
         let mut big = Vec::new();
-        let each = |f: &mut dyn FnMut(usize, u32)| {
-            for (i, &bx) in boxes.iter().enumerate() {
-                let (a, b, n) = range(bx);
-                if apart(i, n) {
-                    continue;
-                }
-                for z in a[2]..=b[2] {
-                    for y in a[1]..=b[1] {
-                        for x in a[0]..=b[0] {
-                            f((z * dims[1] + y) * dims[0] + x, i as u32);
-                        }
+        for (i, r) in ranges.iter().enumerate() {
+            let Some((a, b)) = r else {
+                big.push(i as u32);
+                continue;
+            };
+            for z in a[2]..=b[2] {
+                for y in a[1]..=b[1] {
+                    for x in a[0]..=b[0] {
+                        pairs.push((cells.index([x, y, z]), i as u32));
                     }
                 }
             }
-        };
-        each(&mut |c, _| start[c + 1] += 1);
-        for c in 0..n_cells {
-            start[c + 1] += start[c];
         }
-        let mut next = start.clone();
-        let mut ids = vec![0u32; start[n_cells] as usize];
-        each(&mut |c, i| {
-            ids[next[c] as usize] = i;
-            next[c] += 1;
-        });
-        for (i, &bx) in boxes.iter().enumerate() {
-            if apart(i, range(bx).2) {
-                big.push(i as u32);
-            }
-        }
-        EdgeGrid {
-            lo,
-            cell,
-            dims,
-            start,
-            ids,
-            big,
-        }
+        cells.fill(&pairs);
+        EdgeGrid { cells, big }
     }
 
     /// The edges that may lie within their radius of `p` (a superset).
     fn candidates(&self, p: Vec3) -> impl Iterator<Item = u32> + '_ {
-        let c = [0, 1, 2].map(|i| {
-            ((p[i] - self.lo[i]) / self.cell)
-                .max(0.0)
-                .min((self.dims[i] - 1) as f64) as usize
-        });
-        let c = (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0];
-        let (a, b) = (self.start[c] as usize, self.start[c + 1] as usize);
-        self.ids[a..b].iter().chain(&self.big).copied()
+        let [x, y, z] = self.cells.coord(p);
+        self.cells.row(y, z, x, x).iter().chain(&self.big).copied()
     }
 }
 
 /// A uniform grid of node centres for "is p inside some node's ball"
 /// queries, searched shell by shell outwards from `p`: nearly every query
 /// is answered by a node a few cells away. Cells of a quarter of the median
-/// radius (at most 32 per node), in a compressed (CSR) list. The shells
-/// reach the 95th-percentile radius; the larger balls are then checked one
-/// by one.
+/// radius (at most 32 per node). The shells reach the 95th-percentile
+/// radius; the larger balls are then checked one by one.
 struct Grid {
-    lo: Vec3,
-    cell: f64,
-    dims: [usize; 3],
-    /// Nodes by cell: `ids[start[c]..start[c + 1]]`.
-    start: Vec<u32>,
-    ids: Vec<u32>,
+    cells: Cells,
     /// Radius reached by the shell search (95th percentile).
     r_max: f64,
     /// Nodes with a larger radius.
@@ -1147,44 +1170,21 @@ impl Grid {
         rs.sort_by(f64::total_cmp);
         let median = rs.get(rs.len() / 2).copied().unwrap_or(1.0).max(1e-9);
         let ext = hi - lo;
-        let (cell, dims) = grid_dims(
+        let mut cells = Cells::new(
+            lo,
             ext,
             (0.25 * median).max(ext.max_element() / 1024.0),
             32 * pos.len(),
         );
-        let n_cells: usize = dims.iter().product();
-        let at = |p: Vec3| {
-            let c = [0, 1, 2]
-                .map(|i| ((p[i] - lo[i]) / cell).max(0.0).min((dims[i] - 1) as f64) as usize);
-            (c[2] * dims[1] + c[1]) * dims[0] + c[0]
-        };
-        let mut start = vec![0u32; n_cells + 1];
-        for &p in pos {
-            start[at(p) + 1] += 1;
-        }
-        for c in 0..n_cells {
-            start[c + 1] += start[c];
-        }
-        let mut next = start.clone();
-        let mut ids = vec![0u32; pos.len()];
-        for (v, &p) in pos.iter().enumerate() {
-            let c = at(p);
-            ids[next[c] as usize] = v as u32;
-            next[c] += 1;
-        }
+        let pairs: Vec<(usize, u32)> = (pos.iter().enumerate())
+            .map(|(v, &p)| (cells.index(cells.coord(p)), v as u32))
+            .collect();
+        cells.fill(&pairs);
         let r_max = rs.get(rs.len() * 95 / 100).copied().unwrap_or(0.0);
         let big = (0..pos.len() as u32)
             .filter(|&v| radius[v as usize] > r_max)
             .collect();
-        Grid {
-            lo,
-            cell,
-            dims,
-            start,
-            ids,
-            r_max,
-            big,
-        }
+        Grid { cells, r_max, big }
     }
 
     /// Whether some node `m` with `ok(m)` has `p` within `max(r_m, floor)`.
@@ -1197,20 +1197,19 @@ impl Grid {
         radius: &[f64],
     ) -> bool {
         let hit = |m: u32| pos[m as usize].distance(p) <= radius[m as usize].max(floor) && ok(m);
-        let dims = self.dims.map(|d| d as i64);
-        let c =
-            [0, 1, 2].map(|i| (((p[i] - self.lo[i]) / self.cell).max(0.0) as i64).min(dims[i] - 1));
+        let g = &self.cells;
+        let dims = g.dims.map(|d| d as i64);
+        let c = g.coord(p).map(|x| x as i64);
         // Every node within `reach` of p lies in the shells up to `last`.
         let reach = self.r_max.max(floor);
         // (Beyond the largest dimension every shell lies outside the grid.)
-        let last = ((reach / self.cell).ceil() as i64 + 1).min(*dims.iter().max().unwrap_or(&1));
-        let cells_row = |y: i64, z: i64, x0: i64, x1: i64| {
+        let last = ((reach / g.cell).ceil() as i64 + 1).min(*dims.iter().max().unwrap_or(&1));
+        let cells_row = |y: i64, z: i64, x0: i64, x1: i64| -> &[u32] {
             let (x0, x1) = (x0.max(0), x1.min(dims[0] - 1));
             if y < 0 || y >= dims[1] || z < 0 || z >= dims[2] || x0 > x1 {
-                return 0..0;
+                return &[];
             }
-            let row = ((z * dims[1] + y) * dims[0]) as usize;
-            self.start[row + x0 as usize] as usize..self.start[row + x1 as usize + 1] as usize
+            g.row(y as usize, z as usize, x0 as usize, x1 as usize)
         };
         for s in 0..=last {
             // The shell at Chebyshev distance s: whole rows on its two
@@ -1218,22 +1217,20 @@ impl Grid {
             for dz in -s..=s {
                 for dy in -s..=s {
                     let (y, z) = (c[1] + dy, c[2] + dz);
-                    let ranges = if dz.abs() == s || dy.abs() == s {
-                        [cells_row(y, z, c[0] - s, c[0] + s), 0..0]
+                    let rows = if dz.abs() == s || dy.abs() == s {
+                        [cells_row(y, z, c[0] - s, c[0] + s), &[][..]]
                     } else {
                         [
                             cells_row(y, z, c[0] - s, c[0] - s),
                             cells_row(y, z, c[0] + s, c[0] + s),
                         ]
                     };
-                    for r in ranges {
-                        if self.ids[r].iter().any(|&m| hit(m)) {
-                            return true;
-                        }
+                    if rows.iter().any(|r| r.iter().any(|&m| hit(m))) {
+                        return true;
                     }
                 }
             }
-            if s > 0 && ((s - 1) as f64) * self.cell > reach {
+            if s > 0 && ((s - 1) as f64) * g.cell > reach {
                 break;
             }
         }

@@ -218,6 +218,18 @@ fn corner_dists(c: &Complex, tr: [u32; 3]) -> [f64; 3] {
     [0, 1, 2].map(|i| seg_dist(p(i), p(i + 1), p(i + 2)))
 }
 
+/// Eq. 5.1's c_s of `v`: the mean over its triangles of the distance from
+/// `v` to the opposite edge, `dists(t)` giving triangle `t`'s
+/// [`corner_dists`]; summed in the triangle list's order.
+fn sparseness(c: &Complex, v: u32, mut dists: impl FnMut(u32) -> [f64; 3]) -> f64 {
+    let ts = c.vertex_tris(v);
+    if ts.is_empty() {
+        return 0.0;
+    }
+    let s: f64 = ts.iter().map(|&t| dists(t)[corner_of(c.tri(t), v)]).sum();
+    s / ts.len() as f64
+}
+
 /// The index of corner `v` in triangle `tr`.
 #[inline]
 fn corner_of(tr: [u32; 3], v: u32) -> usize {
@@ -277,6 +289,8 @@ impl<'a> Degenerator<'a> {
         d.shape = (0..c.n_vertices() as u32)
             .into_par_iter()
             .map_init(Vec::new, |nb, v| {
+                // The one-ring by sorting (the stamps of `neighbours` are
+                // one array for one thread): the same sorted list.
                 nb.clear();
                 nb.extend(
                     c.vertex_tris(v)
@@ -286,17 +300,10 @@ impl<'a> Degenerator<'a> {
                 );
                 nb.sort_unstable();
                 nb.dedup();
-                let ts = c.vertex_tris(v);
-                let cs = if ts.is_empty() {
-                    0.0
-                } else {
-                    let s: f64 = ts
-                        .iter()
-                        .map(|&t| corner_dists(c, c.tri(t))[corner_of(c.tri(t), v)])
-                        .sum();
-                    s / ts.len() as f64
-                };
-                (cs, protrusion(c, v, nb))
+                (
+                    sparseness(c, v, |t| corner_dists(c, c.tri(t))),
+                    protrusion(c, v, nb),
+                )
             })
             .collect();
         d
@@ -399,34 +406,21 @@ impl<'a> Degenerator<'a> {
     /// its triangles. Without smoothing positions never move, so each
     /// triangle's three corner distances are computed once ([`corner_dists`]).
     fn sparseness(&mut self, v: u32) -> f64 {
-        let ts = self.c.vertex_tris(v);
-        if ts.is_empty() {
-            return 0.0;
+        let c = &self.c;
+        if self.inputs.smoothing {
+            return sparseness(c, v, |t| corner_dists(c, c.tri(t)));
         }
-        let corner = |tr: [u32; 3]| corner_of(tr, v);
-        let s: f64 = if self.inputs.smoothing {
-            ts.iter()
-                .map(|&t| {
-                    let tr = self.c.tri(t);
-                    corner_dists(&self.c, tr)[corner(tr)]
-                })
-                .sum()
-        } else {
-            if self.tri_dists.len() < self.c.n_tri_ids() {
-                self.tri_dists.resize(self.c.n_tri_ids(), [f64::NAN; 3]);
+        if self.tri_dists.len() < c.n_tri_ids() {
+            self.tri_dists.resize(c.n_tri_ids(), [f64::NAN; 3]);
+        }
+        let cache = &mut self.tri_dists;
+        sparseness(c, v, |t| {
+            let d = &mut cache[t as usize];
+            if d[0].is_nan() {
+                *d = corner_dists(c, c.tri(t));
             }
-            ts.iter()
-                .map(|&t| {
-                    let tr = self.c.tri(t);
-                    let d = &mut self.tri_dists[t as usize];
-                    if d[0].is_nan() {
-                        *d = corner_dists(&self.c, tr);
-                    }
-                    d[corner(tr)]
-                })
-                .sum()
-        };
-        s / ts.len() as f64
+            *d
+        })
     }
 
     /// Distance from `v` to the mean of its neighbours `nb` ([`Degenerator::neighbours`]).
