@@ -504,12 +504,42 @@ fn exit_edge(
     dc: f64,
     (u, du, dw): (u32, f64, f64),
 ) -> (usize, u32, f64, u32, f64) {
-    let (d0, d1) = if r.v[t] == u { (du, dw) } else { (dw, du) };
-    if (dc < 0.0) == (d0 < 0.0) {
-        (NEXT[t], r.v[NEXT[t]], d1, c, dc)
-    } else {
-        (PREV[t], c, dc, r.v[t], d0)
-    }
+    let vt = r.v[t];
+    let first = vt == u;
+    let d0 = select_f64(first, du, dw);
+    let d1 = select_f64(first, dw, du);
+    let keep = (dc < 0.0) == (d0 < 0.0);
+    (
+        select_usize(keep, NEXT[t], PREV[t]),
+        select_u32(keep, r.v[NEXT[t]], c),
+        select_f64(keep, d1, dc),
+        select_u32(keep, c, vt),
+        select_f64(keep, dc, d0),
+    )
+}
+
+/// `if c { a } else { b }` written with masks. LLVM still picks, per use,
+/// a branch or a conditional move; written as an `if`, the whole exit choice
+/// was one branch. On neptune (one thread, MSP k = 8, min of 10 alternating
+/// runs) this form is 2–7 % faster, the same bits; every select forced to a
+/// conditional move (`-x86-cmov-converter=false`) is 25 % slower: the walk
+/// then waits for each step's distances before loading the next face.
+#[inline(always)]
+fn select_f64(c: bool, a: f64, b: f64) -> f64 {
+    let m = (c as u64).wrapping_neg();
+    f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m))
+}
+
+#[inline(always)]
+fn select_u32(c: bool, a: u32, b: u32) -> u32 {
+    let m = (c as u32).wrapping_neg();
+    (a & m) | (b & !m)
+}
+
+#[inline(always)]
+fn select_usize(c: bool, a: usize, b: usize) -> usize {
+    let m = (c as usize).wrapping_neg();
+    (a & m) | (b & !m)
 }
 
 /// Walks the slice of the plane through vertex `p` with unit normal `n` to
