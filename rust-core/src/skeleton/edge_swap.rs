@@ -92,7 +92,7 @@ pub struct Stats {
 /// tier (2 bits), then the cost C(e) (63 bits: a non-negative float's bits
 /// order as the float does), then the lower edge key first (63 bits: vertex
 /// ids below 2³¹). The same order as comparing (tier, cost, reversed key).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
 struct Entry(u128);
 
 const KEY_BITS: u32 = 63;

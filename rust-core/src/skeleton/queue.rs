@@ -1,8 +1,16 @@
 //! The swap queue: a binary max-heap with one entry per edge slot, whose
-//! entries are updated in place (sifted up or down) when an edge's priority
-//! changes. A lazy-deletion heap pops the same sequence — its valid entries
-//! are exactly these — but carries about twenty superseded entries per swap
-//! and pops them all; here a pop is always a live candidate.
+//! entries are updated in place when an edge's priority changes. A
+//! lazy-deletion heap pops the same sequence — its valid entries are exactly
+//! these — but carries about twenty superseded entries per swap and pops
+//! them all; here there is one entry per slot.
+//!
+//! A raised priority is sifted up at once; a lowered one is only recorded
+//! (`want`) and the entry keeps its old, higher key until it reaches the top,
+//! where it is lowered and sifted down. Every entry's key is at least its
+//! slot's current priority, so the first top whose key is current is the
+//! true maximum: pops give the same sequence as updating every change at
+//! once, and a priority lowered several times before it surfaces is sifted
+//! down once (most updates of a swap's spokes are never popped).
 
 /// A max-heap of `(key, slot)` with at most one entry per slot.
 #[derive(Default)]
@@ -10,15 +18,18 @@ pub struct SlotHeap<K> {
     heap: Vec<(K, u32)>,
     /// Index in `heap` of each slot's entry, `u32::MAX` when it has none.
     at: Vec<u32>,
+    /// Each slot's current priority (its entry's key may be higher).
+    want: Vec<K>,
 }
 
 const NONE: u32 = u32::MAX;
 
-impl<K: Ord + Copy> SlotHeap<K> {
+impl<K: Ord + Copy + Default> SlotHeap<K> {
     pub fn new() -> Self {
         SlotHeap {
             heap: Vec::new(),
             at: Vec::new(),
+            want: Vec::new(),
         }
     }
 
@@ -41,7 +52,9 @@ impl<K: Ord + Copy> SlotHeap<K> {
     pub fn set(&mut self, slot: u32, key: K) {
         if self.at.len() <= slot as usize {
             self.at.resize(slot as usize + 1, NONE);
+            self.want.resize(slot as usize + 1, K::default());
         }
+        self.want[slot as usize] = key;
         match self.at[slot as usize] {
             NONE => {
                 self.heap.push((key, slot));
@@ -51,12 +64,9 @@ impl<K: Ord + Copy> SlotHeap<K> {
             }
             i => {
                 let i = i as usize;
-                let old = self.heap[i].0;
-                self.heap[i].0 = key;
-                if key > old {
+                if key > self.heap[i].0 {
+                    self.heap[i].0 = key;
                     self.up(i);
-                } else {
-                    self.down(i);
                 }
             }
         }
@@ -64,15 +74,24 @@ impl<K: Ord + Copy> SlotHeap<K> {
 
     /// Removes and returns the largest entry.
     pub fn pop(&mut self) -> Option<(K, u32)> {
-        let top = *self.heap.first()?;
-        let last = self.heap.pop()?;
-        self.at[top.1 as usize] = NONE;
-        if !self.heap.is_empty() {
-            self.heap[0] = last;
-            self.at[last.1 as usize] = 0;
-            self.down(0);
+        loop {
+            let top = *self.heap.first()?;
+            let want = self.want[top.1 as usize];
+            if top.0 != want {
+                // Lowered since it was sifted: lower it now.
+                self.heap[0].0 = want;
+                self.down(0);
+                continue;
+            }
+            let last = self.heap.pop()?;
+            self.at[top.1 as usize] = NONE;
+            if !self.heap.is_empty() {
+                self.heap[0] = last;
+                self.at[last.1 as usize] = 0;
+                self.down(0);
+            }
+            return Some(top);
         }
-        Some(top)
     }
 
     fn place(&mut self, i: usize, e: (K, u32)) {
