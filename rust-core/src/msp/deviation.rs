@@ -69,7 +69,16 @@ pub struct SliceMeasure<'a> {
 #[derive(Default)]
 pub struct Buffers {
     pub rec: Recorder,
-    pub vals: Vec<SampleValues>,
+    pub vals: MeasureScratch,
+}
+
+/// Per-thread scratch of [`SliceMeasure::measure`].
+#[derive(Default)]
+pub struct MeasureScratch {
+    /// Per sample: the interpolated normal, the one at end `a`, `c_dev + ε`
+    /// there (with `PassOne::dev`), and whether the sample is a vertex.
+    lerp: Vec<(Vec3, Vec3, f64, bool)>,
+    vals: Vec<SampleValues>,
 }
 
 /// The derived values of one slice sample: interpolated normal, deviation
@@ -126,11 +135,24 @@ impl<'a> SliceMeasure<'a> {
         }
     }
 
-    /// Eq. 3.4's weight `1/(c_dev(q) + ε)`, `c_dev` interpolated along the edge.
-    #[inline]
-    fn dev_weight(&self, dev: &[f64], s: &Sample) -> f64 {
+    /// `c_dev(q) + ε`, `c_dev` interpolated along the edge: Eq. 3.4's
+    /// weight is its inverse.
+    #[inline(always)]
+    fn dev_eps(&self, dev: &[f64], s: &Sample) -> f64 {
         let (a, b) = (dev[s.a as usize], dev[s.b as usize]);
-        1.0 / (a + (b - a) * s.t + self.pass.epsilon)
+        a + (b - a) * s.t + self.pass.epsilon
+    }
+
+    /// `|m·n_q|` from the interpolated normal `v` (not normalised) and the
+    /// one at end `a`, for pass 2 (which needs only the angle).
+    #[inline(always)]
+    fn cos_of(&self, v: Vec3, na: Vec3) -> f64 {
+        let len = v.length();
+        if len > 0.0 && len.is_finite() {
+            self.m.dot(v).abs() / len
+        } else {
+            self.m.dot(na).abs()
+        }
     }
 
     /// Mean slice-deviation error `c_dev` (Eq. 3.2), in `[0, π/2]`.
@@ -178,21 +200,15 @@ impl SliceMeasure<'_> {
         let Some(dev) = self.pass.dev else {
             // Pass 2 needs only acos|m·n_q|: skip normalising n_q itself.
             let (v, na) = self.lerp_normal(s);
-            let len = v.length();
-            let cos = if len > 0.0 && len.is_finite() {
-                self.m.dot(v).abs() / len
-            } else {
-                self.m.dot(na).abs()
-            };
             return SampleValues {
                 n: Vec3::ZERO,
-                f: acos01(cos),
+                f: acos01(self.cos_of(v, na)),
                 w: 0.0,
             };
         };
         let n = self.normal_at(s);
         let f = acos01(self.m.dot(n).abs());
-        let w = self.dev_weight(dev, s);
+        let w = 1.0 / self.dev_eps(dev, s);
         SampleValues { n, f, w }
     }
 
@@ -224,10 +240,10 @@ impl SliceMeasure<'_> {
     /// [`Recorder::replay`] into this sink (same bits), but the derived
     /// values of all samples — independent of each other — are computed
     /// first, in one loop the CPU can overlap, before the sums.
-    pub fn measure(&mut self, rec: &Recorder, vals: &mut Vec<SampleValues>) {
+    pub fn measure(&mut self, rec: &Recorder, scratch: &mut MeasureScratch) {
         let (segments, ends) = rec.parts();
-        vals.clear();
-        vals.extend(segments.iter().map(|(_, s1, _, _)| self.values_of(s1)));
+        self.values_all(segments, scratch);
+        let vals = &scratch.vals;
         let mut e = 0;
         for (i, (s0, s1, len, sign)) in segments.iter().enumerate() {
             while e < ends.len() && ends[e] == i {
@@ -243,6 +259,41 @@ impl SliceMeasure<'_> {
         }
         for _ in e..ends.len() {
             self.end_loop();
+        }
+    }
+}
+
+impl SliceMeasure<'_> {
+    /// [`SliceMeasure::values_of`] of every segment's end, in two loops:
+    /// the gathers and interpolations first, then the roots, divisions and
+    /// `acos`. One loop did it all per sample — a chain of some 90 cycles
+    /// through two square roots and a division, of which the core held about
+    /// three at a time; split, each loop's short iterations overlap many
+    /// deep. The same operations per sample: the same bits.
+    fn values_all(&self, segments: &[(Sample, Sample, f64, f64)], sc: &mut MeasureScratch) {
+        sc.lerp.clear();
+        sc.lerp.extend(segments.iter().map(|(_, s, _, _)| {
+            let (v, na) = self.lerp_normal(s);
+            let de = self.pass.dev.map_or(0.0, |dev| self.dev_eps(dev, s));
+            (v, na, de, s.a == s.b)
+        }));
+        sc.vals.clear();
+        if self.pass.dev.is_none() {
+            sc.vals
+                .extend(sc.lerp.iter().map(|&(v, na, _, _)| SampleValues {
+                    n: Vec3::ZERO,
+                    f: acos01(self.cos_of(v, na)),
+                    w: 0.0,
+                }));
+        } else {
+            sc.vals.extend(sc.lerp.iter().map(|&(v, na, de, vertex)| {
+                let n = if vertex { na } else { v.normalize_or(na) };
+                SampleValues {
+                    n,
+                    f: acos01(self.m.dot(n).abs()),
+                    w: 1.0 / de,
+                }
+            }));
         }
     }
 }
