@@ -75,11 +75,12 @@ pub struct Buffers {
 /// Per-thread scratch of [`SliceMeasure::measure`].
 #[derive(Default)]
 pub struct MeasureScratch {
-    /// Per sample: the interpolated normal, the one at end `a`, `c_dev + ε`
-    /// there (with `PassOne::dev`), and whether the sample is a vertex.
-    lerp: Vec<(Vec3, Vec3, f64, bool)>,
+    gathered: Vec<Gathered>,
     vals: Vec<SampleValues>,
 }
+
+/// [`SliceMeasure::gather`]'s output for one sample.
+type Gathered = (Vec3, Vec3, f64, bool);
 
 /// The derived values of one slice sample: interpolated normal, deviation
 /// angle, Eq. 3.4 weight.
@@ -122,17 +123,6 @@ impl<'a> SliceMeasure<'a> {
         }
         let nb = align(self.pass.normals[s.b as usize], self.m);
         (na + (nb - na) * s.t, na)
-    }
-
-    /// Interpolated, normalised slice normal at a sample, aligned with `m`.
-    #[inline]
-    fn normal_at(&self, s: &Sample) -> Vec3 {
-        let (v, na) = self.lerp_normal(s);
-        if s.a == s.b {
-            na
-        } else {
-            v.normalize_or(na)
-        }
     }
 
     /// `c_dev(q) + ε`, `c_dev` interpolated along the edge: Eq. 3.4's
@@ -197,19 +187,36 @@ impl SliceMeasure<'_> {
     /// The derived values of a sample (no cache).
     #[inline(always)]
     fn values_of(&self, s: &Sample) -> SampleValues {
-        let Some(dev) = self.pass.dev else {
+        self.finish(self.gather(s))
+    }
+
+    /// First stage of [`SliceMeasure::values_of`]: the loads and the
+    /// interpolation (normal along the edge, the one at end `a`, `c_dev + ε`
+    /// with `PassOne::dev`, whether the sample is a vertex).
+    #[inline(always)]
+    fn gather(&self, s: &Sample) -> Gathered {
+        let (v, na) = self.lerp_normal(s);
+        let de = self.pass.dev.map_or(0.0, |dev| self.dev_eps(dev, s));
+        (v, na, de, s.a == s.b)
+    }
+
+    /// Second stage: the roots, the division and `acos`.
+    #[inline(always)]
+    fn finish(&self, (v, na, de, vertex): Gathered) -> SampleValues {
+        if self.pass.dev.is_none() {
             // Pass 2 needs only acos|m·n_q|: skip normalising n_q itself.
-            let (v, na) = self.lerp_normal(s);
             return SampleValues {
                 n: Vec3::ZERO,
                 f: acos01(self.cos_of(v, na)),
                 w: 0.0,
             };
-        };
-        let n = self.normal_at(s);
-        let f = acos01(self.m.dot(n).abs());
-        let w = 1.0 / self.dev_eps(dev, s);
-        SampleValues { n, f, w }
+        }
+        let n = if vertex { na } else { v.normalize_or(na) };
+        SampleValues {
+            n,
+            f: acos01(self.m.dot(n).abs()),
+            w: 1.0 / de,
+        }
     }
 
     /// Adds segment `s0 → s1` with the derived values of its ends.
@@ -264,37 +271,17 @@ impl SliceMeasure<'_> {
 }
 
 impl SliceMeasure<'_> {
-    /// [`SliceMeasure::values_of`] of every segment's end, in two loops:
-    /// the gathers and interpolations first, then the roots, divisions and
-    /// `acos`. One loop did it all per sample — a chain of some 90 cycles
-    /// through two square roots and a division, of which the core held about
-    /// three at a time; split, each loop's short iterations overlap many
-    /// deep. The same operations per sample: the same bits.
+    /// [`SliceMeasure::values_of`] of every segment's end, stage by stage:
+    /// all the gathers first, then all the roots, divisions and `acos`. In
+    /// one loop each sample was a long dependent chain (two square roots and
+    /// a division after the loads); split, the short iterations of each loop
+    /// overlap. The same operations per sample: the same bits.
     fn values_all(&self, segments: &[(Sample, Sample, f64, f64)], sc: &mut MeasureScratch) {
-        sc.lerp.clear();
-        sc.lerp.extend(segments.iter().map(|(_, s, _, _)| {
-            let (v, na) = self.lerp_normal(s);
-            let de = self.pass.dev.map_or(0.0, |dev| self.dev_eps(dev, s));
-            (v, na, de, s.a == s.b)
-        }));
+        sc.gathered.clear();
+        sc.gathered
+            .extend(segments.iter().map(|(_, s1, _, _)| self.gather(s1)));
         sc.vals.clear();
-        if self.pass.dev.is_none() {
-            sc.vals
-                .extend(sc.lerp.iter().map(|&(v, na, _, _)| SampleValues {
-                    n: Vec3::ZERO,
-                    f: acos01(self.cos_of(v, na)),
-                    w: 0.0,
-                }));
-        } else {
-            sc.vals.extend(sc.lerp.iter().map(|&(v, na, de, vertex)| {
-                let n = if vertex { na } else { v.normalize_or(na) };
-                SampleValues {
-                    n,
-                    f: acos01(self.m.dot(n).abs()),
-                    w: 1.0 / de,
-                }
-            }));
-        }
+        sc.vals.extend(sc.gathered.iter().map(|&g| self.finish(g)));
     }
 }
 

@@ -10,7 +10,7 @@
 //! slot's current priority, so the first top whose key is current is the
 //! true maximum: pops give the same sequence as updating every change at
 //! once, and a priority lowered several times before it surfaces is sifted
-//! down once (most updates of a swap's spokes are never popped).
+//! down once, if ever.
 
 /// A max-heap of `(key, slot)` with at most one entry per slot.
 #[derive(Default)]
