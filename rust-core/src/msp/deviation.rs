@@ -69,7 +69,7 @@ pub struct SliceMeasure<'a> {
 #[derive(Default)]
 pub struct Buffers {
     pub rec: Recorder,
-    pub vals: MeasureScratch,
+    pub scratch: MeasureScratch,
 }
 
 /// Per-thread scratch of [`SliceMeasure::measure`].

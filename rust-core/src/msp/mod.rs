@@ -352,7 +352,7 @@ fn run(
         );
         buf.rec.clear();
         walk_slice(surf, w as u32, n, f64::INFINITY, max_steps, &mut buf.rec);
-        meas.measure(&buf.rec, &mut buf.vals);
+        meas.measure(&buf.rec, &mut buf.scratch);
         VertexMsp {
             msp: per,
             dev: meas.deviation(),
@@ -659,7 +659,7 @@ mod tests {
                         let (mut a, mut b) =
                             (SliceMeasure::new(n, pass()), SliceMeasure::new(n, pass()));
                         buf.rec.replay(&mut a);
-                        b.measure(&buf.rec, &mut buf.vals);
+                        b.measure(&buf.rec, &mut buf.scratch);
                         assert_eq!(a.deviation().to_bits(), b.deviation().to_bits());
                         assert_eq!(a.centroid(1e-12), b.centroid(1e-12));
                         assert_eq!(a.n_avg, b.n_avg);

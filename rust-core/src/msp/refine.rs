@@ -59,7 +59,7 @@ impl<'a> RefineCtx<'a> {
             epsilon: eps,
         };
         let mut meas = SliceMeasure::new(m, pass);
-        meas.measure(&buf.rec, &mut buf.vals);
+        meas.measure(&buf.rec, &mut buf.scratch);
         let objective = out.perimeter / (TAU * self.r_m) + meas.deviation() / FRAC_PI_2;
         Some(Eval {
             m,

@@ -1298,12 +1298,7 @@ mod tests {
             let cand: HashSet<u32> = grid.candidates(p).collect();
             for (i, &(a, b)) in edges.iter().enumerate() {
                 let r = radius[a as usize].max(radius[b as usize]);
-                let d = {
-                    let (pa, pb) = (pos[a as usize], pos[b as usize]);
-                    let ab = pb - pa;
-                    let t = ((p - pa).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
-                    p.distance(pa + ab * t)
-                };
+                let d = crate::skeleton::edge_swap::seg_dist(p, pos[a as usize], pos[b as usize]);
                 if d <= r {
                     near += 1;
                     assert!(cand.contains(&(i as u32)), "edge {i} at {d} ≤ {r} missed");

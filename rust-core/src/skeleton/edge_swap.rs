@@ -200,7 +200,8 @@ fn third(t: [u32; 3], a: u32, b: u32) -> u32 {
     t[0] ^ t[1] ^ t[2] ^ a ^ b
 }
 
-fn seg_dist(p: Vec3, a: Vec3, b: Vec3) -> f64 {
+/// The distance from `p` to the segment `ab`.
+pub(super) fn seg_dist(p: Vec3, a: Vec3, b: Vec3) -> f64 {
     let ab = b - a;
     let l2 = ab.length_squared();
     let t = if l2 > 0.0 {
