@@ -332,3 +332,55 @@ fn every_shared_mesh_gives_msp_or_a_clear_error() {
     println!("{ok} meshes computed, {refused} refused with a message");
     assert!(ok >= 50);
 }
+
+/// Eq. 3.4's objective `O = perimeter/(2π r_M) + c_dev/(π/2)`, `r_M` half
+/// the bounding-box diagonal.
+fn objective(v: &msp::VertexMsp, r_m: f64) -> f64 {
+    v.msp / (std::f64::consts::TAU * r_m) + v.dev / std::f64::consts::FRAC_PI_2
+}
+
+/// The default (backtracking) refinement against the evenly spaced scan on
+/// real meshes: it never raises a vertex's objective above its MSP slice's,
+/// ends within 1.5 % of the scan's mean objective, and ranks the vertices
+/// alike (Spearman ρ ≥ 0.98 between the two refined fields).
+#[test]
+fn backtracking_refinement_stays_close_to_the_scan() {
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    for name in [
+        "models/cow_6k_libigl.off.gz",
+        "models/octopus_14k_vmas.off.gz",
+    ] {
+        let m = load(&dir.join(name));
+        let t = Topology::new(&m);
+        let r_m = slicekit_core::mesh::geometry::bbox_diagonal(&m) / 2.0;
+        let run = |refine: bool, refine_search: msp::RefineSearch| {
+            let p = msp::Params {
+                refine,
+                refine_search,
+                ..Default::default()
+            };
+            msp::compute(&m, &t, &p, None).unwrap().vertices
+        };
+        let plain = run(false, msp::RefineSearch::Backtrack);
+        let back = run(true, msp::RefineSearch::Backtrack);
+        let scan = run(true, msp::RefineSearch::Scan);
+        let mean = |f: &[msp::VertexMsp]| {
+            f.iter().map(|v| objective(v, r_m)).sum::<f64>() / f.len() as f64
+        };
+        for (v, (a, b)) in plain.iter().zip(&back).enumerate() {
+            // (The refinement measures its start slice with normalised
+            // normals, pass 2 without: c_dev differs in the last bits, which
+            // acos near 1 turns into up to ~1e-8.)
+            let (oa, ob) = (objective(a, r_m), objective(b, r_m));
+            assert!(ob <= oa + 1e-7, "{name} vertex {v}: O {oa} → {ob}");
+        }
+        let (op, ob, os) = (mean(&plain), mean(&back), mean(&scan));
+        let values = |f: &[msp::VertexMsp]| f.iter().map(|v| v.msp).collect::<Vec<_>>();
+        let rho = spearman(&values(&back), &values(&scan));
+        println!("{name}: mean O plain {op:.5}, backtrack {ob:.5}, scan {os:.5}; ρ {rho:.4}");
+        assert!(ob <= 1.015 * os && ob < 0.9 * op, "{name}: {op} {ob} {os}");
+        assert!(rho >= 0.98, "{name}: ρ = {rho}");
+    }
+}

@@ -20,6 +20,7 @@ pub mod surface;
 use crate::mesh::{geometry, Mesh, MeshError, Topology, Vec3};
 use deviation::{Buffers, PassOne, SliceMeasure};
 use rayon::prelude::*;
+pub use refine::RefineSearch;
 use slice::{walk_slice, NullSink, PolylineSink};
 pub use surface::SliceSurface;
 
@@ -37,10 +38,16 @@ pub struct Params {
     pub refine_iters: usize,
     /// Refinement stops when the normal moves less than this (degrees, default 1).
     pub refine_tol_deg: f64,
-    /// Refinement: samples on the arc towards `n_avg` (default 4). Measured on
-    /// dilo (54 k faces) and neptune (30 k): 4 samples reach a mean objective
-    /// within 0.4 % of 8 samples' in 58 % of the time; 2 samples lose 2 %.
+    /// Refinement: candidates on the arc towards `n_avg` per iteration
+    /// (default 4): the whole step and its halvings for
+    /// [`RefineSearch::Backtrack`], evenly spaced for [`RefineSearch::Scan`].
+    /// Measured for the scan on dilo (54 k faces) and neptune (30 k): 4
+    /// samples reach a mean objective within 0.4 % of 8 samples' in 58 % of
+    /// the time; 2 samples lose 2 %.
     pub refine_samples: usize,
+    /// Refinement: how each iteration searches the arc (default
+    /// [`RefineSearch::Backtrack`]).
+    pub refine_search: RefineSearch,
     /// ε in the weights `1/(c_dev + ε)` of Eq. 3.4 (radians, default 0.01).
     pub epsilon: f64,
     /// Walk each winning slice a second time for its area centroid and its
@@ -60,6 +67,7 @@ impl Default for Params {
             refine_iters: 5,
             refine_tol_deg: 1.0,
             refine_samples: 4,
+            refine_search: RefineSearch::Backtrack,
             epsilon: 0.01,
             slice_stats: true,
         }

@@ -10,6 +10,31 @@ use super::{Params, VertexMsp};
 use crate::mesh::Vec3;
 use std::f64::consts::{FRAC_PI_2, TAU};
 
+/// How an iteration of the refinement searches the arc from the current
+/// normal `m` towards `n_avg` for a lower `O(n)` (Eq. 3.4).
+///
+/// Measured against the scan (4 candidates each, 5 iterations, tol 1°;
+/// dilo, neptune, the cow and a 60 k-face horse): the backtracking search
+/// walks half as many slices (49–51 % fewer, the start slice included) and
+/// ends with a mean objective 0.3–0.9 % higher, where the refinement itself
+/// lowers it by 16–25 % from the MSP slices'; half the vertices end on
+/// another plane, their refined MSP 1.5–3.9 % apart on average (Spearman
+/// ρ 0.987–0.994 between the two fields).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RefineSearch {
+    /// A backtracking line search: the whole step to `n_avg` first, then
+    /// half, a quarter, … (`refine_samples` candidates); the first that
+    /// lowers `O` is taken. A candidate that would move the normal less than
+    /// `refine_tol_deg` is not walked: taking it would end the loop anyway.
+    #[default]
+    Backtrack,
+    /// `refine_samples` candidates evenly spaced on the arc (`m` excluded,
+    /// `n_avg` included); the lowest `O` is taken (METHOD.md §1 suggests
+    /// 8 samples).
+    Scan,
+}
+
 /// Spherical interpolation between unit vectors `a` and `b`.
 pub fn slerp(a: Vec3, b: Vec3, t: f64) -> Vec3 {
     let d = a.dot(b).clamp(-1.0, 1.0);
@@ -84,20 +109,33 @@ impl<'a> RefineCtx<'a> {
             return *start;
         };
         let tol = params.refine_tol_deg.to_radians();
+        let k = params.refine_samples;
         for _ in 0..params.refine_iters {
             let Some(n_avg) = align(cur.measure.n_avg, cur.m).try_normalize() else {
                 break;
             };
-            if cur.m.dot(n_avg).clamp(-1.0, 1.0).acos() < tol {
+            let arc = cur.m.dot(n_avg).clamp(-1.0, 1.0).acos();
+            if arc < tol {
                 break;
             }
             let mut best: Option<Eval> = None;
-            for j in 1..=params.refine_samples {
-                let m = slerp(cur.m, n_avg, j as f64 / params.refine_samples as f64);
+            for j in 0..k {
+                let t = match params.refine_search {
+                    RefineSearch::Backtrack => 0.5f64.powi(j as i32),
+                    RefineSearch::Scan => (j + 1) as f64 / k as f64,
+                };
+                let backtrack = params.refine_search == RefineSearch::Backtrack;
+                if backtrack && t * arc < tol {
+                    break;
+                }
+                let m = slerp(cur.m, n_avg, t);
                 let bar = best.as_ref().map_or(cur.objective, |b| b.objective);
                 if let Some(e) = self.eval(p, m, bar, eps, buf) {
                     if e.objective < bar {
                         best = Some(e);
+                        if backtrack {
+                            break;
+                        }
                     }
                 }
             }

@@ -21,6 +21,12 @@ pub struct MspArgs {
     /// Refine the slices (Eq. 3.3–3.4): slower, fewer artefacts at part tips.
     #[arg(long)]
     pub refine: bool,
+    /// How the refinement searches each arc: `backtrack` (the whole step,
+    /// then halvings; the first that lowers the objective) or `scan` (evenly
+    /// spaced samples, the lowest: twice the slice walks for a 0.3–0.9 %
+    /// lower mean objective).
+    #[arg(long, value_enum, default_value_t = Search::Backtrack, requires = "refine")]
+    pub refine_search: Search,
     /// Output: .csv (one row per vertex) or a mesh (.ply keeps the values as
     /// vertex properties plus a blue→red ramp).
     #[arg(short, long)]
@@ -28,6 +34,22 @@ pub struct MspArgs {
     /// Print summary statistics as JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `--refine-search` ([`msp::RefineSearch`]).
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum Search {
+    Backtrack,
+    Scan,
+}
+
+impl From<Search> for msp::RefineSearch {
+    fn from(s: Search) -> Self {
+        match s {
+            Search::Backtrack => msp::RefineSearch::Backtrack,
+            Search::Scan => msp::RefineSearch::Scan,
+        }
+    }
 }
 
 /// A progress bar on stderr when it is a terminal (nothing otherwise), fed by
@@ -187,6 +209,7 @@ pub fn run(a: MspArgs) -> CliResult {
     let params = msp::Params {
         slices: a.slices,
         refine: a.refine,
+        refine_search: a.refine_search.into(),
         ..Default::default()
     };
     params.validate()?;
