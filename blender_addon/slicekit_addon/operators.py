@@ -423,7 +423,7 @@ class SLICEKIT_OT_segment(_CoreOperator, bpy.types.Operator):
         name="Area Fraction", default=0.25, min=0.01, max=0.99, description="Fraction of the area above the MSP-gradient threshold (more: more boundaries)"
     )
     refined_msp: bpy.props.BoolProperty(
-        name="Refined MSP", default=False, description="Segment the refined MSP (Eq. 3.3-3.4): part counts nearer a human's, about 3x slower"
+        name="Refined MSP", default=False, description="Segment the refined MSP (Eq. 3.3-3.4): part counts nearer a human's, about 1.5x the time"
     )
     materials: bpy.props.BoolProperty(
         name="Preview Materials", default=False, description="Replace the mesh's materials by one per segment (in its colour)"

@@ -160,7 +160,7 @@ typedef struct {
   // Adjacent parts whose mean MSP differ by less than this fraction merge;
   // 0 = never (default 0.03).
   double min_thickness_step;
-  // Nonzero: segment the refined MSP (Eq. 3.3–3.4), about 3× slower (default 0).
+  // Nonzero: segment the refined MSP (Eq. 3.3–3.4), about 1.5× the time (default 0).
   int refined_msp;
   // Parts narrower than this many mean edge lengths join a neighbour;
   // 0 = never (default 2).

@@ -45,7 +45,7 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
                             "Close a region of strong MSP change that separates nothing along the minimum slice of its thinnest vertex."));
       par.addParam(RichFloat("AreaFraction", 0.25, "Area fraction",
                              "Fraction of the area above the MSP-gradient threshold (more: more boundaries), in (0, 1)."));
-      par.addParam(RichBool("RefinedMsp", false, "Refined MSP", "Segment the refined MSP (Eq. 3.3-3.4): part counts nearer a human's, about 3x slower."));
+      par.addParam(RichBool("RefinedMsp", false, "Refined MSP", "Segment the refined MSP (Eq. 3.3-3.4): part counts nearer a human's, about 1.5x the time."));
       break;
     case SKELETON:
       par.addParam(RichFloat("Salience", 2000, "Salience threshold",

@@ -534,6 +534,35 @@ impl<'a> Degenerator<'a> {
         // (the heap pops the same sequence whatever the order).
         use rayon::prelude::*;
         self.heap.clear();
+        if self.c.n_tris * 48 < self.c.n_slots() {
+            // Few triangles left (the end of the run, where the heap runs dry
+            // before each last collapse): only their edges can be candidates,
+            // free or swappable, so only they are examined.
+            let mut slots = std::mem::take(&mut self.scratch_slots);
+            slots.clear();
+            let stamp = self.next_stamp(self.c.n_slots());
+            for v in 0..self.c.n_vertices() as u32 {
+                for &t in self.c.vertex_tris(v) {
+                    let [x, y, z] = self.c.tri(t);
+                    if x != v {
+                        continue;
+                    }
+                    for (p, q) in [(x, y), (y, z), (x, z)] {
+                        if let Some(s) = self.c.slot(p, q) {
+                            if self.seen[s as usize] != stamp {
+                                self.seen[s as usize] = stamp;
+                                slots.push(s);
+                            }
+                        }
+                    }
+                }
+            }
+            for &s in &slots {
+                self.push_slot(s);
+            }
+            self.scratch_slots = slots;
+            return;
+        }
         let this = &*self;
         let entries: Vec<(u32, Option<Entry>)> = (0..this.c.n_slots() as u32)
             .into_par_iter()

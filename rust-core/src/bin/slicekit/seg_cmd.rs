@@ -115,7 +115,7 @@ pub struct SegParamArgs {
     /// Adjacent parts whose mean MSP differ by less than this fraction merge (0 = never).
     #[arg(long, default_value_t = 0.03)]
     pub min_thickness_step: f64,
-    /// Segment the refined MSP (Eq. 3.3–3.4): part counts nearer a human's, ~3× slower.
+    /// Segment the refined MSP (Eq. 3.3–3.4): part counts nearer a human's, about 1.5× the time.
     #[arg(long)]
     pub refined_msp: bool,
     /// Parts narrower than this many mean edge lengths join a neighbour (0 = never).
