@@ -352,6 +352,15 @@ class SLICEKIT_OT_msp(_CoreOperator, bpy.types.Operator):
 
     slices: bpy.props.IntProperty(name="Slices", default=8, min=1, max=64)
     refine: bpy.props.BoolProperty(name="Refine", default=False, description="Refined MSP (thesis Eq. 3.3–3.4), slower")
+    refine_search: bpy.props.EnumProperty(
+        name="Refine Search",
+        items=(
+            ("backtrack", "Backtrack", "The whole step towards the weighted normal, then halvings; the first that lowers the objective"),
+            ("scan", "Scan", "Evenly spaced steps, the best taken: twice the slice walks, a 0.3-0.9 % lower objective"),
+        ),
+        default="backtrack",
+        description="How the refinement searches along the arc to the weighted normal (used with Refine)",
+    )
     show_slice: bpy.props.BoolProperty(
         name="Show Slice", default=True, description="Show the minimum slice of the active (or first selected) vertex as a curve"
     )
@@ -362,10 +371,11 @@ class SLICEKIT_OT_msp(_CoreOperator, bpy.types.Operator):
         if got is None:
             return None
         m, _, _, _ = got
-        slices, refine = self.slices, self.refine  # read here: work() runs off the main thread (no bpy there)
+        # Read here: work() runs off the main thread (no bpy there).
+        slices, refine, search = self.slices, self.refine, self.refine_search
 
         def work(tick):
-            return sk.msp(m, slices=slices, refine=refine, progress=tick)
+            return sk.msp(m, slices=slices, refine=refine, progress=tick, refine_search=search)
 
         def apply(r, context):  # the context of the call that applies
             me = context.active_object.data

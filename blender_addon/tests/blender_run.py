@@ -125,6 +125,13 @@ ob.data.loop_triangles.foreach_get("vertices", tr_)
 ref = skp.msp(skp.Mesh(co_.reshape(-1, 3), tr_.reshape(-1, 3).astype(np.uint32)))["msp"]
 check(np.array_equal(vals, ref.astype(np.float32)), "msp attribute equals the C ABI's values")
 check(ob.data.color_attributes.get("msp_color") is not None, "msp colour attribute")
+# The refined MSP with the scan search reaches the library as such.
+check(bpy.ops.slicekit.msp(refine=True, refine_search="scan", show_slice=False) == {"FINISHED"}, "refined msp (scan)")
+vals_scan = np.empty(nv, dtype=np.float32)
+ob.data.attributes.get("msp").data.foreach_get("value", vals_scan)
+ref_scan = skp.msp(skp.Mesh(co_.reshape(-1, 3), tr_.reshape(-1, 3).astype(np.uint32)), refine=True, refine_search="scan")["msp"]
+check(np.array_equal(vals_scan, ref_scan.astype(np.float32)) and not np.array_equal(ref_scan, ref), "refined (scan) attribute equals the C ABI's")
+check(bpy.ops.slicekit.msp(show_slice=False) == {"FINISHED"}, "msp again (plain)")
 
 
 def curve_length(name):

@@ -7,7 +7,7 @@
 #include <stdint.h>
 
 // ABI version: bumped on any incompatible change of this header.
-#define SK_ABI_VERSION 4
+#define SK_ABI_VERSION 5
 
 // Success.
 #define SK_OK 0
@@ -36,6 +36,15 @@
 
 // A bug in SliceKit (a caught panic); the message says where.
 #define SK_ERR_INTERNAL 99
+
+// `SkMspParams.refine_search`: the refinement's arc search tries the whole
+// step to the weighted normal, then halvings, and takes the first that
+// lowers the objective (the default; half the slice walks of the scan).
+#define SK_REFINE_BACKTRACK 0
+
+// `SkMspParams.refine_search`: evenly spaced candidates along the arc, the
+// best taken (the search before ABI version 5; 0.3–0.9 % lower objective).
+#define SK_REFINE_SCAN 1
 
 // No weighting.
 #define SK_SCHEME_NONE 0
@@ -85,6 +94,9 @@ typedef struct {
   uint32_t slices;
   // Nonzero: refined MSP (thesis Eq. 3.3–3.4), slower (default 0).
   int refine;
+  // The refinement's arc search: `SK_REFINE_BACKTRACK` (default) or
+  // `SK_REFINE_SCAN`; used when `refine` is nonzero, checked always.
+  int refine_search;
   // Optional progress callback (default NULL).
   SkProgressFn progress;
   // Passed to `progress` unchanged.

@@ -11,6 +11,14 @@ use std::ffi::{c_int, c_void};
 /// that made the call.
 pub type SkProgressFn = Option<unsafe extern "C" fn(user: *mut c_void, fraction: f32) -> c_int>;
 
+/// `SkMspParams.refine_search`: the refinement's arc search tries the whole
+/// step to the weighted normal, then halvings, and takes the first that
+/// lowers the objective (the default; half the slice walks of the scan).
+pub const SK_REFINE_BACKTRACK: c_int = 0;
+/// `SkMspParams.refine_search`: evenly spaced candidates along the arc, the
+/// best taken (the search before ABI version 5; 0.3–0.9 % lower objective).
+pub const SK_REFINE_SCAN: c_int = 1;
+
 /// Parameters of `sk_msp` / `sk_msp_full`. Initialise with
 /// `sk_msp_params_default()`, then change fields.
 #[repr(C)]
@@ -22,6 +30,9 @@ pub struct SkMspParams {
     pub slices: u32,
     /// Nonzero: refined MSP (thesis Eq. 3.3–3.4), slower (default 0).
     pub refine: c_int,
+    /// The refinement's arc search: `SK_REFINE_BACKTRACK` (default) or
+    /// `SK_REFINE_SCAN`; used when `refine` is nonzero, checked always.
+    pub refine_search: c_int,
     /// Optional progress callback (default NULL).
     pub progress: SkProgressFn,
     /// Passed to `progress` unchanged.
@@ -49,6 +60,7 @@ pub extern "C" fn sk_msp_params_default() -> SkMspParams {
         struct_size: std::mem::size_of::<SkMspParams>() as u32,
         slices: 8,
         refine: 0,
+        refine_search: SK_REFINE_BACKTRACK,
         progress: None,
         progress_user: std::ptr::null_mut(),
     }
@@ -135,9 +147,20 @@ fn run_msp(m: &SkMesh, params: *const SkMspParams) -> Result<msp::MspField, Erro
     let p = read_params(params, sk_msp_params_default(), "SkMspParams", |d| {
         d.struct_size
     })?;
+    let refine_search = match p.refine_search {
+        SK_REFINE_BACKTRACK => msp::RefineSearch::Backtrack,
+        SK_REFINE_SCAN => msp::RefineSearch::Scan,
+        other => {
+            return Err(Error::new(
+                SK_ERR_INVALID_ARGUMENT,
+                format!("SkMspParams.refine_search is {other}: SK_REFINE_BACKTRACK (0) or SK_REFINE_SCAN (1)"),
+            ))
+        }
+    };
     let core = msp::Params {
         slices: p.slices as usize,
         refine: p.refine != 0,
+        refine_search,
         ..Default::default()
     };
     Ok(with_progress(p.progress, p.progress_user, |prog| {

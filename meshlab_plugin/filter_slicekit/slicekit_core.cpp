@@ -158,6 +158,7 @@ Results compute_msp(CMeshO& m, const MspOptions& o, Progress p) {
   SkMspParams params = sk_msp_params_default();
   params.slices = std::uint32_t(std::max(0, o.slices));
   params.refine = o.refine ? 1 : 0;
+  params.refine_search = o.scan_search ? SK_REFINE_SCAN : SK_REFINE_BACKTRACK;
   attach(params, p);
   slicekit::MspResult r = mesh.msp_full(params);
   // Computed: now write.

@@ -71,6 +71,7 @@ struct Progress {
 struct MspOptions {
   int slices = 8;  // k, slice planes per vertex (thesis §3.1; 1..64)
   bool refine = false;  // refined MSP, thesis Eq. 3.3-3.4
+  bool scan_search = false;  // the refinement's evenly spaced arc search instead of backtracking
 };
 /// MSP per vertex → vertex quality, quality colour ramp, and the per-vertex
 /// attributes msp_slice_normal (Point3m), msp_deviation and msp_open (Scalarm).

@@ -26,6 +26,9 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
     case MSP:
       par.addParam(RichInt("Slices", 8, "Slices (k)", "Slice planes per vertex, 1..64 (thesis: 8)."));
       par.addParam(RichBool("Refine", false, "Refined MSP", "The refined MSP of thesis Eq. 3.3-3.4 (slower, smoother)."));
+      par.addParam(RichEnum("RefineSearch", 0, QStringList() << "Backtrack" << "Scan", "Refine search",
+                            "With Refined MSP: how the arc to the weighted normal is searched. Backtrack: the whole step, then halvings, "
+                            "the first that lowers the objective. Scan: evenly spaced steps, the best (twice the slice walks, a 0.3-0.9 % lower objective)."));
       break;
     case SDF:
       par.addParam(RichInt("Rays", 30, "Rays", "Rays per vertex in the cone."));
@@ -124,6 +127,7 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
       MspOptions o;
       o.slices = par.getInt("Slices");
       o.refine = par.getBool("Refine");
+      o.scan_search = par.getEnum("RefineSearch") == 1;
       r = compute_msp(mm->cm, o, p);
       break;
     }

@@ -89,6 +89,13 @@ def test_refined_msp_equals_the_cli(plugin, tmp_path):
     cli("msp", TRICERATOPS, "--slices", 6, "--refine", "-o", tmp_path / "msp.csv")
     ref = read_csv(tmp_path / "msp.csv")["msp"]
     assert np.max(np.abs(ms.current_mesh().vertex_scalar_array() - ref) / ref) <= 1e-6
+    # The evenly spaced arc search (RefineSearch = 1) reaches the library as such.
+    ms = load(TRICERATOPS)
+    ms.apply_filter("compute_minimum_slice_perimeter", slices=6, refine=True, refinesearch=1)
+    cli("msp", TRICERATOPS, "--slices", 6, "--refine", "--refine-search", "scan", "-o", tmp_path / "scan.csv")
+    scan = read_csv(tmp_path / "scan.csv")["msp"]
+    assert np.max(np.abs(ms.current_mesh().vertex_scalar_array() - scan) / scan) <= 1e-6
+    assert np.max(np.abs(scan - ref) / ref) > 1e-6
 
 
 def test_sdf_equals_the_cli(plugin, tmp_path):
@@ -309,6 +316,7 @@ MLX = """<!DOCTYPE FilterScript>
  <filter name="Compute Minimum Slice Perimeter (MSP)">
   <Param type="RichInt" name="Slices" value="8"/>
   <Param type="RichBool" name="Refine" value="false"/>
+  <Param type="RichEnum" name="RefineSearch" value="0" enum_val0="Backtrack" enum_val1="Scan" enum_cardinality="2"/>
  </filter>
  <filter name="MSP Hierarchical Segmentation">
   <Param type="RichInt" name="Levels" value="3"/>

@@ -132,6 +132,11 @@ static void bad_input(void) {
   p.slices = 1000;
   CHECK(sk_msp(m, &p, out, 4) == SK_ERR_INVALID_ARGUMENT, "slices = 1000");
   p = sk_msp_params_default();
+  CHECK(p.refine_search == SK_REFINE_BACKTRACK, "backtracking arc search by default");
+  p.refine_search = 7;
+  CHECK(sk_msp(m, &p, out, 4) == SK_ERR_INVALID_ARGUMENT, "refine_search = 7");
+  CHECK(strstr(sk_last_error(), "refine_search is 7") != NULL, "refine_search message: %s", sk_last_error());
+  p = sk_msp_params_default();
   p.struct_size = 4;
   CHECK(sk_msp(m, &p, out, 4) == SK_ERR_INVALID_ARGUMENT, "struct_size too small");
   CHECK(sk_msp(m, NULL, out, 4) == SK_OK, "tetra msp: %s", sk_last_error());
@@ -222,6 +227,22 @@ static void against_cli(const char* mesh_path, const char* csv_path) {
     fclose(f);
     CHECK(rows == n && bad == 0, "CLI csv equals the C ABI exactly (%zu rows, %zu differ)", rows, bad);
   }
+  /* The refinement's two arc searches reach the core: both refine, and they
+   * differ on some vertices. */
+  SkMspParams rp = sk_msp_params_default();
+  rp.refine = 1;
+  double* rb = malloc(n * sizeof *rb);
+  double* rs = malloc(n * sizeof *rs);
+  CHECK(sk_msp(m, &rp, rb, n) == SK_OK, "refined msp (backtracking)");
+  rp.refine_search = SK_REFINE_SCAN;
+  CHECK(sk_msp(m, &rp, rs, n) == SK_OK, "refined msp (scan)");
+  size_t moved = 0, differ = 0;
+  for (size_t i = 0; i < n; i++) {
+    moved += rb[i] != msp[i];
+    differ += rb[i] != rs[i];
+  }
+  CHECK(moved > 0 && differ > 0, "refinement changes MSP (%zu of %zu), the searches differ (%zu)", moved, n, differ);
+  free(rb), free(rs);
   CHECK(sk_sdf(m, NULL, sdf, n) == SK_OK, "sdf");
   size_t finite = 0;
   for (size_t i = 0; i < n; i++) finite += isfinite(sdf[i]) && sdf[i] > 0;

@@ -97,16 +97,25 @@ def _progress(callback):
     return cb
 
 
-def msp(mesh, slices=8, refine=False, progress=None):
+_REFINE_SEARCH = {"backtrack": f.SK_REFINE_BACKTRACK, "scan": f.SK_REFINE_SCAN}
+
+
+def msp(mesh, slices=8, refine=False, progress=None, refine_search="backtrack"):
     """Minimum slice perimeter per vertex.
 
     Returns a dict of numpy arrays: ``msp`` (n,), ``deviation`` (n,, radians),
     ``normals`` (n, 3) slice plane normals, ``centroids`` (n, 3), ``open`` (n,) bool.
     ``progress(fraction) -> bool`` may return False to cancel (raises Cancelled).
+    ``refine_search`` (with ``refine``): ``"backtrack"`` (default: the whole step,
+    then halvings, the first that lowers the objective) or ``"scan"`` (evenly
+    spaced steps, the best; twice the slice walks).
     """
+    if refine_search not in _REFINE_SEARCH:
+        raise ValueError(f"refine_search must be one of {sorted(_REFINE_SEARCH)}, not {refine_search!r}")
     p = f.sk_msp_params_default()
     p.slices = int(slices)
     p.refine = 1 if refine else 0
+    p.refine_search = _REFINE_SEARCH[refine_search]
     cb = _progress(progress)
     p.progress = cb
     n = mesh.n_vertices

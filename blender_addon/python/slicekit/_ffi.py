@@ -5,7 +5,7 @@ import os
 import sys
 from pathlib import Path
 
-ABI_VERSION = 4
+ABI_VERSION = 5
 
 SK_OK = 0
 SK_ERR_NULL_POINTER = 1
@@ -16,6 +16,9 @@ SK_ERR_CANCELLED = 5
 SK_ERR_BUFFER_TOO_SMALL = 6
 SK_ERR_IO = 7
 SK_ERR_INTERNAL = 99
+
+SK_REFINE_BACKTRACK = 0
+SK_REFINE_SCAN = 1
 
 
 class SliceKitError(RuntimeError):
@@ -38,6 +41,7 @@ class MspParams(ctypes.Structure):
         ("struct_size", ctypes.c_uint32),
         ("slices", ctypes.c_uint32),
         ("refine", ctypes.c_int),
+        ("refine_search", ctypes.c_int),
         ("progress", PROGRESS),
         ("progress_user", ctypes.c_void_p),
     ]

@@ -28,7 +28,7 @@ def torus(nu=60, nv=30, big=3.0, small=1.0):
 
 
 def test_version_and_library():
-    assert slicekit.abi_version() == 4
+    assert slicekit.abi_version() == 5
     assert slicekit.version()
     assert Path(slicekit.library_path()).is_file()
     if os.environ.get("SLICEKIT_EXPECT_WHEEL"):  # run against the installed wheel
@@ -59,6 +59,24 @@ def test_equals_the_cli(tmp_path):
     assert np.array_equal(cli[:, 1], r["msp"])
     assert np.array_equal(cli[:, 2], r["deviation"])
     assert np.array_equal(cli[:, 3:6], r["normals"])
+
+
+def test_refined_arc_searches_equal_the_cli(tmp_path):
+    if not CLI.exists():
+        pytest.skip("target/release/slicekit not built")
+    m = slicekit.Mesh.load(TRICERATOPS)
+    plain = slicekit.msp(m)["msp"]
+    for search in ("backtrack", "scan"):
+        csv = tmp_path / f"{search}.csv"
+        subprocess.run(
+            [str(CLI), "msp", str(TRICERATOPS), "--refine", "--refine-search", search, "-o", str(csv)], check=True
+        )
+        cli = np.loadtxt(csv, delimiter=",", skiprows=1)
+        r = slicekit.msp(m, refine=True, refine_search=search)
+        assert np.array_equal(cli[:, 1], r["msp"]) and np.array_equal(cli[:, 2], r["deviation"])
+        assert not np.array_equal(r["msp"], plain)
+    with pytest.raises(ValueError, match="refine_search"):
+        slicekit.msp(m, refine=True, refine_search="golden")
 
 
 def test_bad_input_raises_with_the_library_message():
