@@ -512,19 +512,22 @@ impl<'a> Degenerator<'a> {
         // (its keys are distinct per edge).
         let mut slots = std::mem::take(&mut self.scratch_slots);
         slots.clear();
-        let stamp = self.next_stamp(self.c.n_slots());
         for &v in vs {
-            for &s in self.c.vertex_edges(v) {
-                if self.seen[s as usize] != stamp {
-                    self.seen[s as usize] = stamp;
-                    slots.push(s);
-                }
+            slots.extend_from_slice(self.c.vertex_edges(v));
+        }
+        self.push_each_once(&slots);
+        self.scratch_slots = slots;
+    }
+
+    /// Offers each slot of `slots` to the queues once, in first-seen order.
+    fn push_each_once(&mut self, slots: &[u32]) {
+        let stamp = self.next_stamp(self.c.n_slots());
+        for &s in slots {
+            if self.seen[s as usize] != stamp {
+                self.seen[s as usize] = stamp;
+                self.push_slot(s);
             }
         }
-        for &s in &slots {
-            self.push_slot(s);
-        }
-        self.scratch_slots = slots;
     }
 
     fn push_all(&mut self) {
@@ -540,26 +543,22 @@ impl<'a> Degenerator<'a> {
             // free or swappable, so only they are examined.
             let mut slots = std::mem::take(&mut self.scratch_slots);
             slots.clear();
-            let stamp = self.next_stamp(self.c.n_slots());
             for v in 0..self.c.n_vertices() as u32 {
                 for &t in self.c.vertex_tris(v) {
+                    // Each triangle once: at its lowest corner.
                     let [x, y, z] = self.c.tri(t);
-                    if x != v {
-                        continue;
-                    }
-                    for (p, q) in [(x, y), (y, z), (x, z)] {
-                        if let Some(s) = self.c.slot(p, q) {
-                            if self.seen[s as usize] != stamp {
-                                self.seen[s as usize] = stamp;
-                                slots.push(s);
-                            }
-                        }
+                    if x == v {
+                        let c = &self.c;
+                        slots.extend(
+                            [(x, y), (y, z), (x, z)]
+                                .map(|(p, q)| c.slot(p, q))
+                                .into_iter()
+                                .flatten(),
+                        );
                     }
                 }
             }
-            for &s in &slots {
-                self.push_slot(s);
-            }
+            self.push_each_once(&slots);
             self.scratch_slots = slots;
             return;
         }
