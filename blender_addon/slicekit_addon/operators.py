@@ -540,6 +540,14 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         max=1.0,
         description="Fraction of the pruned nodes along each kept edge put back on it (0.25: a skeleton node for about four surface vertices)",
     )
+    merge_junctions: bpy.props.FloatProperty(
+        name="Merge Junctions",
+        default=0.2,
+        min=0.0,
+        max=10.0,
+        soft_max=1.0,
+        description="Junctions closer than this many ball radii along the skeleton become one joint (no bone of almost no length between them); 0 = never",
+    )
 
     def plan(self, context):
         _apply_prefs(self, context, ("salience",))
@@ -550,10 +558,14 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         if got is None:
             return None
         m, co, _, _ = got
-        salience, retrace, chord, dense = self.salience, self.retrace, self.chord, self.node_fraction  # read here: work() runs off the main thread (no bpy there)
+        # Read here: work() runs off the main thread (no bpy there).
+        salience, retrace, chord, dense = self.salience, self.retrace, self.chord, self.node_fraction
+        merge = self.merge_junctions
 
         def work(tick):
-            return sk.skeleton(m, salience=salience, progress=tick, retrace=retrace, chord=chord, node_fraction=dense)
+            return sk.skeleton(
+                m, salience=salience, progress=tick, retrace=retrace, chord=chord, node_fraction=dense, merge_junctions=merge
+            )
 
         def apply(s, context):  # the context of the call that applies
             pos, edges = s["positions"], s["edges"]

@@ -218,6 +218,10 @@ typedef struct {
   // put back on it, in (0, 1] (default 0.25: a node for about four
   // surface vertices).
   double node_fraction;
+  // Junctions closer than this many ball radii along the skeleton become
+  // one junction (no branch of almost no length between them), in
+  // [0, 10]; 0 = never (default 0.2; ABI version 5).
+  double merge_junctions;
   SkProgressFn progress;
   void *progress_user;
 } SkSkeletonParams;

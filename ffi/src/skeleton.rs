@@ -30,6 +30,10 @@ pub struct SkSkeletonParams {
     /// put back on it, in (0, 1] (default 0.25: a node for about four
     /// surface vertices).
     pub node_fraction: f64,
+    /// Junctions closer than this many ball radii along the skeleton become
+    /// one junction (no branch of almost no length between them), in
+    /// [0, 10]; 0 = never (default 0.2; ABI version 5).
+    pub merge_junctions: f64,
     pub progress: SkProgressFn,
     pub progress_user: *mut c_void,
 }
@@ -51,6 +55,7 @@ pub extern "C" fn sk_skeleton_params_default() -> SkSkeletonParams {
         retrace: d.retrace as c_int,
         chord: d.chord,
         node_fraction: d.node_fraction,
+        merge_junctions: d.merge_junctions,
         progress: None,
         progress_user: std::ptr::null_mut(),
     }
@@ -85,6 +90,7 @@ pub unsafe extern "C" fn sk_skeleton(
             retrace: p.retrace != 0,
             chord: p.chord,
             node_fraction: p.node_fraction,
+            merge_junctions: p.merge_junctions,
             ..Default::default()
         };
         let sk = with_progress(p.progress, p.progress_user, |prog| {

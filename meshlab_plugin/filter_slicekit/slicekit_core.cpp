@@ -262,6 +262,7 @@ slicekit::SkeletonResult compute_skeleton(CMeshO& m, const SkeletonOptions& o, P
   params.retrace = o.retrace ? 1 : 0;
   params.chord = o.chord;
   params.node_fraction = o.node_fraction;
+  params.merge_junctions = o.merge_junctions;
   attach(params, p);
   slicekit::SkeletonResult s = mesh.skeleton(params);
   for (std::size_t i = 0; i < f.verts.size(); i++) f.verts[i]->Q() = Scalarm(s.vertex_to_node[i]);

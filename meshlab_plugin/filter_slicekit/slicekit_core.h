@@ -105,6 +105,7 @@ struct SkeletonOptions {
   bool smoothing = false;  // path smoothing, Eq. 5.4-5.5
   double chord = 1;        // chord deferral (0 = the thesis's swap order only)
   double node_fraction = 0.25;  // dense nodes: fraction of the candidates put back
+  double merge_junctions = 0.2;  // junctions closer than this many ball radii become one (0 = never)
   bool retrace = false;    // chains retraced along the surface and smoothed
 };
 /// The curve skeleton of `m`; the input's vertex quality becomes the node id

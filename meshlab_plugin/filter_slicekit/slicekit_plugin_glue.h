@@ -59,6 +59,8 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
                              "A swap whose new edge is longer than this many times its ends' ball radii waits and a free triangle is collapsed first (limbs become chains); 0 = the thesis's swap order only."));
       par.addParam(RichFloat("NodeFraction", 0.25, "Dense nodes",
                              "Fraction of the pruned nodes along each kept edge put back on it, in (0, 1]: 0.25 gives a skeleton node for about four surface vertices."));
+      par.addParam(RichFloat("MergeJunctions", 0.2, "Merge junctions",
+                             "Junctions closer than this many ball radii along the skeleton become one (no branch of almost no length between them); 0 = never."));
       break;
     case SIMPLIFY: {
       par.addParam(RichInt("TargetFaceNum", std::max(1, m.fn / 2), "Target number of faces", "The face count of the result."));
@@ -159,6 +161,7 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
       o.retrace = par.getBool("Retrace");
       o.chord = par.getFloat("ChordRatio");
       o.node_fraction = par.getFloat("NodeFraction");
+      o.merge_junctions = par.getFloat("MergeJunctions");
       slicekit::SkeletonResult s = compute_skeleton(mm->cm, o, p, r);
       MeshModel* layer = md.addNewMesh("", "Skeleton of " + mm->label(), false);
       fill_edge_mesh(layer->cm, s);

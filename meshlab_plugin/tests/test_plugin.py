@@ -335,6 +335,7 @@ MLX = """<!DOCTYPE FilterScript>
   <Param type="RichBool" name="Retrace" value="false"/>
   <Param type="RichFloat" name="ChordRatio" value="1"/>
   <Param type="RichFloat" name="NodeFraction" value="0.25"/>
+  <Param type="RichFloat" name="MergeJunctions" value="0.2"/>
  </filter>
 </FilterScript>
 """

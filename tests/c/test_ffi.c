@@ -407,6 +407,12 @@ static void skeleton_test(const char* mesh_path, const char* cli_json) {
   CHECK(sk_skeleton(m, &p, &s) == SK_ERR_INVALID_ARGUMENT && s == NULL, "zero node fraction");
   p.node_fraction = NAN;
   CHECK(sk_skeleton(m, &p, &s) == SK_ERR_INVALID_ARGUMENT && s == NULL, "NaN node fraction");
+  p = sk_skeleton_params_default();
+  CHECK(p.merge_junctions == 0.2, "junctions within 0.2 ball radii merge by default");
+  p.merge_junctions = -1;
+  CHECK(sk_skeleton(m, &p, &s) == SK_ERR_INVALID_ARGUMENT && s == NULL, "negative junction merge ratio");
+  p.merge_junctions = INFINITY;
+  CHECK(sk_skeleton(m, &p, &s) == SK_ERR_INVALID_ARGUMENT && s == NULL, "infinite junction merge ratio");
   int calls = 0;
   p = sk_skeleton_params_default();
   p.progress = cancel_now;

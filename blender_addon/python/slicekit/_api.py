@@ -238,13 +238,17 @@ def segment(mesh, levels=3, progress=None, **options):
     return {"levels": out, "tree": tree}
 
 
-def skeleton(mesh, salience=None, smoothing=False, progress=None, retrace=False, chord=None, node_fraction=None):
+def skeleton(
+    mesh, salience=None, smoothing=False, progress=None, retrace=False, chord=None, node_fraction=None, merge_junctions=None
+):
     """Curve skeleton: ``{"positions": (k, 3), "radius": (k,), "msp": (k,), "edges": (e, 2),
     "vertex_to_node": (n,), "branches": [[node ids], …]}``. ``retrace``: chains retraced along
     the surface and smoothed (clean curves, same topology). ``chord``: chord-deferral ratio
     (default 1; 0 = the thesis's swap order only, the tangled skeleton of earlier versions).
     ``node_fraction``: dense nodes, the fraction of the pruned nodes along each kept edge put
-    back on it, in (0, 1] (default 0.25: a node for about four surface vertices)."""
+    back on it, in (0, 1] (default 0.25: a node for about four surface vertices).
+    ``merge_junctions``: junctions closer than this many ball radii along the skeleton become one
+    (default 0.2; 0 = never)."""
     p = f.sk_skeleton_params_default()
     if salience is not None:
         p.salience = float(salience)
@@ -252,6 +256,8 @@ def skeleton(mesh, salience=None, smoothing=False, progress=None, retrace=False,
         p.chord = float(chord)
     if node_fraction is not None:
         p.node_fraction = float(node_fraction)
+    if merge_junctions is not None:
+        p.merge_junctions = float(merge_junctions)
     p.smoothing = _flag(smoothing)
     p.retrace = _flag(retrace)
     cb = _progress(progress)

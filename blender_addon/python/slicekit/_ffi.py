@@ -90,6 +90,7 @@ class SkeletonParams(ctypes.Structure):
         ("retrace", ctypes.c_int),
         ("chord", ctypes.c_double),
         ("node_fraction", ctypes.c_double),
+        ("merge_junctions", ctypes.c_double),
         ("progress", PROGRESS),
         ("progress_user", ctypes.c_void_p),
     ]

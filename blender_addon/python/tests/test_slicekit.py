@@ -193,6 +193,12 @@ def test_skeleton_of_a_torus_has_one_cycle_and_maps_every_vertex():
     assert len(n["radius"]) > len(d["radius"]) and len(n["branches"]) == len(d["branches"])
     with pytest.raises(slicekit.SliceKitError, match="node fraction"):
         slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS), node_fraction=0)
+    # Junction merging: never more branches than without it, the same tips.
+    u = slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS), merge_junctions=0)
+    tips = lambda s: int((np.bincount(s["edges"].ravel().astype(np.int64), minlength=len(s["radius"])) == 1).sum())
+    assert len(d["branches"]) <= len(u["branches"]) and tips(d) == tips(u)
+    with pytest.raises(slicekit.SliceKitError, match="junction merge"):
+        slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS), merge_junctions=-1)
 
 
 def test_progressive_mesh_extract_weight_refine_and_cache(tmp_path):

@@ -273,6 +273,72 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) {
     });
 }
 
+/// Contracts every junction-to-junction chain shorter than `ratio` times the
+/// larger ball radius of its ends, shortest (relative to that radius) first:
+/// its interior nodes die and the end with the smaller radius (the higher id
+/// on a tie) hands its other edges to the one kept. Two junctions that close
+/// are one junction split by the degeneration's order (at 0.01–0.14 r on the
+/// test models); as two, they leave a branch — a bone — of almost no length.
+/// A chain is contracted only when no other path of one or two edges joins
+/// its ends (that would become a loop or a double edge), so the graph stays
+/// simple and contracting a path between two distinct nodes keeps its
+/// homotopy type: the cycles stay. Returns the edges added, `(kept, w)`.
+pub fn merge_close_junctions(
+    g: &mut Graph,
+    pos: &[Vec3],
+    radius: &[f64],
+    ratio: f64,
+) -> Vec<(u32, u32)> {
+    let mut added = Vec::new();
+    loop {
+        let mut best: Option<(f64, Vec<u32>)> = None;
+        for chain in decompose(g) {
+            let (a, b) = (chain[0], *chain.last().unwrap_or(&chain[0]));
+            if a == b || g.degree(a) < 3 || g.degree(b) < 3 {
+                continue;
+            }
+            let len: f64 = chain
+                .windows(2)
+                .map(|w| pos[w[0] as usize].distance(pos[w[1] as usize]))
+                .sum();
+            let rel = len / radius[a as usize].max(radius[b as usize]).max(1e-300);
+            if rel >= ratio || best.as_ref().is_some_and(|(r, c)| (r, c) <= (&rel, &chain)) {
+                continue;
+            }
+            // No other short path between the ends.
+            let inner = &chain[1..chain.len() - 1];
+            let direct = !inner.is_empty() && g.adj[a as usize].contains(&b);
+            let common = g.adj[a as usize]
+                .iter()
+                .any(|w| !inner.contains(w) && g.adj[b as usize].contains(w));
+            if !direct && !common {
+                best = Some((rel, chain));
+            }
+        }
+        let Some((_, chain)) = best else {
+            return added;
+        };
+        let (a, b) = (chain[0], chain[chain.len() - 1]);
+        let (keep, gone) = if (radius[b as usize], a) > (radius[a as usize], b) {
+            (b, a)
+        } else {
+            (a, b)
+        };
+        for &x in &chain[1..chain.len() - 1] {
+            g.remove_node(x);
+        }
+        g.adj[keep as usize].remove(&gone);
+        g.adj[gone as usize].remove(&keep);
+        let nb: Vec<u32> = g.adj[gone as usize].iter().copied().collect();
+        g.remove_node(gone);
+        for w in nb {
+            g.adj[keep as usize].insert(w);
+            g.adj[w as usize].insert(keep);
+            added.push((keep, w));
+        }
+    }
+}
+
 /// Dense nodes (thesis §5.2.5): pruned nodes that lie along a kept edge —
 /// projection inside the segment, within the ball radius interpolated
 /// between its ends, the nearest such edge — are put back on that edge, and
@@ -1242,6 +1308,91 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Cycle rank and component count of the live graph.
+    fn rank_and_components(g: &Graph) -> (usize, usize) {
+        let edges = g.edges();
+        let nodes: Vec<u32> = (0..g.adj.len() as u32)
+            .filter(|&v| g.alive[v as usize])
+            .collect();
+        let mut parent: Vec<u32> = (0..g.adj.len() as u32).collect();
+        fn find(p: &mut [u32], mut x: u32) -> u32 {
+            while p[x as usize] != x {
+                x = p[x as usize];
+            }
+            x
+        }
+        for &(a, b) in &edges {
+            let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+            parent[ra as usize] = rb;
+        }
+        let comps = nodes.iter().filter(|&&v| find(&mut parent, v) == v).count();
+        (edges.len() + comps - nodes.len(), comps)
+    }
+
+    #[test]
+    fn close_junctions_merge_and_cycles_stay() {
+        // Two junctions 0.1 apart (ball radius 1), each with two arms 5
+        // long, and a loop through both: a 3-node cycle a–x–b–a would become
+        // a double edge, so that chain stays; the short direct chain a–m–b
+        // (through a middle node) is contracted only when nothing else joins
+        // a and b in one or two edges.
+        let pos = vec![
+            Vec3::new(0.0, 0.0, 0.0),  // 0: a
+            Vec3::new(0.05, 0.0, 0.0), // 1: m, between a and b
+            Vec3::new(0.1, 0.0, 0.0),  // 2: b
+            Vec3::new(-5.0, 1.0, 0.0), // 3: arm of a
+            Vec3::new(-5.0, -1.0, 0.0),
+            Vec3::new(5.0, 1.0, 0.0), // 5: arm of b
+            Vec3::new(5.0, -1.0, 0.0),
+        ];
+        let mut radius = vec![1.0; pos.len()];
+        radius[2] = 1.5; // b kept
+        let edges = [(0, 1), (1, 2), (0, 3), (0, 4), (2, 5), (2, 6)];
+        let mut g = Graph::new(pos.len(), &edges);
+        let added = merge_close_junctions(&mut g, &pos, &radius, 0.2);
+        assert!(
+            !g.alive[0] && !g.alive[1] && g.alive[2],
+            "a and m merged into b"
+        );
+        assert_eq!(g.degree(2), 4);
+        let mut added = added;
+        added.sort_unstable();
+        assert_eq!(added, vec![(2, 3), (2, 4)]);
+        assert_eq!(rank_and_components(&g), (0, 1));
+        // Far apart (2.0 > 0.2 · 1.5): nothing merges.
+        let mut far = pos.clone();
+        far[1].x = 1.0;
+        far[2].x = 2.0;
+        let mut g = Graph::new(pos.len(), &edges);
+        assert!(merge_close_junctions(&mut g, &far, &radius, 0.2).is_empty());
+        // A common neighbour (3 is joined to b too): a and b on a triangle
+        // a–3–b would collapse to a double edge, so nothing merges.
+        let with_cycle = [(0, 1), (1, 2), (0, 3), (0, 4), (2, 5), (2, 6), (3, 2)];
+        let mut g = Graph::new(pos.len(), &with_cycle);
+        assert!(merge_close_junctions(&mut g, &pos, &radius, 0.2).is_empty());
+        assert_eq!(rank_and_components(&g), (1, 1));
+        // A longer cycle through both: the merge keeps it.
+        let mut pos2 = pos.clone();
+        pos2.push(Vec3::new(0.0, 3.0, 0.0)); // 7
+        pos2.push(Vec3::new(0.1, 3.0, 0.0)); // 8
+        radius.extend([1.0, 1.0]);
+        let longer = [
+            (0, 1),
+            (1, 2),
+            (0, 3),
+            (0, 4),
+            (2, 5),
+            (2, 6),
+            (0, 7),
+            (7, 8),
+            (8, 2),
+        ];
+        let mut g = Graph::new(pos2.len(), &longer);
+        merge_close_junctions(&mut g, &pos2, &radius, 0.2);
+        assert!(!g.alive[0] && g.degree(2) == 6, "merged");
+        assert_eq!(rank_and_components(&g), (1, 1), "the cycle stays");
+    }
 
     fn random_points(n: usize, seed: u64) -> (Vec<Vec3>, Vec<f64>) {
         let mut x = seed;

@@ -77,6 +77,14 @@ pub struct Params {
     /// kept fraction fell as the resolution rose (armadillo 29 k / 73 k:
     /// 6.9 / 4.3 %); now 10.5–34.6 % on 15 models (README, Skeleton).
     pub node_fraction: f64,
+    /// Junctions closer than this many ball radii along the skeleton are one
+    /// junction: a junction-to-junction chain shorter than `merge_junctions ×
+    /// max(r_a, r_b)` is contracted to its end with the larger radius
+    /// ([`branches::merge_close_junctions`]; a homotopy equivalence, so
+    /// cycles stay). Default 0.2; 0 = never. Six of eleven test models had
+    /// such a chain at 0.01–0.14 r — a bone of nothing between two halves
+    /// of one junction in an armature (README, Skeleton).
+    pub merge_junctions: f64,
     /// Re-embed cycle edges that hide their loop and long edges (flip
     /// chords) along the shrunk surface, through pruned vertices (default true).
     pub reembed: bool,
@@ -108,6 +116,7 @@ impl Default for Params {
             chord: 1.0,
             dense: true,
             node_fraction: 0.25,
+            merge_junctions: 0.2,
             reembed: true,
             retrace: false,
             check_every: 0,
@@ -253,6 +262,12 @@ pub fn skeletonize(
         return Err(SkeletonError::Input(format!(
             "node fraction {} must be in (0, 1]",
             params.node_fraction
+        )));
+    }
+    if !(params.merge_junctions.is_finite() && (0.0..=10.0).contains(&params.merge_junctions)) {
+        return Err(SkeletonError::Input(format!(
+            "junction merge ratio {} must be in [0, 10]",
+            params.merge_junctions
         )));
     }
     if !(params.salience.is_finite() && params.salience >= 0.0) {
@@ -453,6 +468,17 @@ pub fn skeletonize(
     }
     if params.reembed && params.salience > 0.0 {
         branches::reembed(&mut g, &final_pos, &radius, &surface_adj, 2.0);
+    }
+    if params.merge_junctions > 0.0 && params.salience > 0.0 {
+        let added =
+            branches::merge_close_junctions(&mut g, &final_pos, &radius, params.merge_junctions);
+        if let Some(f) = params.transport {
+            for (a, b) in added {
+                let (a, b) = (a.min(b), a.max(b));
+                let v = f(mesh.positions[a as usize], mesh.positions[b as usize]);
+                cochain.insert(complex::key(a, b), v);
+            }
+        }
     }
     phases.embed = lap();
     if params.retrace && params.salience > 0.0 {

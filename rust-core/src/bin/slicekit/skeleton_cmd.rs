@@ -22,6 +22,10 @@ pub struct SkeletonArgs {
     /// collapsed first; 0 = the thesis's order only.
     #[arg(long, default_value_t = Params::default().chord)]
     pub chord: f64,
+    /// Junctions closer than this many ball radii along the skeleton become
+    /// one junction (no bone of almost no length between them); 0 = never.
+    #[arg(long, default_value_t = Params::default().merge_junctions)]
+    pub merge_junctions: f64,
     /// Path smoothing after each swap (Eq. 5.4–5.5; off by default, see README).
     #[arg(long)]
     pub smoothing: bool,
@@ -76,6 +80,7 @@ pub fn run(a: SkeletonArgs) -> CliResult {
         smoothing: a.smoothing,
         retrace: a.retrace,
         chord: a.chord,
+        merge_junctions: a.merge_junctions,
         ..Params::default()
     };
     let s = crate::msp_cmd::with_bar("skeleton", |p| {
