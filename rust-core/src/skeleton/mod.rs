@@ -13,7 +13,8 @@
 //! 4. Embed: cycle edges whose segment hides the loop they stand for follow
 //!    a surface path with the same cocycle word ([`branches::reembed_cycles`]);
 //!    dense nodes go back along kept edges; long chords follow the surface
-//!    ([`branches::reembed`]).
+//!    ([`branches::reembed`]); junctions a sliver apart along the skeleton
+//!    become one ([`branches::merge_close_junctions`], a homotopy equivalence).
 //! 5. Map: each node's surface region grows from its own vertex over the
 //!    surface ([`branches::grow_regions`]).
 //!
