@@ -1,7 +1,7 @@
 //! MSP — the Minimum Slice Perimeter (thesis Ch. 3, METHOD.md §1).
 //!
 //! For each vertex `p`, `k` planes through `p` that contain its normal cut the
-//! surface; each cut is walked from `p` ([`slice`]) and the shortest closed
+//! surface; each cut is walked from `p` ([`slice`](mod@slice)) and the shortest closed
 //! slice wins (Eq. 3.1). Per vertex we keep its perimeter (`msp`), the
 //! winning plane normal, the slice's area centroid, whether it was open, and
 //! the slice-deviation error `c_dev` (Eq. 3.2, a second pass). [`Params::refine`]

@@ -119,7 +119,7 @@ pub struct Params {
     /// built at this fraction and level 1 is made from *that* finest level
     /// (coarse merge, core and limbs); every finer level is intersected with
     /// it (pieces below 2 % of the area snapped back, see
-    /// [`snap_small_pieces`]). A larger fraction finds the weak necks of bent
+    /// `snap_small_pieces`). A larger fraction finds the weak necks of bent
     /// poses (a cat's lowered head), the coarse merge drops what is no volume
     /// boundary. Default 0.35; 0 = off (level 1 from the finest level itself).
     /// On the pose sets (README): level-1 counts as the reference's in 33 of

@@ -41,7 +41,7 @@ pub enum BenchWhat {
     /// Segmentation on a Princeton-benchmark folder (off/, seg/): the four metrics per
     /// category and overall, and CGAL's SDF segmentation beside it.
     Segment {
-        /// Folder with off/<id>.off and seg/<id>/*.seg.
+        /// Folder with `off/<id>.off` and `seg/<id>/*.seg`.
         dir: PathBuf,
         #[command(flatten)]
         params: crate::seg_cmd::SegParamArgs,
