@@ -365,6 +365,15 @@ class SLICEKIT_OT_msp(_CoreOperator, bpy.types.Operator):
         name="Show Slice", default=True, description="Show the minimum slice of the active (or first selected) vertex as a curve"
     )
 
+    def draw(self, context):
+        col = self.layout.column()
+        col.prop(self, "slices")
+        col.prop(self, "refine")
+        row = col.row()
+        row.active = self.refine  # the search only matters with Refine
+        row.prop(self, "refine_search")
+        col.prop(self, "show_slice")
+
     def plan(self, context):
         _apply_prefs(self, context, ("slices", "show_slice"))
         got = _core_mesh(self, context.active_object)
