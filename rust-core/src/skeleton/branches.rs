@@ -293,7 +293,7 @@ pub fn merge_close_junctions(
     loop {
         let mut best: Option<(f64, Vec<u32>)> = None;
         for chain in decompose(g) {
-            let (a, b) = (chain[0], *chain.last().unwrap_or(&chain[0]));
+            let (a, b) = (chain[0], chain[chain.len() - 1]);
             if a == b || g.degree(a) < 3 || g.degree(b) < 3 {
                 continue;
             }

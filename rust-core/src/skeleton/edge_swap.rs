@@ -530,6 +530,29 @@ impl<'a> Degenerator<'a> {
         }
     }
 
+    /// Offers the edges of the live triangles: the only ones that can be
+    /// candidates, free or swappable.
+    fn push_live_triangle_edges(&mut self) {
+        let mut slots = std::mem::take(&mut self.scratch_slots);
+        slots.clear();
+        for v in 0..self.c.n_vertices() as u32 {
+            for &t in self.c.vertex_tris(v) {
+                // Each triangle once: at its lowest corner.
+                let [x, y, z] = self.c.tri(t);
+                if x == v {
+                    let c = &self.c;
+                    slots.extend(
+                        [(x, y), (y, z), (x, z)]
+                            .into_iter()
+                            .filter_map(|(p, q)| c.slot(p, q)),
+                    );
+                }
+            }
+        }
+        self.push_each_once(&slots);
+        self.scratch_slots = slots;
+    }
+
     fn push_all(&mut self) {
         self.stats.rescans += 1;
         // Every legal candidate is pushed again: the old entries are redundant.
@@ -539,27 +562,8 @@ impl<'a> Degenerator<'a> {
         self.heap.clear();
         if self.c.n_tris * 48 < self.c.n_slots() {
             // Few triangles left (the end of the run, where the heap runs dry
-            // before each last collapse): only their edges can be candidates,
-            // free or swappable, so only they are examined.
-            let mut slots = std::mem::take(&mut self.scratch_slots);
-            slots.clear();
-            for v in 0..self.c.n_vertices() as u32 {
-                for &t in self.c.vertex_tris(v) {
-                    // Each triangle once: at its lowest corner.
-                    let [x, y, z] = self.c.tri(t);
-                    if x == v {
-                        let c = &self.c;
-                        slots.extend(
-                            [(x, y), (y, z), (x, z)]
-                                .map(|(p, q)| c.slot(p, q))
-                                .into_iter()
-                                .flatten(),
-                        );
-                    }
-                }
-            }
-            self.push_each_once(&slots);
-            self.scratch_slots = slots;
+            // before each last collapse).
+            self.push_live_triangle_edges();
             return;
         }
         let this = &*self;

@@ -428,6 +428,17 @@ pub fn skeletonize(
         surface_adj[a as usize].push(b);
         surface_adj[b as usize].push(a);
     }
+    // Edges the embedding adds (not carried through the swaps) get the test
+    // cochain of the straight segment between their vertices' surface points.
+    let transport_added = |cochain: &mut rustc_hash::FxHashMap<u64, f64>, added: &[(u32, u32)]| {
+        if let Some(f) = params.transport {
+            for &(a, b) in added {
+                let (a, b) = (a.min(b), a.max(b));
+                let v = f(mesh.positions[a as usize], mesh.positions[b as usize]);
+                cochain.insert(complex::key(a, b), v);
+            }
+        }
+    };
     if params.reembed && params.salience > 0.0 {
         let word = |m: &rustc_hash::FxHashMap<u64, u64>, a: u32, b: u32| {
             m.get(&complex::key(a, b)).copied().unwrap_or(0)
@@ -440,13 +451,7 @@ pub fn skeletonize(
             |a, b| word(&edge_word, a, b),
             |a, b| word(&surface_word, a, b),
         );
-        if let Some(f) = params.transport {
-            for (a, b) in added {
-                let (a, b) = (a.min(b), a.max(b));
-                let v = f(mesh.positions[a as usize], mesh.positions[b as usize]);
-                cochain.insert(complex::key(a, b), v);
-            }
-        }
+        transport_added(&mut cochain, &added);
     }
     if params.retrace && params.salience > 0.0 {
         // Retracing a chain frees its old nodes, which may open the way for
@@ -473,13 +478,7 @@ pub fn skeletonize(
     if params.merge_junctions > 0.0 && params.salience > 0.0 {
         let added =
             branches::merge_close_junctions(&mut g, &final_pos, &radius, params.merge_junctions);
-        if let Some(f) = params.transport {
-            for (a, b) in added {
-                let (a, b) = (a.min(b), a.max(b));
-                let v = f(mesh.positions[a as usize], mesh.positions[b as usize]);
-                cochain.insert(complex::key(a, b), v);
-            }
-        }
+        transport_added(&mut cochain, &added);
     }
     phases.embed = lap();
     if params.retrace && params.salience > 0.0 {
