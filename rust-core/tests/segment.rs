@@ -303,10 +303,8 @@ fn poses_get_similar_parts() {
             counts.len()
         );
         assert!(mean > 0.8, "{name}: mean matched fraction {mean}");
-        if name != "sumner_lion" {
-            // Matched ≥ 0.9 on four of the five sets (the lion: 0.892).
-            assert!(mean >= 0.9, "{name}: mean matched fraction {mean}");
-        }
+        // Matched ≥ 0.9 on every set (the lion 0.912, the lowest 0.906).
+        assert!(mean >= 0.9, "{name}: mean matched fraction {mean}");
         if name == "tosca_horse" {
             // The set that meets the criterion: guard it.
             assert_eq!(same, others.len(), "{name}: level-1 counts {counts:?}");

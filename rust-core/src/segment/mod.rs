@@ -23,7 +23,9 @@
 //! large thickness step ([`Params::coarse_step`]; tips, parts with a single
 //! neighbour, stay), so level 1 holds the
 //! strongest volume boundaries found at any level (a leg found only at
-//! level 2 in one pose is still a level-1 part), then read as a core and
+//! level 2 in one pose is still a level-1 part); its parts that are patches
+//! of the body, not limbs — the minimum slices of their vertices do not
+//! close inside them — join the body; then read as a core and
 //! its limbs ([`Params::core_and_limbs`]: the bulkiest part, grown by its
 //! thicker neighbours, and each connected group of the other parts as one
 //! part, so a leg cut at the knee is one level-1 part); the levels between
@@ -112,7 +114,9 @@ pub struct Params {
     /// least as thick as itself,
     /// is the core, and each connected group of the other parts (a limb with
     /// all its pieces) becomes one part. A leg cut in two by a bent knee is
-    /// still one level-1 part. Default true.
+    /// still one level-1 part. Before that, a part whose vertices' minimum
+    /// slices do not close inside it (a patch of the body's surface, not a
+    /// limb) joins its bulkiest neighbour. Default true.
     pub core_and_limbs: bool,
     /// Level 1's boundaries found with this (larger) area fraction: with two
     /// or more levels and [`Params::coarse_step`] on, the levels are also
@@ -487,7 +491,8 @@ fn coarsen_first_level(
         seg.levels[0].clone()
     };
     let coarse = if params.core_and_limbs {
-        core_and_limbs(topo, field, &coarse)
+        let limbs = merge_patches(mesh, topo, field, &coarse, params.slices);
+        core_and_limbs(topo, field, &limbs)
     } else {
         coarse
     };
@@ -705,6 +710,98 @@ fn core_and_limbs(topo: &Topology, field: &Field, labels: &[u32]) -> Vec<u32> {
     }
     salience::relabel(&vec![true; nf], labels, &mut parent)
 }
+
+/// A part is a limb when the minimum slices of its vertices close around it:
+/// a patch of the body's surface (a band round a hip, a strip on a folded
+/// thigh) has the slices of the body. Each part but the bulkiest of its piece
+/// of the part graph: its vertices inside it (every incident face in it),
+/// up to [`PATCH_SAMPLES`] evenly in face order, walk their minimum slices
+/// ([`msp::min_slice_faces`]); a slice is held when nine tenths of its faces
+/// are the part's; a part holding under [`PATCH_HELD`] of its samples' slices
+/// joins the bulkiest part it touches.
+fn merge_patches(
+    mesh: &Mesh,
+    topo: &Topology,
+    field: &Field,
+    labels: &[u32],
+    k: usize,
+) -> Vec<u32> {
+    let nf = labels.len();
+    let np = labels.iter().map(|&l| l as usize + 1).max().unwrap_or(0);
+    if np < 2 {
+        return labels.to_vec();
+    }
+    let salience::PartSums { msp, .. } =
+        salience::part_sums(topo, field, &vec![true; nf], labels, np);
+    let adj = part_adjacency(topo, labels, np);
+    // Vertices whose faces all lie in one part, by part, in face order.
+    let nv = mesh.n_vertices();
+    let mut owner = vec![NONE; nv];
+    let mut mixed = vec![false; nv];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        for &v in t {
+            let v = v as usize;
+            if owner[v] == NONE {
+                owner[v] = labels[f];
+            } else if owner[v] != labels[f] {
+                mixed[v] = true;
+            }
+        }
+    }
+    let mut inner: Vec<Vec<u32>> = vec![Vec::new(); np];
+    let mut seen = vec![false; nv];
+    for t in &mesh.triangles {
+        for &v in t {
+            if !seen[v as usize] && !mixed[v as usize] {
+                seen[v as usize] = true;
+                inner[owner[v as usize] as usize].push(v);
+            }
+        }
+    }
+    let surf = field
+        .slice_surface
+        .get_or_init(|| msp::SliceSurface::identity(mesh, topo));
+    let gate = 16.0 * field.mean_edge;
+    let mut parent: Vec<u32> = (0..np as u32).collect();
+    for part in 0..np {
+        // The bulkiest neighbour, if bulkier than this part.
+        let Some(&big) = adj[part]
+            .iter()
+            .max_by(|&&x, &&y| msp[x as usize].total_cmp(&msp[y as usize]).then(y.cmp(&x)))
+        else {
+            continue;
+        };
+        if msp[big as usize] <= msp[part] {
+            continue;
+        }
+        let verts = &inner[part];
+        let n = verts.len().min(PATCH_SAMPLES);
+        if n == 0 {
+            continue;
+        }
+        let held = (0..n)
+            .filter(|&i| {
+                let v = verts[i * verts.len() / n] as usize;
+                msp::min_slice_faces(mesh, topo, surf, v, k, gate).is_some_and(|(_, _, faces)| {
+                    let own = faces
+                        .iter()
+                        .filter(|&&f| labels[f as usize] == part as u32)
+                        .count();
+                    10 * own >= 9 * faces.len()
+                })
+            })
+            .count();
+        if (held as f64) < PATCH_HELD * n as f64 {
+            parent[part] = big;
+        }
+    }
+    salience::relabel(&vec![true; nf], labels, &mut parent)
+}
+
+/// See [`merge_patches`].
+const PATCH_SAMPLES: usize = 64;
+/// See [`merge_patches`].
+const PATCH_HELD: f64 = 0.25;
 
 /// The connected pieces of the faces with the same label in both `a` and `b`,
 /// numbered in face order.
@@ -992,6 +1089,34 @@ mod tests {
         out.sort_unstable();
         out.dedup();
         assert_eq!(out, [0, 1, 2], "dense labels");
+    }
+
+    #[test]
+    fn a_patch_of_the_body_joins_it_and_a_limb_stays() {
+        // A cylinder: the body (z < 2.5), a half-ring patch on its side
+        // (|z| < 1.5, x > 0) and the top end (z > 2.5) as a limb. The ring
+        // slices of the patch's vertices run half outside it; the end's stay
+        // inside it.
+        let m = shapes::cylinder(1.0, 10.0, 24, 40);
+        let topo = Topology::new(&m);
+        let labels: Vec<u32> = (0..m.n_faces())
+            .map(|f| {
+                let [a, b, c] = m.corners(f);
+                let (x, z) = ((a.x + b.x + c.x) / 3.0, (a.z + b.z + c.z) / 3.0);
+                if z > 2.5 {
+                    2
+                } else if z.abs() < 1.5 && x > 0.0 {
+                    1
+                } else {
+                    0
+                }
+            })
+            .collect();
+        let field = plain_field(&m, &topo);
+        let out = merge_patches(&m, &topo, &field, &labels, 8);
+        for (f, &l) in labels.iter().enumerate() {
+            assert_eq!(out[f], u32::from(l == 2), "face {f} (label {l})");
+        }
     }
 
     #[test]
