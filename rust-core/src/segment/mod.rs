@@ -613,14 +613,147 @@ fn part_adjacency(topo: &Topology, labels: &[u32], k: usize) -> Vec<Vec<u32>> {
     adj
 }
 
-/// The coarse merge of [`Params::coarse_step`] among the parts with two or
-/// more neighbours; tips (one neighbour: a head, a paw, a tail) stay as they
-/// are, however small their thickness step (a maned head is only 17–21 %
-/// thinner than a lion's body).
+/// The boundary loops of each of the `k` parts — connected pieces (through
+/// shared vertices) of the mesh edges between the part and others — each as
+/// the sorted labels across it, loops in order of their smallest vertex.
+fn boundary_loops(topo: &Topology, labels: &[u32], k: usize) -> Vec<Vec<Vec<u32>>> {
+    // Union-find over (part, vertex) for the boundary vertices of all parts.
+    let mut node: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut parent: Vec<u32> = Vec::new();
+    let mut across: Vec<(u32, u32)> = Vec::new();
+    let mut id = |key: (u32, u32), parent: &mut Vec<u32>| {
+        *node.entry(key).or_insert_with(|| {
+            parent.push(parent.len() as u32);
+            parent.len() as u32 - 1
+        })
+    };
+    for (e, &[a, b]) in topo.edges.iter().enumerate() {
+        let &[f, g] = topo.edge_faces(e) else {
+            continue;
+        };
+        let (lf, lg) = (labels[f as usize], labels[g as usize]);
+        if lf == lg {
+            continue;
+        }
+        for (l, other) in [(lf, lg), (lg, lf)] {
+            let x = id((l, a), &mut parent);
+            let y = id((l, b), &mut parent);
+            let (rx, ry) = (
+                salience::find(&mut parent, x),
+                salience::find(&mut parent, y),
+            );
+            if rx != ry {
+                parent[rx.max(ry) as usize] = rx.min(ry);
+            }
+            across.push((x, other));
+        }
+    }
+    let mut keys: Vec<((u32, u32), u32)> = node.into_iter().collect();
+    keys.sort_unstable();
+    let mut slot: HashMap<u32, (u32, usize)> = HashMap::new();
+    let mut loops: Vec<Vec<Vec<u32>>> = vec![Vec::new(); k];
+    for ((l, _), x) in keys {
+        let r = salience::find(&mut parent, x);
+        slot.entry(r).or_insert_with(|| {
+            loops[l as usize].push(Vec::new());
+            (l, loops[l as usize].len() - 1)
+        });
+    }
+    for (x, other) in across {
+        let (l, i) = slot[&salience::find(&mut parent, x)];
+        let lp = &mut loops[l as usize][i];
+        if let Err(at) = lp.binary_search(&other) {
+            lp.insert(at, other);
+        }
+    }
+    loops
+}
+
+/// Limbs in the part graph: a part with one neighbour (a head, a paw, a
+/// tail), and then, repeatedly, a cluster — the parts that are no limbs
+/// joined across boundaries with a thickness step under [`LIMB_STEP`] (a
+/// torso cut into its front and back) — whose boundary loops but one lead
+/// to limbs only and which is at least [`LIMB_STEP`] thinner than the other
+/// clusters across that one loop (a head bordered by two parts of the body,
+/// an arm's upper half with its forearm, a centaur's human torso with its
+/// head and arms). The bulkiest part's cluster is never a limb.
+fn limb_parts(topo: &Topology, field: &Field, labels: &[u32], k: usize) -> Vec<bool> {
+    let salience::PartSums { area, msp, .. } =
+        salience::part_sums(topo, field, &vec![true; labels.len()], labels, k);
+    let rm = |q: usize| salience::rmsp_of(msp[q], area[q]);
+    let adj = part_adjacency(topo, labels, k);
+    let bulkiest = (0..k).max_by(|&x, &y| msp[x].total_cmp(&msp[y]).then(y.cmp(&x)));
+    let mut limb: Vec<bool> = (0..k).map(|p| adj[p].len() == 1).collect();
+    if let Some(b) = bulkiest {
+        limb[b] = false;
+    }
+    loop {
+        // Clusters of the parts that are no limbs.
+        let mut parent: Vec<u32> = (0..k as u32).collect();
+        for p in (0..k).filter(|&p| !limb[p]) {
+            for &q in &adj[p] {
+                let q = q as usize;
+                if !limb[q] && (rm(p) - rm(q)).abs() < LIMB_STEP * rm(p).max(rm(q)) {
+                    let (a, b) = (
+                        salience::find(&mut parent, p as u32),
+                        salience::find(&mut parent, q as u32),
+                    );
+                    parent[a.max(b) as usize] = a.min(b);
+                }
+            }
+        }
+        let cluster: Vec<u32> = (0..k as u32)
+            .map(|p| salience::find(&mut parent, p))
+            .collect();
+        let of_face: Vec<u32> = labels.iter().map(|&l| cluster[l as usize]).collect();
+        let loops = boundary_loops(topo, &of_face, k);
+        let (mut ca, mut cm) = (vec![0.0; k], vec![0.0; k]);
+        for p in 0..k {
+            ca[cluster[p] as usize] += area[p];
+            cm[cluster[p] as usize] += msp[p];
+        }
+        let is_limb = |c: u32| limb[c as usize];
+        let keep = bulkiest.map(|b| cluster[b]);
+        let mut peeled = Vec::new();
+        for c in (0..k).filter(|&c| cluster[c] == c as u32 && !limb[c] && Some(c as u32) != keep) {
+            let mut open = loops[c].iter().filter(|lp| lp.iter().any(|&q| !is_limb(q)));
+            let (Some(attach), None) = (open.next(), open.next()) else {
+                continue;
+            };
+            let (a, m) = attach
+                .iter()
+                .filter(|&&q| !is_limb(q))
+                .fold((0.0, 0.0), |(a, m), &q| {
+                    (a + ca[q as usize], m + cm[q as usize])
+                });
+            let thin =
+                salience::rmsp_of(cm[c], ca[c]) <= (1.0 - LIMB_STEP) * salience::rmsp_of(m, a);
+            if thin {
+                peeled.push(c as u32);
+            }
+        }
+        if peeled.is_empty() {
+            return limb;
+        }
+        for p in 0..k {
+            if peeled.contains(&cluster[p]) {
+                limb[p] = true;
+            }
+        }
+    }
+}
+
+/// See [`limb_parts`].
+const LIMB_STEP: f64 = 0.15;
+
+/// The coarse merge of [`Params::coarse_step`] among the parts that are no
+/// limbs ([`limb_parts`]); limbs stay as they are, however small their
+/// thickness step (a maned head is only 17–21 % thinner than a lion's body,
+/// a centaur's human torso 20–28 % thinner than its horse's).
 fn merge_all_but_tips(topo: &Topology, field: &Field, labels: &[u32], step: f64) -> Vec<u32> {
     let k = labels.iter().map(|&l| l as usize + 1).max().unwrap_or(0);
-    let adj = part_adjacency(topo, labels, k);
-    let inner: Vec<bool> = labels.iter().map(|&l| adj[l as usize].len() != 1).collect();
+    let limb = limb_parts(topo, field, labels, k);
+    let inner: Vec<bool> = labels.iter().map(|&l| !limb[l as usize]).collect();
     let merged = salience::merge_similar_thickness(topo, field, &inner, labels, step);
     // Inner faces carry merged labels < k, tips their own label + k.
     let joined: Vec<u32> = (0..labels.len())
@@ -713,12 +846,14 @@ fn core_and_limbs(topo: &Topology, field: &Field, labels: &[u32]) -> Vec<u32> {
 
 /// A part is a limb when the minimum slices of its vertices close around it:
 /// a patch of the body's surface (a band round a hip, a strip on a folded
-/// thigh) has the slices of the body. Each part but the bulkiest of its piece
-/// of the part graph: its vertices inside it (every incident face in it),
-/// up to [`PATCH_SAMPLES`] evenly in face order, walk their minimum slices
+/// thigh) has the slices of the body. Each part with a bulkier neighbour:
+/// its vertices inside it (every incident face in it), up to
+/// [`PATCH_SAMPLES`] evenly in face order, walk their minimum slices
 /// ([`msp::min_slice_faces`]); a slice is held when nine tenths of its faces
-/// are the part's; a part holding under [`PATCH_HELD`] of its samples' slices
-/// joins the bulkiest part it touches.
+/// are the part's or a neighbouring limb's ([`limb_parts`]) of about its
+/// thickness (within [`LIMB_STEP`]: the front and back of one torso); a part
+/// holding under [`PATCH_HELD`] of its samples' slices joins its bulkiest
+/// neighbour.
 fn merge_patches(
     mesh: &Mesh,
     topo: &Topology,
@@ -731,9 +866,10 @@ fn merge_patches(
     if np < 2 {
         return labels.to_vec();
     }
-    let salience::PartSums { msp, .. } =
+    let salience::PartSums { area, msp, .. } =
         salience::part_sums(topo, field, &vec![true; nf], labels, np);
     let adj = part_adjacency(topo, labels, np);
+    let limb = limb_parts(topo, field, labels, np);
     // Vertices whose faces all lie in one part, by part, in face order.
     let nv = mesh.n_vertices();
     let mut owner = vec![NONE; nv];
@@ -774,6 +910,13 @@ fn merge_patches(
         if msp[big as usize] <= msp[part] {
             continue;
         }
+        // Limb neighbours as thick as this part: pieces of one limb.
+        let rm = |q: usize| salience::rmsp_of(msp[q], area[q]);
+        let mut twin = vec![false; np];
+        for &q in &adj[part] {
+            let q = q as usize;
+            twin[q] = limb[q] && (rm(q) - rm(part)).abs() < LIMB_STEP * rm(q).max(rm(part));
+        }
         let verts = &inner[part];
         let n = verts.len().min(PATCH_SAMPLES);
         if n == 0 {
@@ -785,7 +928,10 @@ fn merge_patches(
                 msp::min_slice_faces(mesh, topo, surf, v, k, gate).is_some_and(|(_, _, faces)| {
                     let own = faces
                         .iter()
-                        .filter(|&&f| labels[f as usize] == part as u32)
+                        .filter(|&&f| {
+                            let l = labels[f as usize];
+                            l == part as u32 || twin[l as usize]
+                        })
                         .count();
                     10 * own >= 9 * faces.len()
                 })
