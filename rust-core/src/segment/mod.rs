@@ -20,8 +20,9 @@
 //! of level k, ignoring faces near earlier cuts when choosing τ, so levels
 //! nest by construction and the number of parts is found automatically.
 //! Last, level 1 is rebuilt from the finest level: its parts merged below a
-//! large thickness step ([`Params::coarse_step`]; tips, parts with a single
-//! neighbour, stay), so level 1 holds the
+//! large thickness step ([`Params::coarse_step`]; limbs stay: parts with a
+//! single neighbour, and thinner parts attached to the rest along one
+//! boundary loop, the others leading to limbs), so level 1 holds the
 //! strongest volume boundaries found at any level (a leg found only at
 //! level 2 in one pose is still a level-1 part); its parts that are patches
 //! of the body, not limbs — the minimum slices of their vertices do not
@@ -104,7 +105,9 @@ pub struct Params {
     /// Level 1 rebuilt from the finest level (with two or more levels): its
     /// parts merged where their thickness step (as in
     /// [`Params::min_thickness_step`]) is below this, closest first — except
-    /// tips, parts with a single neighbour (a head, a paw), which stay — so level
+    /// limbs, which stay: parts with a single neighbour (a head, a paw), and
+    /// parts at least 15 % thinner than the rest that are attached to it
+    /// along one boundary loop, the others leading to limbs only — so level
     /// 1 keeps the strongest volume boundaries found at any level; the levels
     /// between are cut by it (their parts intersected with level 1's), so
     /// they still nest. Default 0.25; 0 = off (level 1 as split top-down).
@@ -1235,6 +1238,47 @@ mod tests {
         out.sort_unstable();
         out.dedup();
         assert_eq!(out, [0, 1, 2], "dense labels");
+    }
+
+    #[test]
+    fn limbs_are_found_by_boundary_loops_and_thickness() {
+        // Bands A–B–C–D–E with D cut in two halves (label 5 for x > 0), so
+        // that E borders two parts along its one boundary loop.
+        let (m, topo, bands) = banded_cylinder();
+        let labels: Vec<u32> = (0..m.n_faces())
+            .map(|f| {
+                let [a, b, c] = m.corners(f);
+                if bands[f] == 3 && a.x + b.x + c.x > 0.0 {
+                    5
+                } else {
+                    bands[f]
+                }
+            })
+            .collect();
+        let limbs = |thick: [f64; 6]| {
+            let mut field = plain_field(&m, &topo);
+            for (f, &l) in labels.iter().enumerate() {
+                field.face_msp[f] = thick[l as usize];
+            }
+            limb_parts(&topo, &field, &labels, 6)
+        };
+        // E 35 % thinner than D: a limb; then D (both halves) with E is 37 %
+        // thinner than B–C: a limb too. A has one neighbour. B–C never.
+        assert_eq!(
+            limbs([0.5, 1.0, 0.9, 0.6, 0.4, 0.62]),
+            [true, false, false, true, true, true]
+        );
+        // E about as thick as D: one cluster, thinner than B–C, one limb.
+        assert_eq!(
+            limbs([0.5, 1.0, 0.9, 0.6, 0.58, 0.62]),
+            [true, false, false, true, true, true]
+        );
+        // E thicker than D (a bulb beyond a neck): E is no limb, so D has
+        // two open loops and is none either.
+        assert_eq!(
+            limbs([0.5, 1.0, 0.9, 0.6, 0.9, 0.62]),
+            [true, false, false, false, false, false]
+        );
     }
 
     #[test]
