@@ -431,7 +431,7 @@ class SLICEKIT_OT_segment(_CoreOperator, bpy.types.Operator):
         default=0.35,
         min=0.0,
         max=0.95,
-        description="Level 1's boundaries found with this larger area fraction (weak necks of bent poses); 0 = with Area Fraction",
+        description="Level 1's boundaries found with this larger area fraction and 0.05 above it (weak necks of bent poses); 0 = with Area Fraction",
     )
     slice_closing: bpy.props.BoolProperty(
         name="Slice Closing",

@@ -192,7 +192,7 @@ typedef struct {
   // Nonzero: level 1 as a core (the body) and its limbs (default 1).
   int core_and_limbs;
   // Level 1's boundaries from the levels built at this larger area
-  // fraction; 0 = from the finest level (default 0.35).
+  // fraction and 0.05 above it; 0 = from the finest level (default 0.35).
   double coarse_area_fraction;
   SkProgressFn progress;
   void *progress_user;

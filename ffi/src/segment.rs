@@ -54,7 +54,7 @@ pub struct SkSegmentParams {
     /// Nonzero: level 1 as a core (the body) and its limbs (default 1).
     pub core_and_limbs: c_int,
     /// Level 1's boundaries from the levels built at this larger area
-    /// fraction; 0 = from the finest level (default 0.35).
+    /// fraction and 0.05 above it; 0 = from the finest level (default 0.35).
     pub coarse_area_fraction: f64,
     pub progress: SkProgressFn,
     pub progress_user: *mut c_void,

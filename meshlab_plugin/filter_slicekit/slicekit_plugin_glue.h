@@ -43,7 +43,7 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
       par.addParam(RichFloat("CoarseStep", 0.25, "Coarse step",
                              "Level 1 = the finest parts merged where their mean thickness differs by less than this fraction (tips kept); 0 = level 1 as split top-down."));
       par.addParam(RichFloat("CoarseAreaFraction", 0.35, "Level 1 area fraction",
-                             "Level 1's boundaries found with this larger area fraction (weak necks of bent poses); 0 = with the area fraction."));
+                             "Level 1's boundaries found with this larger area fraction and 0.05 above it (weak necks of bent poses); 0 = with the area fraction."));
       par.addParam(RichBool("SliceClosing", true, "Slice closing",
                             "Close a region of strong MSP change that separates nothing along the minimum slice of its thinnest vertex."));
       par.addParam(RichFloat("AreaFraction", 0.25, "Area fraction",

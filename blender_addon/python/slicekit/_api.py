@@ -208,8 +208,8 @@ def segment(mesh, levels=3, progress=None, **options):
     (False), ``min_part_width`` (2), ``min_boundary_concavity`` (3 degrees),
     ``keep_thickness_step`` (0.5), ``slice_closing`` (True), ``coarse_step`` (0.25, 0 = level 1
     as split top-down), ``core_and_limbs`` (True: level 1 = the body and its limbs) and
-    ``coarse_area_fraction`` (0.35: level 1's boundaries found at this area fraction; 0 = at
-    ``area_fraction``)."""
+    ``coarse_area_fraction`` (0.35: level 1's boundaries found at this area fraction and 0.05
+    above it; 0 = at ``area_fraction``)."""
     unknown = sorted(set(options) - set(_SEGMENT_OPTIONS))
     if unknown:
         raise TypeError(f"segment() got unknown option(s) {', '.join(unknown)}; known: {', '.join(_SEGMENT_OPTIONS)}")

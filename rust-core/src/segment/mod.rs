@@ -123,15 +123,17 @@ pub struct Params {
     pub core_and_limbs: bool,
     /// Level 1's boundaries found with this (larger) area fraction: with two
     /// or more levels and [`Params::coarse_step`] on, the levels are also
-    /// built at this fraction and level 1 is made from *that* finest level
-    /// (coarse merge, core and limbs); every finer level is intersected with
-    /// it (pieces below 2 % of the area snapped back, see
+    /// built at this fraction and at 0.05 more (each on its own thread), and
+    /// level 1 is made from *their* finest levels' boundaries together
+    /// (coarse merge, patches, core and limbs); every finer level is
+    /// intersected with it (pieces below 2 % of the area snapped back, see
     /// `snap_small_pieces`). A larger fraction finds the weak necks of bent
-    /// poses (a cat's lowered head), the coarse merge drops what is no volume
-    /// boundary. Default 0.35; 0 = off (level 1 from the finest level itself).
-    /// On the pose sets (README): level-1 counts as the reference's in 33 of
-    /// 40 poses (30 off), TOSCA cat 9 of 10 (5); benchmark 1 − RI 0.135
-    /// (0.134 off), no model over twice its humans' part count.
+    /// poses (a cat's lowered or turned head), the coarse merge drops what is
+    /// no volume boundary. Default 0.35; 0 = off (level 1 from the finest
+    /// level itself). On the pose sets (README): level-1 counts as the
+    /// reference's in 38 of 40 poses (37 with 0.35 alone); benchmark 1 − RI
+    /// 0.129 (0.134 with 0.35 alone), no model over twice its humans' part
+    /// count.
     pub coarse_area_fraction: f64,
 }
 
@@ -353,16 +355,24 @@ pub fn segment_with_progress(
         mean_edge,
     };
     let caf = params.coarse_area_fraction;
-    let detect_params = (params.levels >= 2
-        && params.coarse_step > 0.0
-        && caf > params.area_fraction)
-        .then(|| Params {
-            area_fraction: caf,
-            ..params.clone()
-        });
+    // Level 1's boundaries: the finest levels at the coarse area fraction and
+    // at DETECT_SECOND more, each on its own thread.
+    let detect_params: Vec<Params> =
+        if params.levels >= 2 && params.coarse_step > 0.0 && caf > params.area_fraction {
+            [caf, caf + DETECT_SECOND]
+                .into_iter()
+                .filter(|&af| af < 1.0)
+                .map(|af| Params {
+                    area_fraction: af,
+                    ..params.clone()
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
     // The levels on this thread (progress is reported from it: hosts' callbacks
     // stay on their thread), level 1's own boundaries beside them.
-    // A cancel seen here stops the other thread too (it never calls the host).
+    // A cancel seen here stops the other threads too (they never call the host).
     let cancelled = std::sync::atomic::AtomicBool::new(false);
     let relay = |f: f32| {
         let go = progress.is_none_or(|p| p(f));
@@ -375,20 +385,35 @@ pub fn segment_with_progress(
     let main_progress: Option<msp::Progress> = progress.map(|_| &relay as msp::Progress);
     let side_progress: Option<msp::Progress> = progress.map(|_| &watch as msp::Progress);
     let (seg, detect) = std::thread::scope(|scope| {
-        let side = detect_params.as_ref().map(|p| {
-            let field = &field;
-            scope.spawn(move || build_levels(mesh, topo, field, p, mean_edge, side_progress))
-        });
+        let sides: Vec<_> = detect_params
+            .iter()
+            .map(|p| {
+                let field = &field;
+                scope.spawn(move || build_levels(mesh, topo, field, p, mean_edge, side_progress))
+            })
+            .collect();
         let seg =
             build_levels(mesh, topo, &field, params, mean_edge, main_progress).and_then(|first| {
                 choose_retry(mesh, topo, &field, params, mean_edge, main_progress, first)
             });
         // A panic there is passed on as it is (the C ABI's guard catches it).
-        let detect = side.map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
+        let detect: Vec<_> = sides
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect();
         (seg, detect)
     });
     let seg = seg?;
-    let detect = detect.transpose()?.and_then(|mut d| d.levels.pop());
+    let mut finest = Vec::new();
+    for d in detect {
+        finest.extend(d?.levels.pop());
+    }
+    // Both fractions' boundaries (the pieces of their intersection, cleaned
+    // as a split is).
+    let detect = finest.into_iter().reduce(|a, b| {
+        let cut = intersect(topo, &a, &b);
+        clean_within(mesh, topo, &field, params, &vec![0; cut.len()], &cut)
+    });
     Ok(coarsen_first_level(
         mesh,
         topo,
@@ -556,6 +581,11 @@ fn snap_small_pieces(field: &Field, coarse: &[u32], finest: &[u32]) -> Vec<u32> 
         })
         .collect()
 }
+
+/// Level 1's boundaries are found at [`Params::coarse_area_fraction`] and at
+/// this much more (README: the TOSCA cat's turned head, 9 → 10 of 10 poses
+/// at the reference's count; benchmark 1 − RI 0.134 → 0.129).
+const DETECT_SECOND: f64 = 0.05;
 
 /// See [`snap_small_pieces`]. On the benchmark 0.01 left one model (glasses
 /// 44) at 10 parts against its humans' 4.9; 0.015 and 0.02 none (README).

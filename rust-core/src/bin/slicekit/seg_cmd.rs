@@ -136,7 +136,7 @@ pub struct SegParamArgs {
     /// Level 1 as split by the coarse step, not as a core (the body) and its limbs.
     #[arg(long)]
     pub no_limbs: bool,
-    /// Level 1's boundaries from the levels built at this larger area fraction (0 = from the finest level).
+    /// Level 1's boundaries from the levels built at this larger area fraction and 0.05 above it (0 = from the finest level).
     #[arg(long, default_value_t = 0.35)]
     pub coarse_area_fraction: f64,
 }
