@@ -302,13 +302,12 @@ fn poses_get_similar_parts() {
             others.len(),
             counts.len()
         );
-        assert!(mean > 0.8, "{name}: mean matched fraction {mean}");
-        // Matched ≥ 0.9 on every set (the lion 0.912, the lowest 0.906).
+        // Matched ≥ 0.9 on every set (the lowest, the Sumner cat, 0.904).
         assert!(mean >= 0.9, "{name}: mean matched fraction {mean}");
-        if name == "tosca_horse" {
-            // The set that meets the criterion: guard it.
+        if name != "sumner_cat" {
+            // The sets that meet the criterion: guard them (the
+            // Sumner cat's curled cat-07 and sitting cat-09 lose limbs).
             assert_eq!(same, others.len(), "{name}: level-1 counts {counts:?}");
-            assert!(mean >= 0.9, "{name}: mean matched fraction {mean}");
         }
     }
 }
