@@ -124,14 +124,15 @@ pub struct Params {
     /// Level 1's boundaries found with this (larger) area fraction: with two
     /// or more levels and [`Params::coarse_step`] on, the levels are also
     /// built at this fraction and at 0.05 more (each on its own thread), and
-    /// level 1 is made from *their* finest levels' boundaries together
-    /// (coarse merge, patches, core and limbs); every finer level is
+    /// level 1 is made from *their* finest levels' boundaries and the finest
+    /// level's own together (coarse merge, patches, core and limbs); every
+    /// finer level is
     /// intersected with it (pieces below 2 % of the area snapped back, see
     /// `snap_small_pieces`). A larger fraction finds the weak necks of bent
     /// poses (a cat's lowered or turned head), the coarse merge drops what is
     /// no volume boundary. Default 0.35; 0 = off (level 1 from the finest
     /// level itself). On the pose sets (README): level-1 counts as the
-    /// reference's in 38 of 40 poses (37 with 0.35 alone); benchmark 1 − RI
+    /// reference's in 39 of 40 poses (37 with 0.35 alone); benchmark 1 − RI
     /// 0.129 (0.134 with 0.35 alone), no model over twice its humans' part
     /// count.
     pub coarse_area_fraction: f64,
@@ -404,12 +405,16 @@ pub fn segment_with_progress(
         (seg, detect)
     });
     let seg = seg?;
+    // Level 1's boundaries: those of the finest level and of the coarse
+    // fractions' finest levels together (the pieces of their intersection,
+    // cleaned as a split is).
     let mut finest = Vec::new();
+    if !detect.is_empty() {
+        finest.extend(seg.levels.last().cloned());
+    }
     for d in detect {
         finest.extend(d?.levels.pop());
     }
-    // Both fractions' boundaries (the pieces of their intersection, cleaned
-    // as a split is).
     let detect = finest.into_iter().reduce(|a, b| {
         let cut = intersect(topo, &a, &b);
         clean_within(mesh, topo, &field, params, &vec![0; cut.len()], &cut)
@@ -584,7 +589,8 @@ fn snap_small_pieces(field: &Field, coarse: &[u32], finest: &[u32]) -> Vec<u32> 
 
 /// Level 1's boundaries are found at [`Params::coarse_area_fraction`] and at
 /// this much more (README: the TOSCA cat's turned head, 9 → 10 of 10 poses
-/// at the reference's count; benchmark 1 − RI 0.134 → 0.129).
+/// at the reference's count; benchmark 1 − RI 0.134 → 0.129), besides the
+/// finest level's own (the sitting Sumner cat-09's hind legs).
 const DETECT_SECOND: f64 = 0.05;
 
 /// See [`snap_small_pieces`]. On the benchmark 0.01 left one model (glasses
