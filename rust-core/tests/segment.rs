@@ -302,11 +302,11 @@ fn poses_get_similar_parts() {
             others.len(),
             counts.len()
         );
-        // Matched ≥ 0.9 on every set (the lowest, the Sumner cat, 0.904).
+        // Matched ≥ 0.9 on every set (the lowest, the Sumner cat, 0.912).
         assert!(mean >= 0.9, "{name}: mean matched fraction {mean}");
         if name != "sumner_cat" {
             // The sets that meet the criterion: guard them (the
-            // Sumner cat's curled cat-07 and sitting cat-09 lose limbs).
+            // Sumner cat's curled cat-07 keeps its head in the body).
             assert_eq!(same, others.len(), "{name}: level-1 counts {counts:?}");
         }
     }
