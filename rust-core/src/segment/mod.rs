@@ -652,6 +652,38 @@ fn part_adjacency(topo: &Topology, labels: &[u32], k: usize) -> Vec<Vec<u32>> {
     adj
 }
 
+/// The part graph of a labelling: per part its area, its bulk Σ area · MSP
+/// and its neighbours.
+struct PartGraph {
+    area: Vec<f64>,
+    msp: Vec<f64>,
+    adj: Vec<Vec<u32>>,
+}
+
+impl PartGraph {
+    fn new(topo: &Topology, field: &Field, labels: &[u32]) -> Self {
+        let k = labels.iter().map(|&l| l as usize + 1).max().unwrap_or(0);
+        let salience::PartSums { area, msp, .. } =
+            salience::part_sums(topo, field, &vec![true; labels.len()], labels, k);
+        let adj = part_adjacency(topo, labels, k);
+        PartGraph { area, msp, adj }
+    }
+
+    fn len(&self) -> usize {
+        self.adj.len()
+    }
+
+    /// The part's RMSP (area-weighted mean MSP).
+    fn rmsp(&self, p: usize) -> f64 {
+        salience::rmsp_of(self.msp[p], self.area[p])
+    }
+
+    /// The bulkiest of `parts` (largest Σ area · MSP, ties to the lowest).
+    fn bulkiest(&self, parts: impl Iterator<Item = usize>) -> Option<usize> {
+        parts.max_by(|&x, &y| self.msp[x].total_cmp(&self.msp[y]).then(y.cmp(&x)))
+    }
+}
+
 /// The boundary loops of each of the `k` parts — connected pieces (through
 /// shared vertices) of the mesh edges between the part and others — each as
 /// the sorted labels across it, loops in order of their smallest vertex.
@@ -716,12 +748,10 @@ fn boundary_loops(topo: &Topology, labels: &[u32], k: usize) -> Vec<Vec<Vec<u32>
 /// clusters across that one loop (a head bordered by two parts of the body,
 /// an arm's upper half with its forearm, a centaur's human torso with its
 /// head and arms). The bulkiest part's cluster is never a limb.
-fn limb_parts(topo: &Topology, field: &Field, labels: &[u32], k: usize) -> Vec<bool> {
-    let salience::PartSums { area, msp, .. } =
-        salience::part_sums(topo, field, &vec![true; labels.len()], labels, k);
-    let rm = |q: usize| salience::rmsp_of(msp[q], area[q]);
-    let adj = part_adjacency(topo, labels, k);
-    let bulkiest = (0..k).max_by(|&x, &y| msp[x].total_cmp(&msp[y]).then(y.cmp(&x)));
+fn limb_parts(topo: &Topology, labels: &[u32], g: &PartGraph) -> Vec<bool> {
+    let (k, area, msp, adj) = (g.len(), &g.area, &g.msp, &g.adj);
+    let rm = |q: usize| g.rmsp(q);
+    let bulkiest = g.bulkiest(0..k);
     let mut limb: Vec<bool> = (0..k).map(|p| adj[p].len() == 1).collect();
     if let Some(b) = bulkiest {
         limb[b] = false;
@@ -790,8 +820,9 @@ const LIMB_STEP: f64 = 0.15;
 /// thickness step (a maned head is only 17–21 % thinner than a lion's body,
 /// a centaur's human torso 20–28 % thinner than its horse's).
 fn merge_all_but_tips(topo: &Topology, field: &Field, labels: &[u32], step: f64) -> Vec<u32> {
-    let k = labels.iter().map(|&l| l as usize + 1).max().unwrap_or(0);
-    let limb = limb_parts(topo, field, labels, k);
+    let graph = PartGraph::new(topo, field, labels);
+    let k = graph.len();
+    let limb = limb_parts(topo, labels, &graph);
     let inner: Vec<bool> = labels.iter().map(|&l| !limb[l as usize]).collect();
     let merged = salience::merge_similar_thickness(topo, field, &inner, labels, step);
     // Inner faces carry merged labels < k, tips their own label + k.
@@ -815,13 +846,12 @@ fn merge_all_but_tips(topo: &Topology, field: &Field, labels: &[u32], step: f64)
 /// parts left (a limb with all its pieces) becomes one part.
 fn core_and_limbs(topo: &Topology, field: &Field, labels: &[u32]) -> Vec<u32> {
     let nf = labels.len();
-    let k = labels.iter().map(|&l| l as usize + 1).max().unwrap_or(0);
+    let graph = PartGraph::new(topo, field, labels);
+    let k = graph.len();
     if k < 3 {
         return labels.to_vec();
     }
-    let salience::PartSums { area, msp, .. } =
-        salience::part_sums(topo, field, &vec![true; nf], labels, k);
-    let adj = part_adjacency(topo, labels, k);
+    let (area, msp, adj) = (&graph.area, &graph.msp, &graph.adj);
     let mut piece = vec![NONE; k];
     let mut is_core = vec![false; k];
     for s in 0..k {
@@ -841,11 +871,7 @@ fn core_and_limbs(topo: &Topology, field: &Field, labels: &[u32]) -> Vec<u32> {
             }
             i += 1;
         }
-        let core = members
-            .iter()
-            .copied()
-            .max_by(|&x, &y| msp[x].total_cmp(&msp[y]).then(y.cmp(&x)))
-            .unwrap_or(s);
+        let core = graph.bulkiest(members.iter().copied()).unwrap_or(s);
         // Grow it by neighbours at least as thick (the bar only rises, so a
         // neighbour once refused stays refused).
         is_core[core] = true;
@@ -898,17 +924,16 @@ fn merge_patches(
     topo: &Topology,
     field: &Field,
     labels: &[u32],
-    k: usize,
+    slices: usize,
 ) -> Vec<u32> {
     let nf = labels.len();
-    let np = labels.iter().map(|&l| l as usize + 1).max().unwrap_or(0);
+    let graph = PartGraph::new(topo, field, labels);
+    let np = graph.len();
     if np < 2 {
         return labels.to_vec();
     }
-    let salience::PartSums { area, msp, .. } =
-        salience::part_sums(topo, field, &vec![true; nf], labels, np);
-    let adj = part_adjacency(topo, labels, np);
-    let limb = limb_parts(topo, field, labels, np);
+    let (msp, adj) = (&graph.msp, &graph.adj);
+    let limb = limb_parts(topo, labels, &graph);
     // Vertices whose faces all lie in one part, by part, in face order.
     let nv = mesh.n_vertices();
     let mut owner = vec![NONE; nv];
@@ -940,17 +965,14 @@ fn merge_patches(
     let mut parent: Vec<u32> = (0..np as u32).collect();
     for part in 0..np {
         // The bulkiest neighbour, if bulkier than this part.
-        let Some(&big) = adj[part]
-            .iter()
-            .max_by(|&&x, &&y| msp[x as usize].total_cmp(&msp[y as usize]).then(y.cmp(&x)))
-        else {
+        let Some(big) = graph.bulkiest(adj[part].iter().map(|&q| q as usize)) else {
             continue;
         };
-        if msp[big as usize] <= msp[part] {
+        if msp[big] <= msp[part] {
             continue;
         }
         // Limb neighbours as thick as this part: pieces of one limb.
-        let rm = |q: usize| salience::rmsp_of(msp[q], area[q]);
+        let rm = |q: usize| graph.rmsp(q);
         let mut twin = vec![false; np];
         for &q in &adj[part] {
             let q = q as usize;
@@ -964,20 +986,22 @@ fn merge_patches(
         let held = (0..n)
             .filter(|&i| {
                 let v = verts[i * verts.len() / n] as usize;
-                msp::min_slice_faces(mesh, topo, surf, v, k, gate).is_some_and(|(_, _, faces)| {
-                    let own = faces
-                        .iter()
-                        .filter(|&&f| {
-                            let l = labels[f as usize];
-                            l == part as u32 || twin[l as usize]
-                        })
-                        .count();
-                    10 * own >= 9 * faces.len()
-                })
+                msp::min_slice_faces(mesh, topo, surf, v, slices, gate).is_some_and(
+                    |(_, _, faces)| {
+                        let own = faces
+                            .iter()
+                            .filter(|&&f| {
+                                let l = labels[f as usize];
+                                l == part as u32 || twin[l as usize]
+                            })
+                            .count();
+                        10 * own >= 9 * faces.len()
+                    },
+                )
             })
             .count();
         if (held as f64) < PATCH_HELD * n as f64 {
-            parent[part] = big;
+            parent[part] = big as u32;
         }
     }
     salience::relabel(&vec![true; nf], labels, &mut parent)
@@ -1296,7 +1320,7 @@ mod tests {
             for (f, &l) in labels.iter().enumerate() {
                 field.face_msp[f] = thick[l as usize];
             }
-            limb_parts(&topo, &field, &labels, 6)
+            limb_parts(&topo, &labels, &PartGraph::new(&topo, &field, &labels))
         };
         // E 35 % thinner than D: a limb; then D (both halves) with E is 37 %
         // thinner than B–C: a limb too. A has one neighbour. B–C never.
