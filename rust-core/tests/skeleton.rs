@@ -431,32 +431,27 @@ fn consistency_across_resolutions_and_poses_is_reported() {
         horse[0], horse[1],
         "horse tips at two resolutions: {horse:?}"
     );
-    let cats: Vec<String> = std::fs::read_dir(dir.join("poses/sumner_cat"))
-        .unwrap()
-        .map(|e| {
-            format!(
-                "poses/sumner_cat/{}",
-                e.unwrap().file_name().to_string_lossy()
-            )
-        })
-        .collect();
-    let mut cats: Vec<&str> = cats.iter().map(|s| s.as_str()).collect();
-    cats.sort();
-    // The crouching cats lose their limbs at the default threshold (cat-09:
-    // 2 tips, 8.3 % of the vertices kept; README), so only reported.
-    report("poses", &cats, false);
-    let horses: Vec<String> = std::fs::read_dir(dir.join("poses/tosca_horse"))
-        .unwrap()
-        .map(|e| {
-            format!(
-                "poses/tosca_horse/{}",
-                e.unwrap().file_name().to_string_lossy()
-            )
-        })
-        .collect();
-    let mut horses: Vec<&str> = horses.iter().map(|s| s.as_str()).collect();
-    horses.sort();
-    report("poses", &horses, true);
+    // Every pose of a set, sorted by name.
+    let poses = |name: &str, dense: bool| {
+        let mut v: Vec<String> = std::fs::read_dir(dir.join("poses").join(name))
+            .unwrap()
+            .map(|e| format!("poses/{name}/{}", e.unwrap().file_name().to_string_lossy()))
+            .collect();
+        v.sort();
+        report(
+            "poses",
+            &v.iter().map(String::as_str).collect::<Vec<_>>(),
+            dense,
+        );
+    };
+    // The Sumner cat: with Eq. 5.6 normalised by the diagonal the crouching
+    // cats lost their legs (cat-09: 2 tips, 8.3 % kept); with the area-based
+    // `r_M` (`branches::reference_length`) every pose keeps 10–40 %.
+    poses("sumner_cat", true);
+    poses("tosca_horse", true);
+    // The lion's short, thick legs score below the default threshold in
+    // every pose (3 tips in the reference), so only reported.
+    poses("sumner_lion", false);
 }
 
 #[test]

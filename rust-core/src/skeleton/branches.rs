@@ -5,7 +5,8 @@
 //! (degree ≥ 3). Its salience is
 //! `S(b) = Σ_x MSP(t(x)) / (r(x)³ (c_dev(t(x)) + 1)) · dx` with
 //! `r(x) = MSP(t(x))² / (8π² |x − t(x)|) + |x − t(x)|/2`, all lengths
-//! divided by `r_M` (half the bounding-box diagonal). Branches below the
+//! divided by `r_M` ([`reference_length`]: 0.67 √area, not the thesis's half
+//! bounding-box diagonal, which moves with the pose). Branches below the
 //! threshold are removed, least salient first, as long as their junction
 //! keeps at least two other edges and they stand for less than half their
 //! component's vertices. Rounds repeat until nothing is removed. A higher
@@ -23,6 +24,24 @@ pub fn ball_radius(msp: f64, x: Vec3, t: Vec3) -> f64 {
     let d = x.distance(t).max(1e-12);
     let r = msp * msp / (8.0 * std::f64::consts::PI.powi(2) * d) + d / 2.0;
     r.min(msp / std::f64::consts::TAU)
+}
+
+/// Eq. 5.6's normalising length `r_M` for a mesh of surface area `area`:
+/// `0.67 √area`.
+///
+/// The thesis divides by half the bounding-box diagonal. Eq. 5.6 is
+/// proportional to `r_M` (it sums `MSP · dx / r³`), and the diagonal changes
+/// whenever a limb moves: across the Sumner cat's ten poses it spans 0.55–0.91
+/// for a √area of 0.59–0.62, so the crouching cats' legs scored 35–40 % below
+/// the standing cat's and fell under the threshold. An articulated pose
+/// change is close to an isometry, which keeps the area. The factor makes
+/// `r_M` half the diagonal of a shape whose diagonal is 1.34 √area — the
+/// horse's (40 k: 1.343, 97 k: 1.336; 1.03–1.69 on the shared models), on
+/// which the default threshold was set —, so it keeps its meaning there. To
+/// reproduce the thesis's normalisation, multiply a threshold by
+/// `diagonal / (1.34 √area)`.
+pub fn reference_length(area: f64) -> f64 {
+    0.67 * area.sqrt()
 }
 
 pub struct Graph {
@@ -125,7 +144,7 @@ pub struct Salience<'a> {
     pub radius: &'a [f64],
     pub msp: &'a [f64],
     pub dev: &'a [f64],
-    /// r_M: half the bounding-box diagonal.
+    /// r_M ([`reference_length`]).
     pub scale: f64,
 }
 

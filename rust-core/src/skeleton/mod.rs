@@ -46,10 +46,12 @@ pub enum SkeletonError {
 /// Parameters, with documented defaults.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Params {
-    /// Salience threshold of branch removal (Eq. 5.6); 0 keeps every node.
+    /// Salience threshold of branch removal (Eq. 5.6, lengths over the
+    /// area-based `r_M` of [`branches::reference_length`]); 0 keeps every node.
     /// Default 2000: with chord deferral, the horse at 40 k and 97 k faces
-    /// and five TOSCA horse poses keep their four legs, head and ears (7–9
-    /// tips), the cow 7 (README, Skeleton: the sweep).
+    /// and six TOSCA horse poses keep their four legs, head and ears (7–9
+    /// tips), the cow 8, the Sumner cat 4–7 in its ten poses (README,
+    /// Skeleton: the sweep).
     pub salience: f64,
     /// Path smoothing after each swap (Eq. 5.4–5.5), default false:
     /// smoothing (restricted to swaps within two mean edge lengths) moves
@@ -410,7 +412,7 @@ pub fn skeletonize(
     // Branch removal. Node positions stay fixed from here on, so the
     // inscribed-ball radii are computed once.
     let mut g = branches::Graph::new(nv, &edges);
-    let diag = crate::mesh::geometry::bbox_diagonal(mesh);
+    let area: f64 = crate::mesh::geometry::face_areas(mesh).iter().sum();
     let radius: Vec<f64> = (0..nv)
         .map(|v| branches::ball_radius(mspv[v], final_pos[v], mesh.positions[v]))
         .collect();
@@ -419,7 +421,7 @@ pub fn skeletonize(
         radius: &radius,
         msp: &mspv,
         dev: &dev,
-        scale: (diag / 2.0).max(f64::MIN_POSITIVE),
+        scale: branches::reference_length(area).max(f64::MIN_POSITIVE),
     };
     branches::prune(&mut g, &sal, params.salience);
     phases.prune = lap();
