@@ -235,6 +235,25 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    // The dense-node fraction: out of (0, 1] refused naming the parameter,
+    // inside it accepted.
+    let skel = |f: &str| {
+        slicekit()
+            .args(["skeleton", "--json", "--node-fraction", f])
+            .arg(&good)
+            .output()
+            .unwrap()
+    };
+    let o = skel("0");
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("node fraction 0 must be in (0, 1]"));
+    let o = skel("0.5");
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let o = slicekit().arg("demo").output().unwrap();
     assert_eq!(
         o.status.code(),

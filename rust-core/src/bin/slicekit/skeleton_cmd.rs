@@ -26,6 +26,10 @@ pub struct SkeletonArgs {
     /// one junction (no bone of almost no length between them); 0 = never.
     #[arg(long, default_value_t = Params::default().merge_junctions)]
     pub merge_junctions: f64,
+    /// Dense nodes: the fraction, in (0, 1], of the pruned nodes along each
+    /// kept edge that go back onto it as nodes.
+    #[arg(long, default_value_t = Params::default().node_fraction)]
+    pub node_fraction: f64,
     /// Path smoothing after each swap (Eq. 5.4–5.5; off by default, see README).
     #[arg(long)]
     pub smoothing: bool,
@@ -81,6 +85,7 @@ pub fn run(a: SkeletonArgs) -> CliResult {
         retrace: a.retrace,
         chord: a.chord,
         merge_junctions: a.merge_junctions,
+        node_fraction: a.node_fraction,
         ..Params::default()
     };
     let s = crate::msp_cmd::with_bar("skeleton", |p| {
