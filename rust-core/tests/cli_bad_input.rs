@@ -216,43 +216,34 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         .unwrap();
     assert_eq!(o.status.code(), Some(0));
     assert!(dir.join("t.stl").exists());
-    // The skeleton benchmark refuses an absurd repetition count, and runs
-    // (without the peer) with a sensible one.
-    let bench = |reps: &str| {
-        slicekit()
-            .args(["bench", "skeleton", "--no-peer", "--json", "--reps", reps])
-            .arg(&good)
-            .output()
-            .unwrap()
+    // A value out of range is refused with the message `refused` (exit 1), a
+    // sensible one accepted (exit 0).
+    let refuses = |args: &[&str], bad: &str, refused: &str, ok: &str| {
+        let run = |v: &str| slicekit().args(args).arg(v).arg(&good).output().unwrap();
+        let o = run(bad);
+        assert_eq!(o.status.code(), Some(1), "{args:?} {bad}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(refused));
+        let o = run(ok);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
     };
-    let o = bench("0");
-    assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--reps must be in 1..=100"));
-    let o = bench("2");
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
+    // The skeleton benchmark's repetition count (run without the peer).
+    refuses(
+        &["bench", "skeleton", "--no-peer", "--json", "--reps"],
+        "0",
+        "--reps must be in 1..=100",
+        "2",
     );
-    // The dense-node fraction: out of (0, 1] refused naming the parameter,
-    // inside it accepted.
-    let skel = |f: &str| {
-        slicekit()
-            .args(["skeleton", "--json", "--node-fraction", f])
-            .arg(&good)
-            .output()
-            .unwrap()
-    };
-    let o = skel("0");
-    assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("node fraction 0 must be in (0, 1]"));
-    let o = skel("0.5");
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
+    // The dense-node fraction, in (0, 1].
+    refuses(
+        &["skeleton", "--json", "--node-fraction"],
+        "0",
+        "node fraction 0 must be in (0, 1]",
+        "0.5",
     );
     let o = slicekit().arg("demo").output().unwrap();
     assert_eq!(
