@@ -224,7 +224,15 @@ fn remove_tips(
 /// of a node beside or beyond it), then branches with salience below
 /// `threshold`. The surface-vertex → node map is made afterwards, by
 /// [`grow_regions`].
-pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) {
+///
+/// With `surface` (the mesh's edge graph and vertex positions; node `v` is
+/// surface vertex `v`), a strand of more than [`SHORT_STRAND`] nodes is
+/// redundant only if its tip's surface vertex is also within twice their
+/// straight distance of the covering node's along the surface: a second
+/// strand down one limb ends beside the first on the same limb, but a
+/// tail curled back over the rump ends beside the body only through the air
+/// (the TOSCA horse0's tail lay inside a body node's ball and was dropped).
+pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64, surface: Option<SurfaceGraph>) {
     let n = g.adj.len();
     if threshold <= 0.0 {
         return;
@@ -257,6 +265,10 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) {
     }
     // The nodes of the chain being valued: `mark[x] == stamp`.
     let (mut mark, mut stamp) = (vec![0u32; n], 0u32);
+    let reach_buf = std::cell::RefCell::new(SurfaceReach::new(
+        surface.unwrap_or(SurfaceGraph { adj: &[], pos: &[] }),
+        if surface.is_some() { n } else { 0 },
+    ));
     remove_tips(g, &mut weight, &half, 1.5, |g, chain, j| {
         let pj = sal.pos[j as usize];
         let tip = sal.pos[chain[0] as usize];
@@ -265,6 +277,14 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) {
         for &x in chain {
             mark[x as usize] = stamp;
         }
+        // Long strands: the coverer must be near along the surface too.
+        let reach = match &surface {
+            Some(sg) if chain.len() > SHORT_STRAND => {
+                reach_buf.borrow_mut().start(chain[0]);
+                Some(&reach_buf)
+            }
+            _ => None,
+        };
         // Strands ending at the same place: near a limb's end the balls are
         // tiny, so half the junction's radius is the least distance that counts.
         let covered = grid.any_covering(
@@ -274,6 +294,7 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) {
                 g.alive[m as usize]
                     && mark[m as usize] != stamp
                     && (sal.pos[m as usize] - tip).dot(dir) >= -0.25 * radius[m as usize]
+                    && reach.as_ref().is_none_or(|r| r.borrow_mut().near(m))
             },
             sal.pos,
             radius,
@@ -290,6 +311,84 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64) {
     remove_tips(g, &mut weight, &half, threshold, |_, chain, j| {
         sal.of_chain(chain, j)
     });
+}
+
+/// Strands of at most this many nodes (hairs) are redundant whenever a
+/// ball covers their tip ([`prune`]).
+pub const SHORT_STRAND: usize = 8;
+
+/// The surface as a graph: each vertex's neighbours and the positions.
+#[derive(Clone, Copy)]
+pub struct SurfaceGraph<'a> {
+    pub adj: &'a [Vec<u32>],
+    pub pos: &'a [Vec3],
+}
+
+/// Surface distances from one source vertex, found as far as asked: a
+/// Dijkstra search that is resumed, not restarted, when a farther vertex
+/// is asked about.
+struct SurfaceReach<'a> {
+    sg: SurfaceGraph<'a>,
+    source: u32,
+    dist: Vec<f64>,
+    /// `seen[v] == stamp`: `dist[v]` is from this search; `done[v] == stamp`: final.
+    seen: Vec<u32>,
+    done: Vec<u32>,
+    stamp: u32,
+    heap: std::collections::BinaryHeap<std::cmp::Reverse<(OrdF, u32)>>,
+}
+
+impl<'a> SurfaceReach<'a> {
+    fn new(sg: SurfaceGraph<'a>, n: usize) -> Self {
+        SurfaceReach {
+            sg,
+            source: 0,
+            dist: vec![0.0; n],
+            seen: vec![0; n],
+            done: vec![0; n],
+            stamp: 0,
+            heap: Default::default(),
+        }
+    }
+
+    fn start(&mut self, a: u32) {
+        self.stamp += 1;
+        self.source = a;
+        self.heap.clear();
+        self.dist[a as usize] = 0.0;
+        self.seen[a as usize] = self.stamp;
+        self.heap.push(std::cmp::Reverse((OrdF(0.0), a)));
+    }
+
+    /// Whether `b` lies within twice its straight distance from the source
+    /// along the surface (edge paths).
+    fn near(&mut self, b: u32) -> bool {
+        let p = self.sg.pos;
+        let budget = 2.0 * p[self.source as usize].distance(p[b as usize]);
+        while self.done[b as usize] != self.stamp {
+            let Some(&std::cmp::Reverse((OrdF(d), x))) = self.heap.peek() else {
+                return false;
+            };
+            if d > budget {
+                return false;
+            }
+            self.heap.pop();
+            if self.done[x as usize] == self.stamp || d > self.dist[x as usize] {
+                continue;
+            }
+            self.done[x as usize] = self.stamp;
+            for &y in &self.sg.adj[x as usize] {
+                let nd = d + p[x as usize].distance(p[y as usize]);
+                let y = y as usize;
+                if self.seen[y] != self.stamp || nd < self.dist[y] {
+                    self.seen[y] = self.stamp;
+                    self.dist[y] = nd;
+                    self.heap.push(std::cmp::Reverse((OrdF(nd), y as u32)));
+                }
+            }
+        }
+        self.dist[b as usize] <= budget
+    }
 }
 
 /// Contracts every junction-to-junction chain shorter than `ratio` times the
@@ -1553,14 +1652,133 @@ mod tests {
         let (st, sb) = (sal.of_chain(&trunk, 60), sal.of_chain(&branch, 60));
         assert!(st < 50.0 && sb > 50.0, "salience trunk {st}, branch {sb}");
         let mut g = Graph::new(pos.len(), &edges);
-        prune(&mut g, &sal, 50.0);
+        prune(&mut g, &sal, 50.0, None);
         assert!(g.alive.iter().all(|&a| a), "every node kept");
         // Above the branches' salience too: one branch goes (the rest is a
         // path, nothing more to prune), the trunk stays.
         let mut g = Graph::new(pos.len(), &edges);
-        prune(&mut g, &sal, 10.0 * sb);
+        prune(&mut g, &sal, 10.0 * sb, None);
         assert!(trunk.iter().all(|&v| g.alive[v as usize]));
         assert_eq!(g.alive.iter().filter(|&&a| a).count(), 66);
+    }
+
+    /// A tail curled back over the body: its tip lies in a body node's ball
+    /// (a redundant strand by the balls alone), but far from it along the
+    /// surface, so with the surface it stays; with a surface shortcut from
+    /// the tip to that node it goes again.
+    #[test]
+    fn a_strand_is_redundant_only_if_near_along_the_surface() {
+        let (mut pos, mut radius, mut edges) = (Vec::new(), Vec::new(), Vec::new());
+        // Body: nodes 0..=20 along x from −20 to 0, r = 12; node 20 (r 0.5)
+        // is the junction.
+        for i in 0..=20u32 {
+            pos.push(Vec3::new(i as f64 - 20.0, 0.0, 0.0));
+            radius.push(if i == 20 { 0.5 } else { 12.0 });
+            if i > 0 {
+                edges.push((i - 1, i));
+            }
+        }
+        let mut chain_from = |pts: &[Vec3]| {
+            let mut prev = 20u32;
+            let mut ids = Vec::new();
+            for &p in pts {
+                let id = pos.len() as u32;
+                pos.push(p);
+                radius.push(0.5);
+                edges.push((prev, id));
+                prev = id;
+                ids.push(id);
+            }
+            ids
+        };
+        // The tail: up 4 nodes, then back over the body 8 nodes; 12 nodes.
+        let tail_pts: Vec<Vec3> = (1..=4)
+            .map(|k| Vec3::new(0.0, 2.0 * k as f64, 0.0))
+            .chain((1..=8).map(|k| Vec3::new(-1.5 * k as f64, 8.0, 0.0)))
+            .collect();
+        let tail = chain_from(&tail_pts);
+        // A leg, so that node 20 is a junction.
+        let leg_pts: Vec<Vec3> = (1..=4)
+            .map(|k| Vec3::new(0.0, -3.0 * k as f64, 0.0))
+            .collect();
+        chain_from(&leg_pts);
+        assert!(tail.len() > SHORT_STRAND);
+        let tip = *tail.last().unwrap();
+        assert!(
+            pos[tip as usize].distance(pos[0]) < radius[0],
+            "the tip lies in node 0's ball"
+        );
+        let msp: Vec<f64> = radius.iter().map(|r| std::f64::consts::TAU * r).collect();
+        let dev = vec![0.0; pos.len()];
+        let sal = Salience {
+            pos: &pos,
+            radius: &radius,
+            msp: &msp,
+            dev: &dev,
+            scale: 1.0,
+        };
+        let tail_alive = |g: &Graph| tail.iter().all(|&v| g.alive[v as usize]);
+        // The balls alone: redundant.
+        let mut g = Graph::new(pos.len(), &edges);
+        prune(&mut g, &sal, 1e-12, None);
+        assert!(
+            tail.iter().all(|&v| !g.alive[v as usize]),
+            "dropped by the balls alone"
+        );
+        // The surface along the skeleton (each node its own vertex): the tip is
+        // 24 + 20 away from node 0 along it, 11.3 straight.
+        let mut adj = vec![Vec::new(); pos.len()];
+        for &(a, b) in &edges {
+            adj[a as usize].push(b);
+            adj[b as usize].push(a);
+        }
+        let surface = SurfaceGraph {
+            adj: &adj,
+            pos: &pos,
+        };
+        let mut g = Graph::new(pos.len(), &edges);
+        prune(&mut g, &sal, 1e-12, Some(surface));
+        assert!(tail_alive(&g), "kept: far along the surface");
+        // A surface shortcut from the tip to node 0: redundant again.
+        adj[tip as usize].push(0);
+        adj[0].push(tip);
+        let surface = SurfaceGraph {
+            adj: &adj,
+            pos: &pos,
+        };
+        let mut g = Graph::new(pos.len(), &edges);
+        prune(&mut g, &sal, 1e-12, Some(surface));
+        assert!(!tail_alive(&g), "dropped: near along the surface");
+    }
+
+    /// Surface distances grow as asked, resumed rather than restarted.
+    #[test]
+    fn surface_reach_answers_in_any_order() {
+        // A U of 11 vertices: 0 and 10 are 2 apart in space, 20 along the path.
+        let pos: Vec<Vec3> = (0..=10)
+            .map(|i| match i {
+                0..=4 => Vec3::new(0.0, i as f64 * 2.0, 0.0),
+                5 => Vec3::new(1.0, 9.0, 0.0),
+                _ => Vec3::new(2.0, (10 - i) as f64 * 2.0, 0.0),
+            })
+            .collect();
+        let mut adj = vec![Vec::new(); pos.len()];
+        for i in 0..10u32 {
+            adj[i as usize].push(i + 1);
+            adj[i as usize + 1].push(i);
+        }
+        let mut r = SurfaceReach::new(
+            SurfaceGraph {
+                adj: &adj,
+                pos: &pos,
+            },
+            pos.len(),
+        );
+        r.start(0);
+        assert!(!r.near(10), "2 apart, 20 along the surface");
+        assert!(r.near(1) && r.near(2), "along a straight run");
+        r.start(10);
+        assert!(r.near(9) && !r.near(0));
     }
 
     /// The states a search over (vertex, word) reaches from (u, 0), by

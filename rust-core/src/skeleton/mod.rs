@@ -423,13 +423,17 @@ pub fn skeletonize(
         dev: &dev,
         scale: branches::reference_length(area).max(f64::MIN_POSITIVE),
     };
-    branches::prune(&mut g, &sal, params.salience);
-    phases.prune = lap();
     let mut surface_adj: Vec<Vec<u32>> = vec![Vec::new(); nv];
     for &[a, b] in &topo.edges {
         surface_adj[a as usize].push(b);
         surface_adj[b as usize].push(a);
     }
+    let surface = branches::SurfaceGraph {
+        adj: &surface_adj,
+        pos: &mesh.positions,
+    };
+    branches::prune(&mut g, &sal, params.salience, Some(surface));
+    phases.prune = lap();
     // Edges the embedding adds (not carried through the swaps) get the test
     // cochain of the straight segment between their vertices' surface points.
     let transport_added = |cochain: &mut rustc_hash::FxHashMap<u64, f64>, added: &[(u32, u32)]| {
