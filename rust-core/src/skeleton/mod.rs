@@ -49,8 +49,8 @@ pub struct Params {
     /// Salience threshold of branch removal (Eq. 5.6, lengths over the
     /// area-based `r_M` of [`branches::reference_length`]); 0 keeps every node.
     /// Default 2000: with chord deferral, the horse at 40 k and 97 k faces
-    /// and six TOSCA horse poses keep their four legs, head and ears (7–9
-    /// tips), the cow 8, the Sumner cat 4–7 in its ten poses (README,
+    /// keeps its four legs, head and ears (7 tips), six TOSCA horse poses
+    /// 8–9 tips, the cow 8, the Sumner cat 4–7 in its ten poses (README,
     /// Skeleton: the sweep).
     pub salience: f64,
     /// Path smoothing after each swap (Eq. 5.4–5.5), default false:
