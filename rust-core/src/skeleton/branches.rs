@@ -1611,6 +1611,28 @@ mod tests {
         }
     }
 
+    /// Per node the MSP of a round section of the given radius, and no slice
+    /// deviation.
+    fn round_sections(radius: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let msp = radius.iter().map(|r| std::f64::consts::TAU * r).collect();
+        (msp, vec![0.0; radius.len()])
+    }
+
+    /// Eq. 5.6's inputs with `r_M = 1`.
+    fn unit_salience<'a>(
+        pos: &'a [Vec3],
+        radius: &'a [f64],
+        sections: &'a (Vec<f64>, Vec<f64>),
+    ) -> Salience<'a> {
+        Salience {
+            pos,
+            radius,
+            msp: &sections.0,
+            dev: &sections.1,
+            scale: 1.0,
+        }
+    }
+
     /// A thick trunk (low Eq. 5.6 salience) ending at a junction with two
     /// thin, salient branches: the trunk is a tip chain below the threshold,
     /// but it stands for most of the vertices, so it stays.
@@ -1638,15 +1660,8 @@ mod tests {
                 prev = id;
             }
         }
-        let msp: Vec<f64> = radius.iter().map(|r| std::f64::consts::TAU * r).collect();
-        let dev = vec![0.0; pos.len()];
-        let sal = Salience {
-            pos: &pos,
-            radius: &radius,
-            msp: &msp,
-            dev: &dev,
-            scale: 1.0,
-        };
+        let sections = round_sections(&radius);
+        let sal = unit_salience(&pos, &radius, &sections);
         let trunk: Vec<u32> = (0..60).collect();
         let branch: Vec<u32> = (61..66).collect();
         let (st, sb) = (sal.of_chain(&trunk, 60), sal.of_chain(&branch, 60));
@@ -1708,15 +1723,8 @@ mod tests {
             pos[tip as usize].distance(pos[0]) < radius[0],
             "the tip lies in node 0's ball"
         );
-        let msp: Vec<f64> = radius.iter().map(|r| std::f64::consts::TAU * r).collect();
-        let dev = vec![0.0; pos.len()];
-        let sal = Salience {
-            pos: &pos,
-            radius: &radius,
-            msp: &msp,
-            dev: &dev,
-            scale: 1.0,
-        };
+        let sections = round_sections(&radius);
+        let sal = unit_salience(&pos, &radius, &sections);
         let tail_alive = |g: &Graph| tail.iter().all(|&v| g.alive[v as usize]);
         // The balls alone: redundant.
         let mut g = Graph::new(pos.len(), &edges);
