@@ -279,7 +279,7 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64, surface: Option<Surf
         }
         // Long strands: the coverer must be near along the surface too.
         let reach = match &surface {
-            Some(sg) if chain.len() > SHORT_STRAND => {
+            Some(_) if chain.len() > SHORT_STRAND => {
                 reach_buf.borrow_mut().start(chain[0]);
                 Some(&reach_buf)
             }
@@ -352,7 +352,12 @@ impl<'a> SurfaceReach<'a> {
     }
 
     fn start(&mut self, a: u32) {
-        self.stamp += 1;
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.seen.fill(0);
+            self.done.fill(0);
+            self.stamp = 1;
+        }
         self.source = a;
         self.heap.clear();
         self.dist[a as usize] = 0.0;
