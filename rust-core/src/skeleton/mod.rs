@@ -7,9 +7,11 @@
 //!    highest cost C(e) (Eq. 5.3) first, smoothing after each swap (Eq. 5.4–5.5);
 //!    see [`edge_swap`] for the rules and why the loop terminates. Every
 //!    vertex survives: the graph is dense, and its cycle rank is the genus.
-//! 3. Remove branches whose salience (Eq. 5.6) is below the one user
-//!    threshold ([`branches`]); a chain standing for half its component
-//!    (the trunk) is never removed.
+//! 3. Remove hairs and redundant strands (a long strand only when it ends
+//!    beside another along the surface too), then branches whose salience
+//!    (Eq. 5.6, lengths over `0.67 √area`, which a pose does not change) is
+//!    below the one user threshold ([`branches`]); a chain standing for half
+//!    its component (the trunk) is never removed.
 //! 4. Embed: cycle edges whose segment hides the loop they stand for follow
 //!    a surface path with the same cocycle word ([`branches::reembed_cycles`]);
 //!    dense nodes go back along kept edges; long chords follow the surface
