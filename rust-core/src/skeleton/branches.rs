@@ -265,10 +265,7 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64, surface: Option<Surf
     }
     // The nodes of the chain being valued: `mark[x] == stamp`.
     let (mut mark, mut stamp) = (vec![0u32; n], 0u32);
-    let reach_buf = std::cell::RefCell::new(SurfaceReach::new(
-        surface.unwrap_or(SurfaceGraph { adj: &[], pos: &[] }),
-        if surface.is_some() { n } else { 0 },
-    ));
+    let reach = surface.map(|sg| std::cell::RefCell::new(SurfaceReach::new(sg)));
     remove_tips(g, &mut weight, &half, 1.5, |g, chain, j| {
         let pj = sal.pos[j as usize];
         let tip = sal.pos[chain[0] as usize];
@@ -278,13 +275,7 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64, surface: Option<Surf
             mark[x as usize] = stamp;
         }
         // Long strands: the coverer must be near along the surface too.
-        let reach = match &surface {
-            Some(_) if chain.len() > SHORT_STRAND => {
-                reach_buf.borrow_mut().start(chain[0]);
-                Some(&reach_buf)
-            }
-            _ => None,
-        };
+        let reach = reach.as_ref().filter(|_| chain.len() > SHORT_STRAND);
         // Strands ending at the same place: near a limb's end the balls are
         // tiny, so half the junction's radius is the least distance that counts.
         let covered = grid.any_covering(
@@ -294,7 +285,7 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64, surface: Option<Surf
                 g.alive[m as usize]
                     && mark[m as usize] != stamp
                     && (sal.pos[m as usize] - tip).dot(dir) >= -0.25 * radius[m as usize]
-                    && reach.as_ref().is_none_or(|r| r.borrow_mut().near(m))
+                    && reach.is_none_or(|r| r.borrow_mut().near(chain[0], m))
             },
             sal.pos,
             radius,
@@ -324,75 +315,52 @@ pub struct SurfaceGraph<'a> {
     pub pos: &'a [Vec3],
 }
 
-/// Surface distances from one source vertex, found as far as asked: a
-/// Dijkstra search that is resumed, not restarted, when a farther vertex
-/// is asked about.
+/// Whether two surface vertices are near along the surface: an A* search
+/// over [`Search`] (the straight distance to the target bounds what is
+/// left, so it explores an ellipse around the two, not a disk).
 struct SurfaceReach<'a> {
     sg: SurfaceGraph<'a>,
-    source: u32,
-    dist: Vec<f64>,
-    /// `seen[v] == stamp`: `dist[v]` is from this search; `done[v] == stamp`: final.
-    seen: Vec<u32>,
-    done: Vec<u32>,
-    stamp: u32,
+    search: Search,
     heap: std::collections::BinaryHeap<std::cmp::Reverse<(OrdF, u32)>>,
 }
 
 impl<'a> SurfaceReach<'a> {
-    fn new(sg: SurfaceGraph<'a>, n: usize) -> Self {
+    fn new(sg: SurfaceGraph<'a>) -> Self {
         SurfaceReach {
             sg,
-            source: 0,
-            dist: vec![0.0; n],
-            seen: vec![0; n],
-            done: vec![0; n],
-            stamp: 0,
+            search: Search::new(sg.pos.len()),
             heap: Default::default(),
         }
     }
 
-    fn start(&mut self, a: u32) {
-        self.stamp = self.stamp.wrapping_add(1);
-        if self.stamp == 0 {
-            self.seen.fill(0);
-            self.done.fill(0);
-            self.stamp = 1;
-        }
-        self.source = a;
-        self.heap.clear();
-        self.dist[a as usize] = 0.0;
-        self.seen[a as usize] = self.stamp;
-        self.heap.push(std::cmp::Reverse((OrdF(0.0), a)));
-    }
-
-    /// Whether `b` lies within twice its straight distance from the source
-    /// along the surface (edge paths).
-    fn near(&mut self, b: u32) -> bool {
+    /// Whether `b` lies within twice its straight distance from `a` along
+    /// the surface (edge paths).
+    fn near(&mut self, a: u32, b: u32) -> bool {
         let p = self.sg.pos;
-        let budget = 2.0 * p[self.source as usize].distance(p[b as usize]);
-        while self.done[b as usize] != self.stamp {
-            let Some(&std::cmp::Reverse((OrdF(d), x))) = self.heap.peek() else {
-                return false;
-            };
-            if d > budget {
+        let to_b = |x: u32| p[x as usize].distance(p[b as usize]);
+        let budget = 2.0 * to_b(a);
+        self.search.start(a);
+        self.heap.clear();
+        self.heap.push(std::cmp::Reverse((OrdF(to_b(a)), a)));
+        while let Some(std::cmp::Reverse((OrdF(f), x))) = self.heap.pop() {
+            if x == b {
+                return true;
+            }
+            if f > budget {
                 return false;
             }
-            self.heap.pop();
-            if self.done[x as usize] == self.stamp || d > self.dist[x as usize] {
+            let d = self.search.dist[x as usize];
+            if f > d + to_b(x) {
                 continue;
             }
-            self.done[x as usize] = self.stamp;
             for &y in &self.sg.adj[x as usize] {
                 let nd = d + p[x as usize].distance(p[y as usize]);
-                let y = y as usize;
-                if self.seen[y] != self.stamp || nd < self.dist[y] {
-                    self.seen[y] = self.stamp;
-                    self.dist[y] = nd;
-                    self.heap.push(std::cmp::Reverse((OrdF(nd), y as u32)));
+                if self.search.relax(y, nd, x) {
+                    self.heap.push(std::cmp::Reverse((OrdF(nd + to_b(y)), y)));
                 }
             }
         }
-        self.dist[b as usize] <= budget
+        false
     }
 }
 
@@ -1764,9 +1732,9 @@ mod tests {
         assert!(!tail_alive(&g), "dropped: near along the surface");
     }
 
-    /// Surface distances grow as asked, resumed rather than restarted.
+    /// Surface nearness on a U: its two ends are close in space only.
     #[test]
-    fn surface_reach_answers_in_any_order() {
+    fn surface_reach_tells_the_ends_of_a_u_apart() {
         // A U of 11 vertices: 0 and 10 are 2 apart in space, 20 along the path.
         let pos: Vec<Vec3> = (0..=10)
             .map(|i| match i {
@@ -1780,18 +1748,14 @@ mod tests {
             adj[i as usize].push(i + 1);
             adj[i as usize + 1].push(i);
         }
-        let mut r = SurfaceReach::new(
-            SurfaceGraph {
-                adj: &adj,
-                pos: &pos,
-            },
-            pos.len(),
-        );
-        r.start(0);
-        assert!(!r.near(10), "2 apart, 20 along the surface");
-        assert!(r.near(1) && r.near(2), "along a straight run");
-        r.start(10);
-        assert!(r.near(9) && !r.near(0));
+        let mut r = SurfaceReach::new(SurfaceGraph {
+            adj: &adj,
+            pos: &pos,
+        });
+        assert!(!r.near(0, 10), "2 apart, 20 along the surface");
+        assert!(r.near(0, 1) && r.near(0, 2), "along a straight run");
+        assert!(r.near(10, 9) && !r.near(10, 0));
+        assert!(r.near(3, 3), "a vertex is near itself");
     }
 
     /// The states a search over (vertex, word) reaches from (u, 0), by
