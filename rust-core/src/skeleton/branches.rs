@@ -265,7 +265,7 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64, surface: Option<Surf
     }
     // The nodes of the chain being valued: `mark[x] == stamp`.
     let (mut mark, mut stamp) = (vec![0u32; n], 0u32);
-    let reach = surface.map(|sg| std::cell::RefCell::new(SurfaceReach::new(sg)));
+    let surface_reach = surface.map(|sg| std::cell::RefCell::new(SurfaceReach::new(sg)));
     remove_tips(g, &mut weight, &half, 1.5, |g, chain, j| {
         let pj = sal.pos[j as usize];
         let tip = sal.pos[chain[0] as usize];
@@ -275,7 +275,9 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64, surface: Option<Surf
             mark[x as usize] = stamp;
         }
         // Long strands: the coverer must be near along the surface too.
-        let reach = reach.as_ref().filter(|_| chain.len() > SHORT_STRAND);
+        let reach = surface_reach
+            .as_ref()
+            .filter(|_| chain.len() > SHORT_STRAND);
         // Strands ending at the same place: near a limb's end the balls are
         // tiny, so half the junction's radius is the least distance that counts.
         let covered = grid.any_covering(
