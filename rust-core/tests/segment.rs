@@ -302,7 +302,7 @@ fn poses_get_similar_parts() {
             others.len(),
             counts.len()
         );
-        // Matched ≥ 0.9 on every set (the lowest, the Sumner cat, 0.912).
+        // Matched ≥ 0.9 on every set (the lowest, the Sumner cat, 0.917).
         assert!(mean >= 0.9, "{name}: mean matched fraction {mean}");
         if name != "sumner_cat" {
             // The sets that meet the criterion: guard them (the

@@ -117,7 +117,8 @@ pub struct Params {
     /// least as thick as itself,
     /// is the core, and each connected group of the other parts (a limb with
     /// all its pieces) becomes one part. A leg cut in two by a bent knee is
-    /// still one level-1 part. Before that, a part whose vertices' minimum
+    /// still one level-1 part; two legs folded against each other, each
+    /// bordering the core and holding its own slices, stay two. Before that, a part whose vertices' minimum
     /// slices do not close inside it (a patch of the body's surface, not a
     /// limb) joins its bulkiest neighbour. Default true.
     pub core_and_limbs: bool,
@@ -525,7 +526,7 @@ fn coarsen_first_level(
     };
     let coarse = if params.core_and_limbs {
         let limbs = merge_patches(mesh, topo, field, &coarse, params.slices);
-        core_and_limbs(topo, field, &limbs)
+        core_and_limbs(mesh, topo, field, &limbs, params.slices)
     } else {
         coarse
     };
@@ -843,8 +844,18 @@ fn merge_all_but_tips(topo: &Topology, field: &Field, labels: &[u32], step: f64)
 /// graph, the bulkiest part (largest Σ area · MSP) is the core; the core grows by every
 /// neighbour whose mean MSP is at least its own (a part thicker than the
 /// core is no limb of it: a body cut in two); every connected group of the
-/// parts left (a limb with all its pieces) becomes one part.
-fn core_and_limbs(topo: &Topology, field: &Field, labels: &[u32]) -> Vec<u32> {
+/// parts left (a limb with all its pieces) becomes one part — except that
+/// two parts that both border the core and each hold at least
+/// [`SIDE_BY_SIDE_HELD`] of their own vertices' minimum slices alone
+/// ([`PartSlices`]) are two limbs side by side (folded legs that touch), not
+/// joined across their shared boundary.
+fn core_and_limbs(
+    mesh: &Mesh,
+    topo: &Topology,
+    field: &Field,
+    labels: &[u32],
+    slices: usize,
+) -> Vec<u32> {
     let nf = labels.len();
     let graph = PartGraph::new(topo, field, labels);
     let k = graph.len();
@@ -891,11 +902,39 @@ fn core_and_limbs(topo: &Topology, field: &Field, labels: &[u32]) -> Vec<u32> {
             j += 1;
         }
     }
+    // Two limbs side by side (folded legs that touch) are no pieces of one
+    // limb: each borders the core and holds its own slices.
+    let on_core: Vec<bool> = (0..k)
+        .map(|p| !is_core[p] && adj[p].iter().any(|&q| is_core[q as usize]))
+        .collect();
+    let side_by_side = {
+        let mut sampler = None;
+        let mut alone: Vec<Option<bool>> = vec![None; k];
+        let mut holds = |p: usize| {
+            *alone[p].get_or_insert_with(|| {
+                let s = sampler
+                    .get_or_insert_with(|| PartSlices::new(mesh, topo, field, labels, k, slices));
+                s.held(p, |l| l == p as u32)
+                    .is_some_and(|h| h >= SIDE_BY_SIDE_HELD)
+            })
+        };
+        let mut pairs = HashSet::new();
+        for a in 0..k {
+            for &b in &adj[a] {
+                let b = b as usize;
+                if a < b && on_core[a] && on_core[b] && holds(a) && holds(b) {
+                    pairs.insert((a, b));
+                }
+            }
+        }
+        pairs
+    };
     // The core parts of a piece join; so does each group of the others.
     let mut parent: Vec<u32> = (0..k as u32).collect();
     for a in 0..k {
         for &b in &adj[a] {
-            if is_core[a] == is_core[b as usize] {
+            let pair = (a.min(b as usize), a.max(b as usize));
+            if is_core[a] == is_core[b as usize] && !side_by_side.contains(&pair) {
                 let (ra, rb) = (
                     salience::find(&mut parent, a as u32),
                     salience::find(&mut parent, b),
@@ -934,34 +973,7 @@ fn merge_patches(
     }
     let (msp, adj) = (&graph.msp, &graph.adj);
     let limb = limb_parts(topo, labels, &graph);
-    // Vertices whose faces all lie in one part, by part, in face order.
-    let nv = mesh.n_vertices();
-    let mut owner = vec![NONE; nv];
-    let mut mixed = vec![false; nv];
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        for &v in t {
-            let v = v as usize;
-            if owner[v] == NONE {
-                owner[v] = labels[f];
-            } else if owner[v] != labels[f] {
-                mixed[v] = true;
-            }
-        }
-    }
-    let mut inner: Vec<Vec<u32>> = vec![Vec::new(); np];
-    let mut seen = vec![false; nv];
-    for t in &mesh.triangles {
-        for &v in t {
-            if !seen[v as usize] && !mixed[v as usize] {
-                seen[v as usize] = true;
-                inner[owner[v as usize] as usize].push(v);
-            }
-        }
-    }
-    let surf = field
-        .slice_surface
-        .get_or_init(|| msp::SliceSurface::identity(mesh, topo));
-    let gate = 16.0 * field.mean_edge;
+    let sampler = PartSlices::new(mesh, topo, field, labels, np, slices);
     let mut parent: Vec<u32> = (0..np as u32).collect();
     for part in 0..np {
         // The bulkiest neighbour, if bulkier than this part.
@@ -978,34 +990,106 @@ fn merge_patches(
             let q = q as usize;
             twin[q] = limb[q] && (rm(q) - rm(part)).abs() < LIMB_STEP * rm(q).max(rm(part));
         }
-        let verts = &inner[part];
-        let n = verts.len().min(PATCH_SAMPLES);
-        if n == 0 {
-            continue;
-        }
-        let held = (0..n)
-            .filter(|&i| {
-                let v = verts[i * verts.len() / n] as usize;
-                msp::min_slice_faces(mesh, topo, surf, v, slices, gate).is_some_and(
-                    |(_, _, faces)| {
-                        let own = faces
-                            .iter()
-                            .filter(|&&f| {
-                                let l = labels[f as usize];
-                                l == part as u32 || twin[l as usize]
-                            })
-                            .count();
-                        10 * own >= 9 * faces.len()
-                    },
-                )
-            })
-            .count();
-        if (held as f64) < PATCH_HELD * n as f64 {
+        let held = sampler.held(part, |l| l == part as u32 || twin[l as usize]);
+        if held.is_some_and(|h| h < PATCH_HELD) {
             parent[part] = big as u32;
         }
     }
     salience::relabel(&vec![true; nf], labels, &mut parent)
 }
+
+/// The minimum slices of a part's own vertices (every incident face in the
+/// part), up to [`PATCH_SAMPLES`] of them evenly in face order: which parts
+/// they run through ([`msp::min_slice_faces`]).
+struct PartSlices<'a> {
+    mesh: &'a Mesh,
+    topo: &'a Topology,
+    surf: &'a msp::SliceSurface,
+    labels: &'a [u32],
+    /// Per part, its own vertices in face order.
+    inner: Vec<Vec<u32>>,
+    slices: usize,
+    gate: f64,
+}
+
+impl<'a> PartSlices<'a> {
+    fn new(
+        mesh: &'a Mesh,
+        topo: &'a Topology,
+        field: &'a Field,
+        labels: &'a [u32],
+        k: usize,
+        slices: usize,
+    ) -> Self {
+        let nv = mesh.n_vertices();
+        let mut owner = vec![NONE; nv];
+        let mut mixed = vec![false; nv];
+        for (f, t) in mesh.triangles.iter().enumerate() {
+            for &v in t {
+                let v = v as usize;
+                if owner[v] == NONE {
+                    owner[v] = labels[f];
+                } else if owner[v] != labels[f] {
+                    mixed[v] = true;
+                }
+            }
+        }
+        let mut inner: Vec<Vec<u32>> = vec![Vec::new(); k];
+        let mut seen = vec![false; nv];
+        for t in &mesh.triangles {
+            for &v in t {
+                if !seen[v as usize] && !mixed[v as usize] {
+                    seen[v as usize] = true;
+                    inner[owner[v as usize] as usize].push(v);
+                }
+            }
+        }
+        let surf = field
+            .slice_surface
+            .get_or_init(|| msp::SliceSurface::identity(mesh, topo));
+        PartSlices {
+            mesh,
+            topo,
+            surf,
+            labels,
+            inner,
+            slices,
+            gate: 16.0 * field.mean_edge,
+        }
+    }
+
+    /// The fraction of `part`'s sampled slices that are held by the parts
+    /// `keep` accepts (nine tenths of their faces); `None` when the part has
+    /// no vertex of its own.
+    fn held(&self, part: usize, keep: impl Fn(u32) -> bool) -> Option<f64> {
+        let verts = &self.inner[part];
+        let n = verts.len().min(PATCH_SAMPLES);
+        if n == 0 {
+            return None;
+        }
+        let held = (0..n)
+            .filter(|&i| {
+                let v = verts[i * verts.len() / n] as usize;
+                msp::min_slice_faces(self.mesh, self.topo, self.surf, v, self.slices, self.gate)
+                    .is_some_and(|(_, _, faces)| {
+                        let own = faces
+                            .iter()
+                            .filter(|&&f| keep(self.labels[f as usize]))
+                            .count();
+                        10 * own >= 9 * faces.len()
+                    })
+            })
+            .count();
+        Some(held as f64 / n as f64)
+    }
+}
+
+/// See [`core_and_limbs`]. Measured on the pose sets (README): the folded
+/// hind legs of the Sumner cat-07 hold 89 % and 95 % of their slices alone;
+/// every pair of core-bordering parts that are one limb (a torso cut in
+/// front and back, a lion's mane and shoulder) has a part holding 44 % or
+/// less.
+const SIDE_BY_SIDE_HELD: f64 = 0.75;
 
 /// See [`merge_patches`].
 const PATCH_SAMPLES: usize = 64;
@@ -1378,7 +1462,7 @@ mod tests {
             for (f, &l) in labels.iter().enumerate() {
                 field.face_msp[f] = thick[l as usize];
             }
-            of_band(&labels, &core_and_limbs(&topo, &field, &labels))
+            of_band(&labels, &core_and_limbs(&m, &topo, &field, &labels, 8))
         };
         // B thickest: the core is B; A is one limb, C–D–E another.
         let g = groups([0.5, 1.0, 0.5, 0.4, 0.3]);
@@ -1395,7 +1479,54 @@ mod tests {
         // Fewer than three parts: unchanged.
         let two: Vec<u32> = labels.iter().map(|&l| u32::from(l > 1)).collect();
         let field = plain_field(&m, &topo);
-        assert_eq!(core_and_limbs(&topo, &field, &two), two);
+        assert_eq!(core_and_limbs(&m, &topo, &field, &two, 8), two);
+    }
+
+    #[test]
+    fn limbs_side_by_side_stay_apart_but_halves_of_one_limb_join() {
+        // A tube of radius 1 along z; its slices are rings around it.
+        let m = shapes::cylinder(1.0, 10.0, 16, 40);
+        let topo = Topology::new(&m);
+        let centre = |f: usize| {
+            let [a, b, c] = m.corners(f);
+            (a + b + c) / 3.0
+        };
+        let parts = |labels: &[u32]| {
+            let mut field = plain_field(&m, &topo);
+            for (f, &l) in labels.iter().enumerate() {
+                // The core (label 0) is far the thickest.
+                field.face_msp[f] = if l == 0 { 10.0 } else { 1.0 };
+            }
+            let out = core_and_limbs(&m, &topo, &field, labels, 8);
+            out.iter().copied().max().map_or(0, |x| x + 1)
+        };
+        // Two bands, z < 1 and z > 1, meeting each other and a core patch
+        // on one side (x > 0.5, 0 < z < 2): each holds the rings of its
+        // vertices (all but those through the patch) — two limbs.
+        let bands: Vec<u32> = (0..m.n_faces())
+            .map(|f| {
+                let c = centre(f);
+                if c.x > 0.5 && c.z > 0.0 && c.z < 2.0 {
+                    0
+                } else {
+                    1 + u32::from(c.z > 1.0)
+                }
+            })
+            .collect();
+        assert_eq!(parts(&bands), 3);
+        // The tube above a core band, cut lengthwise into two halves: every
+        // ring runs through both, so they are one limb.
+        let halves: Vec<u32> = (0..m.n_faces())
+            .map(|f| {
+                let c = centre(f);
+                if c.z < -2.0 {
+                    0
+                } else {
+                    1 + u32::from(c.x > 0.0)
+                }
+            })
+            .collect();
+        assert_eq!(parts(&halves), 2);
     }
 
     /// `a` and `b` are the same partition (labels renamed).
