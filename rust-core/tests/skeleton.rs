@@ -248,6 +248,13 @@ fn real_meshes_give_connected_graphs_of_the_right_cycle_rank() {
             "{name}: only {:.1} % of the nodes inside",
             100.0 * inside
         );
+        // Averaged over the nodes, a node's mean distance to its mapped
+        // vertices is its radius within 25 % (0.87–1.11 on these models);
+        // per node it is not (flat parts map a patch near the node's vertex).
+        assert!(
+            (ratio - 1.0).abs() <= 0.25,
+            "{name}: mean |node − mapped vertex| / r = {ratio:.2}"
+        );
         println!(
             "{name}: centredness: {:.1} % of nodes inside, mean |node − mapped vertex| / r = {ratio:.2}, {:.1} % of nodes within 25 %",
             100.0 * inside,
