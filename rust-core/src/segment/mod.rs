@@ -118,9 +118,10 @@ pub struct Params {
     /// is the core, and each connected group of the other parts (a limb with
     /// all its pieces) becomes one part. A leg cut in two by a bent knee is
     /// still one level-1 part; two legs folded against each other, each
-    /// bordering the core and holding its own slices, stay two. Before that, a part whose vertices' minimum
-    /// slices do not close inside it (a patch of the body's surface, not a
-    /// limb) joins its bulkiest neighbour. Default true.
+    /// bordering the core and holding its own slices, stay two. Before
+    /// that, a part whose vertices' minimum slices do not close inside it (a
+    /// patch of the body's surface, not a limb) joins its bulkiest
+    /// neighbour. Default true.
     pub core_and_limbs: bool,
     /// Level 1's boundaries found with this (larger) area fraction: with two
     /// or more levels and [`Params::coarse_step`] on, the levels are also
