@@ -908,9 +908,9 @@ fn core_and_limbs(
     let on_core: Vec<bool> = (0..k)
         .map(|p| !is_core[p] && adj[p].iter().any(|&q| is_core[q as usize]))
         .collect();
-    let side_by_side = {
-        let mut sampler = None;
-        let mut alone: Vec<Option<bool>> = vec![None; k];
+    let mut sampler = None;
+    let mut alone: Vec<Option<bool>> = vec![None; k];
+    let mut side_by_side = |a: usize, b: usize| {
         let mut holds = |p: usize| {
             *alone[p].get_or_insert_with(|| {
                 let s = sampler
@@ -919,23 +919,13 @@ fn core_and_limbs(
                     .is_some_and(|h| h >= SIDE_BY_SIDE_HELD)
             })
         };
-        let mut pairs = HashSet::new();
-        for a in 0..k {
-            for &b in &adj[a] {
-                let b = b as usize;
-                if a < b && on_core[a] && on_core[b] && holds(a) && holds(b) {
-                    pairs.insert((a, b));
-                }
-            }
-        }
-        pairs
+        on_core[a] && on_core[b] && holds(a) && holds(b)
     };
     // The core parts of a piece join; so does each group of the others.
     let mut parent: Vec<u32> = (0..k as u32).collect();
     for a in 0..k {
         for &b in &adj[a] {
-            let pair = (a.min(b as usize), a.max(b as usize));
-            if is_core[a] == is_core[b as usize] && !side_by_side.contains(&pair) {
+            if is_core[a] == is_core[b as usize] && !side_by_side(a, b as usize) {
                 let (ra, rb) = (
                     salience::find(&mut parent, a as u32),
                     salience::find(&mut parent, b),
