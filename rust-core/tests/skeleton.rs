@@ -611,3 +611,107 @@ fn deferred_chords_leave_only_local_edges() {
         assert_eq!(cycle_rank(&new), cycle_rank(&old), "{name}");
     }
 }
+
+/// The tips of a skeleton, each as the centroid of its surface region placed
+/// on `on` (a pose with the same connectivity).
+fn tip_places(s: &Skeleton, on: &Mesh) -> Vec<glam::DVec3> {
+    let mut deg = vec![0; s.nodes.len()];
+    for e in &s.edges {
+        deg[e[0] as usize] += 1;
+        deg[e[1] as usize] += 1;
+    }
+    (0..s.nodes.len())
+        .filter(|&x| deg[x] == 1)
+        .map(|x| {
+            let vs = &s.nodes[x].vertices;
+            vs.iter()
+                .map(|&v| on.positions[v as usize])
+                .sum::<glam::DVec3>()
+                / vs.len() as f64
+        })
+        .collect()
+}
+
+/// How many of `a`'s places have a partner in `b` within `tol`, closest
+/// pairs first, one to one.
+fn matched_places(a: &[glam::DVec3], b: &[glam::DVec3], tol: f64) -> usize {
+    let mut pairs: Vec<(f64, usize, usize)> = (a.iter().enumerate())
+        .flat_map(|(i, p)| {
+            b.iter()
+                .enumerate()
+                .map(move |(j, q)| (p.distance(*q), i, j))
+        })
+        .filter(|&(d, _, _)| d <= tol)
+        .collect();
+    pairs.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let (mut ua, mut ub) = (vec![false; a.len()], vec![false; b.len()]);
+    let mut n = 0;
+    for (_, i, j) in pairs {
+        if !ua[i] && !ub[j] {
+            (ua[i], ub[j]) = (true, true);
+            n += 1;
+        }
+    }
+    n
+}
+
+/// With a tip count (`Params::tips`) the poses of one shape keep the same
+/// limbs. The pose sets share their connectivity, so each tip's surface
+/// region can be placed on the reference pose: a pose keeps the same limbs
+/// when its tips and the reference skeleton's pair up one to one within a
+/// tenth of the diagonal. At the default threshold the cats have 4–7 tips
+/// and the horses 8–9; by count, eight of the nine cat poses (all but the
+/// curled cat-07) and four of the five closed horse poses keep the
+/// reference's tips.
+#[test]
+fn a_tip_count_keeps_the_same_limbs_across_poses() {
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    for (set, reference, tips, at_least) in [
+        ("sumner_cat", "cat-reference.obj.gz", 7, 8),
+        ("tosca_horse", "horse0.off.gz", 8, 4),
+    ] {
+        let params = Params {
+            tips,
+            ..Params::default()
+        };
+        let folder = dir.join("poses").join(set);
+        let rm = read_mesh(&folder.join(reference)).unwrap().mesh;
+        let diag = slicekit_core::mesh::geometry::bbox_diagonal(&rm);
+        let want = tip_places(&skel(&rm, &params), &rm);
+        assert_eq!(want.len(), tips, "{set}: {reference}");
+        let mut names: Vec<String> = std::fs::read_dir(&folder)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n != reference)
+            .collect();
+        names.sort();
+        let (mut same, mut closed) = (0, 0);
+        for n in &names {
+            let m = read_mesh(&folder.join(n)).unwrap().mesh;
+            assert_eq!(m.n_vertices(), rm.n_vertices(), "{set}: {n}");
+            let t = Topology::new(&m);
+            if t.require_closed_manifold().is_err() || !t.inconsistent_edges.is_empty() {
+                continue;
+            }
+            closed += 1;
+            let s = skeleton::skeletonize(&m, &t, &params, None).unwrap();
+            let got = tip_places(&s, &rm);
+            let k = matched_places(&want, &got, 0.1 * diag);
+            println!(
+                "{set}: {n}: {} tips, {k} of the reference's {tips} in place",
+                got.len()
+            );
+            assert_eq!(got.len(), tips, "{set}: {n}");
+            if k == tips {
+                same += 1;
+            }
+        }
+        println!("{set}: {same} of {closed} poses keep the reference's {tips} tips");
+        assert!(
+            same >= at_least,
+            "{set}: {same} of {closed} poses keep the reference's tips"
+        );
+    }
+}

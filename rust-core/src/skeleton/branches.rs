@@ -165,7 +165,7 @@ impl Salience<'_> {
 }
 
 /// Greedy lazy removal of tip chains, smallest `value` first, while it is
-/// at most `limit`. Removing a chain can only lengthen the chains through
+/// at most `limit` and at most `removals` chains have gone. Removing a chain can only lengthen the chains through
 /// its junction, and every value used here only grows with the chain, so a
 /// popped value that is still current is the true minimum.
 ///
@@ -181,6 +181,7 @@ fn remove_tips(
     weight: &mut [u64],
     half: &[u64],
     limit: f64,
+    mut removals: usize,
     mut value: impl FnMut(&Graph, &[u32], u32) -> f64,
 ) {
     use std::cmp::Reverse;
@@ -194,7 +195,7 @@ fn remove_tips(
         }
     }
     while let Some(Reverse((OrdF(v), t))) = heap.pop() {
-        if v > limit {
+        if v > limit || removals == 0 {
             break;
         }
         if !g.alive[t as usize] || g.degree(t) != 1 {
@@ -216,13 +217,28 @@ fn remove_tips(
             g.remove_node(x);
         }
         weight[j as usize] += w;
+        removals -= 1;
     }
+}
+
+/// Which branches [`prune`] keeps, after the hairs and redundant strands.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Cut {
+    /// Those whose Eq. 5.6 salience is above the threshold (0: no pruning
+    /// at all, not even of hairs).
+    Salience(f64),
+    /// The `n` most salient tips: branches are removed least salient first
+    /// until `n` tips are left — the same removals as a threshold, stopped
+    /// after a count instead of at a value. Each removal takes exactly one
+    /// tip (its junction keeps two other edges), so `n` tips remain unless
+    /// the hair pass left fewer or the trunk stops the removals first.
+    Tips(usize),
 }
 
 /// Removes, first, hairs and redundant strands (a tip chain that stays
 /// within 1.5 ball radii of its junction, or whose tip lies inside the ball
-/// of a node beside or beyond it), then branches with salience below
-/// `threshold`. The surface-vertex → node map is made afterwards, by
+/// of a node beside or beyond it), then branches by Eq. 5.6 salience as
+/// `cut` says. The surface-vertex → node map is made afterwards, by
 /// [`grow_regions`].
 ///
 /// With `surface` (the mesh's edge graph and vertex positions; node `v` is
@@ -232,9 +248,9 @@ fn remove_tips(
 /// strand down one limb ends beside the first on the same limb, but a
 /// tail curled back over the rump ends beside the body only through the air
 /// (the TOSCA horse0's tail lay inside a body node's ball and was dropped).
-pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64, surface: Option<SurfaceGraph>) {
+pub fn prune(g: &mut Graph, sal: &Salience, cut: Cut, surface: Option<SurfaceGraph>) {
     let n = g.adj.len();
-    if threshold <= 0.0 {
+    if matches!(cut, Cut::Salience(t) if t <= 0.0) {
         return;
     }
     let radius = sal.radius;
@@ -266,7 +282,7 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64, surface: Option<Surf
     // The nodes of the chain being valued: `mark[x] == stamp`.
     let (mut mark, mut stamp) = (vec![0u32; n], 0u32);
     let surface_reach = surface.map(|sg| std::cell::RefCell::new(SurfaceReach::new(sg)));
-    remove_tips(g, &mut weight, &half, 1.5, |g, chain, j| {
+    remove_tips(g, &mut weight, &half, 1.5, usize::MAX, |g, chain, j| {
         let pj = sal.pos[j as usize];
         let tip = sal.pos[chain[0] as usize];
         let dir = (tip - pj).normalize_or_zero();
@@ -301,7 +317,14 @@ pub fn prune(g: &mut Graph, sal: &Salience, threshold: f64, surface: Option<Surf
             .fold(0.0, f64::max);
         extent / radius[j as usize].max(1e-12)
     });
-    remove_tips(g, &mut weight, &half, threshold, |_, chain, j| {
+    let (limit, removals) = match cut {
+        Cut::Salience(t) => (t, usize::MAX),
+        Cut::Tips(k) => {
+            let tips = (0..n).filter(|&t| g.alive[t] && g.degree(t as u32) == 1);
+            (f64::INFINITY, tips.count().saturating_sub(k))
+        }
+    };
+    remove_tips(g, &mut weight, &half, limit, removals, |_, chain, j| {
         sal.of_chain(chain, j)
     });
 }
@@ -1642,14 +1665,74 @@ mod tests {
         let (st, sb) = (sal.of_chain(&trunk, 60), sal.of_chain(&branch, 60));
         assert!(st < 50.0 && sb > 50.0, "salience trunk {st}, branch {sb}");
         let mut g = Graph::new(pos.len(), &edges);
-        prune(&mut g, &sal, 50.0, None);
+        prune(&mut g, &sal, Cut::Salience(50.0), None);
         assert!(g.alive.iter().all(|&a| a), "every node kept");
         // Above the branches' salience too: one branch goes (the rest is a
         // path, nothing more to prune), the trunk stays.
         let mut g = Graph::new(pos.len(), &edges);
-        prune(&mut g, &sal, 10.0 * sb, None);
+        prune(&mut g, &sal, Cut::Salience(10.0 * sb), None);
         assert!(trunk.iter().all(|&v| g.alive[v as usize]));
         assert_eq!(g.alive.iter().filter(|&&a| a).count(), 66);
+    }
+
+    /// Five arms of one length from a junction, thinner arms more salient:
+    /// a tip count keeps the thinnest arms — the same nodes as a threshold
+    /// between the saliences of the last arm kept and the first removed — and
+    /// a count above the arms removes nothing; the last two arms are a path
+    /// and stay whatever the count.
+    #[test]
+    fn a_tip_count_removes_the_least_salient_arms_as_a_threshold_would() {
+        let mut pos = vec![Vec3::ZERO];
+        let mut radius = vec![0.5];
+        let mut edges = Vec::new();
+        let mut arms = Vec::new();
+        for i in 0..5u32 {
+            let a = i as f64 * std::f64::consts::TAU / 5.0;
+            let dir = Vec3::new(a.cos(), a.sin(), 0.0);
+            let mut arm = Vec::new();
+            let mut prev = 0u32;
+            for k in 1..=8 {
+                let id = pos.len() as u32;
+                pos.push(dir * k as f64);
+                radius.push(0.4 + 0.1 * i as f64);
+                edges.push((prev, id));
+                arm.push(id);
+                prev = id;
+            }
+            arm.reverse(); // tip first, as `Salience::of_chain` takes it
+            arms.push(arm);
+        }
+        let sections = round_sections(&radius);
+        let sal = unit_salience(&pos, &radius, &sections);
+        let s: Vec<f64> = arms.iter().map(|a| sal.of_chain(a, 0)).collect();
+        assert!(s.windows(2).all(|w| w[0] > w[1]), "saliences {s:?}");
+        let kept = |cut: Cut| {
+            let mut g = Graph::new(pos.len(), &edges);
+            prune(&mut g, &sal, cut, None);
+            g.alive
+        };
+        let arm_kept =
+            |alive: &[bool]| -> Vec<bool> { arms.iter().map(|a| alive[a[0] as usize]).collect() };
+        for k in 3..=5 {
+            let by_count = kept(Cut::Tips(k));
+            let want: Vec<bool> = (0..5).map(|i| i < k).collect();
+            assert_eq!(arm_kept(&by_count), want, "{k} tips");
+            let t = if k == 5 {
+                0.5 * s[4]
+            } else {
+                0.5 * (s[k - 1] + s[k])
+            };
+            assert_eq!(by_count, kept(Cut::Salience(t)), "{k} tips vs salience {t}");
+        }
+        assert!(kept(Cut::Tips(9)).iter().all(|&a| a), "more tips than arms");
+        for k in [1, 2] {
+            let alive = kept(Cut::Tips(k));
+            assert_eq!(
+                arm_kept(&alive),
+                vec![true, true, false, false, false],
+                "{k} tips"
+            );
+        }
     }
 
     /// A tail curled back over the body: its tip lies in a body node's ball
@@ -1703,7 +1786,7 @@ mod tests {
         let tail_alive = |g: &Graph| tail.iter().all(|&v| g.alive[v as usize]);
         // The balls alone: redundant.
         let mut g = Graph::new(pos.len(), &edges);
-        prune(&mut g, &sal, 1e-12, None);
+        prune(&mut g, &sal, Cut::Salience(1e-12), None);
         assert!(
             tail.iter().all(|&v| !g.alive[v as usize]),
             "dropped by the balls alone"
@@ -1720,7 +1803,7 @@ mod tests {
             pos: &pos,
         };
         let mut g = Graph::new(pos.len(), &edges);
-        prune(&mut g, &sal, 1e-12, Some(surface));
+        prune(&mut g, &sal, Cut::Salience(1e-12), Some(surface));
         assert!(tail_alive(&g), "kept: far along the surface");
         // A surface shortcut from the tip to node 0: redundant again.
         adj[tip as usize].push(0);
@@ -1730,7 +1813,7 @@ mod tests {
             pos: &pos,
         };
         let mut g = Graph::new(pos.len(), &edges);
-        prune(&mut g, &sal, 1e-12, Some(surface));
+        prune(&mut g, &sal, Cut::Salience(1e-12), Some(surface));
         assert!(!tail_alive(&g), "dropped: near along the surface");
     }
 

@@ -55,6 +55,17 @@ pub struct Params {
     /// 8–9 tips, the cow 8, the Sumner cat 4–7 in its ten poses (README,
     /// Skeleton: the sweep).
     pub salience: f64,
+    /// Keep this many tips instead (0 = off, the default): branches are
+    /// removed least salient first (Eq. 5.6) until `tips` are left, and
+    /// `salience` is not used. The poses of one shape rank their branches
+    /// alike even where the salience values move: with 7 tips nine of the
+    /// ten Sumner cat poses keep the same legs, ears and tail, with 8 five
+    /// of six TOSCA horses the same tips — at any one threshold the counts
+    /// spread over 4–7 and 8–9 (README, Skeleton; test
+    /// `a_tip_count_keeps_the_same_limbs_across_poses`). A higher count
+    /// never gives fewer branches.
+    #[serde(default)]
+    pub tips: usize,
     /// Path smoothing after each swap (Eq. 5.4–5.5), default false:
     /// smoothing (restricted to swaps within two mean edge lengths) moves
     /// nodes out of the solid — 93–99 % inside with it, 99–100 % without
@@ -116,6 +127,7 @@ impl Default for Params {
     fn default() -> Self {
         Params {
             salience: 2000.0,
+            tips: 0,
             smoothing: false,
             slices: 8,
             chord: 1.0,
@@ -281,6 +293,8 @@ pub fn skeletonize(
             params.salience
         )));
     }
+    // Branch removal (and what follows it) runs unless both are off.
+    let pruning = params.salience > 0.0 || params.tips > 0;
     let mut clock = std::time::Instant::now();
     let mut lap = || {
         let t = clock.elapsed().as_secs_f64();
@@ -340,7 +354,7 @@ pub fn skeletonize(
         cx.pos = global.iter().map(|&v| shrunk[v as usize]).collect();
         // The surface edges' words, for `branches::reembed_cycles` (which
         // runs only with re-embedding and branch removal on).
-        let cycles_too = params.reembed && params.salience > 0.0;
+        let cycles_too = params.reembed && pruning;
         let initial_words = if cycles_too {
             cc.words.clone()
         } else {
@@ -434,7 +448,11 @@ pub fn skeletonize(
         adj: &surface_adj,
         pos: &mesh.positions,
     };
-    branches::prune(&mut g, &sal, params.salience, Some(surface));
+    let cut = match params.tips {
+        0 => branches::Cut::Salience(params.salience),
+        k => branches::Cut::Tips(k),
+    };
+    branches::prune(&mut g, &sal, cut, Some(surface));
     phases.prune = lap();
     // Edges the embedding adds (not carried through the swaps) get the test
     // cochain of the straight segment between their vertices' surface points.
@@ -447,7 +465,7 @@ pub fn skeletonize(
             }
         }
     };
-    if params.reembed && params.salience > 0.0 {
+    if params.reembed && pruning {
         let word = |m: &rustc_hash::FxHashMap<u64, u64>, a: u32, b: u32| {
             m.get(&complex::key(a, b)).copied().unwrap_or(0)
         };
@@ -461,7 +479,7 @@ pub fn skeletonize(
         );
         transport_added(&mut cochain, &added);
     }
-    if params.retrace && params.salience > 0.0 {
+    if params.retrace && pruning {
         // Retracing a chain frees its old nodes, which may open the way for
         // a chain that was blocked: a few passes.
         for _ in 0..3 {
@@ -470,7 +488,7 @@ pub fn skeletonize(
             }
         }
     }
-    if params.dense && params.salience > 0.0 {
+    if params.dense && pruning {
         let min_gap = 0.05 * crate::mesh::geometry::mean_edge_length(mesh, topo);
         branches::densify(
             &mut g,
@@ -480,16 +498,16 @@ pub fn skeletonize(
             min_gap,
         );
     }
-    if params.reembed && params.salience > 0.0 {
+    if params.reembed && pruning {
         branches::reembed(&mut g, &final_pos, &radius, &surface_adj, 2.0);
     }
-    if params.merge_junctions > 0.0 && params.salience > 0.0 {
+    if params.merge_junctions > 0.0 && pruning {
         let added =
             branches::merge_close_junctions(&mut g, &final_pos, &radius, params.merge_junctions);
         transport_added(&mut cochain, &added);
     }
     phases.embed = lap();
-    if params.retrace && params.salience > 0.0 {
+    if params.retrace && pruning {
         branches::smooth_chains(&g, &mut final_pos, &radius);
     }
     // Each node's surface region, grown from its own vertex over the

@@ -17,6 +17,11 @@ pub struct SkeletonArgs {
     /// Branch-removal salience threshold (Eq. 5.6); 0 keeps every vertex as a node.
     #[arg(long, default_value_t = Params::default().salience)]
     pub salience: f64,
+    /// Keep this many tips instead of using --salience: branches are removed
+    /// least salient first until N are left (0 = off). Steadier across poses
+    /// than a threshold when you know how many limbs the shape has.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub tips: usize,
     /// Chord deferral: a flip whose new edge is longer than this many times
     /// the sum of its ends' ball radii waits, and a free triangle is
     /// collapsed first; 0 = the thesis's order only.
@@ -81,6 +86,7 @@ pub fn run(a: SkeletonArgs) -> CliResult {
     let topo = Topology::new(&l.mesh);
     let params = Params {
         salience: a.salience,
+        tips: a.tips,
         smoothing: a.smoothing,
         retrace: a.retrace,
         chord: a.chord,
