@@ -523,6 +523,13 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     salience: bpy.props.FloatProperty(name="Salience", default=2000.0, min=0.0, description="Branch removal threshold (Eq. 5.6); 0 keeps every node")
+    tips: bpy.props.IntProperty(
+        name="Tips",
+        default=0,
+        min=0,
+        soft_max=32,
+        description="Keep this many branch tips instead of using the salience: the least salient branches go first (e.g. 6 for four legs, head and tail); 0 = by salience",
+    )
     bone_length: bpy.props.FloatProperty(
         name="Bone Length", default=0.0, min=0.0, description="Target bone length (0: the preferences' fraction of the object's size, 4 %); junctions and tips always end a bone"
     )
@@ -569,11 +576,18 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         m, co, _, _ = got
         # Read here: work() runs off the main thread (no bpy there).
         salience, retrace, chord, dense = self.salience, self.retrace, self.chord, self.node_fraction
-        merge = self.merge_junctions
+        merge, tips = self.merge_junctions, self.tips
 
         def work(tick):
             return sk.skeleton(
-                m, salience=salience, progress=tick, retrace=retrace, chord=chord, node_fraction=dense, merge_junctions=merge
+                m,
+                salience=salience,
+                progress=tick,
+                retrace=retrace,
+                chord=chord,
+                node_fraction=dense,
+                merge_junctions=merge,
+                tips=tips,
             )
 
         def apply(s, context):  # the context of the call that applies

@@ -230,6 +230,14 @@ ev.vertices.foreach_get("co", co1)
 check(np.abs(co1 - co0).max() > 1e-3, "posing a bone deforms the mesh")
 ob.evaluated_get(dg).to_mesh_clear()
 bone.rotation_euler = (0.0, 0.0, 0.0)
+# A tip count: fewer branches than the default threshold's, so fewer bones.
+n_bones = len(arm.data.bones)
+activate(ob)
+check(bpy.ops.slicekit.skeleton(tips=4, skin=False) == {"FINISHED"}, "skeleton with 4 tips")
+arm4 = [o for o in bpy.data.objects if o.type == "ARMATURE" and o is not arm]
+check(len(arm4) == 1 and 0 < len(arm4[0].data.bones) < n_bones,
+      f"4 tips: {len(arm4[0].data.bones) if arm4 else 0} bones (default {n_bones})")
+activate(ob)
 # Weighted simplification from a painted group (front 20 % along x, weight 1).
 x = co0.reshape(-1, 3)[:, 0]
 vg = ob.vertex_groups.new(name="detail")

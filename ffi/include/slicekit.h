@@ -7,7 +7,7 @@
 #include <stdint.h>
 
 // ABI version: bumped on any incompatible change of this header.
-#define SK_ABI_VERSION 5
+#define SK_ABI_VERSION 6
 
 // Success.
 #define SK_OK 0
@@ -222,6 +222,10 @@ typedef struct {
   // one junction (no branch of almost no length between them), in
   // [0, 10]; 0 = never (default 0.2; ABI version 5).
   double merge_junctions;
+  // Nonzero: keep this many tips instead of using `salience` — branches
+  // are removed least salient first until `tips` are left (default 0;
+  // ABI version 6).
+  uint32_t tips;
   SkProgressFn progress;
   void *progress_user;
 } SkSkeletonParams;

@@ -34,6 +34,10 @@ pub struct SkSkeletonParams {
     /// one junction (no branch of almost no length between them), in
     /// [0, 10]; 0 = never (default 0.2; ABI version 5).
     pub merge_junctions: f64,
+    /// Nonzero: keep this many tips instead of using `salience` — branches
+    /// are removed least salient first until `tips` are left (default 0;
+    /// ABI version 6).
+    pub tips: u32,
     pub progress: SkProgressFn,
     pub progress_user: *mut c_void,
 }
@@ -56,6 +60,7 @@ pub extern "C" fn sk_skeleton_params_default() -> SkSkeletonParams {
         chord: d.chord,
         node_fraction: d.node_fraction,
         merge_junctions: d.merge_junctions,
+        tips: d.tips as u32,
         progress: None,
         progress_user: std::ptr::null_mut(),
     }
@@ -91,6 +96,7 @@ pub unsafe extern "C" fn sk_skeleton(
             chord: p.chord,
             node_fraction: p.node_fraction,
             merge_junctions: p.merge_junctions,
+            tips: p.tips as usize,
             ..Default::default()
         };
         let sk = with_progress(p.progress, p.progress_user, |prog| {

@@ -107,6 +107,7 @@ struct SkeletonOptions {
   double node_fraction = 0.25;  // dense nodes: fraction of the candidates put back
   double merge_junctions = 0.2;  // junctions closer than this many ball radii become one (0 = never)
   bool retrace = false;    // chains retraced along the surface and smoothed
+  int tips = 0;            // keep this many tips instead of the threshold (0 = off)
 };
 /// The curve skeleton of `m`; the input's vertex quality becomes the node id
 /// of each vertex. Fill a new layer with `fill_edge_mesh`.

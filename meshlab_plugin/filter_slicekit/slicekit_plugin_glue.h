@@ -53,6 +53,8 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
     case SKELETON:
       par.addParam(RichFloat("Salience", 2000, "Salience threshold",
                              "Branch-removal threshold (thesis Eq. 5.6): higher gives fewer branches; 0 keeps every node."));
+      par.addParam(RichInt("Tips", 0, "Tips (0 = by salience)",
+                           "Keep this many branch tips instead of using the salience threshold: the least salient branches are removed first (e.g. 6 for four legs, head and tail)."));
       par.addParam(RichBool("Smoothing", false, "Path smoothing", "Path smoothing after each swap (Eq. 5.4-5.5)."));
       par.addParam(RichBool("Retrace", false, "Retrace chains", "Retrace the skeleton's chains along the surface and smooth them: clean curves instead of zigzagging chords, same branches."));
       par.addParam(RichFloat("ChordRatio", 1, "Chord deferral",
@@ -162,6 +164,7 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
       o.chord = par.getFloat("ChordRatio");
       o.node_fraction = par.getFloat("NodeFraction");
       o.merge_junctions = par.getFloat("MergeJunctions");
+      o.tips = par.getInt("Tips");
       slicekit::SkeletonResult s = compute_skeleton(mm->cm, o, p, r);
       MeshModel* layer = md.addNewMesh("", "Skeleton of " + mm->label(), false);
       fill_edge_mesh(layer->cm, s);

@@ -181,6 +181,12 @@ def test_skeleton_layer_equals_the_cli(plugin, mesh, genus, tmp_path):
     ms = load(mesh)
     r1 = ms.apply_filter("msp_curve_skeleton", nodefraction=1.0)
     assert r1["nodes"] > r["nodes"] and r1["branches"] == r["branches"]
+    # A tip count instead of the threshold reaches the core: the CLI's --tips 3 skeleton.
+    ms = load(mesh)
+    ms.apply_filter("msp_curve_skeleton", tips=3)
+    cli("skeleton", mesh, "--tips", 3, "-o", tmp_path / "sk3.json")
+    ref3 = json.loads((tmp_path / "sk3.json").read_text())
+    assert np.array_equal(ms.current_mesh().vertex_scalar_array().astype(int), ref3["vertex_to_node"])
 
 
 def test_simplification_equals_the_cli(plugin, tmp_path):
@@ -280,8 +286,9 @@ def test_bad_input_is_a_clear_error_and_changes_nothing(plugin):
         ("absurd coarse step", pymeshlab.Mesh(v, f), "msp_hierarchical_segmentation", "coarse_step"),
         ("no selection", pymeshlab.Mesh(v, f), "user_controllable_simplification", "select"),
         ("attr without uv", pymeshlab.Mesh(v, f), "user_controllable_simplification", "UV"),
+        ("negative tips", pymeshlab.Mesh(v, f), "msp_curve_skeleton", "tips"),
     ]
-    kwargs = {"absurd k": {"slices": 1000}, "absurd coarse step": {"coarsestep": 1.5}, "no selection": {"scheme": 1, "targetfacenum": 100}, "attr without uv": {"metric": 1}}
+    kwargs = {"negative tips": {"tips": -2}, "absurd k": {"slices": 1000}, "absurd coarse step": {"coarsestep": 1.5}, "no selection": {"scheme": 1, "targetfacenum": 100}, "attr without uv": {"metric": 1}}
     # pymeshlab 2025.7 crashes when a MeshSet whose filter raised is destroyed after
     # another MeshSet was made (any filter: meshing_surface_subdivision_loop on a
     # non-manifold mesh does it too), so every set lives until the end.
@@ -331,6 +338,7 @@ MLX = """<!DOCTYPE FilterScript>
  </filter>
  <filter name="MSP Curve Skeleton">
   <Param type="RichFloat" name="Salience" value="2000"/>
+  <Param type="RichInt" name="Tips" value="0"/>
   <Param type="RichBool" name="Smoothing" value="false"/>
   <Param type="RichBool" name="Retrace" value="false"/>
   <Param type="RichFloat" name="ChordRatio" value="1"/>

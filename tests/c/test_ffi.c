@@ -443,6 +443,24 @@ static void skeleton_test(const char* mesh_path, const char* cli_json) {
   CHECK(in_range, "every vertex maps to a node");
   const char* b = sk_skeleton_branches_json(s);
   CHECK(b && b[0] == '[', "branches json");
+  p = sk_skeleton_params_default();
+  CHECK(p.tips == 0, "tips by salience by default");
+  p.tips = 4;
+  SkSkeleton* s4 = NULL;
+  CHECK(sk_skeleton(m, &p, &s4) == SK_OK && s4 != NULL, "skeleton with 4 tips");
+  if (s4) {
+    size_t n4 = sk_skeleton_node_count(s4), e4 = sk_skeleton_edge_count(s4);
+    uint32_t* ends = malloc(2 * e4 * sizeof *ends);
+    unsigned* degree = calloc(n4, sizeof *degree);
+    CHECK(sk_skeleton_edges(s4, ends, 2 * e4) == SK_OK, "edges with 4 tips");
+    for (size_t i = 0; i < 2 * e4; i++) degree[ends[i]]++;
+    size_t tips = 0;
+    for (size_t i = 0; i < n4; i++) tips += degree[i] == 1;
+    CHECK(tips == 4, "4 tips kept (%zu)", tips);
+    free(ends);
+    free(degree);
+    sk_skeleton_free(s4);
+  }
   free(pos);
   free(r);
   free(e);

@@ -239,7 +239,15 @@ def segment(mesh, levels=3, progress=None, **options):
 
 
 def skeleton(
-    mesh, salience=None, smoothing=False, progress=None, retrace=False, chord=None, node_fraction=None, merge_junctions=None
+    mesh,
+    salience=None,
+    smoothing=False,
+    progress=None,
+    retrace=False,
+    chord=None,
+    node_fraction=None,
+    merge_junctions=None,
+    tips=None,
 ):
     """Curve skeleton: ``{"positions": (k, 3), "radius": (k,), "msp": (k,), "edges": (e, 2),
     "vertex_to_node": (n,), "branches": [[node ids], …]}``. ``retrace``: chains retraced along
@@ -248,7 +256,8 @@ def skeleton(
     ``node_fraction``: dense nodes, the fraction of the pruned nodes along each kept edge put
     back on it, in (0, 1] (default 0.25: a node for about four surface vertices).
     ``merge_junctions``: junctions closer than this many ball radii along the skeleton become one
-    (default 0.2; 0 = never)."""
+    (default 0.2; 0 = never). ``tips``: keep this many tips instead of using ``salience``
+    (branches removed least salient first until ``tips`` are left; 0 or None = off)."""
     p = f.sk_skeleton_params_default()
     if salience is not None:
         p.salience = float(salience)
@@ -258,6 +267,10 @@ def skeleton(
         p.node_fraction = float(node_fraction)
     if merge_junctions is not None:
         p.merge_junctions = float(merge_junctions)
+    if tips is not None:
+        if not 0 <= int(tips) < 2**32:
+            raise ValueError(f"tips must be a count ≥ 0, not {tips}")
+        p.tips = int(tips)
     p.smoothing = _flag(smoothing)
     p.retrace = _flag(retrace)
     cb = _progress(progress)

@@ -5,7 +5,7 @@ import os
 import sys
 from pathlib import Path
 
-ABI_VERSION = 5
+ABI_VERSION = 6
 
 SK_OK = 0
 SK_ERR_NULL_POINTER = 1
@@ -91,6 +91,7 @@ class SkeletonParams(ctypes.Structure):
         ("chord", ctypes.c_double),
         ("node_fraction", ctypes.c_double),
         ("merge_junctions", ctypes.c_double),
+        ("tips", ctypes.c_uint32),
         ("progress", PROGRESS),
         ("progress_user", ctypes.c_void_p),
     ]

@@ -28,7 +28,7 @@ def torus(nu=60, nv=30, big=3.0, small=1.0):
 
 
 def test_version_and_library():
-    assert slicekit.abi_version() == 5
+    assert slicekit.abi_version() == 6
     assert slicekit.version()
     assert Path(slicekit.library_path()).is_file()
     if os.environ.get("SLICEKIT_EXPECT_WHEEL"):  # run against the installed wheel
@@ -199,6 +199,11 @@ def test_skeleton_of_a_torus_has_one_cycle_and_maps_every_vertex():
     assert len(d["branches"]) <= len(u["branches"]) and tips(d) == tips(u)
     with pytest.raises(slicekit.SliceKitError, match="junction merge"):
         slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS), merge_junctions=-1)
+    # A tip count instead of the threshold: exactly that many tips, more with a higher count.
+    few, more = (slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS), tips=k) for k in (3, 5))
+    assert (tips(few), tips(more)) == (3, 5) and len(few["branches"]) < len(more["branches"])
+    with pytest.raises(ValueError, match="tips"):
+        slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS), tips=-1)
 
 
 def test_progressive_mesh_extract_weight_refine_and_cache(tmp_path):
