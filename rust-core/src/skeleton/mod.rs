@@ -58,10 +58,10 @@ pub struct Params {
     /// Keep this many tips instead (0 = off, the default): branches are
     /// removed least salient first (Eq. 5.6) until `tips` are left, and
     /// `salience` is not used. The poses of one shape rank their branches
-    /// alike even where the salience values move: with 7 tips nine of the
-    /// ten Sumner cat poses keep the same legs, ears and tail, with 8 five
-    /// of six TOSCA horses the same tips — at any one threshold the counts
-    /// spread over 4–7 and 8–9 (README, Skeleton; test
+    /// alike even where the salience values move: with 7 tips eight of the
+    /// nine Sumner cat poses keep the reference pose's legs, ears and tail,
+    /// with 8 four of the five closed TOSCA horse poses its tips — at the
+    /// default threshold the counts are 4–7 and 8–9 (README, Skeleton; test
     /// `a_tip_count_keeps_the_same_limbs_across_poses`). A higher count
     /// never gives fewer branches.
     #[serde(default)]
