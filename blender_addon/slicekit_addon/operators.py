@@ -528,7 +528,7 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         default=0,
         min=0,
         soft_max=32,
-        description="Keep this many branch tips instead of using the salience: the least salient branches go first (e.g. 6 for four legs, head and tail); 0 = by salience",
+        description="Keep this many branch tips instead of using the salience: the least salient branches go first, and thin parts (ears, horns) rank before thick legs; 0 = by salience",
     )
     bone_length: bpy.props.FloatProperty(
         name="Bone Length", default=0.0, min=0.0, description="Target bone length (0: the preferences' fraction of the object's size, 4 %); junctions and tips always end a bone"

@@ -54,7 +54,7 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
       par.addParam(RichFloat("Salience", 2000, "Salience threshold",
                              "Branch-removal threshold (thesis Eq. 5.6): higher gives fewer branches; 0 keeps every node."));
       par.addParam(RichInt("Tips", 0, "Tips (0 = by salience)",
-                           "Keep this many branch tips instead of using the salience threshold: the least salient branches are removed first (e.g. 6 for four legs, head and tail)."));
+                           "Keep this many branch tips instead of using the salience threshold: the least salient branches are removed first, and thin parts (ears, horns) rank before thick legs."));
       par.addParam(RichBool("Smoothing", false, "Path smoothing", "Path smoothing after each swap (Eq. 5.4-5.5)."));
       par.addParam(RichBool("Retrace", false, "Retrace chains", "Retrace the skeleton's chains along the surface and smooth them: clean curves instead of zigzagging chords, same branches."));
       par.addParam(RichFloat("ChordRatio", 1, "Chord deferral",
