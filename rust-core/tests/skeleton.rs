@@ -457,8 +457,10 @@ fn consistency_across_resolutions_and_poses_is_reported() {
     poses("sumner_cat", true);
     poses("tosca_horse", true);
     // The lion's short, thick legs score below the default threshold in
-    // every pose (3 tips in the reference), so only reported.
-    poses("sumner_lion", false);
+    // every pose (3 tips in the reference), but with the trunk at 40 % of
+    // the vertices (`branches::TRUNK_SHARE`; lion-06 lost 48 % at a half)
+    // every pose keeps 10.4–13.2 %.
+    poses("sumner_lion", true);
 }
 
 #[test]

@@ -8,7 +8,7 @@
 //! divided by `r_M` ([`reference_length`]: 0.67 √area, not the thesis's half
 //! bounding-box diagonal, which moves with the pose). Branches below the
 //! threshold are removed, least salient first, as long as their junction
-//! keeps at least two other edges and they stand for less than half their
+//! keeps at least two other edges and they stand for less than 40 % of their
 //! component's vertices. Rounds repeat until nothing is removed. A higher
 //! threshold gives no more branches (the level of detail is monotone; the
 //! test sweeps the cow from 0 to 10⁶).
@@ -164,22 +164,34 @@ impl Salience<'_> {
     }
 }
 
+/// The share of its component's vertices from which a chain is the trunk,
+/// never removed ([`remove_tips`]). It was one half until lion-06 lost a
+/// chain standing for 48 % of its vertices — its rear body with both hind
+/// legs, salience 375 — and kept only tail, spine and a foreleg (8.6 % of
+/// the vertices as nodes). Over the 41 closed models and poses of the
+/// sweeps, the largest chain removed at the default threshold stands for
+/// 28 % (a TOSCA horse), so any share in (0.28, 0.48] gives the same
+/// skeletons but lion-06's (README, Skeleton).
+pub const TRUNK_SHARE: f64 = 0.4;
+
 /// Greedy lazy removal of tip chains, smallest `value` first, while it is
-/// at most `limit` and at most `removals` chains have gone. Removing a chain can only lengthen the chains through
-/// its junction, and every value used here only grows with the chain, so a
-/// popped value that is still current is the true minimum.
+/// at most `limit` and at most `removals` chains have gone. Removing a
+/// chain can only lengthen the chains through its junction, and every value
+/// used here only grows with the chain, so a popped value that is still
+/// current is the true minimum.
 ///
 /// `weight[x]`: the surface vertices node `x` stands for (itself and the
 /// nodes merged into it); a removed chain's weight goes to its junction. A
-/// chain that stands for half its component's vertices or more is never
-/// removed: it is the trunk, not a branch (a thick body's Eq. 5.6 salience
-/// is low; once its side branches are gone the trunk is a tip chain too —
-/// the curled Sumner cat-07 lost body, legs and tail and kept its head).
-/// Weights only grow, so a chain once protected stays protected.
+/// chain that stands for `trunk[j]` vertices or more ([`TRUNK_SHARE`] of its
+/// component's) is never removed: it is the trunk, not a branch (a thick
+/// body's Eq. 5.6 salience is low; once its side branches are gone the
+/// trunk is a tip chain too — the curled Sumner cat-07 lost body, legs and
+/// tail and kept its head). Weights only grow, so a chain once protected
+/// stays protected.
 fn remove_tips(
     g: &mut Graph,
     weight: &mut [u64],
-    half: &[u64],
+    trunk: &[u64],
     limit: f64,
     mut removals: usize,
     mut value: impl FnMut(&Graph, &[u32], u32) -> f64,
@@ -210,7 +222,7 @@ fn remove_tips(
             continue;
         }
         let w: u64 = chain.iter().map(|&x| weight[x as usize]).sum();
-        if w >= half[j as usize] {
+        if w >= trunk[j as usize] {
             continue;
         }
         for &x in &chain {
@@ -255,9 +267,9 @@ pub fn prune(g: &mut Graph, sal: &Salience, cut: Cut, surface: Option<SurfaceGra
     }
     let radius = sal.radius;
     let grid = Grid::new(sal.pos, radius);
-    // Half the node count of each node's connected component.
+    // The trunk's share of the node count of each node's connected component.
     let mut weight = vec![1u64; n];
-    let mut half = vec![0u64; n];
+    let mut trunk = vec![0u64; n];
     let mut seen = vec![false; n];
     for s in 0..n {
         if seen[s] || !g.alive[s] {
@@ -274,15 +286,15 @@ pub fn prune(g: &mut Graph, sal: &Salience, cut: Cut, surface: Option<SurfaceGra
                 }
             }
         }
-        let h = (comp.len() as u64).div_ceil(2);
+        let h = (comp.len() as f64 * TRUNK_SHARE).ceil() as u64;
         for x in comp {
-            half[x as usize] = h;
+            trunk[x as usize] = h;
         }
     }
     // The nodes of the chain being valued: `mark[x] == stamp`.
     let (mut mark, mut stamp) = (vec![0u32; n], 0u32);
     let surface_reach = surface.map(|sg| std::cell::RefCell::new(SurfaceReach::new(sg)));
-    remove_tips(g, &mut weight, &half, 1.5, usize::MAX, |g, chain, j| {
+    remove_tips(g, &mut weight, &trunk, 1.5, usize::MAX, |g, chain, j| {
         let pj = sal.pos[j as usize];
         let tip = sal.pos[chain[0] as usize];
         let dir = (tip - pj).normalize_or_zero();
@@ -324,7 +336,7 @@ pub fn prune(g: &mut Graph, sal: &Salience, cut: Cut, surface: Option<SurfaceGra
             (f64::INFINITY, tips.count().saturating_sub(k))
         }
     };
-    remove_tips(g, &mut weight, &half, limit, removals, |_, chain, j| {
+    remove_tips(g, &mut weight, &trunk, limit, removals, |_, chain, j| {
         sal.of_chain(chain, j)
     });
 }
@@ -1673,6 +1685,44 @@ mod tests {
         prune(&mut g, &sal, Cut::Salience(10.0 * sb), None);
         assert!(trunk.iter().all(|&v| g.alive[v as usize]));
         assert_eq!(g.alive.iter().filter(|&&a| a).count(), 66);
+    }
+
+    /// A thick chain standing for 45 % of the nodes, below the threshold,
+    /// with two thin, salient ones at its junction: more than
+    /// [`TRUNK_SHARE`], so it is the trunk and stays (a half, the old share,
+    /// removed it — lion-06's rear body).
+    #[test]
+    fn a_chain_of_two_fifths_of_the_shape_is_the_trunk() {
+        let mut pos = vec![Vec3::ZERO];
+        let mut radius = vec![0.5];
+        let mut edges = Vec::new();
+        let mut chains = Vec::new();
+        for (dir, len, r) in [
+            (Vec3::new(-1.0, 0.0, 0.0), 45, 3.0),
+            (Vec3::new(0.0, 1.0, 0.0), 27, 0.5),
+            (Vec3::new(0.0, -1.0, 0.0), 27, 0.5),
+        ] {
+            let mut chain = Vec::new();
+            let mut prev = 0u32;
+            for k in 1..=len {
+                let id = pos.len() as u32;
+                pos.push(dir * k as f64);
+                radius.push(r);
+                edges.push((prev, id));
+                chain.push(id);
+                prev = id;
+            }
+            chain.reverse();
+            chains.push(chain);
+        }
+        assert_eq!(pos.len(), 100);
+        let sections = round_sections(&radius);
+        let sal = unit_salience(&pos, &radius, &sections);
+        let (st, sb) = (sal.of_chain(&chains[0], 0), sal.of_chain(&chains[1], 0));
+        assert!(10.0 * st < sb, "salience trunk {st}, branch {sb}");
+        let mut g = Graph::new(pos.len(), &edges);
+        prune(&mut g, &sal, Cut::Salience((st * sb).sqrt()), None);
+        assert!(g.alive.iter().all(|&a| a), "every node kept");
     }
 
     /// Five arms of one length from a junction, thinner arms more salient:
