@@ -253,3 +253,24 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+/// Output to a closed pipe (`slicekit … --json | head -1`) ends the process
+/// quietly with exit 0 — not the panic a plain `println!` gives.
+#[test]
+fn a_closed_stdout_is_a_quiet_exit() {
+    use std::process::Stdio;
+    let mesh = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/triceratops.off");
+    let mut child = slicekit()
+        .args(["skeleton", "--json"])
+        .arg(&mesh)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Close the reading end before the skeleton (a tenth of a second) is printed.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "exit {:?}: {err}", out.status);
+    assert!(!err.contains("panicked"), "{err}");
+}

@@ -269,7 +269,7 @@ def skeleton(
         p.merge_junctions = float(merge_junctions)
     if tips is not None:
         if not 0 <= int(tips) < 2**32:
-            raise ValueError(f"tips must be a count ≥ 0, not {tips}")
+            raise ValueError(f"tips must be a count in 0 .. 2**32 - 1, not {tips}")
         p.tips = int(tips)
     p.smoothing = _flag(smoothing)
     p.retrace = _flag(retrace)

@@ -188,14 +188,19 @@ fn bench_io(meshes: Vec<PathBuf>, reps: usize, as_json: bool) -> CliResult {
     }
     let _ = std::fs::remove_dir_all(&dir);
     if as_json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        outln!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        println!(
+        outln!(
             "{:<32} {:>9} {:>11} {:>13} {:>11} {:>8}",
-            "file", "faces", "bytes", "read+valid s", "topology s", "MB/s"
+            "file",
+            "faces",
+            "bytes",
+            "read+valid s",
+            "topology s",
+            "MB/s"
         );
         for r in &rows {
-            println!(
+            outln!(
                 "{:<32} {:>9} {:>11} {:>13.3} {:>11.3} {:>8.0}",
                 r["file"].as_str().unwrap_or(""),
                 r["faces"],
@@ -205,7 +210,7 @@ fn bench_io(meshes: Vec<PathBuf>, reps: usize, as_json: bool) -> CliResult {
                 r["mb_per_s"].as_f64().unwrap_or(0.0)
             );
         }
-        println!(
+        outln!(
             "threads: {}, median of {reps}",
             rayon::current_num_threads()
         );

@@ -64,7 +64,7 @@ fn exponent(points: &[(f64, f64)]) -> f64 {
 pub fn run(o: Opts) -> CliResult {
     let mut rows = Vec::new();
     if !o.json {
-        println!(
+        outln!(
             "{:<30} {:>8} {:>8} {:>10} {:>9} {:>10} {:>8} {:>8} {:>9} {:>4}",
             "mesh",
             "faces",
@@ -103,7 +103,7 @@ pub fn run(o: Opts) -> CliResult {
             rows.push(row);
         }
         if scaling.len() > 1 && !o.json {
-            println!(
+            outln!(
                 "  {name}: MSP time ∝ F^{:.2} over {} sizes",
                 exponent(&scaling),
                 scaling.len()
@@ -111,9 +111,9 @@ pub fn run(o: Opts) -> CliResult {
         }
     }
     if o.json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        outln!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        println!("median of {}; times exclude reading; MSP B/face = peak memory above the loaded mesh and topology", o.reps);
+        outln!("median of {}; times exclude reading; MSP B/face = peak memory above the loaded mesh and topology", o.reps);
     }
     Ok(())
 }
@@ -180,7 +180,7 @@ fn bench_one(
     let bpf = peak.map(|b| b as f64 / mesh.n_faces() as f64);
     if !o.json {
         let opt = |t: Option<f64>| t.map_or("-".to_string(), |t| format!("{t:.3}"));
-        println!(
+        outln!(
             "{:<30} {:>8} {:>8.3} {:>10.3} {:>9.3} {:>10} {:>8} {:>8} {:>9} {:>4}",
             label,
             mesh.n_faces(),
@@ -194,7 +194,7 @@ fn bench_one(
             threads
         );
         if let Some(Err(e)) = &cgal {
-            println!("  (CGAL: {e})");
+            outln!("  (CGAL: {e})");
         }
     }
     Ok(

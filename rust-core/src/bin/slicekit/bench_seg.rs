@@ -120,14 +120,14 @@ pub fn run(dir: PathBuf, params: segment::Params, as_json: bool) -> CliResult {
         });
     }
     if as_json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
     let mut by_cat: BTreeMap<&str, Vec<&Row>> = BTreeMap::new();
     for r in &rows {
         by_cat.entry(r.category).or_default().push(r);
     }
-    println!(
+    outln!(
         "{:<10} {:>3} | {:>6} {:>6} {:>6} {:>6} {:>6} {:>5} {:>5} {:>6} | {:>6} {:>6} {:>6} {:>6}",
         "category",
         "n",
@@ -158,7 +158,7 @@ pub fn run(dir: PathBuf, params: segment::Params, as_json: bool) -> CliResult {
                 )
             }
         };
-        println!(
+        outln!(
             "{:<10} {:>3} | {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>5.1} {:>5.1} {:>6.2} | {:>6} {:>6} {:>6} {:>6}",
             name,
             rs.len(),
@@ -181,6 +181,6 @@ pub fn run(dir: PathBuf, params: segment::Params, as_json: bool) -> CliResult {
     }
     let all: Vec<&Row> = rows.iter().collect();
     line("overall", &all);
-    println!("metrics averaged over each model's human segmentations, then over models; CGAL = segmentation_from_sdf_values with our part count");
+    outln!("metrics averaged over each model's human segmentations, then over models; CGAL = segmentation_from_sdf_values with our part count");
     Ok(())
 }

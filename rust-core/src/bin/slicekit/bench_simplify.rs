@@ -83,8 +83,8 @@ pub fn run(
     let mut rows = Vec::new();
     let threads = rayon::current_num_threads();
     if !json_out {
-        println!("threads: {threads}; target {:.1} % of the faces; distances relative to the bbox diagonal, ×1e-4", ratio * 100.0);
-        println!(
+        outln!("threads: {threads}; target {:.1} % of the faces; distances relative to the bbox diagonal, ×1e-4", ratio * 100.0);
+        outln!(
             "{:<28} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} {:>7} {:>7} | {:>8} {:>7} {:>7} | {:>8} {:>7} {:>7}",
             "mesh", "faces", "seq s", "fresh s", "extr ms", "re-x ms", "ours d", "max", "", "OM s", "d", "max", "mopt s", "d", "max"
         );
@@ -158,7 +158,7 @@ fn bench_one(
             ),
             None => ("n/a".into(), "n/a".into(), "".into()),
         };
-        println!(
+        outln!(
             "{:<28} {:>8} | {:>8.3} {:>8.3} {:>8.2} {:>8.2} | {:>8.2} {:>7.1} {:>7} | {:>8} {:>7} {:>7} | {:>8.3} {:>7.2} {:>7.1}",
             name,
             mesh.n_faces(),
@@ -177,9 +177,9 @@ fn bench_one(
             rel(max_mo)
         );
         if let Err(e) = &om {
-            println!("  (OpenMesh: {e})");
+            outln!("  (OpenMesh: {e})");
         }
-        println!(
+        outln!(
             "  faces at target: ours {} / OpenMesh {} / meshopt {}; re-extraction is {:.0}× faster than a fresh decimation",
             ours.mesh.n_faces(),
             om.as_ref().map_or("n/a".to_string(), |(_, m)| m.n_faces().to_string()),

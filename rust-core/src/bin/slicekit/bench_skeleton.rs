@@ -65,10 +65,10 @@ pub fn run(meshes: &[PathBuf], no_peer: bool, reps: usize, json_out: bool) -> Cl
     let threads = rayon::current_num_threads();
     let mut rows = Vec::new();
     if !json_out {
-        println!(
+        outln!(
             "threads: {threads}; ours includes the MSP; inside = nodes with winding number > 0.5"
         );
-        println!(
+        outln!(
             "{:<30} {:>7} | {:>7} {:>6} {:>7} {:>6} {:>7} {:>6} | {:>8} {:>6} {:>6} | {:>6}",
             "mesh",
             "faces",
@@ -128,7 +128,7 @@ pub fn run(meshes: &[PathBuf], no_peer: bool, reps: usize, json_out: bool) -> Cl
         };
         let speedup = peer.as_ref().map_or(f64::NAN, |(secs, _, _)| secs / ours_s);
         if !json_out {
-            println!(
+            outln!(
                 "{:<30} {:>7} | {:>7.2} {:>6} {:>7.1} {:>6} {:>7.1} {:>6.1} | {:>8} {:>6} {:>6} | {:>6.1}",
                 name,
                 mesh.n_faces(),
@@ -145,7 +145,7 @@ pub fn run(meshes: &[PathBuf], no_peer: bool, reps: usize, json_out: bool) -> Cl
             );
             if let Err(e) = &peer {
                 if e != "skipped" {
-                    println!("  (CGAL: {e})");
+                    outln!("  (CGAL: {e})");
                 }
             }
         }

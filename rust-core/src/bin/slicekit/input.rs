@@ -14,6 +14,6 @@ pub fn load(path: &Path) -> CliResult<Loaded> {
 
 /// Prints a JSON value on stdout, pretty.
 pub fn print_json(v: &serde_json::Value) -> CliResult {
-    println!("{}", serde_json::to_string_pretty(v)?);
+    outln!("{}", serde_json::to_string_pretty(v)?);
     Ok(())
 }

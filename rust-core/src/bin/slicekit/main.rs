@@ -4,7 +4,30 @@
 //! `-o` file's extension; `--json` prints machine-readable results on stdout;
 //! exit code 0 on success, 2 on a usage error (clap), 1 on an input or
 //! processing error with a single `error: …` line on stderr; output files are
-//! written atomically, so an error leaves none behind.
+//! written atomically, so an error leaves none behind. Output to a closed
+//! pipe (`slicekit … --json | head`) ends the process quietly.
+
+/// `println!` for the subcommands' stdout: a closed pipe ends the process
+/// quietly (exit 0) instead of the panic a plain `println!` gives, Rust
+/// ignoring SIGPIPE; any other write error is an `error:` line and exit 1.
+macro_rules! outln {
+    ($($t:tt)*) => {
+        $crate::stdout_line(format_args!($($t)*))
+    };
+}
+
+/// The body of [`outln!`].
+pub fn stdout_line(args: std::fmt::Arguments) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_fmt(args).and_then(|_| out.write_all(b"\n")) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: writing to stdout: {e}");
+        std::process::exit(1);
+    }
+}
 
 mod bench;
 mod bench_msp;
