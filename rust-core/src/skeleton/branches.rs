@@ -1687,21 +1687,16 @@ mod tests {
         assert_eq!(g.alive.iter().filter(|&&a| a).count(), 66);
     }
 
-    /// A thick chain standing for 45 % of the nodes, below the threshold,
-    /// with two thin, salient ones at its junction: more than
-    /// [`TRUNK_SHARE`], so it is the trunk and stays (a half, the old share,
-    /// removed it — lion-06's rear body).
-    #[test]
-    fn a_chain_of_two_fifths_of_the_shape_is_the_trunk() {
+    /// A junction (node 0, radius 0.5) with straight arms, each `(direction,
+    /// nodes, radius)` a chain of unit steps: positions, radii, edges and
+    /// each arm's nodes tip first (as [`Salience::of_chain`] takes them).
+    #[allow(clippy::type_complexity)]
+    fn star(arms: &[(Vec3, u32, f64)]) -> (Vec<Vec3>, Vec<f64>, Vec<(u32, u32)>, Vec<Vec<u32>>) {
         let mut pos = vec![Vec3::ZERO];
         let mut radius = vec![0.5];
         let mut edges = Vec::new();
         let mut chains = Vec::new();
-        for (dir, len, r) in [
-            (Vec3::new(-1.0, 0.0, 0.0), 45, 3.0),
-            (Vec3::new(0.0, 1.0, 0.0), 27, 0.5),
-            (Vec3::new(0.0, -1.0, 0.0), 27, 0.5),
-        ] {
+        for &(dir, len, r) in arms {
             let mut chain = Vec::new();
             let mut prev = 0u32;
             for k in 1..=len {
@@ -1715,6 +1710,20 @@ mod tests {
             chain.reverse();
             chains.push(chain);
         }
+        (pos, radius, edges, chains)
+    }
+
+    /// A thick chain standing for 45 % of the nodes, below the threshold,
+    /// with two thin, salient ones at its junction: more than
+    /// [`TRUNK_SHARE`], so it is the trunk and stays (a half, the old share,
+    /// removed it — lion-06's rear body).
+    #[test]
+    fn a_chain_of_two_fifths_of_the_shape_is_the_trunk() {
+        let (pos, radius, edges, chains) = star(&[
+            (Vec3::new(-1.0, 0.0, 0.0), 45, 3.0),
+            (Vec3::new(0.0, 1.0, 0.0), 27, 0.5),
+            (Vec3::new(0.0, -1.0, 0.0), 27, 0.5),
+        ]);
         assert_eq!(pos.len(), 100);
         let sections = round_sections(&radius);
         let sal = unit_salience(&pos, &radius, &sections);
@@ -1732,26 +1741,13 @@ mod tests {
     /// and stay whatever the count.
     #[test]
     fn a_tip_count_removes_the_least_salient_arms_as_a_threshold_would() {
-        let mut pos = vec![Vec3::ZERO];
-        let mut radius = vec![0.5];
-        let mut edges = Vec::new();
-        let mut arms = Vec::new();
-        for i in 0..5u32 {
-            let a = i as f64 * std::f64::consts::TAU / 5.0;
-            let dir = Vec3::new(a.cos(), a.sin(), 0.0);
-            let mut arm = Vec::new();
-            let mut prev = 0u32;
-            for k in 1..=8 {
-                let id = pos.len() as u32;
-                pos.push(dir * k as f64);
-                radius.push(0.4 + 0.1 * i as f64);
-                edges.push((prev, id));
-                arm.push(id);
-                prev = id;
-            }
-            arm.reverse(); // tip first, as `Salience::of_chain` takes it
-            arms.push(arm);
-        }
+        let spec: Vec<(Vec3, u32, f64)> = (0..5)
+            .map(|i| {
+                let a = i as f64 * std::f64::consts::TAU / 5.0;
+                (Vec3::new(a.cos(), a.sin(), 0.0), 8, 0.4 + 0.1 * i as f64)
+            })
+            .collect();
+        let (pos, radius, edges, arms) = star(&spec);
         let sections = round_sections(&radius);
         let sal = unit_salience(&pos, &radius, &sections);
         let s: Vec<f64> = arms.iter().map(|a| sal.of_chain(a, 0)).collect();
