@@ -702,8 +702,11 @@ fn a_tip_count_keeps_the_same_limbs_across_poses() {
             let got = tip_places(&s, &rm);
             let k = matched_places(&want, &got, 0.1 * diag);
             println!(
-                "{set}: {n}: {} tips, {k} of the reference's {tips} in place",
-                got.len()
+                "{set}: {n}: {} tips, {k} of the reference's {tips} in place, {} branches, \
+                 junction degrees {:?}",
+                got.len(),
+                s.branches.len(),
+                structure(&s).1
             );
             assert_eq!(got.len(), tips, "{set}: {n}");
             if k == tips {
