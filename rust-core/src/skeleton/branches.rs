@@ -165,7 +165,7 @@ impl Salience<'_> {
 }
 
 /// The share of its component's vertices from which a chain is the trunk,
-/// never removed ([`remove_tips`]). It was one half until lion-06 lost a
+/// never removed by [`prune`]. It was one half until lion-06 lost a
 /// chain standing for 48 % of its vertices — its rear body with both hind
 /// legs, salience 375 — and kept only tail, spine and a foreleg (8.6 % of
 /// the vertices as nodes). Over the 41 closed models and poses of the
