@@ -292,7 +292,7 @@ fn higher_threshold_never_gives_more_branches() {
                 ..Params::default()
             },
         );
-        let tips = tip_count(&s);
+        let tips = s.tip_count();
         println!(
             "cow salience {sal}: {} nodes, {tips} tips, {} branches",
             s.nodes.len(),
@@ -301,15 +301,6 @@ fn higher_threshold_never_gives_more_branches() {
         assert!(tips <= last, "salience {sal}: {tips} tips after {last}");
         last = tips;
     }
-}
-
-fn tip_count(s: &Skeleton) -> usize {
-    let mut deg = vec![0; s.nodes.len()];
-    for e in &s.edges {
-        deg[e[0] as usize] += 1;
-        deg[e[1] as usize] += 1;
-    }
-    deg.iter().filter(|&&d| d == 1).count()
 }
 
 #[test]
@@ -362,11 +353,7 @@ fn centredness(m: &Mesh, s: &Skeleton) -> (f64, f64, f64) {
 
 /// Tips and the sorted degrees of the junctions.
 fn structure(s: &Skeleton) -> (usize, Vec<usize>) {
-    let mut deg = vec![0; s.nodes.len()];
-    for e in &s.edges {
-        deg[e[0] as usize] += 1;
-        deg[e[1] as usize] += 1;
-    }
+    let deg = s.degrees();
     let mut j: Vec<usize> = deg.iter().copied().filter(|&d| d >= 3).collect();
     j.sort_unstable();
     (deg.iter().filter(|&&d| d == 1).count(), j)
@@ -617,11 +604,7 @@ fn deferred_chords_leave_only_local_edges() {
 /// The tips of a skeleton, each as the centroid of its surface region placed
 /// on `on` (a pose with the same connectivity).
 fn tip_places(s: &Skeleton, on: &Mesh) -> Vec<glam::DVec3> {
-    let mut deg = vec![0; s.nodes.len()];
-    for e in &s.edges {
-        deg[e[0] as usize] += 1;
-        deg[e[1] as usize] += 1;
-    }
+    let deg = s.degrees();
     (0..s.nodes.len())
         .filter(|&x| deg[x] == 1)
         .map(|x| {

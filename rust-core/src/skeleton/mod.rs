@@ -178,6 +178,23 @@ pub struct Skeleton {
     pub transported: Vec<f64>,
 }
 
+impl Skeleton {
+    /// Each node's number of edges (1: a tip, 3 or more: a junction).
+    pub fn degrees(&self) -> Vec<usize> {
+        let mut deg = vec![0; self.nodes.len()];
+        for e in &self.edges {
+            deg[e[0] as usize] += 1;
+            deg[e[1] as usize] += 1;
+        }
+        deg
+    }
+
+    /// The number of tips (nodes of degree 1).
+    pub fn tip_count(&self) -> usize {
+        self.degrees().iter().filter(|&&d| d == 1).count()
+    }
+}
+
 /// Wall-clock seconds spent in each phase of [`skeletonize`] (for `--json`
 /// summaries and benchmarks).
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]

@@ -107,14 +107,9 @@ pub fn run(a: SkeletonArgs) -> CliResult {
     }
     if a.json {
         let nv = l.mesh.n_vertices().max(1);
-        let mut degree = vec![0u32; s.nodes.len()];
-        for e in &s.edges {
-            degree[e[0] as usize] += 1;
-            degree[e[1] as usize] += 1;
-        }
         print_json(&json!({
             "nodes": s.nodes.len(),
-            "tips": degree.iter().filter(|&&d| d == 1).count(),
+            "tips": s.tip_count(),
             "kept_fraction": s.nodes.len() as f64 / nv as f64,
             "edges": s.edges.len(),
             "branches": s.branches.len(),
