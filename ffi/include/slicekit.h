@@ -18,7 +18,8 @@
 // An argument is out of range (lengths, parameters, indices into results).
 #define SK_ERR_INVALID_ARGUMENT 2
 
-// The mesh was refused: empty, non-finite coordinates, indices out of range,
+// The mesh was refused: empty, non-finite coordinates or coordinates out of
+// range (beyond ±1e75, or spanning less than 1e-75), indices out of range,
 // repeated or duplicate faces, all faces degenerate.
 #define SK_ERR_INVALID_MESH 3
 

@@ -10,7 +10,8 @@ pub const SK_OK: c_int = 0;
 pub const SK_ERR_NULL_POINTER: c_int = 1;
 /// An argument is out of range (lengths, parameters, indices into results).
 pub const SK_ERR_INVALID_ARGUMENT: c_int = 2;
-/// The mesh was refused: empty, non-finite coordinates, indices out of range,
+/// The mesh was refused: empty, non-finite coordinates or coordinates out of
+/// range (beyond ±1e75, or spanning less than 1e-75), indices out of range,
 /// repeated or duplicate faces, all faces degenerate.
 pub const SK_ERR_INVALID_MESH: c_int = 3;
 /// The algorithm needs a manifold (or closed manifold) mesh.

@@ -72,6 +72,8 @@ fn cases() -> Vec<(&'static str, Vec<u8>, Vec<&'static str>, &'static str)> {
         ("zero.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n".to_vec(), vec![], "vertex index 0"),
         ("nan.obj", b"v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n".to_vec(), vec![], "vertex 1 has a non-finite coordinate"),
         ("inf.off", TETRA_OFF.replace("0 0 1\n3", "0 0 inf\n3").into_bytes(), vec![], "vertex 3 has a non-finite coordinate"),
+        ("far.off", TETRA_OFF.replace("0 0 1\n3", "0 0 1e308\n3").into_bytes(), vec![], "the coordinates reach 1e308"),
+        ("speck.off", TETRA_OFF.replace("1 0 0\n", "1e-90 0 0\n").replace("0 1 0\n", "0 1e-90 0\n").replace("0 0 1\n", "0 0 1e-90\n").into_bytes(), vec![], "span 1e-90"),
         ("word.obj", b"v 0 0 zero\n".to_vec(), vec![], "line 1: 'zero' is not a number"),
         ("notnum.ply", ascii_bad, vec![], "'x' is not a number"),
         ("garbage.stl", garbage.clone(), vec![], "binary STL declares"),

@@ -50,7 +50,9 @@ pub const MAX_ELEMENTS: usize = u32::MAX as usize - 1;
 
 /// Validates a polygon soup and turns it into a triangle [`Mesh`].
 ///
-/// Errors (nothing is built): an empty mesh, a non-finite coordinate, an index
+/// Errors (nothing is built): an empty mesh, a non-finite coordinate, a
+/// coordinate beyond ±[`MAX_COORDINATE`](super::error::MAX_COORDINATE) or an extent under
+/// [`MIN_EXTENT`](super::error::MIN_EXTENT), an index
 /// out of range, a face with fewer than 3 corners or a repeated corner, duplicate
 /// faces (the same vertex set twice, either orientation). Repairs (counted in the
 /// [`Report`]): polygons are triangulated (fan when convex, ear clipping
@@ -86,6 +88,16 @@ pub fn build(soup: PolygonSoup) -> Result<(Mesh, Report), MeshError> {
             y: p.y,
             z: p.z,
         });
+    }
+    // Coordinates so large (or a mesh so small) that squared lengths leave
+    // the range of f64 are refused rather than read as degenerate faces.
+    let (lo, hi) = super::geometry::bounds(&soup.positions);
+    let magnitude = lo.abs().max(hi.abs()).max_element();
+    let extent = (hi - lo).max_element();
+    if magnitude > super::error::MAX_COORDINATE
+        || (extent > 0.0 && extent < super::error::MIN_EXTENT)
+    {
+        return Err(MeshError::CoordinateRange { magnitude, extent });
     }
     let mut report = Report::default();
     let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(np);

@@ -1,5 +1,11 @@
 use std::fmt::Write;
 
+/// The largest coordinate magnitude accepted: the squares of lengths and
+/// the fourth powers of the degenerate-face test stay finite below it.
+pub const MAX_COORDINATE: f64 = 1e75;
+/// The smallest non-zero extent (largest side of the bounding box) accepted.
+pub const MIN_EXTENT: f64 = 1e-75;
+
 /// Why a mesh was refused. Messages name the offending element ids.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
 pub enum MeshError {
@@ -12,6 +18,12 @@ pub enum MeshError {
         y: f64,
         z: f64,
     },
+    #[error(
+        "the coordinates reach {magnitude:e} and span {extent:e}: SliceKit takes coordinates up to \
+         {MAX_COORDINATE:e} in magnitude spanning at least {MIN_EXTENT:e} (squared lengths would \
+         overflow or underflow); rescale the mesh"
+    )]
+    CoordinateRange { magnitude: f64, extent: f64 },
     #[error("face {face} references vertex {index}, but the mesh has only {n_vertices} vertices")]
     IndexOutOfRange {
         face: usize,

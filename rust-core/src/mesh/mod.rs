@@ -12,7 +12,7 @@ mod topology;
 mod triangulate;
 
 pub use build::{build, PolygonSoup};
-pub use error::MeshError;
+pub use error::{MeshError, MAX_COORDINATE, MIN_EXTENT};
 pub use report::Report;
 pub use topology::{Topology, NONE};
 pub use triangulate::triangulate_polygon;
