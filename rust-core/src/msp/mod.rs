@@ -76,7 +76,11 @@ impl Default for Params {
 
 impl Params {
     pub fn validate(&self) -> Result<(), MspError> {
-        let bad = |m: String| Err(MspError::InvalidParams(m));
+        let bad = |m: String| {
+            Err(MspError::InvalidParams(format!(
+                "invalid MSP parameters: {m}"
+            )))
+        };
         if !(1..=64).contains(&self.slices) {
             return bad(format!("slices must be in 1..=64, got {}", self.slices));
         }
@@ -136,7 +140,7 @@ impl MspField {
 pub enum MspError {
     #[error(transparent)]
     Mesh(#[from] MeshError),
-    #[error("invalid MSP parameters: {0}")]
+    #[error("{0}")]
     InvalidParams(String),
     #[error("cancelled")]
     Cancelled,

@@ -40,7 +40,7 @@ pub fn compute(
 ) -> Result<Vec<f64>, MspError> {
     if !((1..=1024).contains(&params.rays) && params.cone_deg > 0.0 && params.cone_deg < 180.0) {
         return Err(MspError::InvalidParams(format!(
-            "rays in 1..=1024 and 0 < cone_deg < 180 (got {}, {})",
+            "invalid SDF parameters: rays in 1..=1024 and 0 < cone_deg < 180 (got {}, {})",
             params.rays, params.cone_deg
         )));
     }
