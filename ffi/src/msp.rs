@@ -302,7 +302,7 @@ pub unsafe extern "C" fn sk_slice_polyline(
         // SAFETY: non-NULL; the caller provides 3 doubles.
         let n = unsafe { std::slice::from_raw_parts(normal, 3) };
         let n = Vec3::new(n[0], n[1], n[2]);
-        if !n.is_finite() || n.length_squared() == 0.0 {
+        if !n.is_finite() || n == Vec3::ZERO {
             return Err(Error::new(
                 SK_ERR_INVALID_ARGUMENT,
                 "normal must be finite and nonzero",

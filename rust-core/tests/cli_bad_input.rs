@@ -247,6 +247,13 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         "node fraction 0 must be in (0, 1]",
         "0.5",
     );
+    // A segmentation parameter: the error names it, its range and the value.
+    refuses(
+        &["segment", "--json", "--levels"],
+        "0",
+        "invalid segmentation parameters: levels must be in 1..=8, got 0",
+        "1",
+    );
     let o = slicekit().arg("demo").output().unwrap();
     assert_eq!(
         o.status.code(),

@@ -88,8 +88,13 @@ fn every_closed_mesh_slice_is_a_closed_loop_through_its_vertex() {
             let len: f64 = l.windows(2).map(|w| (w[1] - w[0]).length()).sum();
             assert!(len > 0.0);
         }
-        // every polyline point lies in the plane
+        // The normal's length does not matter, however large or small.
         let n = f.vertices[v].normal;
+        for s in [1e300, 1e-300] {
+            let (_, o) = msp::slice_polyline(&m, &t, v, n * s).unwrap();
+            assert!((o.perimeter - out.perimeter).abs() < 1e-12, "{v} ×{s}");
+        }
+        // every polyline point lies in the plane
         for p in loops.iter().flatten() {
             assert!((*p - m.positions[v]).dot(n).abs() < 1e-9);
         }

@@ -12,6 +12,27 @@ def _dptr(a):
     return a.ctypes.data_as(f.c_double_p)
 
 
+def _uint(name, value, bits=32):
+    """``value`` as an int that fits the C field (ctypes would wrap -1 or 2**32 silently)."""
+    v = int(value)
+    if not 0 <= v < 2**bits:
+        raise ValueError(f"{name} must be an integer in 0 .. 2**{bits} - 1, not {value!r}")
+    return v
+
+
+def _ids(name, values):
+    """Vertex ids as a uint32 array, refusing negative, fractional or too large ones."""
+    a = np.asarray(values)
+    if a.size == 0:
+        return np.empty(0, dtype=np.uint32)
+    if a.dtype.kind not in "ui":
+        raise ValueError(f"{name} must hold integer vertex ids, not {a.dtype}")
+    if a.min() < 0 or a.max() >= 2**32:
+        bad = a.min() if a.min() < 0 else a.max()
+        raise ValueError(f"{name}: vertex id {bad} is outside 0 .. 2**32 - 1")
+    return np.ascontiguousarray(a.ravel(), dtype=np.uint32)
+
+
 class Mesh:
     """A validated triangle mesh held by the library.
 
@@ -113,7 +134,7 @@ def msp(mesh, slices=8, refine=False, progress=None, refine_search="backtrack"):
     if refine_search not in _REFINE_SEARCH:
         raise ValueError(f"refine_search must be one of {sorted(_REFINE_SEARCH)}, not {refine_search!r}")
     p = f.sk_msp_params_default()
-    p.slices = int(slices)
+    p.slices = _uint("slices", slices)
     p.refine = 1 if refine else 0
     p.refine_search = _REFINE_SEARCH[refine_search]
     cb = _progress(progress)
@@ -146,7 +167,7 @@ def msp(mesh, slices=8, refine=False, progress=None, refine_search="backtrack"):
 def sdf(mesh, rays=30, cone_degrees=120.0, progress=None):
     """Shape Diameter Function per vertex (NaN where no ray found the far side)."""
     p = f.sk_sdf_params_default()
-    p.rays = int(rays)
+    p.rays = _uint("rays", rays)
     p.cone_degrees = float(cone_degrees)
     cb = _progress(progress)
     p.progress = cb
@@ -162,13 +183,14 @@ def slice_polyline(mesh, vertex, normal):
     """The slice of the plane through ``vertex`` with ``normal``: (k, 3) points,
     starting and ending at the vertex, and whether it was open."""
     nrm = np.ascontiguousarray(normal, dtype=np.float64).reshape(3)
+    vertex = _uint("vertex", vertex)
     count = ctypes.c_size_t()
     is_open = ctypes.c_uint8()
-    rc = f.sk_slice_polyline(mesh._h, int(vertex), _dptr(nrm), None, 0, ctypes.byref(count), ctypes.byref(is_open))
+    rc = f.sk_slice_polyline(mesh._h, vertex, _dptr(nrm), None, 0, ctypes.byref(count), ctypes.byref(is_open))
     if rc != f.SK_ERR_BUFFER_TOO_SMALL:
         f.check(rc)
     pts = np.empty((count.value, 3))
-    f.check(f.sk_slice_polyline(mesh._h, int(vertex), _dptr(nrm), _dptr(pts), count.value, ctypes.byref(count), ctypes.byref(is_open)))
+    f.check(f.sk_slice_polyline(mesh._h, vertex, _dptr(nrm), _dptr(pts), count.value, ctypes.byref(count), ctypes.byref(is_open)))
     return pts, bool(is_open.value)
 
 
@@ -180,10 +202,10 @@ def _flag(x):
 _SEGMENT_OPTIONS = {
     "area_fraction": ("area_fraction", float),
     "min_part": ("min_part", float),
-    "max_parts": ("max_parts", int),
+    "max_parts": ("max_parts", lambda v: _uint("max_parts", v)),
     "radius": ("radius", float),
     "salience_gap": ("salience_gap", _flag),
-    "slices": ("slices", int),
+    "slices": ("slices", lambda v: _uint("slices", v)),
     "retry_area_fraction": ("retry_area_fraction", float),
     "min_thickness_step": ("min_thickness_step", float),
     "refined_msp": ("refined_msp", _flag),
@@ -214,7 +236,7 @@ def segment(mesh, levels=3, progress=None, **options):
     if unknown:
         raise TypeError(f"segment() got unknown option(s) {', '.join(unknown)}; known: {', '.join(_SEGMENT_OPTIONS)}")
     p = f.sk_segment_params_default()
-    p.levels = int(levels)
+    p.levels = _uint("levels", levels)
     for key, value in options.items():
         if value is not None:
             field, conv = _SEGMENT_OPTIONS[key]
@@ -268,9 +290,7 @@ def skeleton(
     if merge_junctions is not None:
         p.merge_junctions = float(merge_junctions)
     if tips is not None:
-        if not 0 <= int(tips) < 2**32:
-            raise ValueError(f"tips must be a count in 0 .. 2**32 - 1, not {tips}")
-        p.tips = int(tips)
+        p.tips = _uint("tips", tips)
     p.smoothing = _flag(smoothing)
     p.retrace = _flag(retrace)
     cb = _progress(progress)
@@ -358,7 +378,7 @@ class ProgressiveMesh:
         if scheme not in f.SCHEMES or schedule not in f.SCHEDULES:
             raise ValueError(f"scheme must be one of {sorted(f.SCHEMES)}, schedule one of {sorted(f.SCHEDULES)}")
         p = f.sk_pm_extract_params_default()
-        p.target_faces = int(faces)
+        p.target_faces = _uint("faces", faces, 64)
         p.scheme = f.SCHEMES[scheme]
         p.schedule = f.SCHEDULES[schedule]
         p.omega = float(omega)
@@ -368,7 +388,7 @@ class ProgressiveMesh:
             keep.append(w)
             p.weights, p.weights_len = _dptr(w), w.size
         if region is not None:
-            r = np.ascontiguousarray(region, dtype=np.uint32)
+            r = _ids("region", region)
             keep.append(r)
             p.region, p.region_len = r.ctypes.data_as(f.c_u32_p), r.size
         cb = _progress(progress)
@@ -383,10 +403,10 @@ class ProgressiveMesh:
     def refine(self, faces, selected, splits=None):
         """Local refinement: the mesh at ``faces`` faces with up to ``splits`` vertex splits at the
         selected original vertices, the face count kept."""
-        sel = np.ascontiguousarray(selected, dtype=np.uint32)
+        sel = _ids("selected", selected)
         h = ctypes.c_void_p()
-        n = sel.size if splits is None else int(splits)
-        f.check(f.sk_pm_refine(self._h, int(faces), sel.ctypes.data_as(f.c_u32_p), sel.size, n, ctypes.byref(h)))
+        n = sel.size if splits is None else _uint("splits", splits, 64)
+        f.check(f.sk_pm_refine(self._h, _uint("faces", faces, 64), sel.ctypes.data_as(f.c_u32_p), sel.size, n, ctypes.byref(h)))
         return _take_pm_mesh(h, self._attr)
 
     def save(self, path):

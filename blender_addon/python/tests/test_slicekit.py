@@ -96,6 +96,18 @@ def test_bad_input_raises_with_the_library_message():
     assert e.value.code == 2
     with pytest.raises(slicekit.SliceKitError, match="No such file"):
         slicekit.Mesh.load("/nonexistent.off")
+    # Integers the C fields cannot hold are refused here, not wrapped (2**32 would be vertex 0).
+    m = slicekit.Mesh(v, f)
+    with pytest.raises(ValueError, match="vertex"):
+        slicekit.slice_polyline(m, 2**32, (0, 0, 1))
+    with pytest.raises(ValueError, match="slices"):
+        slicekit.msp(m, slices=-1)
+    with pytest.raises(ValueError, match="levels"):
+        slicekit.segment(m, levels=2**32 + 3)
+    # A normal is only a direction, however long or short.
+    n = slicekit.msp(m)["normals"][0]
+    for s in (1e300, 1e-300):
+        assert np.allclose(slicekit.slice_polyline(m, 0, n * s)[0], slicekit.slice_polyline(m, 0, n)[0])
 
 
 def test_progress_and_cancel():
@@ -227,6 +239,12 @@ def test_progressive_mesh_extract_weight_refine_and_cache(tmp_path):
         pm.extract(1000, scheme="nonuniform", weights=np.full(m.n_vertices, np.nan))
     with pytest.raises(ValueError):
         pm.extract(1000, scheme="bogus")
+    with pytest.raises(ValueError, match="faces"):
+        pm.extract(-1)
+    with pytest.raises(ValueError, match="region"):
+        pm.extract(1000, scheme="uniform", region=np.array([-1, 2]), omega=2)
+    with pytest.raises(ValueError, match="selected"):
+        pm.refine(1000, [0.5])
 
 
 def test_face_origin_maps_triangles_past_dropped_zero_area_faces():

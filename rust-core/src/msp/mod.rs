@@ -416,12 +416,15 @@ pub fn slice_polyline(
     if p >= mesh.n_vertices() || !n.is_finite() || n == Vec3::ZERO {
         return None;
     }
+    // Scaled to its largest component first: the length of a huge normal
+    // (1e300, 1e300, 0) overflows.
+    let n = (n / n.abs().max_element()).normalize();
     let surf = SliceSurface::identity(mesh, topo);
     let mut sink = PolylineSink::new(mesh.positions[p]);
     let out = walk_slice(
         &surf,
         p as u32,
-        n.normalize(),
+        n,
         f64::INFINITY,
         4 * mesh.n_faces(),
         &mut sink,

@@ -38,11 +38,19 @@ pub fn compute(
     params: &Params,
     progress: Option<Progress>,
 ) -> Result<Vec<f64>, MspError> {
-    if !((1..=1024).contains(&params.rays) && params.cone_deg > 0.0 && params.cone_deg < 180.0) {
-        return Err(MspError::InvalidParams(format!(
-            "invalid SDF parameters: rays in 1..=1024 and 0 < cone_deg < 180 (got {}, {})",
-            params.rays, params.cone_deg
-        )));
+    let bad = |m: String| {
+        Err(MspError::InvalidParams(format!(
+            "invalid SDF parameters: {m}"
+        )))
+    };
+    if !(1..=1024).contains(&params.rays) {
+        return bad(format!("rays must be in 1..=1024, got {}", params.rays));
+    }
+    if !(params.cone_deg > 0.0 && params.cone_deg < 180.0) {
+        return bad(format!(
+            "cone_deg must be in (0, 180) degrees, got {}",
+            params.cone_deg
+        ));
     }
     topo.require_manifold()?;
     let tree = bvh::Bvh::new(mesh);

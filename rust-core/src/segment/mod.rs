@@ -143,6 +143,66 @@ pub struct Params {
 /// See [`Params::retry_area_fraction`].
 pub const RETRY_BELOW_PARTS: usize = 3;
 
+impl Params {
+    /// Checks every field against its documented range; the error names the
+    /// first field out of range, its range and the value given.
+    pub fn validate(&self) -> Result<(), SegError> {
+        let real = |name: &str, v: f64, ok: bool, range: &str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(SegError::InvalidParams(format!(
+                    "{name} must be {range}, got {v}"
+                )))
+            }
+        };
+        let count = |name: &str, v: usize, max: usize| {
+            if (1..=max).contains(&v) {
+                Ok(())
+            } else {
+                Err(SegError::InvalidParams(format!(
+                    "{name} must be in 1..={max}, got {v}"
+                )))
+            }
+        };
+        let unit = |v: f64| (0.0..1.0).contains(&v);
+        count("levels", self.levels, 8)?;
+        count("slices", self.slices, 64)?;
+        let r = self.radius;
+        real(
+            "radius",
+            r,
+            r > 0.0 && r <= 50.0,
+            "in (0, 50] mean edge lengths",
+        )?;
+        let a = self.area_fraction;
+        real("area_fraction", a, a > 0.0 && a < 1.0, "in (0, 1)")?;
+        let m = self.min_part;
+        real("min_part", m, (0.0..0.5).contains(&m), "in [0, 0.5)")?;
+        if let Some(r) = self.retry_area_fraction {
+            real("retry_area_fraction", r, r > 0.0 && r < 1.0, "in (0, 1)")?;
+        }
+        for (name, v) in [
+            ("min_thickness_step", self.min_thickness_step),
+            ("keep_thickness_step", self.keep_thickness_step),
+            ("coarse_step", self.coarse_step),
+            ("coarse_area_fraction", self.coarse_area_fraction),
+        ] {
+            real(name, v, unit(v), "in [0, 1)")?;
+        }
+        let w = self.min_part_width;
+        real(
+            "min_part_width",
+            w,
+            (0.0..=100.0).contains(&w),
+            "in [0, 100]",
+        )?;
+        let c = self.min_boundary_concavity_deg;
+        let ok = (0.0..=90.0).contains(&c);
+        real("min_boundary_concavity_deg", c, ok, "in [0, 90] degrees")
+    }
+}
+
 impl Default for Params {
     fn default() -> Self {
         Params {
@@ -273,41 +333,7 @@ pub fn segment_with_progress(
     params: &Params,
     progress: Option<msp::Progress>,
 ) -> Result<Segmentation, SegError> {
-    let ok = (1..=8).contains(&params.levels)
-        && (1..=64).contains(&params.slices)
-        && params.radius > 0.0
-        && params.radius <= 50.0
-        && params.area_fraction > 0.0
-        && params.area_fraction < 1.0
-        && (0.0..0.5).contains(&params.min_part)
-        && params
-            .retry_area_fraction
-            .is_none_or(|r| r > 0.0 && r < 1.0)
-        && (0.0..1.0).contains(&params.min_thickness_step)
-        && (0.0..1.0).contains(&params.coarse_step)
-        && (0.0..1.0).contains(&params.coarse_area_fraction)
-        && (0.0..=100.0).contains(&params.min_part_width)
-        && (0.0..=90.0).contains(&params.min_boundary_concavity_deg)
-        && (0.0..1.0).contains(&params.keep_thickness_step);
-    if !ok {
-        return Err(SegError::InvalidParams(format!(
-            "levels 1..=8, slices 1..=64, 0 < radius ≤ 50, 0 < area_fraction < 1, 0 ≤ min_part < 0.5, \
-             0 ≤ min_thickness_step < 1, 0 ≤ min_part_width ≤ 100, \
-             0 ≤ min_boundary_concavity_deg ≤ 90, 0 ≤ coarse_step < 1, 0 ≤ coarse_area_fraction < 1, \
-             0 ≤ keep_thickness_step < 1 (got {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {})",
-            params.levels,
-            params.slices,
-            params.radius,
-            params.area_fraction,
-            params.min_part,
-            params.min_thickness_step,
-            params.min_part_width,
-            params.min_boundary_concavity_deg,
-            params.coarse_step,
-            params.coarse_area_fraction,
-            params.keep_thickness_step
-        )));
-    }
+    params.validate()?;
     topo.require_manifold()?;
     let owned;
     let values = match msp_values {
@@ -1356,6 +1382,41 @@ mod tests {
             of_band[l as usize] = out[f];
         }
         of_band
+    }
+
+    #[test]
+    fn a_parameter_out_of_range_is_named_in_the_error() {
+        assert_eq!(Params::default().validate(), Ok(()));
+        type Spoil = fn(&mut Params);
+        let cases: [(&str, Spoil); 8] = [
+            ("levels must be in 1..=8, got 9", |p| p.levels = 9),
+            ("slices must be in 1..=64, got 0", |p| p.slices = 0),
+            (
+                "radius must be in (0, 50] mean edge lengths, got NaN",
+                |p| p.radius = f64::NAN,
+            ),
+            ("area_fraction must be in (0, 1), got 1", |p| {
+                p.area_fraction = 1.0
+            }),
+            ("min_part must be in [0, 0.5), got -1", |p| {
+                p.min_part = -1.0
+            }),
+            ("retry_area_fraction must be in (0, 1), got 0", |p| {
+                p.retry_area_fraction = Some(0.0)
+            }),
+            ("coarse_area_fraction must be in [0, 1), got inf", |p| {
+                p.coarse_area_fraction = f64::INFINITY
+            }),
+            (
+                "min_boundary_concavity_deg must be in [0, 90] degrees, got 91",
+                |p| p.min_boundary_concavity_deg = 91.0,
+            ),
+        ];
+        for (message, spoil) in cases {
+            let mut p = Params::default();
+            spoil(&mut p);
+            assert_eq!(p.validate(), Err(SegError::InvalidParams(message.into())));
+        }
     }
 
     #[test]
