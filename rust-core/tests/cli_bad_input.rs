@@ -218,6 +218,27 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         .unwrap();
     assert_eq!(o.status.code(), Some(0));
     assert!(dir.join("t.stl").exists());
+    // `convert --orient`: a tetrahedron with one face flipped comes out
+    // consistent (3 inconsistent edges before, none after).
+    let flipped = dir.join("flipped.off");
+    std::fs::write(&flipped, TETRA_OFF.replace("3 0 1 3", "3 0 3 1")).unwrap();
+    let inconsistent = |p: &Path| {
+        let o = slicekit().arg("info").arg(p).output().unwrap();
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["inconsistently_oriented_edges"].as_u64().unwrap()
+    };
+    assert_eq!(inconsistent(&flipped), 3);
+    let fixed = dir.join("fixed.off");
+    let o = slicekit()
+        .arg("convert")
+        .arg(&flipped)
+        .args(["--orient", "-o"])
+        .arg(&fixed)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("1 face(s) turned"));
+    assert_eq!(inconsistent(&fixed), 0);
     // A value out of range is refused with the message `refused` (exit 1), a
     // sensible one accepted (exit 0).
     let refuses = |args: &[&str], bad: &str, refused: &str, ok: &str| {

@@ -370,13 +370,8 @@ fn consistency_across_resolutions_and_poses_is_reported() {
         for n in names {
             let m = read_mesh(&dir.join(n)).unwrap().mesh;
             let t = Topology::new(&m);
-            if !t.inconsistent_edges.is_empty() {
-                println!(
-                    "{label}: {n} skipped ({} flipped edges)",
-                    t.inconsistent_edges.len()
-                );
-                continue;
-            }
+            // Poses with flipped faces (TOSCA horse5/horse6) are oriented
+            // by the skeleton itself.
             let s = skeleton::skeletonize(&m, &t, &Params::default(), None).unwrap();
             let (tp, j) = structure(&s);
             let kept = s.nodes.len() as f64 / m.n_vertices() as f64;
@@ -645,9 +640,9 @@ fn matched_places(a: &[glam::DVec3], b: &[glam::DVec3], tol: f64) -> usize {
 /// region can be placed on the reference pose: a pose keeps the same limbs
 /// when its tips and the reference skeleton's pair up one to one within a
 /// tenth of the diagonal. At the default threshold the cats have 4–7 tips
-/// and the horses 8–9; by count, eight of the nine cat poses (all but the
-/// curled cat-07) and four of the five closed horse poses keep the
-/// reference's tips.
+/// and the horses 8–10; by count, eight of the nine cat poses (all but the
+/// curled cat-07) and five of the seven horse poses (horse5 and horse6,
+/// with flipped faces, oriented by the skeleton) keep the reference's tips.
 #[test]
 fn a_tip_count_keeps_the_same_limbs_across_poses() {
     let Some(dir) = common::data_dir() else {
@@ -655,7 +650,7 @@ fn a_tip_count_keeps_the_same_limbs_across_poses() {
     };
     for (set, reference, tips, at_least) in [
         ("sumner_cat", "cat-reference.obj.gz", 7, 8),
-        ("tosca_horse", "horse0.off.gz", 8, 4),
+        ("tosca_horse", "horse0.off.gz", 8, 5),
     ] {
         let params = Params {
             tips,
@@ -677,7 +672,7 @@ fn a_tip_count_keeps_the_same_limbs_across_poses() {
             let m = read_mesh(&folder.join(n)).unwrap().mesh;
             assert_eq!(m.n_vertices(), rm.n_vertices(), "{set}: {n}");
             let t = Topology::new(&m);
-            if t.require_closed_manifold().is_err() || !t.inconsistent_edges.is_empty() {
+            if t.require_closed_manifold().is_err() {
                 continue;
             }
             closed += 1;

@@ -137,3 +137,68 @@ fn bow_tie_and_two_components() {
         .to_string()
         .contains("non-manifold vertex"));
 }
+
+/// The TOSCA poses with flipped triangles (MANIFEST: horse5/horse6 36
+/// inconsistent edges, centaur3/centaur4 32 and 53) are oriented like their
+/// clean poses: no inconsistent edge left, facing outward, and the MSP —
+/// which orients by itself — equals the MSP of the oriented copy bit for bit.
+#[test]
+fn flipped_faces_of_real_poses_are_oriented_back() {
+    use slicekit_core::mesh::orient;
+    use slicekit_core::msp;
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    for (name, edges, clean) in [
+        (
+            "poses/tosca_horse/horse5.off.gz",
+            36,
+            "poses/tosca_horse/horse0.off.gz",
+        ),
+        (
+            "poses/tosca_centaur/centaur3.off.gz",
+            32,
+            "poses/tosca_centaur/centaur0.off.gz",
+        ),
+        (
+            "poses/tosca_centaur/centaur4.off.gz",
+            53,
+            "poses/tosca_centaur/centaur0.off.gz",
+        ),
+    ] {
+        let m = read_mesh(&dir.join(name)).unwrap().mesh;
+        let c = read_mesh(&dir.join(clean)).unwrap().mesh;
+        let t = Topology::new(&m);
+        assert_eq!(t.inconsistent_edges.len(), edges, "{name}");
+        let (o, r) = orient::orient(&m, &t).unwrap();
+        let to = Topology::new(&o);
+        assert!(to.inconsistent_edges.is_empty(), "{name}");
+        assert!(orient::signed_volume(&o) > 0.0, "{name}");
+        // A patch of faces turned (its rim is the inconsistent edges), no
+        // component inside out as a whole, and the vertex and face ids kept.
+        assert!(
+            r.flipped_faces > 0 && r.flipped_faces < m.n_faces() / 20,
+            "{name}: {r:?}"
+        );
+        assert_eq!(r.inverted_components, 0, "{name}");
+        assert_eq!(o.positions, m.positions);
+        // The poses of a set share their connectivity: the oriented faces
+        // are the clean pose's, corner for corner (up to rotation).
+        let canon = |t: [u32; 3]| {
+            let i = (0..3).min_by_key(|&i| t[i]).unwrap();
+            [t[i], t[(i + 1) % 3], t[(i + 2) % 3]]
+        };
+        let same = o
+            .triangles
+            .iter()
+            .zip(&c.triangles)
+            .filter(|(a, b)| canon(**a) == canon(**b))
+            .count();
+        assert_eq!(same, c.n_faces(), "{name} against {clean}");
+        println!("{name}: {edges} inconsistent edges, {r:?}");
+        let p = msp::Params::default();
+        let a = msp::compute(&m, &t, &p, None).unwrap();
+        let b = msp::compute(&o, &to, &p, None).unwrap();
+        assert_eq!(a, b, "{name}");
+    }
+}

@@ -51,6 +51,11 @@ pub enum MeshError {
         count: usize,
         examples: Vec<[u32; 2]>,
     },
+    #[error(
+        "component {component} cannot be oriented consistently (a one-sided surface, like a \
+         Möbius strip): face {face} would need both orientations"
+    )]
+    NonOrientable { component: u32, face: u32 },
     #[error("too large: {what} ({count}) exceeds the limit of {limit}")]
     TooLarge {
         what: &'static str,

@@ -6,6 +6,7 @@ mod build;
 pub mod distance;
 mod error;
 pub mod geometry;
+pub mod orient;
 mod report;
 pub mod shapes;
 mod topology;
@@ -13,6 +14,7 @@ mod triangulate;
 
 pub use build::{build, PolygonSoup};
 pub use error::{MeshError, MAX_COORDINATE, MIN_EXTENT};
+pub use orient::{orient, Orientation};
 pub use report::Report;
 pub use topology::{Topology, NONE};
 pub use triangulate::triangulate_polygon;

@@ -274,7 +274,9 @@ fn best_plane_sequential(
 }
 
 /// Computes the MSP field. The mesh must be manifold (boundaries are fine:
-/// open slices are flagged).
+/// open slices are flagged). Faces flipped against their neighbours are
+/// turned first ([`orient::if_inconsistent`](crate::mesh::orient::if_inconsistent)):
+/// the vertex normals, whose lines the planes contain, sum face normals.
 pub fn compute(
     mesh: &Mesh,
     topo: &Topology,
@@ -283,6 +285,8 @@ pub fn compute(
 ) -> Result<MspField, MspError> {
     params.validate()?;
     topo.require_manifold()?;
+    let fixed = crate::mesh::orient::if_inconsistent(mesh, topo);
+    let (mesh, topo) = fixed.as_ref().map_or((mesh, topo), |(m, t)| (m, t));
     run(mesh, topo, &SliceSurface::new(mesh, topo), params, progress)
 }
 

@@ -53,6 +53,9 @@ pub fn compute(
         ));
     }
     topo.require_manifold()?;
+    // Rays go against the vertex normals: flipped faces are turned first.
+    let fixed = crate::mesh::orient::if_inconsistent(mesh, topo);
+    let (mesh, topo) = fixed.as_ref().map_or((mesh, topo), |(m, t)| (m, t));
     let tree = bvh::Bvh::new(mesh);
     let normals = geometry::vertex_normals_area(mesh, topo);
     let face_n = geometry::face_normals(mesh);

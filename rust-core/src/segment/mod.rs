@@ -335,6 +335,10 @@ pub fn segment_with_progress(
 ) -> Result<Segmentation, SegError> {
     params.validate()?;
     topo.require_manifold()?;
+    // The dihedral angles of Eq. 4.4 and the concavity rule read face
+    // normals: flipped faces are turned first (labels stay per face id).
+    let fixed = crate::mesh::orient::if_inconsistent(mesh, topo);
+    let (mesh, topo) = fixed.as_ref().map_or((mesh, topo), |(m, t)| (m, t));
     let owned;
     let values = match msp_values {
         Some(v) => v,

@@ -114,7 +114,7 @@ fn check(input: &Input, params: &Params) -> Result<(), SimplifyError> {
     }
     if !t.inconsistent_edges.is_empty() {
         bad.push(format!(
-            "{} orientation-inconsistent edges",
+            "{} orientation-inconsistent edges (`slicekit convert --orient` turns the flipped faces)",
             t.inconsistent_edges.len()
         ));
     }

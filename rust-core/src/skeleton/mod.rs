@@ -266,7 +266,8 @@ fn components(mesh: &Mesh, topo: &Topology) -> Vec<Part> {
         .collect()
 }
 
-/// The skeleton of a closed, manifold, consistently oriented mesh.
+/// The skeleton of a closed, manifold, orientable mesh (faces flipped
+/// against their neighbours are turned first).
 pub fn skeletonize(
     mesh: &Mesh,
     topo: &Topology,
@@ -274,9 +275,14 @@ pub fn skeletonize(
     progress: Option<Progress>,
 ) -> Result<Skeleton, SkeletonError> {
     topo.require_closed_manifold()?;
+    // Faces flipped against their neighbours are turned first; a one-sided
+    // surface stays refused (it bounds no solid).
+    let fixed = crate::mesh::orient::if_inconsistent(mesh, topo);
+    let (mesh, topo) = fixed.as_ref().map_or((mesh, topo), |(m, t)| (m, t));
     if !topo.inconsistent_edges.is_empty() {
         return Err(SkeletonError::Input(format!(
-            "{} orientation-inconsistent edges (the solid's inside is undefined)",
+            "{} orientation-inconsistent edges and no consistent orientation (a one-sided \
+             surface bounds no solid)",
             topo.inconsistent_edges.len()
         )));
     }

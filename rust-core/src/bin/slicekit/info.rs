@@ -30,6 +30,10 @@ pub struct ConvertArgs {
     /// Fail unless the input is a closed manifold.
     #[arg(long)]
     pub strict: bool,
+    /// Turn faces flipped against their neighbours, each closed component
+    /// facing outward (as Blender's Recalculate Outside).
+    #[arg(long)]
+    pub orient: bool,
 }
 
 /// The `info` JSON of a loaded mesh.
@@ -66,11 +70,19 @@ pub fn run(a: InfoArgs) -> CliResult {
 
 pub fn convert(a: ConvertArgs) -> CliResult {
     io::Format::from_path(&a.output)?;
-    let l = load(&a.mesh)?;
+    let mut l = load(&a.mesh)?;
+    let topo = Topology::new(&l.mesh);
+    let at = |e: slicekit_core::MeshError| format!("{}: {e}", a.mesh.display());
     if a.strict {
-        Topology::new(&l.mesh)
-            .require_closed_manifold()
-            .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
+        topo.require_closed_manifold().map_err(at)?;
+    }
+    if a.orient {
+        let (m, r) = slicekit_core::mesh::orient(&l.mesh, &topo).map_err(at)?;
+        l.mesh = m;
+        eprintln!(
+            "oriented: {} face(s) turned, {} closed component(s) turned inside out",
+            r.flipped_faces, r.inverted_components
+        );
     }
     io::write_mesh(&a.output, &l.mesh, &l.attributes)?;
     Ok(())

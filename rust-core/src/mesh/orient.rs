@@ -1,0 +1,213 @@
+//! Consistent orientation: faces flipped so that every interior edge is
+//! traversed once in each direction, each closed component facing outward.
+//!
+//! Scanned and hand-modelled meshes often carry a few flipped triangles
+//! (the TOSCA horse5 has 36 such edges); the skeleton needs the solid's
+//! inside, and hosts show flipped faces dark. Blender's "Recalculate
+//! Outside" and MeshLab's "Re-Orient all faces coherently" do the same.
+
+use super::{Mesh, MeshError, Topology, Vec3, NONE};
+
+/// What [`orient`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Orientation {
+    /// Faces whose corner order was reversed.
+    pub flipped_faces: usize,
+    /// Closed components turned inside out as a whole (their signed volume
+    /// was negative once consistent).
+    pub inverted_components: usize,
+}
+
+/// `mesh` with its faces oriented consistently within each edge-connected
+/// component, and each closed component facing outward (positive signed
+/// volume). An open component keeps the orientation most of its faces had
+/// (ties: that of its first face). Vertex and face ids are unchanged; a
+/// flipped face `[a, b, c]` becomes `[a, c, b]`.
+///
+/// Errors: non-manifold edges (a face has no single neighbour to agree
+/// with), or a non-orientable component (a Möbius-like strip).
+pub fn orient(mesh: &Mesh, topo: &Topology) -> Result<(Mesh, Orientation), MeshError> {
+    topo.require_manifold()?;
+    let nf = mesh.n_faces();
+    // flip[f]: reverse face f. Faces are visited component by component,
+    // breadth first from the lowest face id.
+    let mut flip = vec![false; nf];
+    let mut seen = vec![false; nf];
+    let mut queue = Vec::new();
+    let mut report = Orientation::default();
+    let centre = {
+        let (lo, hi) = super::geometry::bounds(&mesh.positions);
+        (lo + hi) * 0.5
+    };
+    for seed in 0..nf {
+        if seen[seed] {
+            continue;
+        }
+        seen[seed] = true;
+        queue.clear();
+        queue.push(seed as u32);
+        let mut head = 0;
+        let (mut closed, mut kept, mut volume) = (true, 0usize, 0.0f64);
+        while head < queue.len() {
+            let f = queue[head] as usize;
+            head += 1;
+            if !flip[f] {
+                kept += 1;
+            }
+            let t = mesh.triangles[f];
+            let [a, b, c] = t.map(|v| mesh.positions[v as usize] - centre);
+            let v6 = a.dot(b.cross(c));
+            volume += if flip[f] { -v6 } else { v6 };
+            let sides = topo.face_neighbors[f].iter().zip(&topo.face_edges[f]);
+            for (&start, (&g, &e)) in t.iter().zip(sides) {
+                if g == NONE {
+                    closed = false;
+                    continue;
+                }
+                // The shared edge starts at the same corner in both faces
+                // exactly when they traverse it the same way.
+                let s = (0..3)
+                    .find(|&s| topo.face_edges[g as usize][s] == e)
+                    .expect("neighbours share the edge");
+                let same = start == mesh.triangles[g as usize][s];
+                let want = flip[f] ^ same;
+                if !seen[g as usize] {
+                    seen[g as usize] = true;
+                    flip[g as usize] = want;
+                    queue.push(g);
+                } else if flip[g as usize] != want {
+                    return Err(MeshError::NonOrientable {
+                        component: topo.face_component[f],
+                        face: g,
+                    });
+                }
+            }
+        }
+        // The component's faces are `queue`; choose its global sense.
+        let invert = if closed {
+            volume < 0.0
+        } else {
+            2 * kept < queue.len()
+        };
+        if closed && invert {
+            report.inverted_components += 1;
+        }
+        if invert {
+            for &f in &queue {
+                flip[f as usize] = !flip[f as usize];
+            }
+        }
+    }
+    let mut out = mesh.clone();
+    for (t, &fl) in out.triangles.iter_mut().zip(&flip) {
+        if fl {
+            t.swap(1, 2);
+            report.flipped_faces += 1;
+        }
+    }
+    Ok((out, report))
+}
+
+/// An oriented copy of `mesh` and its topology when some of its edges are
+/// traversed twice the same way and [`orient`] can mend that; `None` when
+/// the mesh is consistent already or cannot be oriented (non-manifold,
+/// one-sided — the caller's own checks then speak). For the algorithms that
+/// read face or vertex normals (MSP planes, SDF rays, dihedral angles, the
+/// skeleton's solid): results are per vertex and per face, whose ids
+/// orientation does not change.
+///
+/// ```ignore
+/// let fixed = orient::if_inconsistent(mesh, topo);
+/// let (mesh, topo) = fixed.as_ref().map_or((mesh, topo), |(m, t)| (m, t));
+/// ```
+pub fn if_inconsistent(mesh: &Mesh, topo: &Topology) -> Option<(Mesh, Topology)> {
+    if topo.inconsistent_edges.is_empty() {
+        return None;
+    }
+    let (m, _) = orient(mesh, topo).ok()?;
+    let t = Topology::new(&m);
+    Some((m, t))
+}
+
+/// Signed volume of a closed, consistently oriented mesh (Σ a·(b×c)/6 about
+/// the bounding-box centre): positive when the faces face outward.
+pub fn signed_volume(mesh: &Mesh) -> f64 {
+    let (lo, hi) = super::geometry::bounds(&mesh.positions);
+    let centre: Vec3 = (lo + hi) * 0.5;
+    mesh.triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| mesh.positions[v as usize] - centre);
+            a.dot(b.cross(c))
+        })
+        .sum::<f64>()
+        / 6.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+
+    fn flipped(m: &Mesh, faces: impl IntoIterator<Item = usize>) -> Mesh {
+        let mut m = m.clone();
+        for f in faces {
+            m.triangles[f].swap(1, 2);
+        }
+        m
+    }
+
+    #[test]
+    fn flipped_faces_are_turned_back_and_the_solid_faces_outward() {
+        let m = shapes::torus(3.0, 1.0, 24, 12);
+        let v = signed_volume(&m);
+        assert!(v > 0.0);
+        // A few faces flipped, then every face flipped (inside out).
+        for bad in [
+            flipped(&m, [0, 5, 77, 300]),
+            flipped(&m, 0..m.n_faces()),
+            flipped(&m, (0..m.n_faces()).filter(|f| f % 3 != 0)),
+        ] {
+            let topo = Topology::new(&bad);
+            assert!(!topo.inconsistent_edges.is_empty() || signed_volume(&bad) < 0.0);
+            let (fixed, r) = orient(&bad, &topo).unwrap();
+            assert_eq!(fixed, m, "{r:?}");
+            assert!(Topology::new(&fixed).inconsistent_edges.is_empty());
+        }
+        // A good mesh is returned unchanged.
+        let (same, r) = orient(&m, &Topology::new(&m)).unwrap();
+        assert_eq!((same, r), (m, Orientation::default()));
+    }
+
+    #[test]
+    fn a_moebius_strip_is_refused() {
+        // A band of 8 quads whose ends are joined with a half twist.
+        let n = 8;
+        let mut pos = Vec::new();
+        for i in 0..n {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            let (c, s) = (a.cos(), a.sin());
+            let tw = (a / 2.0).cos() * 0.3;
+            let tz = (a / 2.0).sin() * 0.3;
+            pos.push(Vec3::new(c * (2.0 + tw), s * (2.0 + tw), tz));
+            pos.push(Vec3::new(c * (2.0 - tw), s * (2.0 - tw), -tz));
+        }
+        let mut tris = Vec::new();
+        for i in 0..n {
+            let (a, b) = (2 * i as u32, 2 * i as u32 + 1);
+            let (c, d) = if i + 1 < n {
+                (2 * (i + 1) as u32, 2 * (i + 1) as u32 + 1)
+            } else {
+                (1, 0) // the half twist
+            };
+            tris.push([a, b, d]);
+            tris.push([a, d, c]);
+        }
+        let (m, _) = Mesh::from_triangles(pos, &tris).unwrap();
+        let topo = Topology::new(&m);
+        assert!(matches!(
+            orient(&m, &topo),
+            Err(MeshError::NonOrientable { .. })
+        ));
+    }
+}
