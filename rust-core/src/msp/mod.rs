@@ -290,7 +290,8 @@ pub fn compute(
     run(mesh, topo, &SliceSurface::new(mesh, topo), params, progress)
 }
 
-/// [`compute`] on a prepared walking structure (any numbering).
+/// [`compute`] on a prepared walking structure (any numbering), with the
+/// mesh taken as it is (no orientation repair: `surf` was built from it).
 pub fn compute_on(
     mesh: &Mesh,
     topo: &Topology,
