@@ -170,7 +170,7 @@ fn flipped_faces_of_real_poses_are_oriented_back() {
         let c = read_mesh(&dir.join(clean)).unwrap().mesh;
         let t = Topology::new(&m);
         assert_eq!(t.inconsistent_edges.len(), edges, "{name}");
-        let (o, r) = orient::orient(&m, &t).unwrap();
+        let (o, r) = orient::orient(&m, &t, orient::Sense::Majority).unwrap();
         let to = Topology::new(&o);
         assert!(to.inconsistent_edges.is_empty(), "{name}");
         assert!(orient::signed_volume(&o) > 0.0, "{name}");

@@ -14,7 +14,7 @@ mod triangulate;
 
 pub use build::{build, PolygonSoup};
 pub use error::{MeshError, MAX_COORDINATE, MIN_EXTENT};
-pub use orient::{orient, Orientation};
+pub use orient::{orient, Orientation, Sense};
 pub use report::Report;
 pub use topology::{Topology, NONE};
 pub use triangulate::triangulate_polygon;

@@ -1,5 +1,6 @@
 //! Consistent orientation: faces flipped so that every interior edge is
-//! traversed once in each direction, each closed component facing outward.
+//! traversed once in each direction, each component turned the way most of
+//! its faces had it or, on request, each closed one facing outward.
 //!
 //! Scanned and hand-modelled meshes often carry a few flipped triangles
 //! (the TOSCA horse5 has 36 such edges); the skeleton needs the solid's
@@ -13,20 +14,34 @@ use super::{Mesh, MeshError, Topology, Vec3, NONE};
 pub struct Orientation {
     /// Faces whose corner order was reversed.
     pub flipped_faces: usize,
-    /// Closed components turned inside out as a whole (their signed volume
-    /// was negative once consistent).
+    /// Components turned against the orientation most of their faces had
+    /// (closed ones facing inward, with [`Sense::Outward`]).
     pub inverted_components: usize,
 }
 
+/// Which way [`orient`] turns a component once its faces agree.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sense {
+    /// The orientation most of its faces had (ties: its first face's). A
+    /// consistent component is left as it is — an inner shell facing
+    /// inward stays so. What the algorithms use.
+    Majority,
+    /// A closed component faces outward (positive signed volume), an open
+    /// one as [`Sense::Majority`]. What `slicekit convert --orient` does.
+    Outward,
+}
+
 /// `mesh` with its faces oriented consistently within each edge-connected
-/// component, and each closed component facing outward (positive signed
-/// volume). An open component keeps the orientation most of its faces had
-/// (ties: that of its first face). Vertex and face ids are unchanged; a
-/// flipped face `[a, b, c]` becomes `[a, c, b]`.
+/// component, each component turned as `sense` says. Vertex and face ids are
+/// unchanged; a flipped face `[a, b, c]` becomes `[a, c, b]`.
 ///
 /// Errors: non-manifold edges (a face has no single neighbour to agree
 /// with), or a non-orientable component (a Möbius-like strip).
-pub fn orient(mesh: &Mesh, topo: &Topology) -> Result<(Mesh, Orientation), MeshError> {
+pub fn orient(
+    mesh: &Mesh,
+    topo: &Topology,
+    sense: Sense,
+) -> Result<(Mesh, Orientation), MeshError> {
     topo.require_manifold()?;
     let nf = mesh.n_faces();
     // flip[f]: reverse face f. Faces are visited component by component,
@@ -84,12 +99,13 @@ pub fn orient(mesh: &Mesh, topo: &Topology) -> Result<(Mesh, Orientation), MeshE
             }
         }
         // The component's faces are `queue`; choose its global sense.
-        let invert = if closed {
+        let minority = 2 * kept < queue.len();
+        let invert = if closed && sense == Sense::Outward {
             volume < 0.0
         } else {
-            2 * kept < queue.len()
+            minority
         };
-        if closed && invert {
+        if invert && !minority {
             report.inverted_components += 1;
         }
         if invert {
@@ -109,7 +125,8 @@ pub fn orient(mesh: &Mesh, topo: &Topology) -> Result<(Mesh, Orientation), MeshE
 }
 
 /// An oriented copy of `mesh` and its topology when some of its edges are
-/// traversed twice the same way and [`orient`] can mend that; `None` when
+/// traversed twice the same way and [`orient`] ([`Sense::Majority`]) can
+/// mend that; `None` when
 /// the mesh is consistent already or cannot be oriented (non-manifold,
 /// one-sided — the caller's own checks then speak). For the algorithms that
 /// read face or vertex normals (MSP planes, SDF rays, dihedral angles, the
@@ -124,7 +141,7 @@ pub fn if_inconsistent(mesh: &Mesh, topo: &Topology) -> Option<(Mesh, Topology)>
     if topo.inconsistent_edges.is_empty() {
         return None;
     }
-    let (m, _) = orient(mesh, topo).ok()?;
+    let (m, _) = orient(mesh, topo, Sense::Majority).ok()?;
     let t = Topology::new(&m);
     Some((m, t))
 }
@@ -170,13 +187,30 @@ mod tests {
         ] {
             let topo = Topology::new(&bad);
             assert!(!topo.inconsistent_edges.is_empty() || signed_volume(&bad) < 0.0);
-            let (fixed, r) = orient(&bad, &topo).unwrap();
+            let (fixed, r) = orient(&bad, &topo, Sense::Outward).unwrap();
             assert_eq!(fixed, m, "{r:?}");
             assert!(Topology::new(&fixed).inconsistent_edges.is_empty());
         }
+        // By majority: a few flipped faces are turned back, an inside-out
+        // torus stays inside out, and so does one with two thirds flipped.
+        let inside_out = flipped(&m, 0..m.n_faces());
+        for (bad, want) in [
+            (flipped(&m, [0, 5, 77, 300]), &m),
+            (inside_out.clone(), &inside_out),
+            (
+                flipped(&m, (0..m.n_faces()).filter(|f| f % 3 != 0)),
+                &inside_out,
+            ),
+        ] {
+            let (fixed, r) = orient(&bad, &Topology::new(&bad), Sense::Majority).unwrap();
+            assert_eq!(&fixed, want, "{r:?}");
+            assert_eq!(r.inverted_components, 0);
+        }
         // A good mesh is returned unchanged.
-        let (same, r) = orient(&m, &Topology::new(&m)).unwrap();
-        assert_eq!((same, r), (m, Orientation::default()));
+        for sense in [Sense::Majority, Sense::Outward] {
+            let (same, r) = orient(&m, &Topology::new(&m), sense).unwrap();
+            assert_eq!((same, r), (m.clone(), Orientation::default()));
+        }
     }
 
     #[test]
@@ -206,7 +240,7 @@ mod tests {
         let (m, _) = Mesh::from_triangles(pos, &tris).unwrap();
         let topo = Topology::new(&m);
         assert!(matches!(
-            orient(&m, &topo),
+            orient(&m, &topo, Sense::Majority),
             Err(MeshError::NonOrientable { .. })
         ));
     }

@@ -77,7 +77,9 @@ pub fn convert(a: ConvertArgs) -> CliResult {
         topo.require_closed_manifold().map_err(at)?;
     }
     if a.orient {
-        let (m, r) = slicekit_core::mesh::orient(&l.mesh, &topo).map_err(at)?;
+        let (m, r) =
+            slicekit_core::mesh::orient(&l.mesh, &topo, slicekit_core::mesh::Sense::Outward)
+                .map_err(at)?;
         l.mesh = m;
         eprintln!(
             "oriented: {} face(s) turned, {} closed component(s) turned inside out",
