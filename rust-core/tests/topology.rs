@@ -173,7 +173,7 @@ fn flipped_faces_of_real_poses_are_oriented_back() {
         let (o, r) = orient::orient(&m, &t, orient::Sense::Majority).unwrap();
         let to = Topology::new(&o);
         assert!(to.inconsistent_edges.is_empty(), "{name}");
-        assert!(orient::signed_volume(&o) > 0.0, "{name}");
+        assert!(geometry::signed_volume(&o) > 0.0, "{name}");
         // A patch of faces turned (its rim is the inconsistent edges), no
         // component inside out as a whole, and the vertex and face ids kept.
         assert!(

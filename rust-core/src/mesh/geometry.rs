@@ -88,6 +88,28 @@ pub fn mean_edge_length(mesh: &Mesh, topo: &Topology) -> f64 {
     sum / topo.edges.len() as f64
 }
 
+/// Six times the signed volume of the tetrahedron from `about` to face `f`
+/// (`a·(b×c)`, corners relative to `about`): summed over a closed surface,
+/// six times its volume, positive when the faces face outward. Take `about`
+/// near the mesh (its bounding-box centre): far from it the terms cancel.
+#[inline]
+pub fn face_volume6(mesh: &Mesh, f: usize, about: Vec3) -> f64 {
+    let [a, b, c] = mesh.corners(f).map(|p| p - about);
+    a.dot(b.cross(c))
+}
+
+/// Signed volume enclosed by a closed, consistently oriented mesh (Σ of
+/// [`face_volume6`] about the bounding-box centre, / 6): positive when its
+/// faces face outward.
+pub fn signed_volume(mesh: &Mesh) -> f64 {
+    let (lo, hi) = bounds(&mesh.positions);
+    let about = (lo + hi) * 0.5;
+    (0..mesh.n_faces())
+        .map(|f| face_volume6(mesh, f, about))
+        .sum::<f64>()
+        / 6.0
+}
+
 /// Generalised winding number of `p` with respect to the mesh (Jacobson et
 /// al. 2013: the sum of signed solid angles / 4π): 1 inside a closed,
 /// outward-oriented surface, 0 outside.

@@ -7,7 +7,7 @@
 //! inside, and hosts show flipped faces dark. Blender's "Recalculate
 //! Outside" and MeshLab's "Re-Orient all faces coherently" do the same.
 
-use super::{Mesh, MeshError, Topology, Vec3, NONE};
+use super::{geometry, Mesh, MeshError, Topology, NONE};
 
 /// What [`orient`] did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
@@ -50,10 +50,6 @@ pub fn orient(
     let mut seen = vec![false; nf];
     let mut queue = Vec::new();
     let mut report = Orientation::default();
-    let centre = {
-        let (lo, hi) = super::geometry::bounds(&mesh.positions);
-        (lo + hi) * 0.5
-    };
     for seed in 0..nf {
         if seen[seed] {
             continue;
@@ -62,7 +58,7 @@ pub fn orient(
         queue.clear();
         queue.push(seed as u32);
         let mut head = 0;
-        let (mut closed, mut kept, mut volume) = (true, 0usize, 0.0f64);
+        let (mut closed, mut kept) = (true, 0usize);
         while head < queue.len() {
             let f = queue[head] as usize;
             head += 1;
@@ -70,21 +66,16 @@ pub fn orient(
                 kept += 1;
             }
             let t = mesh.triangles[f];
-            let [a, b, c] = t.map(|v| mesh.positions[v as usize] - centre);
-            let v6 = a.dot(b.cross(c));
-            volume += if flip[f] { -v6 } else { v6 };
-            let sides = topo.face_neighbors[f].iter().zip(&topo.face_edges[f]);
-            for (&start, (&g, &e)) in t.iter().zip(sides) {
+            for (side, &g) in topo.face_neighbors[f].iter().enumerate() {
                 if g == NONE {
                     closed = false;
                     continue;
                 }
-                // The shared edge starts at the same corner in both faces
-                // exactly when they traverse it the same way.
-                let s = (0..3)
-                    .find(|&s| topo.face_edges[g as usize][s] == e)
-                    .expect("neighbours share the edge");
-                let same = start == mesh.triangles[g as usize][s];
+                // Side `side` runs a → b; the neighbour traverses it the
+                // same way when it too has a followed by b.
+                let (a, b) = (t[side], t[(side + 1) % 3]);
+                let u = mesh.triangles[g as usize];
+                let same = (0..3).any(|i| u[i] == a && u[(i + 1) % 3] == b);
                 let want = flip[f] ^ same;
                 if !seen[g as usize] {
                     seen[g as usize] = true;
@@ -101,6 +92,19 @@ pub fn orient(
         // The component's faces are `queue`; choose its global sense.
         let minority = 2 * kept < queue.len();
         let invert = if closed && sense == Sense::Outward {
+            let (lo, hi) = geometry::bounds(&mesh.positions);
+            let about = (lo + hi) * 0.5;
+            let volume: f64 = queue
+                .iter()
+                .map(|&f| {
+                    let v = geometry::face_volume6(mesh, f as usize, about);
+                    if flip[f as usize] {
+                        -v
+                    } else {
+                        v
+                    }
+                })
+                .sum();
             volume < 0.0
         } else {
             minority
@@ -146,25 +150,11 @@ pub fn if_inconsistent(mesh: &Mesh, topo: &Topology) -> Option<(Mesh, Topology)>
     Some((m, t))
 }
 
-/// Signed volume of a closed, consistently oriented mesh (Σ a·(b×c)/6 about
-/// the bounding-box centre): positive when the faces face outward.
-pub fn signed_volume(mesh: &Mesh) -> f64 {
-    let (lo, hi) = super::geometry::bounds(&mesh.positions);
-    let centre: Vec3 = (lo + hi) * 0.5;
-    mesh.triangles
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|v| mesh.positions[v as usize] - centre);
-            a.dot(b.cross(c))
-        })
-        .sum::<f64>()
-        / 6.0
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::shapes;
+    use crate::mesh::{shapes, Vec3};
+    use geometry::signed_volume;
 
     fn flipped(m: &Mesh, faces: impl IntoIterator<Item = usize>) -> Mesh {
         let mut m = m.clone();

@@ -182,13 +182,7 @@ mod tests {
             assert!(t.inconsistent_edges.is_empty());
             assert_eq!(t.genus(&m), Some(genus));
             // outward orientation: positive signed volume
-            let vol: f64 = (0..m.n_faces())
-                .map(|f| {
-                    let [a, b, c] = m.corners(f);
-                    a.dot(b.cross(c)) / 6.0
-                })
-                .sum();
-            assert!(vol > 0.0);
+            assert!(crate::mesh::geometry::signed_volume(&m) > 0.0);
         }
     }
 }

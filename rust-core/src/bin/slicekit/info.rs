@@ -71,20 +71,22 @@ pub fn run(a: InfoArgs) -> CliResult {
 pub fn convert(a: ConvertArgs) -> CliResult {
     io::Format::from_path(&a.output)?;
     let mut l = load(&a.mesh)?;
-    let topo = Topology::new(&l.mesh);
     let at = |e: slicekit_core::MeshError| format!("{}: {e}", a.mesh.display());
-    if a.strict {
-        topo.require_closed_manifold().map_err(at)?;
-    }
-    if a.orient {
-        let (m, r) =
-            slicekit_core::mesh::orient(&l.mesh, &topo, slicekit_core::mesh::Sense::Outward)
-                .map_err(at)?;
-        l.mesh = m;
-        eprintln!(
-            "oriented: {} face(s) turned, {} closed component(s) turned inside out",
-            r.flipped_faces, r.inverted_components
-        );
+    // Connectivity only when a check or the repair needs it.
+    if a.strict || a.orient {
+        let topo = Topology::new(&l.mesh);
+        if a.strict {
+            topo.require_closed_manifold().map_err(at)?;
+        }
+        if a.orient {
+            let sense = slicekit_core::mesh::Sense::Outward;
+            let (m, r) = slicekit_core::mesh::orient(&l.mesh, &topo, sense).map_err(at)?;
+            l.mesh = m;
+            eprintln!(
+                "oriented: {} face(s) turned, {} closed component(s) turned inside out",
+                r.flipped_faces, r.inverted_components
+            );
+        }
     }
     io::write_mesh(&a.output, &l.mesh, &l.attributes)?;
     Ok(())
