@@ -399,7 +399,7 @@ pub unsafe extern "C" fn sk_pm_load(
             None
         } else {
             let m = mesh_ref(mesh)?;
-            if m.mesh.n_vertices() != seq.n_vertices() || m.mesh.triangles != seq.faces {
+            if !simplify::is_sequence_of(&seq, &m.mesh, &m.topo) {
                 return Err(Error::new(
                     SK_ERR_INVALID_ARGUMENT,
                     "the mesh is not the one the sequence was built from",

@@ -239,6 +239,22 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
     assert_eq!(o.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&o.stderr).contains("1 face(s) turned"));
     assert_eq!(inconsistent(&fixed), 0);
+    // `simplify` turns the flipped face itself: its output is consistent.
+    let simple = dir.join("simple.off");
+    let o = slicekit()
+        .arg("simplify")
+        .arg(&flipped)
+        .args(["--faces", "4", "-o"])
+        .arg(&simple)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(inconsistent(&simple), 0);
     // A value out of range is refused with the message `refused` (exit 1), a
     // sensible one accepted (exit 0).
     let refuses = |args: &[&str], bad: &str, refused: &str, ok: &str| {

@@ -501,3 +501,93 @@ fn bad_input_is_refused() {
     }
     let _ = weighting::region_counts(&base, &r);
 }
+
+/// Faces flipped against their neighbours (TOSCA horse5 and centaur4: 36
+/// and 53 such edges) are turned before the simplification: the sequence
+/// replays to the oriented mesh — whose faces are the clean pose's, corner
+/// for corner, as the poses share connectivity — every extracted mesh is
+/// consistently oriented, and a saved sequence is recognised as the flipped
+/// input's for weighting. A one-sided surface is refused by name.
+#[test]
+fn flipped_faces_are_turned_before_simplifying() {
+    for (name, clean) in [
+        (
+            "poses/tosca_horse/horse5.off.gz",
+            "poses/tosca_horse/horse0.off.gz",
+        ),
+        (
+            "poses/tosca_centaur/centaur4.off.gz",
+            "poses/tosca_centaur/centaur0.off.gz",
+        ),
+    ] {
+        let (Some(m), Some(c)) = (load(name), load(clean)) else {
+            return;
+        };
+        let t = Topology::new(&m);
+        assert!(!t.inconsistent_edges.is_empty(), "{name}");
+        let input = Input::new(&m, &t);
+        let p = Params::default();
+        let seq = simplify::build(&input, &p, None).unwrap();
+        let (faces, state) = seq.replay_splits();
+        for (f, want) in c.triangles.iter().enumerate() {
+            assert_eq!(
+                faces[f].map(sorted_rot),
+                Some(sorted_rot(*want)),
+                "{name}: face {f}"
+            );
+        }
+        for (v, q) in m.positions.iter().enumerate() {
+            assert_eq!(
+                &state[3 * v..3 * v + 3],
+                &q.to_array(),
+                "{name}: vertex {v}"
+            );
+        }
+        for k in [0, seq.len() / 2, seq.len() * 9 / 10, seq.len()] {
+            let ex = seq.extract(k);
+            let te = Topology::new(&ex.mesh);
+            assert!(te.inconsistent_edges.is_empty(), "{name}: step {k}");
+            assert!(te.non_manifold_edges.is_empty(), "{name}: step {k}");
+        }
+        // Saved and loaded, the sequence is the flipped input's, and
+        // weighting against it runs.
+        let loaded = Sequence::from_bytes(&seq.to_bytes()).unwrap();
+        assert!(simplify::is_sequence_of(&loaded, &m, &t), "{name}");
+        let mut other = m.clone();
+        other.triangles.swap(0, 1);
+        assert!(!simplify::is_sequence_of(
+            &loaded,
+            &other,
+            &Topology::new(&other)
+        ));
+        let inr = region(&m, [0.5, 0.9, 0.5], m.n_vertices() / 10);
+        let target = m.n_faces() / 10;
+        let (w, info) = simplify::uniform(
+            &input,
+            &p,
+            &loaded,
+            &inr,
+            2.0,
+            Schedule::Exact { faces: target },
+            None,
+        )
+        .unwrap();
+        let k = w.steps_for_faces(target);
+        assert_eq!(
+            region_kept(&w, k, &inr) as u32,
+            info.goal.unwrap(),
+            "{name}: exact schedule"
+        );
+        println!(
+            "{name}: {} inconsistent edges turned; {} collapses; weighted region {} → {} vertices",
+            t.inconsistent_edges.len(),
+            seq.len(),
+            info.unweighted.unwrap(),
+            info.goal.unwrap()
+        );
+    }
+    let mob = slicekit_core::mesh::shapes::moebius(8);
+    let t = Topology::new(&mob);
+    let e = simplify::build(&Input::new(&mob, &t), &Params::default(), None).unwrap_err();
+    assert!(e.to_string().contains("one-sided"), "{e}");
+}

@@ -247,6 +247,30 @@ def test_progressive_mesh_extract_weight_refine_and_cache(tmp_path):
         pm.refine(1000, [0.5])
 
 
+def test_progressive_mesh_turns_flipped_faces(tmp_path):
+    pts, faces = torus()
+    bad = faces.copy()
+    bad[[3, 50, 700]] = bad[[3, 50, 700]][:, [0, 2, 1]]
+    m = slicekit.Mesh(pts, bad)
+    pm = slicekit.ProgressiveMesh(m)
+
+    def canon(tris):
+        r = np.argmin(tris, axis=1)[:, None]
+        return np.take_along_axis(tris, (r + np.arange(3)) % 3, axis=1)
+
+    # Zero collapses: the input with its three flipped faces turned back.
+    full = pm.extract(len(faces))
+    assert np.array_equal(canon(full["orig_id"][full["faces"]]), canon(faces))
+    small = pm.extract(400)["faces"]
+    directed = np.concatenate([small[:, [0, 1]], small[:, [1, 2]], small[:, [2, 0]]])
+    assert len(np.unique(directed, axis=0)) == len(directed)
+    path = tmp_path / "flipped.skpm"
+    pm.save(path)
+    again = slicekit.ProgressiveMesh.load(path, m)
+    w = again.extract(400, scheme="uniform", region=np.arange(200), omega=2)
+    assert w["faces"].shape == (400, 3)
+
+
 def test_face_origin_maps_triangles_past_dropped_zero_area_faces():
     v, f = torus(40, 20)
     # A zero-area sliver (three collinear points along an existing edge) in front.

@@ -153,7 +153,7 @@ pub fn if_inconsistent(mesh: &Mesh, topo: &Topology) -> Option<(Mesh, Topology)>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::{shapes, Vec3};
+    use crate::mesh::shapes;
     use geometry::signed_volume;
 
     fn flipped(m: &Mesh, faces: impl IntoIterator<Item = usize>) -> Mesh {
@@ -205,29 +205,7 @@ mod tests {
 
     #[test]
     fn a_moebius_strip_is_refused() {
-        // A band of 8 quads whose ends are joined with a half twist.
-        let n = 8;
-        let mut pos = Vec::new();
-        for i in 0..n {
-            let a = std::f64::consts::TAU * i as f64 / n as f64;
-            let (c, s) = (a.cos(), a.sin());
-            let tw = (a / 2.0).cos() * 0.3;
-            let tz = (a / 2.0).sin() * 0.3;
-            pos.push(Vec3::new(c * (2.0 + tw), s * (2.0 + tw), tz));
-            pos.push(Vec3::new(c * (2.0 - tw), s * (2.0 - tw), -tz));
-        }
-        let mut tris = Vec::new();
-        for i in 0..n {
-            let (a, b) = (2 * i as u32, 2 * i as u32 + 1);
-            let (c, d) = if i + 1 < n {
-                (2 * (i + 1) as u32, 2 * (i + 1) as u32 + 1)
-            } else {
-                (1, 0) // the half twist
-            };
-            tris.push([a, b, d]);
-            tris.push([a, d, c]);
-        }
-        let (m, _) = Mesh::from_triangles(pos, &tris).unwrap();
+        let m = shapes::moebius(8);
         let topo = Topology::new(&m);
         assert!(matches!(
             orient(&m, &topo, Sense::Majority),

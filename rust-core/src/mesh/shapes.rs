@@ -1,5 +1,6 @@
 //! Analytic test shapes with known answers (genus, slice perimeters):
-//! icosphere, torus, capped cylinder. Used by tests, benches and examples.
+//! icosphere, torus, capped cylinder, and a Möbius band (one-sided, for the
+//! orientation checks). Used by tests, benches and examples.
 
 use super::{Mesh, Vec3};
 use std::collections::HashMap;
@@ -134,6 +135,32 @@ pub fn cylinder(r: f64, h: f64, n: u32, m: u32) -> Mesh {
     for i in 0..n {
         tris.push([bottom, id(0, i + 1), id(0, i)]);
         tris.push([top, id(m, i), id(m, i + 1)]);
+    }
+    mesh(pos, tris)
+}
+
+/// A Möbius band of `n` quads (two triangles each) around a circle of
+/// radius 2, its ends joined with a half twist: open, manifold, one-sided.
+pub fn moebius(n: u32) -> Mesh {
+    let mut pos = Vec::new();
+    for i in 0..n {
+        let a = TAU * i as f64 / n as f64;
+        let (c, s) = (a.cos(), a.sin());
+        let tw = (a / 2.0).cos() * 0.3;
+        let tz = (a / 2.0).sin() * 0.3;
+        pos.push(Vec3::new(c * (2.0 + tw), s * (2.0 + tw), tz));
+        pos.push(Vec3::new(c * (2.0 - tw), s * (2.0 - tw), -tz));
+    }
+    let mut tris = Vec::new();
+    for i in 0..n {
+        let (a, b) = (2 * i, 2 * i + 1);
+        let (c, d) = if i + 1 < n {
+            (2 * (i + 1), 2 * (i + 1) + 1)
+        } else {
+            (1, 0) // the half twist
+        };
+        tris.push([a, b, d]);
+        tris.push([a, d, c]);
     }
     mesh(pos, tris)
 }

@@ -24,7 +24,7 @@ pub mod weighting;
 
 pub use progressive::{Extracted, Sequence};
 
-use crate::mesh::{Mesh, Topology};
+use crate::mesh::{orient, Mesh, Topology};
 use collapse::{Engine, Policy, Settings};
 use quadric::Quadric;
 
@@ -33,7 +33,7 @@ pub type Progress<'a> = &'a (dyn Fn(f32) -> bool + Sync);
 
 #[derive(Debug, thiserror::Error)]
 pub enum SimplifyError {
-    #[error("simplification needs a manifold, consistently oriented mesh: {0}")]
+    #[error("simplification needs a manifold, orientable mesh: {0}")]
     NotManifold(String),
     #[error("invalid simplification parameters: {0}")]
     Params(String),
@@ -112,9 +112,10 @@ fn check(input: &Input, params: &Params) -> Result<(), SimplifyError> {
             t.non_manifold_vertices.len()
         ));
     }
-    if !t.inconsistent_edges.is_empty() {
+    if !t.inconsistent_edges.is_empty() && bad.is_empty() {
+        // What is left after `oriented`: no turning of faces mends it.
         bad.push(format!(
-            "{} orientation-inconsistent edges (`slicekit convert --orient` turns the flipped faces)",
+            "{} orientation-inconsistent edges and no consistent orientation (a one-sided surface)",
             t.inconsistent_edges.len()
         ));
     }
@@ -268,7 +269,43 @@ fn run_dim<const N: usize>(
     Ok(seq)
 }
 
+/// Runs `f` on `input` with its faces oriented consistently
+/// ([`orient::if_inconsistent`]): a face flipped against its neighbours is
+/// turned, as its component's majority has it. Vertex and face ids do not
+/// change, so the sequence keeps its meaning per id; its faces (and every
+/// extracted mesh) are the oriented ones.
+fn oriented<R>(input: &Input, f: impl FnOnce(&Input) -> R) -> R {
+    match &orient::if_inconsistent(input.mesh, input.topo) {
+        Some((mesh, topo)) => f(&Input {
+            mesh,
+            topo,
+            ..*input
+        }),
+        None => f(input),
+    }
+}
+
+/// Whether `seq` was built from `mesh` (as [`build`] sees it: oriented).
+pub fn is_sequence_of(seq: &Sequence, mesh: &Mesh, topo: &Topology) -> bool {
+    seq.n_vertices() == mesh.n_vertices()
+        && (seq.faces == mesh.triangles
+            || orient::if_inconsistent(mesh, topo).is_some_and(|(m, _)| m.triangles == seq.faces))
+}
+
 fn run(
+    input: &Input,
+    params: &Params,
+    scale: Option<&[f64]>,
+    policy: Policy,
+    limits: (usize, usize),
+    progress: Option<Progress>,
+) -> Result<Sequence, SimplifyError> {
+    oriented(input, |input| {
+        run_oriented(input, params, scale, policy, limits, progress)
+    })
+}
+
+fn run_oriented(
     input: &Input,
     params: &Params,
     scale: Option<&[f64]>,
@@ -379,7 +416,7 @@ fn check_region(in_region: &[bool], nv: usize, omega: f64) -> Result<(), Simplif
 }
 
 fn check_base(input: &Input, base: &Sequence) -> Result<(), SimplifyError> {
-    if base.n_vertices() != input.mesh.n_vertices() || base.faces != input.mesh.triangles {
+    if !is_sequence_of(base, input.mesh, input.topo) {
         return Err(SimplifyError::Params(
             "the base sequence is of another mesh".into(),
         ));

@@ -40,7 +40,7 @@ pub enum ScheduleArg {
 #[derive(Args)]
 #[command(group(clap::ArgGroup::new("size").required(true).args(["faces", "ratio"])))]
 pub struct SimplifyArgs {
-    /// Mesh file (manifold, consistently oriented; may be open).
+    /// Mesh file (manifold and orientable; may be open; flipped faces are turned).
     pub mesh: PathBuf,
     /// Target face count.
     #[arg(long)]

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 #[derive(Args)]
 pub struct SkeletonArgs {
-    /// Mesh file (closed, manifold, consistently oriented).
+    /// Mesh file (closed, manifold, orientable; flipped faces are turned).
     pub mesh: PathBuf,
     /// Branch-removal salience threshold (Eq. 5.6); 0 keeps every vertex as a node.
     #[arg(long, default_value_t = Params::default().salience)]
