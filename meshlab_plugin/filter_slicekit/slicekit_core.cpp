@@ -48,6 +48,14 @@ const FilterInfo kInfo[kFilterCount] = {
      Kind::Remeshing},
 };
 
+// An integer parameter as the C field (uint32) takes it. A negative value is
+// refused with its name here: clamped to 0 it would reach the core as a value
+// the user never gave (or, for MaxParts, mean "no limit").
+std::uint32_t count_param(const char* name, int value, const char* expected) {
+  if (value < 0) throw std::runtime_error(std::string(name) + " is " + std::to_string(value) + ": " + expected);
+  return std::uint32_t(value);
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -156,7 +164,7 @@ Results compute_msp(CMeshO& m, const MspOptions& o, Progress p) {
   Flat f = flatten(m);
   slicekit::Mesh mesh(f.positions, f.triangles);
   SkMspParams params = sk_msp_params_default();
-  params.slices = std::uint32_t(std::max(0, o.slices));
+  params.slices = count_param("Slices", o.slices, "must be in 1..64");
   params.refine = o.refine ? 1 : 0;
   params.refine_search = o.scan_search ? SK_REFINE_SCAN : SK_REFINE_BACKTRACK;
   attach(params, p);
@@ -187,7 +195,7 @@ Results compute_sdf(CMeshO& m, const SdfOptions& o, Progress p) {
   Flat f = flatten(m);
   slicekit::Mesh mesh(f.positions, f.triangles);
   SkSdfParams params = sk_sdf_params_default();
-  params.rays = std::uint32_t(std::max(0, o.rays));
+  params.rays = count_param("Rays", o.rays, "must be in 1..1024");
   params.cone_degrees = o.cone_degrees;
   attach(params, p);
   std::vector<double> sdf = mesh.sdf(params);
@@ -212,8 +220,8 @@ Results compute_segmentation(CMeshO& m, const SegmentOptions& o, Progress p) {
   Flat f = flatten(m);
   slicekit::Mesh mesh(f.positions, f.triangles);
   SkSegmentParams params = sk_segment_params_default();
-  params.levels = std::uint32_t(std::max(0, o.levels));
-  params.max_parts = std::uint32_t(std::max(0, o.max_parts));
+  params.levels = count_param("Levels", o.levels, "must be in 1..8");
+  params.max_parts = count_param("MaxParts", o.max_parts, "must be 0 (no limit) or a number of parts");
   params.core_and_limbs = o.body_and_limbs ? 1 : 0;
   params.coarse_step = o.coarse_step;  // out of range: the core refuses it with a message
   params.coarse_area_fraction = o.coarse_area_fraction;

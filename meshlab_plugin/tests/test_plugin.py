@@ -287,8 +287,10 @@ def test_bad_input_is_a_clear_error_and_changes_nothing(plugin):
         ("no selection", pymeshlab.Mesh(v, f), "user_controllable_simplification", "select"),
         ("attr without uv", pymeshlab.Mesh(v, f), "user_controllable_simplification", "UV"),
         ("negative tips", pymeshlab.Mesh(v, f), "msp_curve_skeleton", "tips"),
+        ("negative max parts", pymeshlab.Mesh(v, f), "msp_hierarchical_segmentation", "MaxParts is -3"),
+        ("negative k", pymeshlab.Mesh(v, f), "compute_minimum_slice_perimeter", "Slices is -1: must be in 1..64"),
     ]
-    kwargs = {"negative tips": {"tips": -2}, "absurd k": {"slices": 1000}, "absurd coarse step": {"coarsestep": 1.5}, "no selection": {"scheme": 1, "targetfacenum": 100}, "attr without uv": {"metric": 1}}
+    kwargs = {"negative tips": {"tips": -2}, "negative max parts": {"maxparts": -3}, "negative k": {"slices": -1}, "absurd k": {"slices": 1000}, "absurd coarse step": {"coarsestep": 1.5}, "no selection": {"scheme": 1, "targetfacenum": 100}, "attr without uv": {"metric": 1}}
     # pymeshlab 2025.7 crashes when a MeshSet whose filter raised is destroyed after
     # another MeshSet was made (any filter: meshing_surface_subdivision_loop on a
     # non-manifold mesh does it too), so every set lives until the end.
