@@ -285,6 +285,29 @@ size_t sk_mesh_dropped_faces(const SkMesh *mesh);
 // when zero-area faces were dropped or polygons triangulated.
 int sk_mesh_face_origin(const SkMesh *mesh, uint32_t *out, size_t out_len);
 
+// Edges two faces traverse the same way — faces flipped against their
+// neighbours (0 for NULL). The algorithms turn such faces on a copy
+// themselves; `sk_mesh_orient` gives hosts the oriented mesh.
+size_t sk_mesh_inconsistent_edges(const SkMesh *mesh);
+
+// Copies the vertex coordinates, xyz per vertex
+// (`out_len` = 3 × `sk_mesh_vertex_count`).
+int sk_mesh_positions(const SkMesh *mesh, double *out, size_t out_len);
+
+// Copies the triangles, three vertex indices each
+// (`out_len` = 3 × `sk_mesh_face_count`).
+int sk_mesh_triangles(const SkMesh *mesh, uint32_t *out, size_t out_len);
+
+// A new handle with the faces oriented consistently: in each
+// edge-connected component a face flipped against its neighbours is turned
+// (`[a, b, c]` → `[a, c, b]`) the way most of the component's faces go; with
+// `outward` ≠ 0 a closed component that faces inward as a whole is turned
+// too. Vertex and face ids (and `sk_mesh_face_origin`) are unchanged.
+// `*out_flipped` (may be NULL) gets the number of faces turned. Errors:
+// non-manifold edges (SK_ERR_NON_MANIFOLD), a one-sided (Möbius-like)
+// component (SK_ERR_INVALID_MESH). Free the result with `sk_mesh_free`.
+int sk_mesh_orient(const SkMesh *mesh, int outward, SkMesh **out_mesh, size_t *out_flipped);
+
 // Defaults of `SkMspParams` (k = 8, no refinement, no callback).
 SkMspParams sk_msp_params_default(void);
 

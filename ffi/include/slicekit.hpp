@@ -75,6 +75,25 @@ class Mesh {
     check(sk_mesh_face_origin(h_.get(), out.data(), out.size()));
     return out;
   }
+  std::vector<double> positions() const {
+    std::vector<double> out(3 * vertices());
+    check(sk_mesh_positions(h_.get(), out.data(), out.size()));
+    return out;
+  }
+  std::vector<std::uint32_t> triangles() const {
+    std::vector<std::uint32_t> out(3 * faces());
+    check(sk_mesh_triangles(h_.get(), out.data(), out.size()));
+    return out;
+  }
+  /// Edges two faces traverse the same way (faces flipped against their neighbours).
+  std::size_t inconsistent_edges() const { return sk_mesh_inconsistent_edges(h_.get()); }
+  /// A copy with the faces oriented consistently (`outward`: closed parts face outward);
+  /// `flipped`, if given, gets the number of faces turned.
+  Mesh oriented(bool outward = false, std::size_t* flipped = nullptr) const {
+    SkMesh* m = nullptr;
+    check(sk_mesh_orient(h_.get(), outward ? 1 : 0, &m, flipped));
+    return Mesh(m);
+  }
   const SkMesh* get() const { return h_.get(); }
 
   std::vector<double> msp(const SkMspParams& p = sk_msp_params_default()) const {

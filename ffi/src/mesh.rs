@@ -1,7 +1,7 @@
 //! Mesh handles.
 
 use crate::error::*;
-use slicekit_core::mesh::{Mesh, Report, Topology, Vec3};
+use slicekit_core::mesh::{orient, Mesh, Report, Topology, Vec3};
 use std::ffi::{c_char, c_int, CStr};
 
 /// An immutable, validated triangle mesh with its connectivity (opaque).
@@ -171,5 +171,86 @@ pub unsafe extern "C" fn sk_mesh_face_origin(
             m.mesh.face_origin.iter().copied(),
             "the mesh's face count",
         )
+    })
+}
+
+/// Edges two faces traverse the same way — faces flipped against their
+/// neighbours (0 for NULL). The algorithms turn such faces on a copy
+/// themselves; `sk_mesh_orient` gives hosts the oriented mesh.
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_inconsistent_edges(mesh: *const SkMesh) -> usize {
+    mesh_ref(mesh).map_or(0, |m| m.topo.inconsistent_edges.len())
+}
+
+/// Copies the vertex coordinates, xyz per vertex
+/// (`out_len` = 3 × `sk_mesh_vertex_count`).
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_positions(
+    mesh: *const SkMesh,
+    out: *mut f64,
+    out_len: usize,
+) -> c_int {
+    guard(|| {
+        let m = mesh_ref(mesh)?;
+        copy_out(
+            out,
+            out_len,
+            3 * m.mesh.n_vertices(),
+            m.mesh.positions.iter().flat_map(|p| p.to_array()),
+            "3 × the mesh's vertex count",
+        )
+    })
+}
+
+/// Copies the triangles, three vertex indices each
+/// (`out_len` = 3 × `sk_mesh_face_count`).
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_triangles(
+    mesh: *const SkMesh,
+    out: *mut u32,
+    out_len: usize,
+) -> c_int {
+    guard(|| {
+        let m = mesh_ref(mesh)?;
+        copy_out(
+            out,
+            out_len,
+            3 * m.mesh.n_faces(),
+            m.mesh.triangles.iter().flatten().copied(),
+            "3 × the mesh's face count",
+        )
+    })
+}
+
+/// A new handle with the faces oriented consistently: in each
+/// edge-connected component a face flipped against its neighbours is turned
+/// (`[a, b, c]` → `[a, c, b]`) the way most of the component's faces go; with
+/// `outward` ≠ 0 a closed component that faces inward as a whole is turned
+/// too. Vertex and face ids (and `sk_mesh_face_origin`) are unchanged.
+/// `*out_flipped` (may be NULL) gets the number of faces turned. Errors:
+/// non-manifold edges (SK_ERR_NON_MANIFOLD), a one-sided (Möbius-like)
+/// component (SK_ERR_INVALID_MESH). Free the result with `sk_mesh_free`.
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_orient(
+    mesh: *const SkMesh,
+    outward: c_int,
+    out_mesh: *mut *mut SkMesh,
+    out_flipped: *mut usize,
+) -> c_int {
+    guard(|| {
+        reset_out(out_mesh, "out_mesh")?;
+        let m = mesh_ref(mesh)?;
+        let sense = if outward != 0 {
+            orient::Sense::Outward
+        } else {
+            orient::Sense::Majority
+        };
+        let (oriented, r) = orient::orient(&m.mesh, &m.topo, sense)?;
+        if !out_flipped.is_null() {
+            // SAFETY: non-NULL; the caller provides storage for one value.
+            unsafe { *out_flipped = r.flipped_faces };
+        }
+        into_handle(oriented, m.report.clone(), out_mesh);
+        Ok(())
     })
 }

@@ -599,10 +599,67 @@ static void pm_test(const char* mesh_path, const char* cli_off) {
   sk_mesh_free(m);
 }
 
+/* Orientation: a tetrahedron with one face flipped, then one inside out. */
+static void orient_test(void) {
+  double pos[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+  uint32_t good[12] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+  uint32_t one[12] = {0, 2, 1, 0, 3, 1, 0, 3, 2, 1, 2, 3};
+  uint32_t inside_out[12] = {0, 1, 2, 0, 3, 1, 0, 2, 3, 1, 3, 2};
+  SkMesh *m = NULL, *o = (SkMesh*)0x1;
+  size_t n = 99;
+  CHECK(sk_mesh_from_arrays(pos, 4, one, 4, &m) == SK_OK, "flipped tetra");
+  CHECK(sk_mesh_inconsistent_edges(m) == 3, "3 inconsistent edges");
+  CHECK(sk_mesh_orient(m, 0, NULL, &n) == SK_ERR_NULL_POINTER, "orient NULL out_mesh");
+  CHECK(sk_mesh_orient(NULL, 0, &o, &n) == SK_ERR_NULL_POINTER && o == NULL, "orient NULL mesh");
+  CHECK(sk_mesh_orient(m, 0, &o, &n) == SK_OK && o != NULL && n == 1, "one face turned (%zu)", n);
+  CHECK(sk_mesh_inconsistent_edges(o) == 0, "oriented: no inconsistent edge");
+  uint32_t t[12];
+  double p[12];
+  CHECK(sk_mesh_triangles(o, t, 11) == SK_ERR_INVALID_ARGUMENT, "triangles wrong length");
+  CHECK(sk_mesh_triangles(o, NULL, 12) == SK_ERR_NULL_POINTER, "triangles NULL");
+  CHECK(sk_mesh_triangles(o, t, 12) == SK_OK && memcmp(t, one, 3 * sizeof t[0]) == 0 && t[3] == 0 && t[4] == 1 &&
+            t[5] == 3 && memcmp(t + 6, one + 6, 6 * sizeof t[0]) == 0,
+        "only face 1 turned: %u %u %u", t[3], t[4], t[5]);
+  CHECK(sk_mesh_positions(o, p, 12) == SK_OK && memcmp(p, pos, sizeof p) == 0, "positions unchanged");
+  CHECK(sk_mesh_positions(o, p, 3) == SK_ERR_INVALID_ARGUMENT, "positions wrong length");
+  sk_mesh_free(o);
+  sk_mesh_free(m);
+  /* Inside out as a whole: consistent, so majority keeps it; outward turns all four. */
+  CHECK(sk_mesh_from_arrays(pos, 4, inside_out, 4, &m) == SK_OK && sk_mesh_inconsistent_edges(m) == 0, "inside-out tetra");
+  CHECK(sk_mesh_orient(m, 0, &o, &n) == SK_OK && n == 0, "majority keeps it (%zu)", n);
+  sk_mesh_free(o);
+  CHECK(sk_mesh_orient(m, 1, &o, NULL) == SK_OK, "outward, NULL count");
+  CHECK(sk_mesh_triangles(o, t, 12) == SK_OK, "outward triangles");
+  SkMesh* g = NULL;
+  uint32_t gt[12];
+  CHECK(sk_mesh_from_arrays(pos, 4, good, 4, &g) == SK_OK && sk_mesh_triangles(g, gt, 12) == SK_OK, "good tetra");
+  int same = 1;
+  for (int f = 0; f < 4; f++) {
+    /* equal up to rotation of the corners */
+    int r = 0;
+    for (int k = 0; k < 3; k++)
+      r |= t[3 * f] == gt[3 * f + k] && t[3 * f + 1] == gt[3 * f + (k + 1) % 3] && t[3 * f + 2] == gt[3 * f + (k + 2) % 3];
+    same &= r;
+  }
+  CHECK(same, "outward = the good tetra");
+  sk_mesh_free(g);
+  sk_mesh_free(o);
+  sk_mesh_free(m);
+  /* Non-manifold: three faces on one edge. */
+  double npos[15] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1};
+  uint32_t ntri[9] = {0, 1, 2, 1, 0, 3, 0, 1, 4};
+  CHECK(sk_mesh_from_arrays(npos, 5, ntri, 3, &m) == SK_OK, "non-manifold fan");
+  o = (SkMesh*)0x1;
+  CHECK(sk_mesh_orient(m, 0, &o, &n) == SK_ERR_NON_MANIFOLD && o == NULL, "orient refuses non-manifold");
+  CHECK(strstr(sk_last_error(), "manifold") != NULL, "message: %s", sk_last_error());
+  sk_mesh_free(m);
+}
+
 int main(int argc, char** argv) {
   CHECK(sk_abi_version() == SK_ABI_VERSION, "abi version");
   CHECK(strlen(sk_version()) > 0, "version string");
   bad_input();
+  orient_test();
   if (argc > 2) against_cli(argv[1], argv[2]);
   if (argc > 3) segment_test(argv[1], argv[3]);
   if (argc > 4) skeleton_test(argv[1], argv[4]);

@@ -20,6 +20,16 @@ int main(int argc, char** argv) {
   } catch (const slicekit::Error& e) {
     check(e.code() == SK_ERR_INVALID_MESH && std::string(e.what()).find("non-finite") != std::string::npos, "NaN error");
   }
+  {
+    // A tetrahedron with face 1 flipped: oriented() turns it back.
+    std::vector<double> pos{0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+    slicekit::Mesh t(pos, {0, 2, 1, 0, 3, 1, 0, 3, 2, 1, 2, 3});
+    std::size_t flipped = 0;
+    auto o = t.oriented(false, &flipped);
+    auto tri = o.triangles();
+    check(t.inconsistent_edges() == 3 && o.inconsistent_edges() == 0 && flipped == 1, "oriented");
+    check(tri[3] == 0 && tri[4] == 1 && tri[5] == 3 && o.positions() == pos, "face 1 turned, positions kept");
+  }
   if (argc > 1) {
     auto m = slicekit::Mesh::load(argv[1]);
     auto v = m.msp();

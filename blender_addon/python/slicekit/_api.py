@@ -88,7 +88,8 @@ class Mesh:
         return out
 
     def topology(self):
-        """dict: components, boundary_edges, non_manifold_edges, genus (None if open)."""
+        """dict: components, boundary_edges, non_manifold_edges, inconsistent_edges (faces
+        flipped against their neighbours), genus (None if open)."""
         c, b, n = ctypes.c_size_t(), ctypes.c_size_t(), ctypes.c_size_t()
         g = ctypes.c_int64()
         f.check(f.sk_mesh_topology(self._h, ctypes.byref(c), ctypes.byref(b), ctypes.byref(n), ctypes.byref(g)))
@@ -96,8 +97,36 @@ class Mesh:
             "components": c.value,
             "boundary_edges": b.value,
             "non_manifold_edges": n.value,
+            "inconsistent_edges": int(f.sk_mesh_inconsistent_edges(self._h)),
             "genus": None if g.value < 0 else g.value,
         }
+
+    @property
+    def vertices(self):
+        """(n, 3) float64 copy of the library's vertex coordinates."""
+        out = np.empty((self.n_vertices, 3))
+        f.check(f.sk_mesh_positions(self._h, _dptr(out), out.size))
+        return out
+
+    @property
+    def faces(self):
+        """(m, 3) uint32 copy of the library's triangles (after triangulation and repairs)."""
+        out = np.empty((self.n_faces, 3), dtype=np.uint32)
+        f.check(f.sk_mesh_triangles(self._h, out.ctypes.data_as(f.c_u32_p), out.size))
+        return out
+
+    def oriented(self, outward=False):
+        """``(mesh, turned)``: a copy whose faces are oriented consistently, and how many faces
+        were turned. In each connected part a face flipped against its neighbours is turned the
+        way most of the part's faces go; ``outward=True`` also turns a closed part that faces
+        inward as a whole. Vertex and face ids are kept. The algorithms do the first by
+        themselves; this is for writing the mended mesh out. A one-sided (Möbius-like) or
+        non-manifold surface raises SliceKitError."""
+        h, n = ctypes.c_void_p(), ctypes.c_size_t()
+        f.check(f.sk_mesh_orient(self._h, 1 if outward else 0, ctypes.byref(h), ctypes.byref(n)))
+        m = Mesh.__new__(Mesh)
+        m._h = h
+        return m, n.value
 
 
 def _progress(callback):

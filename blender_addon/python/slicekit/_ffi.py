@@ -177,6 +177,12 @@ sk_mesh_face_origin = _sig("sk_mesh_face_origin", ctypes.c_int, ctypes.c_void_p,
 sk_mesh_topology = _sig(
     "sk_mesh_topology", ctypes.c_int, ctypes.c_void_p, c_size_p, c_size_p, c_size_p, ctypes.POINTER(ctypes.c_int64)
 )
+sk_mesh_inconsistent_edges = _sig("sk_mesh_inconsistent_edges", ctypes.c_size_t, ctypes.c_void_p)
+sk_mesh_positions = _sig("sk_mesh_positions", ctypes.c_int, ctypes.c_void_p, c_double_p, ctypes.c_size_t)
+sk_mesh_triangles = _sig("sk_mesh_triangles", ctypes.c_int, ctypes.c_void_p, c_u32_p, ctypes.c_size_t)
+sk_mesh_orient = _sig(
+    "sk_mesh_orient", ctypes.c_int, ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_void_p), c_size_p
+)
 sk_msp_params_default = _sig("sk_msp_params_default", MspParams)
 sk_sdf_params_default = _sig("sk_sdf_params_default", SdfParams)
 sk_msp = _sig("sk_msp", ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(MspParams), c_double_p, ctypes.c_size_t)

@@ -271,6 +271,37 @@ def test_progressive_mesh_turns_flipped_faces(tmp_path):
     assert w["faces"].shape == (400, 3)
 
 
+def test_oriented_turns_flipped_faces_and_refuses_a_moebius_band():
+    pts, faces = torus()
+    bad = faces.copy()
+    bad[[3, 50, 700]] = bad[[3, 50, 700]][:, [0, 2, 1]]
+    m = slicekit.Mesh(pts, bad)
+    assert m.topology()["inconsistent_edges"] > 0
+    assert np.array_equal(m.faces, bad) and np.array_equal(m.vertices, pts)
+    o, turned = m.oriented()
+    assert turned == 3 and o.topology()["inconsistent_edges"] == 0
+    assert np.array_equal(o.faces, faces) and np.array_equal(o.vertices, pts)
+    # Inside out as a whole: kept by majority, turned with outward=True.
+    inv = slicekit.Mesh(pts, faces[:, [0, 2, 1]])
+    assert inv.oriented()[1] == 0
+    out, turned = inv.oriented(outward=True)
+    assert turned == len(faces) and np.array_equal(out.faces, faces)
+    # A band of 8 quads joined with a half twist.
+    a = np.arange(8) * 2 * np.pi / 8
+    tw, tz = 0.3 * np.cos(a / 2), 0.3 * np.sin(a / 2)
+    band = np.concatenate(
+        [np.stack([np.cos(a) * (2 + tw), np.sin(a) * (2 + tw), tz], -1), np.stack([np.cos(a) * (2 - tw), np.sin(a) * (2 - tw), -tz], -1)],
+        axis=1,
+    ).reshape(-1, 3)
+    tris = []
+    for i in range(8):
+        p, q = 2 * i, 2 * i + 1
+        r, s = (2 * i + 2, 2 * i + 3) if i < 7 else (1, 0)
+        tris += [[p, q, s], [p, s, r]]
+    with pytest.raises(slicekit.SliceKitError, match="orient"):
+        slicekit.Mesh(band, np.array(tris)).oriented()
+
+
 def test_face_origin_maps_triangles_past_dropped_zero_area_faces():
     v, f = torus(40, 20)
     # A zero-area sliver (three collinear points along an existing edge) in front.
