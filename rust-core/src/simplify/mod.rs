@@ -33,7 +33,7 @@ pub type Progress<'a> = &'a (dyn Fn(f32) -> bool + Sync);
 
 #[derive(Debug, thiserror::Error)]
 pub enum SimplifyError {
-    #[error("simplification needs a manifold, orientable mesh: {0}")]
+    #[error("cannot simplify: {0}")]
     NotManifold(String),
     #[error("invalid simplification parameters: {0}")]
     Params(String),
@@ -102,25 +102,15 @@ impl<'a> Input<'a> {
 
 fn check(input: &Input, params: &Params) -> Result<(), SimplifyError> {
     let t = input.topo;
-    let mut bad = Vec::new();
-    if !t.non_manifold_edges.is_empty() {
-        bad.push(format!("{} non-manifold edges", t.non_manifold_edges.len()));
-    }
-    if !t.non_manifold_vertices.is_empty() {
-        bad.push(format!(
-            "{} non-manifold vertices",
-            t.non_manifold_vertices.len()
-        ));
-    }
-    if !t.inconsistent_edges.is_empty() && bad.is_empty() {
+    // The same message (with the element ids) as the other algorithms'.
+    t.require_manifold()
+        .map_err(|e| SimplifyError::NotManifold(e.to_string()))?;
+    if !t.inconsistent_edges.is_empty() {
         // What is left after `oriented`: no turning of faces mends it.
-        bad.push(format!(
-            "{} orientation-inconsistent edges and no consistent orientation (a one-sided surface)",
+        return Err(SimplifyError::NotManifold(format!(
+            "the surface is one-sided: no turning of faces mends its {} orientation-inconsistent edges",
             t.inconsistent_edges.len()
-        ));
-    }
-    if !bad.is_empty() {
-        return Err(SimplifyError::NotManifold(bad.join(", ")));
+        )));
     }
     if input.mesh.n_faces() == 0 {
         return Err(SimplifyError::NotManifold("the mesh has no faces".into()));
