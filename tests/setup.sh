@@ -5,7 +5,7 @@ set -euo pipefail
 
 need_apt=()
 # Packages the build and the cross-check harnesses use (grows with issues).
-for pkg in build-essential pkg-config valgrind libcgal-dev libeigen3-dev libgmp-dev libmpfr-dev libopenmesh-dev blender python3-numpy \
+for pkg in build-essential pkg-config valgrind libcgal-dev libcgal-demo libeigen3-dev libgmp-dev libmpfr-dev libopenmesh-dev blender python3-numpy \
   meshlab qtbase5-dev libqt5opengl5-dev libglew-dev libglu1-mesa-dev cmake xvfb xauth dpkg-dev; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need_apt+=("$pkg")
 done

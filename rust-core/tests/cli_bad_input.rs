@@ -239,6 +239,41 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
     assert_eq!(o.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&o.stderr).contains("1 face(s) turned"));
     assert_eq!(inconsistent(&fixed), 0);
+    // `convert --split-non-manifold`: two tetrahedra sharing a vertex
+    // (a bow tie) get a copy of it; `--strict` then passes.
+    let bow = dir.join("bow.off");
+    std::fs::write(
+        &bow,
+        "OFF\n7 8 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n-1 0 0\n0 -1 0\n0 0 -1\n\
+         3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 0 4 5\n3 0 6 4\n3 0 5 6\n3 4 6 5\n",
+    )
+    .unwrap();
+    let info = |p: &Path| {
+        let o = slicekit().arg("info").arg(p).output().unwrap();
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    assert_eq!(info(&bow)["non_manifold_vertices"], 1);
+    let split = dir.join("split.off");
+    let o = slicekit()
+        .arg("convert")
+        .arg(&bow)
+        .args(["--split-non-manifold", "--strict", "-o"])
+        .arg(&split)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("1 vertex copies appended"));
+    let v = info(&split);
+    assert_eq!(
+        (v["non_manifold_vertices"].as_u64(), v["vertices"].as_u64()),
+        (Some(0), Some(8))
+    );
+    assert_eq!(v["components"], 2);
     // `simplify` turns the flipped face itself: its output is consistent.
     let simple = dir.join("simple.off");
     let o = slicekit()

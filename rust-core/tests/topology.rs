@@ -202,3 +202,138 @@ fn flipped_faces_of_real_poses_are_oriented_back() {
         assert_eq!(a, b, "{name}");
     }
 }
+
+/// The two non-manifold models split by `split_non_manifold` (sheets that
+/// touch along an edge get their own vertex copies): the dino becomes a
+/// closed genus-0 manifold with 23 982 vertices — the counts of CGAL's
+/// `diplodocus.off`, the same model repaired (MANIFEST). When Debian's
+/// libcgal-demo is installed its faces are compared with ours by position:
+/// the same 47 960 triangles, corner order included; the copies may sit at
+/// the other end of each split edge (both are manifold). The dragon's
+/// edges with three faces leave one face's side as boundary. The MSP runs
+/// on both and every input vertex keeps its id and position.
+#[test]
+fn non_manifold_models_split_into_manifold_ones() {
+    use slicekit_core::mesh::split_non_manifold;
+    use slicekit_core::msp;
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    for (name, added, boundary, genus) in [
+        ("models/dino_48k_vhacd.off.gz", 2, 0, Some(0)),
+        ("models/dragon_109k_vhacd.off.gz", 5, 6, None),
+    ] {
+        let m = read_mesh(&dir.join(name)).unwrap().mesh;
+        let t = Topology::new(&m);
+        let (s, r) = split_non_manifold(&m, &t);
+        let ts = Topology::new(&s);
+        assert!(ts.is_manifold(), "{name}");
+        assert_eq!(r.edges, t.non_manifold_edges.len(), "{name}");
+        assert_eq!(r.copied_from.len(), added, "{name}");
+        assert_eq!(ts.boundary_edges.len(), boundary, "{name}");
+        assert_eq!(ts.genus(&s), genus, "{name}");
+        assert_eq!(&s.positions[..m.n_vertices()], &m.positions[..], "{name}");
+        for (i, &v) in r.copied_from.iter().enumerate() {
+            assert_eq!(s.positions[m.n_vertices() + i], m.positions[v as usize]);
+        }
+        assert_eq!(s.n_faces(), m.n_faces(), "{name}");
+        let res = msp::compute(&s, &ts, &msp::Params::default(), None).unwrap();
+        assert!(
+            res.vertices
+                .iter()
+                .all(|x| x.msp.is_finite() && x.msp > 0.0),
+            "{name}"
+        );
+        println!(
+            "{name}: {} edges split, {} vertex copies of {:?}, {} boundary edges, genus {:?}",
+            r.edges,
+            r.copied_from.len(),
+            r.copied_from,
+            ts.boundary_edges.len(),
+            ts.genus(&s)
+        );
+        if name.contains("dino") {
+            compare_with_cgal_diplodocus(&s);
+        }
+    }
+}
+
+/// Our split dino against CGAL's `diplodocus.off` from libcgal-demo's
+/// data archive: every triangle the same by corner positions (within 1e-6;
+/// the files print different digits), corners in the same cyclic order.
+fn compare_with_cgal_diplodocus(ours: &slicekit_core::mesh::Mesh) {
+    let archive = std::path::Path::new("/usr/share/doc/libcgal-dev/data.tar.gz");
+    if !archive.exists() {
+        println!(
+            "SKIP: libcgal-demo not installed (no {})",
+            archive.display()
+        );
+        return;
+    }
+    let tmp = std::env::temp_dir().join(format!("slicekit-diplodocus-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let ok = std::process::Command::new("tar")
+        .arg("-xzf")
+        .arg(archive)
+        .arg("-C")
+        .arg(&tmp)
+        .arg("data/meshes/diplodocus.off")
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "tar could not extract diplodocus.off");
+    let theirs = read_mesh(&tmp.join("data/meshes/diplodocus.off"))
+        .unwrap()
+        .mesh;
+    let _ = std::fs::remove_dir_all(&tmp);
+    assert_eq!(theirs.n_vertices(), ours.n_vertices());
+    assert_eq!(theirs.n_faces(), ours.n_faces());
+    // Position classes: our lowest vertex id at each position; theirs mapped
+    // to the nearest of ours through a grid of 1e-5 cells.
+    let cell = |p: slicekit_core::mesh::Vec3| (p / 1e-5).floor().as_i64vec3().to_array();
+    let mut grid: std::collections::HashMap<[i64; 3], Vec<u32>> = Default::default();
+    for (i, p) in ours.positions.iter().enumerate() {
+        grid.entry(cell(*p)).or_default().push(i as u32);
+    }
+    let class_of = |p: slicekit_core::mesh::Vec3| -> u32 {
+        let c = cell(p);
+        let mut best = (f64::INFINITY, u32::MAX);
+        for d in 0..27 {
+            let k = [c[0] + d % 3 - 1, c[1] + d / 3 % 3 - 1, c[2] + d / 9 - 1];
+            for &j in grid.get(&k).into_iter().flatten() {
+                let dist = ours.positions[j as usize].distance(p);
+                if dist < best.0 || (dist == best.0 && j < best.1) {
+                    best = (dist, j);
+                }
+            }
+        }
+        assert!(best.0 < 1e-6, "no vertex of ours at {p:?}");
+        best.1
+    };
+    let ours_class: Vec<u32> = ours.positions.iter().map(|&p| class_of(p)).collect();
+    let theirs_class: Vec<u32> = theirs.positions.iter().map(|&p| class_of(p)).collect();
+    let canon = |t: [u32; 3]| {
+        let i = (0..3).min_by_key(|&i| t[i]).unwrap();
+        [t[i], t[(i + 1) % 3], t[(i + 2) % 3]]
+    };
+    let mut a: Vec<[u32; 3]> = ours
+        .triangles
+        .iter()
+        .map(|t| canon(t.map(|v| ours_class[v as usize])))
+        .collect();
+    let mut b: Vec<[u32; 3]> = theirs
+        .triangles
+        .iter()
+        .map(|t| canon(t.map(|v| theirs_class[v as usize])))
+        .collect();
+    a.sort_unstable();
+    b.sort_unstable();
+    assert_eq!(
+        a, b,
+        "the split dino's triangles differ from CGAL's diplodocus"
+    );
+    println!(
+        "dino split = CGAL's diplodocus.off: all {} triangles by position and corner order",
+        a.len()
+    );
+}

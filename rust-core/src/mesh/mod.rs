@@ -9,6 +9,7 @@ pub mod geometry;
 pub mod orient;
 mod report;
 pub mod shapes;
+pub mod split;
 mod topology;
 mod triangulate;
 
@@ -16,6 +17,7 @@ pub use build::{build, PolygonSoup};
 pub use error::{MeshError, MAX_COORDINATE, MIN_EXTENT};
 pub use orient::{orient, Orientation, Sense};
 pub use report::Report;
+pub use split::{split_non_manifold, Split};
 pub use topology::{Topology, NONE};
 pub use triangulate::triangulate_polygon;
 

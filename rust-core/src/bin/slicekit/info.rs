@@ -34,6 +34,11 @@ pub struct ConvertArgs {
     /// facing outward (as Blender's Recalculate Outside).
     #[arg(long)]
     pub orient: bool,
+    /// Split non-manifold edges and vertices: where sheets touch, each gets
+    /// its own copy of the vertices there (appended after the input's, so
+    /// vertex ids are kept; PLY vertex properties are copied along).
+    #[arg(long)]
+    pub split_non_manifold: bool,
 }
 
 /// The `info` JSON of a loaded mesh.
@@ -72,20 +77,42 @@ pub fn convert(a: ConvertArgs) -> CliResult {
     io::Format::from_path(&a.output)?;
     let mut l = load(&a.mesh)?;
     let at = |e: slicekit_core::MeshError| format!("{}: {e}", a.mesh.display());
-    // Connectivity only when a check or the repair needs it.
-    if a.strict || a.orient {
-        let topo = Topology::new(&l.mesh);
-        if a.strict {
-            topo.require_closed_manifold().map_err(at)?;
+    // Connectivity only when a check or a repair needs it. The repairs run
+    // first (splitting, then orientation, which needs a manifold mesh) and
+    // `--strict` checks what is written.
+    if a.strict || a.orient || a.split_non_manifold {
+        let mut topo = Topology::new(&l.mesh);
+        if a.split_non_manifold {
+            let (m, r) = slicekit_core::mesh::split_non_manifold(&l.mesh, &topo);
+            for p in &mut l.attributes.vertex {
+                let copies: Vec<f64> = r
+                    .copied_from
+                    .iter()
+                    .map(|&v| p.values[v as usize])
+                    .collect();
+                p.values.extend(copies);
+            }
+            l.mesh = m;
+            topo = Topology::new(&l.mesh);
+            eprintln!(
+                "split: {} non-manifold edge(s), {} vertex copies appended",
+                r.edges,
+                r.copied_from.len()
+            );
+            topo.require_manifold().map_err(at)?;
         }
         if a.orient {
             let sense = slicekit_core::mesh::Sense::Outward;
             let (m, r) = slicekit_core::mesh::orient(&l.mesh, &topo, sense).map_err(at)?;
             l.mesh = m;
+            topo = Topology::new(&l.mesh);
             eprintln!(
                 "oriented: {} face(s) turned, {} closed component(s) turned inside out",
                 r.flipped_faces, r.inverted_components
             );
+        }
+        if a.strict {
+            topo.require_closed_manifold().map_err(at)?;
         }
     }
     io::write_mesh(&a.output, &l.mesh, &l.attributes)?;
