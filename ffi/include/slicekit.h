@@ -308,6 +308,25 @@ int sk_mesh_triangles(const SkMesh *mesh, uint32_t *out, size_t out_len);
 // component (SK_ERR_INVALID_MESH). Free the result with `sk_mesh_free`.
 int sk_mesh_orient(const SkMesh *mesh, int outward, SkMesh **out_mesh, size_t *out_flipped);
 
+// A new handle with non-manifold edges and vertices split: the faces on
+// an edge with three or more are paired across the wedges their
+// orientation makes solid, and each extra fan of faces around a vertex gets
+// a copy of it appended after the input's vertices (input vertex and face
+// ids and corner order kept). `sk_mesh_copied_from` of the result gives the
+// source vertex of each copy. A manifold mesh comes back as an equal copy.
+// The result may still be non-manifold where the sheets share fans at both
+// ends of an edge (check `sk_mesh_topology`). Free it with `sk_mesh_free`.
+int sk_mesh_split_non_manifold(const SkMesh *mesh, SkMesh **out_mesh);
+
+// For a mesh from `sk_mesh_split_non_manifold`, the input vertex each
+// appended copy repeats: vertex `n + i` copies `out[i]`, with `out_len` =
+// the number of copies (`sk_mesh_copied_count`).
+int sk_mesh_copied_from(const SkMesh *mesh, uint32_t *out, size_t out_len);
+
+// Number of vertex copies `sk_mesh_split_non_manifold` appended (0 for
+// other meshes and NULL).
+size_t sk_mesh_copied_count(const SkMesh *mesh);
+
 // Defaults of `SkMspParams` (k = 8, no refinement, no callback).
 SkMspParams sk_msp_params_default(void);
 

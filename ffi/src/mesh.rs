@@ -9,11 +9,23 @@ pub struct SkMesh {
     pub(crate) mesh: Mesh,
     pub(crate) topo: Topology,
     pub(crate) report: Report,
+    /// For a mesh made by `sk_mesh_split_non_manifold`: the source vertex of
+    /// each appended copy (empty otherwise).
+    pub(crate) copied_from: Vec<u32>,
 }
 
 fn into_handle(mesh: Mesh, report: Report, out: *mut *mut SkMesh) {
+    into_handle_with(mesh, report, Vec::new(), out)
+}
+
+fn into_handle_with(mesh: Mesh, report: Report, copied_from: Vec<u32>, out: *mut *mut SkMesh) {
     let topo = Topology::new(&mesh);
-    let h = Box::new(SkMesh { mesh, topo, report });
+    let h = Box::new(SkMesh {
+        mesh,
+        topo,
+        report,
+        copied_from,
+    });
     // SAFETY: `out` was checked non-NULL by the caller of this function and
     // points to writable storage for one pointer (the function's contract).
     unsafe { *out = Box::into_raw(h) };
@@ -253,4 +265,57 @@ pub unsafe extern "C" fn sk_mesh_orient(
         into_handle(oriented, m.report.clone(), out_mesh);
         Ok(())
     })
+}
+
+/// A new handle with non-manifold edges and vertices split: the faces on
+/// an edge with three or more are paired across the wedges their
+/// orientation makes solid, and each extra fan of faces around a vertex gets
+/// a copy of it appended after the input's vertices (input vertex and face
+/// ids and corner order kept). `sk_mesh_copied_from` of the result gives the
+/// source vertex of each copy. A manifold mesh comes back as an equal copy.
+/// The result may still be non-manifold where the sheets share fans at both
+/// ends of an edge (check `sk_mesh_topology`). Free it with `sk_mesh_free`.
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_split_non_manifold(
+    mesh: *const SkMesh,
+    out_mesh: *mut *mut SkMesh,
+) -> c_int {
+    guard(|| {
+        reset_out(out_mesh, "out_mesh")?;
+        let m = mesh_ref(mesh)?;
+        let (split, r) = slicekit_core::mesh::split_non_manifold(&m.mesh, &m.topo);
+        into_handle_with(split, m.report.clone(), r.copied_from, out_mesh);
+        Ok(())
+    })
+}
+
+/// For a mesh from `sk_mesh_split_non_manifold`, the input vertex each
+/// appended copy repeats: vertex `n + i` copies `out[i]`, with `out_len` =
+/// the number of copies (`sk_mesh_copied_count`).
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_copied_from(
+    mesh: *const SkMesh,
+    out: *mut u32,
+    out_len: usize,
+) -> c_int {
+    guard(|| {
+        let m = mesh_ref(mesh)?;
+        if m.copied_from.is_empty() && out_len == 0 {
+            return Ok(()); // nothing to copy: `out` may be NULL
+        }
+        copy_out(
+            out,
+            out_len,
+            m.copied_from.len(),
+            m.copied_from.iter().copied(),
+            "the number of vertex copies",
+        )
+    })
+}
+
+/// Number of vertex copies `sk_mesh_split_non_manifold` appended (0 for
+/// other meshes and NULL).
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_copied_count(mesh: *const SkMesh) -> usize {
+    mesh_ref(mesh).map_or(0, |m| m.copied_from.len())
 }

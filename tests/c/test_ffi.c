@@ -653,6 +653,21 @@ static void orient_test(void) {
   CHECK(sk_mesh_orient(m, 0, &o, &n) == SK_ERR_NON_MANIFOLD && o == NULL, "orient refuses non-manifold");
   CHECK(strstr(sk_last_error(), "manifold") != NULL, "message: %s", sk_last_error());
   sk_mesh_free(m);
+  /* Split: two tetrahedra sharing vertex 0 (a bow tie) get a copy of it. */
+  double bpos[21] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, -1, 0, 0, 0, -1, 0, 0, 0, -1};
+  uint32_t btri[24] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3, 0, 4, 5, 0, 6, 4, 0, 5, 6, 4, 6, 5};
+  CHECK(sk_mesh_from_arrays(bpos, 7, btri, 8, &m) == SK_OK, "bow tie");
+  size_t comps = 0, nm = 9;
+  CHECK(sk_mesh_split_non_manifold(m, NULL) == SK_ERR_NULL_POINTER, "split NULL out");
+  CHECK(sk_mesh_split_non_manifold(m, &o) == SK_OK && sk_mesh_vertex_count(o) == 8, "split adds one vertex");
+  CHECK(sk_mesh_copied_count(o) == 1 && sk_mesh_copied_count(m) == 0, "one copy");
+  uint32_t from = 99;
+  CHECK(sk_mesh_copied_from(o, &from, 1) == SK_OK && from == 0, "copy of vertex 0");
+  CHECK(sk_mesh_copied_from(o, &from, 2) == SK_ERR_INVALID_ARGUMENT, "copied_from wrong length");
+  CHECK(sk_mesh_copied_from(m, NULL, 0) == SK_OK, "no copies, NULL is fine");
+  CHECK(sk_mesh_topology(o, &comps, NULL, &nm, NULL) == SK_OK && comps == 2 && nm == 0, "two manifold tetrahedra");
+  sk_mesh_free(o);
+  sk_mesh_free(m);
 }
 
 int main(int argc, char** argv) {

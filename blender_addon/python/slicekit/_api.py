@@ -115,6 +115,19 @@ class Mesh:
         f.check(f.sk_mesh_triangles(self._h, out.ctypes.data_as(f.c_u32_p), out.size))
         return out
 
+    def split_non_manifold(self):
+        """``(mesh, copied_from)``: a copy where sheets that touch along an edge or at a vertex
+        get their own vertices. Vertices ``n_vertices + i`` are appended copies of input vertex
+        ``copied_from[i]``; input vertex and face ids are kept, so per-vertex results of the
+        split mesh restricted to ``[:n_vertices]`` belong to the input's vertices."""
+        h = ctypes.c_void_p()
+        f.check(f.sk_mesh_split_non_manifold(self._h, ctypes.byref(h)))
+        m = Mesh.__new__(Mesh)
+        m._h = h
+        src = np.empty(int(f.sk_mesh_copied_count(h)), dtype=np.uint32)
+        f.check(f.sk_mesh_copied_from(h, src.ctypes.data_as(f.c_u32_p), src.size))
+        return m, src
+
     def oriented(self, outward=False):
         """``(mesh, turned)``: a copy whose faces are oriented consistently, and how many faces
         were turned. In each connected part a face flipped against its neighbours is turned the

@@ -302,6 +302,20 @@ def test_oriented_turns_flipped_faces_and_refuses_a_moebius_band():
         slicekit.Mesh(band, np.array(tris)).oriented()
 
 
+def test_split_non_manifold_gives_a_bow_tie_its_own_vertices():
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [-1, 0, 0], [0, -1, 0], [0, 0, -1]], float)
+    t = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3], [0, 4, 5], [0, 6, 4], [0, 5, 6], [4, 6, 5]])
+    m = slicekit.Mesh(v, t)
+    with pytest.raises(slicekit.SliceKitError, match="manifold"):
+        slicekit.msp(m)
+    s, src = m.split_non_manifold()
+    assert s.n_vertices == 8 and list(src) == [0] and s.topology()["components"] == 2
+    assert np.array_equal(s.vertices[:7], v) and np.array_equal(s.vertices[7], v[0])
+    assert len(slicekit.msp(s)["msp"]) == 8
+    same, none = slicekit.Mesh(*torus()).split_non_manifold()
+    assert none.size == 0 and same.n_vertices == 1800
+
+
 def test_face_origin_maps_triangles_past_dropped_zero_area_faces():
     v, f = torus(40, 20)
     # A zero-area sliver (three collinear points along an existing edge) in front.
