@@ -75,6 +75,16 @@ def _core_mesh(op, ob):
     return m, co, tris, poly
 
 
+def _explain(e):
+    """The core's message, with where to look in Blender for the two refusals users meet most."""
+    msg = str(e)
+    if "not manifold" in msg:
+        return msg + " (Edit Mode: Select > Select All by Trait > Non Manifold shows them)"
+    if "the mesh is open" in msg:
+        return msg + " (Edit Mode: Select > Select All by Trait > Non Manifold, then Face > Fill closes small holes)"
+    return msg
+
+
 def _progress(context):
     wm = context.window_manager
     try:
@@ -100,7 +110,7 @@ def _run_core(op, context, fn):
     try:
         return fn(tick)
     except sk.SliceKitError as e:
-        op.report({"ERROR"}, f"SliceKit: {e}")
+        op.report({"ERROR"}, f"SliceKit: {_explain(e)}")
         return None
     finally:
         end()
@@ -184,7 +194,7 @@ class _CoreOperator:
                 self.report({"WARNING"}, "SliceKit: cancelled, nothing changed")
                 _LAST_MODAL["outcome"] = "cancelled"
             else:
-                self.report({"ERROR"}, f"SliceKit: {job.error}")
+                self.report({"ERROR"}, f"SliceKit: {_explain(job.error)}")
                 _LAST_MODAL["outcome"] = "error"
             return {"CANCELLED"}
         _LAST_MODAL["outcome"] = "finished"
@@ -337,7 +347,7 @@ class SLICEKIT_OT_show_slice(bpy.types.Operator):
         try:
             _, length = _slice_curve(context, ob, m, v, normal)
         except sk.SliceKitError as e:
-            self.report({"ERROR"}, f"SliceKit: {e}")
+            self.report({"ERROR"}, f"SliceKit: {_explain(e)}")
             return {"CANCELLED"}
         self.report({"INFO"}, f"SliceKit: minimum slice of vertex {v}, length {length:.4g}")
         return {"FINISHED"}
