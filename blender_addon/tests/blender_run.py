@@ -100,6 +100,13 @@ before = scene_state()
 check("CANCELLED" in run(bpy.ops.slicekit.simplify, ratio=0.5), "non-manifold simplify is refused")
 check("CANCELLED" in run(bpy.ops.slicekit.skeleton), "non-manifold skeleton is refused")
 check(scene_state() == before and len(nm.attributes) == len(bpy.data.meshes["fin"].attributes), "non-manifold mesh unchanged")
+# The refusal says where Blender shows the elements.
+ops_mod = next(m for n, m in list(sys.modules.items()) if n.endswith(".operators") and hasattr(m, "_explain"))
+try:
+    ops_mod.sk.msp(ops_mod._core_mesh(type("Op", (), {"report": lambda *a: None})(), nm_ob)[0])
+    check(False, "non-manifold msp raises")
+except ops_mod.sk.SliceKitError as e:
+    check("Select All by Trait > Non Manifold" in ops_mod._explain(e), "non-manifold hint: " + ops_mod._explain(e))
 activate(ob)
 check("CANCELLED" in run(bpy.ops.slicekit.simplify, ratio=0.1, vertex_group="nope"), "missing vertex group is refused")
 
