@@ -69,10 +69,45 @@ def _core_mesh(op, ob):
     co, tris, poly = _mesh_arrays(ob)
     try:
         m = sk.Mesh(co, tris)
+        n = m.n_vertices
+        m.input_vertices, m.copied_from = n, np.empty(0, dtype=np.uint32)
+        prefs = _prefs(bpy.context)
+        if getattr(prefs, "split_non_manifold", True):
+            split, src = m.split_non_manifold()
+            if src.size:
+                # Sheets touching at an edge or vertex get their own vertex copies (appended
+                # after the object's vertices); results are read back on the object's vertices.
+                split.input_vertices, split.copied_from = n, src
+                m = split
+                op.report(
+                    {"WARNING"},
+                    f"SliceKit: {ob.name}: non-manifold where sheets touch — computed with {src.size} "
+                    "vertex copies there (Preferences: Split Non-Manifold)",
+                )
     except sk.SliceKitError as e:
         op.report({"ERROR"}, f"SliceKit: {ob.name}: {e}")
         return None
     return m, co, tris, poly
+
+
+def _on_input(m, a):
+    """A per-vertex array of the core's mesh `m` on the object's vertices (drops the copies
+    a non-manifold split appended)."""
+    return a[: m.input_vertices]
+
+
+def _to_split(m, a):
+    """A per-vertex array of the object extended to the copies a non-manifold split appended."""
+    return a if a is None or not m.copied_from.size else np.concatenate([a, a[m.copied_from]])
+
+
+def _ids_to_input(m, out):
+    """A progressive-mesh result whose orig_id refers to the object's vertices."""
+    if m.copied_from.size:
+        ids = out["orig_id"].astype(np.int64)
+        n = m.input_vertices
+        out["orig_id"] = np.where(ids < n, ids, m.copied_from[np.maximum(ids - n, 0)]).astype(out["orig_id"].dtype)
+    return out
 
 
 def _explain(e):
@@ -246,10 +281,16 @@ class SLICEKIT_AP_preferences(bpy.types.AddonPreferences):
     bone_fraction: bpy.props.FloatProperty(
         name="Bone Length (of object size)", default=0.04, min=0.001, max=1.0, description="Default bone length as a fraction of the object's size"
     )
+    split_non_manifold: bpy.props.BoolProperty(
+        name="Split Non-Manifold",
+        default=True,
+        description="Where sheets of a mesh touch at an edge or a vertex, compute on a copy with their own vertices there "
+        "(results land on the object's vertices); off: such meshes are refused",
+    )
 
     def draw(self, context):
         col = self.layout.column()
-        for name in ("slices", "show_slice", "levels", "salience", "bone_fraction"):
+        for name in ("slices", "show_slice", "levels", "salience", "bone_fraction", "split_non_manifold"):
             col.prop(self, name)
 
 
@@ -394,7 +435,8 @@ class SLICEKIT_OT_msp(_CoreOperator, bpy.types.Operator):
         slices, refine, search = self.slices, self.refine, self.refine_search
 
         def work(tick):
-            return sk.msp(m, slices=slices, refine=refine, progress=tick, refine_search=search)
+            r = sk.msp(m, slices=slices, refine=refine, progress=tick, refine_search=search)
+            return {k: _on_input(m, v) if k in ("msp", "deviation", "normals", "centroids", "open") else v for k, v in r.items()}
 
         def apply(r, context):  # the context of the call that applies
             me = context.active_object.data
@@ -589,7 +631,7 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         merge, tips = self.merge_junctions, self.tips
 
         def work(tick):
-            return sk.skeleton(
+            s = sk.skeleton(
                 m,
                 salience=salience,
                 progress=tick,
@@ -599,6 +641,8 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
                 merge_junctions=merge,
                 tips=tips,
             )
+            s["vertex_to_node"] = _on_input(m, s["vertex_to_node"])
+            return s
 
         def apply(s, context):  # the context of the call that applies
             pos, edges = s["positions"], s["edges"]
@@ -874,20 +918,21 @@ class SLICEKIT_OT_simplify(_CoreOperator, bpy.types.Operator):
                 self.report({"ERROR"}, f"SliceKit: {ob.name} has no UV map (the attribute metric needs one)")
                 return None
         target = _target(self, tris)
+        w, uvs = _to_split(m, w), _to_split(m, uvs)
         scale = None if w is None else 1.0 + np.clip(w, 0, 1) * (self.omega - 1.0)
 
         metric = "attr" if uvs is not None else "qem"
-        key = _pm_key(ob, metric, uvs)
+        key = _pm_key(ob, metric, uvs) + (m.n_vertices,)
         weighting, omega = self.weighting, self.omega  # read here: work() runs off the main thread
 
         def work(tick):
             pm = _cached_pm(key, m, metric, uvs, tick)
             if w is None:
-                return pm.extract(target)
+                return _ids_to_input(m, pm.extract(target))
             if weighting == "UNIFORM":
-                return pm.extract(target, scheme="uniform", region=np.nonzero(w > 0)[0], omega=omega)
+                return _ids_to_input(m, pm.extract(target, scheme="uniform", region=np.nonzero(w > 0)[0], omega=omega))
             scheme = "nonuniform" if weighting == "PAINTED" else "kho-garland"
-            return pm.extract(target, scheme=scheme, weights=scale)
+            return _ids_to_input(m, pm.extract(target, scheme=scheme, weights=scale))
 
         def apply(out, context):  # the context of the call that applies
             _new_object(context, ob, out, "_simplified")
@@ -922,10 +967,10 @@ class SLICEKIT_OT_refine(_CoreOperator, bpy.types.Operator):
         if idx.size == 0:
             self.report({"ERROR"}, "SliceKit: select the vertices to refine")
             return None
-        key, target, splits = _pm_key(ob, "qem", None), _target(self, tris), self.splits or idx.size
+        key, target, splits = _pm_key(ob, "qem", None) + (m.n_vertices,), _target(self, tris), self.splits or idx.size
 
         def work(tick):  # off the main thread: no bpy
-            return _cached_pm(key, m, "qem", None, tick).refine(target, idx, splits)
+            return _ids_to_input(m, _cached_pm(key, m, "qem", None, tick).refine(target, idx, splits))
 
         def apply(out, context):  # the context of the call that applies
             _new_object(context, ob, out, "_refined")
@@ -948,7 +993,7 @@ class SLICEKIT_OT_sdf(_CoreOperator, bpy.types.Operator):
             return None
         m, _, _, _ = got
         def work(tick):  # off the main thread: no bpy
-            return sk.sdf(m, progress=tick)
+            return _on_input(m, sk.sdf(m, progress=tick))
 
         def apply(v, context):  # the context of the call that applies
             v = np.asarray(v, dtype=np.float64)

@@ -97,13 +97,57 @@ nm_ob = bpy.data.objects.new("fin", nm)
 bpy.context.collection.objects.link(nm_ob)
 activate(nm_ob)
 before = scene_state()
-check("CANCELLED" in run(bpy.ops.slicekit.simplify, ratio=0.5), "non-manifold simplify is refused")
+prefs = next((a.preferences for a in bpy.context.preferences.addons if a.module.endswith("slicekit_addon")), None)
+check(prefs is not None and prefs.split_non_manifold, "split non-manifold is on by default")
+prefs.split_non_manifold = False
+check("CANCELLED" in run(bpy.ops.slicekit.simplify, ratio=0.5), "non-manifold simplify is refused (split off)")
+check("CANCELLED" in run(bpy.ops.slicekit.msp), "non-manifold msp is refused (split off)")
 check("CANCELLED" in run(bpy.ops.slicekit.skeleton), "non-manifold skeleton is refused")
 check(scene_state() == before and len(nm.attributes) == len(bpy.data.meshes["fin"].attributes), "non-manifold mesh unchanged")
+prefs.split_non_manifold = True
+# Split on: the fin's odd face gets its own copies of the edge; MSP lands on its 5 vertices.
+check("FINISHED" in run(bpy.ops.slicekit.msp, show_slice=False), "non-manifold msp with the split")
+a = nm.attributes.get("msp")
+check(a is not None and len(a.data) == 5, "msp on the fin's own vertices")
+check("CANCELLED" in run(bpy.ops.slicekit.skeleton), "the split fin is open: skeleton refused")
+# Two cubes sharing one edge (four faces on it): split, each is closed — every operator runs.
+cv = [(x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
+cv += [(x, y, z) for x in (1, 2) for y in (1, 2) for z in (0, 1) if not (x == 1 and y == 1)]
+idx = {c: i for i, c in enumerate(cv)}
+quads = []
+for ox in (0, 1):
+    o = (ox, ox, 0)
+    q = lambda *c: tuple(idx[(o[0] + a, o[1] + b, o[2] + d)] for a, b, d in c)
+    quads += [q((0, 0, 0), (0, 1, 0), (1, 1, 0), (1, 0, 0)), q((0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)),
+              q((0, 0, 0), (1, 0, 0), (1, 0, 1), (0, 0, 1)), q((0, 1, 0), (0, 1, 1), (1, 1, 1), (1, 1, 0)),
+              q((0, 0, 0), (0, 0, 1), (0, 1, 1), (0, 1, 0)), q((1, 0, 0), (1, 1, 0), (1, 1, 1), (1, 0, 1))]
+cubes = bpy.data.meshes.new("cubes")
+cubes.from_pydata(cv, [], quads)
+cubes_ob = bpy.data.objects.new("cubes", cubes)
+bpy.context.collection.objects.link(cubes_ob)
+activate(cubes_ob)
+bpy.ops.object.mode_set(mode="EDIT")
+bpy.ops.mesh.select_all(action="SELECT")
+bpy.ops.mesh.subdivide(number_cuts=3)
+bpy.ops.object.mode_set(mode="OBJECT")
+nv_cubes = len(cubes.vertices)
+check("FINISHED" in run(bpy.ops.slicekit.msp, show_slice=False), "two cubes on an edge: msp")
+check(len(cubes.attributes["msp"].data) == nv_cubes, "msp on the cubes' own vertices")
+check("FINISHED" in run(bpy.ops.slicekit.skeleton), "two cubes on an edge: skeleton")
+check("FINISHED" in run(bpy.ops.slicekit.sdf), "two cubes on an edge: sdf")
+check("FINISHED" in run(bpy.ops.slicekit.segment), "two cubes on an edge: segment")
+activate(cubes_ob)
+cubes_ob.vertex_groups.new(name="detail").add(list(range(20)), 1.0, "REPLACE")
+check("FINISHED" in run(bpy.ops.slicekit.simplify, ratio=0.5, vertex_group="detail"), "two cubes on an edge: simplify")
+simp = bpy.data.objects["cubes_simplified"]
+oid = np.empty(len(simp.data.vertices), dtype=np.int32)
+simp.data.attributes["orig_id"].data.foreach_get("value", oid)
+check(oid.max() < nv_cubes, "simplified orig_id refers to the cubes' own vertices")
+activate(ob)
 # The refusal says where Blender shows the elements.
 ops_mod = next(m for n, m in list(sys.modules.items()) if n.endswith(".operators") and hasattr(m, "_explain"))
 try:
-    ops_mod.sk.msp(ops_mod._core_mesh(type("Op", (), {"report": lambda *a: None})(), nm_ob)[0])
+    ops_mod.sk.msp(ops_mod.sk.Mesh(*ops_mod._mesh_arrays(nm_ob)[:2]))
     check(False, "non-manifold msp raises")
 except ops_mod.sk.SliceKitError as e:
     check("Select All by Trait > Non Manifold" in ops_mod._explain(e), "non-manifold hint: " + ops_mod._explain(e))
@@ -241,7 +285,7 @@ bone.rotation_euler = (0.0, 0.0, 0.0)
 n_bones = len(arm.data.bones)
 activate(ob)
 check(bpy.ops.slicekit.skeleton(tips=4, skin=False) == {"FINISHED"}, "skeleton with 4 tips")
-arm4 = [o for o in bpy.data.objects if o.type == "ARMATURE" and o is not arm]
+arm4 = [o for o in bpy.data.objects if o.type == "ARMATURE" and o is not arm and o.name.startswith(ob.name)]
 check(len(arm4) == 1 and 0 < len(arm4[0].data.bones) < n_bones,
       f"4 tips: {len(arm4[0].data.bones) if arm4 else 0} bones (default {n_bones})")
 activate(ob)
