@@ -208,8 +208,16 @@ fn real_meshes_give_connected_graphs_of_the_right_cycle_rank() {
         ("psb/off/107.off", 4),
         ("psb/off/361.off", 5),
         ("models/octopus_14k_vmas.off.gz", 0),
+        // Non-manifold at two edges: split first (CGAL's diplodocus.off).
+        ("models/dino_48k_vhacd.off.gz", 0),
     ] {
         let m = read_mesh(&dir.join(name)).unwrap().mesh;
+        let t = slicekit_core::mesh::Topology::new(&m);
+        let m = if t.is_manifold() {
+            m
+        } else {
+            slicekit_core::mesh::split_non_manifold(&m, &t).0
+        };
         let t0 = std::time::Instant::now();
         let raw = skel(
             &m,
