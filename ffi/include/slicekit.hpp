@@ -94,6 +94,18 @@ class Mesh {
     check(sk_mesh_orient(h_.get(), outward ? 1 : 0, &m, flipped));
     return Mesh(m);
   }
+  /// A copy where sheets that touch at an edge or a vertex get their own vertices (appended);
+  /// `copied_from`, if given, gets each copy's source vertex.
+  Mesh split_non_manifold(std::vector<std::uint32_t>* copied_from = nullptr) const {
+    SkMesh* m = nullptr;
+    check(sk_mesh_split_non_manifold(h_.get(), &m));
+    Mesh out(m);
+    if (copied_from) {
+      copied_from->assign(sk_mesh_copied_count(m), 0);
+      check(sk_mesh_copied_from(m, copied_from->data(), copied_from->size()));
+    }
+    return out;
+  }
   const SkMesh* get() const { return h_.get(); }
 
   std::vector<double> msp(const SkMspParams& p = sk_msp_params_default()) const {

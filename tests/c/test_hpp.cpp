@@ -29,6 +29,12 @@ int main(int argc, char** argv) {
     auto tri = o.triangles();
     check(t.inconsistent_edges() == 3 && o.inconsistent_edges() == 0 && flipped == 1, "oriented");
     check(tri[3] == 0 && tri[4] == 1 && tri[5] == 3 && o.positions() == pos, "face 1 turned, positions kept");
+    // Two tetrahedra sharing vertex 0: the split appends one copy of it.
+    slicekit::Mesh bow({0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, -1, 0, 0, 0, -1, 0, 0, 0, -1},
+                       {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3, 0, 4, 5, 0, 6, 4, 0, 5, 6, 4, 6, 5});
+    std::vector<std::uint32_t> from;
+    auto split = bow.split_non_manifold(&from);
+    check(split.vertices() == 8 && from.size() == 1 && from[0] == 0, "split_non_manifold");
   }
   if (argc > 1) {
     auto m = slicekit::Mesh::load(argv[1]);
