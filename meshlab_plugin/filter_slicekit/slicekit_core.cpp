@@ -109,6 +109,11 @@ const FilterInfo& info(FilterId id) { return kInfo[id]; }
 
 std::string error_message(const std::exception& e) {
   std::string m = e.what();
+  // Where MeshLab mends the two refusals users meet most.
+  if (m.find("not manifold") != std::string::npos)
+    m += " (Filters > Cleaning and Repairing > Repair non Manifold Edges / Vertices splits them)";
+  else if (m.find("the mesh is open") != std::string::npos)
+    m += " (Filters > Remeshing, Simplification and Reconstruction > Close Holes)";
   return m.rfind("SliceKit", 0) == 0 ? m : "SliceKit: " + m;
 }
 

@@ -269,7 +269,7 @@ def test_bad_input_is_a_clear_error_and_changes_nothing(plugin):
     ms = load(TRICERATOPS)
     v, f = ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
     cases = [
-        ("open", pymeshlab.Mesh(v, f[1:]), "msp_curve_skeleton", "the mesh is open"),
+        ("open", pymeshlab.Mesh(v, f[1:]), "msp_curve_skeleton", "Close Holes"),
         ("point cloud", pymeshlab.Mesh(vertex_matrix=v), "compute_minimum_slice_perimeter", "no faces"),
         ("empty", None, "compute_minimum_slice_perimeter", "empty"),
         (
@@ -279,7 +279,7 @@ def test_bad_input_is_a_clear_error_and_changes_nothing(plugin):
                 np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]]),
             ),
             "msp_hierarchical_segmentation",
-            "manifold",
+            "Repair non Manifold Edges",
         ),
         ("nan", pymeshlab.Mesh(np.where(np.arange(len(v))[:, None] == 5, np.nan, v), f), "compute_minimum_slice_perimeter", "non-finite"),
         ("absurd k", pymeshlab.Mesh(v, f), "compute_minimum_slice_perimeter", "slices"),
