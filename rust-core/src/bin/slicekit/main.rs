@@ -104,7 +104,14 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            let msg = e.to_string();
+            // One line, with the repair when there is one.
+            let hint = if msg.contains("not manifold") {
+                " (`slicekit convert MESH -o OUT --split-non-manifold` gives sheets that touch their own vertices)"
+            } else {
+                ""
+            };
+            eprintln!("error: {msg}{hint}");
             ExitCode::from(1)
         }
     }
