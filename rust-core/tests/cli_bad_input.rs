@@ -274,6 +274,34 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         (Some(0), Some(8))
     );
     assert_eq!(v["components"], 2);
+    // `convert --fill-holes 3`: a tetrahedron without one face is closed again.
+    let open = dir.join("open.off");
+    std::fs::write(
+        &open,
+        TETRA_OFF.replace("4 4 0", "4 3 0").replace("3 1 2 3\n", ""),
+    )
+    .unwrap();
+    assert_eq!(info(&open)["boundary_edges"], 3);
+    let closed = dir.join("closed.off");
+    let o = slicekit()
+        .arg("convert")
+        .arg(&open)
+        .args(["--fill-holes", "3", "--strict", "-o"])
+        .arg(&closed)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v = info(&closed);
+    assert_eq!(
+        (v["boundary_edges"].as_u64(), v["genus"].as_i64()),
+        (Some(0), Some(0))
+    );
+    assert_eq!(v["inconsistently_oriented_edges"], 0);
     // `simplify` turns the flipped face itself: its output is consistent.
     let simple = dir.join("simple.off");
     let o = slicekit()

@@ -210,13 +210,22 @@ fn real_meshes_give_connected_graphs_of_the_right_cycle_rank() {
         ("models/octopus_14k_vmas.off.gz", 0),
         // Non-manifold at two edges: split first (CGAL's diplodocus.off).
         ("models/dino_48k_vhacd.off.gz", 0),
+        // Two 38-edge holes: filled first.
+        ("poses/tosca_cat/cat0.off.gz", 0),
     ] {
+        use slicekit_core::mesh::{fill_holes, split_non_manifold, Topology};
         let m = read_mesh(&dir.join(name)).unwrap().mesh;
-        let t = slicekit_core::mesh::Topology::new(&m);
+        let t = Topology::new(&m);
         let m = if t.is_manifold() {
             m
         } else {
-            slicekit_core::mesh::split_non_manifold(&m, &t).0
+            split_non_manifold(&m, &t).0
+        };
+        let t = Topology::new(&m);
+        let m = if t.boundary_edges.is_empty() {
+            m
+        } else {
+            fill_holes(&m, &t, 40).0
         };
         let t0 = std::time::Instant::now();
         let raw = skel(

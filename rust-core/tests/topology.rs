@@ -337,3 +337,44 @@ fn compare_with_cgal_diplodocus(ours: &slicekit_core::mesh::Mesh) {
         a.len()
     );
 }
+
+/// Small holes filled (`fill_holes`): the TOSCA cats' two 38-edge holes
+/// get a fan each and every cat becomes a closed genus-0 manifold; the
+/// dragon, split, has two triangle holes whose vertices already make a
+/// face, so they get fans too, and it closes into three genus-0 shells.
+/// A limit below the loop length leaves the holes.
+#[test]
+fn small_holes_fill_into_closed_meshes() {
+    use slicekit_core::mesh::{fill_holes, split_non_manifold};
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    for i in 0..=10 {
+        let name = format!("poses/tosca_cat/cat{i}.off.gz");
+        let m = read_mesh(&dir.join(&name)).unwrap().mesh;
+        let t = Topology::new(&m);
+        let (f, r) = fill_holes(&m, &t, 40);
+        assert_eq!(
+            (r.holes, r.left, r.vertices_added, r.faces_added),
+            (2, 0, 2, 76),
+            "{name}"
+        );
+        let tf = Topology::new(&f);
+        assert!(tf.is_manifold() && tf.boundary_edges.is_empty(), "{name}");
+        assert!(tf.inconsistent_edges.is_empty(), "{name}");
+        assert_eq!(tf.genus(&f), Some(0), "{name}");
+        assert!(geometry::signed_volume(&f) > 0.0, "{name}");
+        let (_, r) = fill_holes(&m, &t, 37);
+        assert_eq!((r.holes, r.left), (0, 2), "{name}");
+    }
+    let m = read_mesh(&dir.join("models/dragon_109k_vhacd.off.gz"))
+        .unwrap()
+        .mesh;
+    let (s, _) = split_non_manifold(&m, &Topology::new(&m));
+    let (f, r) = fill_holes(&s, &Topology::new(&s), 3);
+    assert_eq!((r.holes, r.left), (2, 0));
+    let tf = Topology::new(&f);
+    assert!(tf.is_manifold() && tf.boundary_edges.is_empty());
+    assert_eq!((tf.n_components, tf.genus(&f)), (3, Some(0)));
+    println!("dragon: split and filled: {r:?}, 3 closed genus-0 components");
+}

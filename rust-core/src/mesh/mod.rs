@@ -6,6 +6,7 @@ mod build;
 pub mod distance;
 mod error;
 pub mod geometry;
+pub mod holes;
 pub mod orient;
 mod report;
 pub mod shapes;
@@ -15,6 +16,7 @@ mod triangulate;
 
 pub use build::{build, PolygonSoup};
 pub use error::{MeshError, MAX_COORDINATE, MIN_EXTENT};
+pub use holes::{fill_holes, Filled};
 pub use orient::{orient, Orientation, Sense};
 pub use report::Report;
 pub use split::{split_non_manifold, Split};

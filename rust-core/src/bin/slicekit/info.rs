@@ -39,6 +39,11 @@ pub struct ConvertArgs {
     /// vertex ids are kept; PLY vertex properties are copied along).
     #[arg(long)]
     pub split_non_manifold: bool,
+    /// Close boundary loops of at most N edges (a triangle by one face, a
+    /// longer loop by a fan around its centroid, appended after the input's
+    /// vertices and faces).
+    #[arg(long, value_name = "N")]
+    pub fill_holes: Option<usize>,
 }
 
 /// The `info` JSON of a loaded mesh.
@@ -80,7 +85,7 @@ pub fn convert(a: ConvertArgs) -> CliResult {
     // Connectivity only when a check or a repair needs it. The repairs run
     // first (splitting, then orientation, which needs a manifold mesh) and
     // `--strict` checks what is written.
-    if a.strict || a.orient || a.split_non_manifold {
+    if a.strict || a.orient || a.split_non_manifold || a.fill_holes.is_some() {
         let mut topo = Topology::new(&l.mesh);
         if a.split_non_manifold {
             let (m, r) = slicekit_core::mesh::split_non_manifold(&l.mesh, &topo);
@@ -100,6 +105,21 @@ pub fn convert(a: ConvertArgs) -> CliResult {
                 r.copied_from.len()
             );
             topo.require_manifold().map_err(at)?;
+        }
+        if let Some(max) = a.fill_holes {
+            let (m, r) = slicekit_core::mesh::fill_holes(&l.mesh, &topo, max);
+            for p in &mut l.attributes.vertex {
+                p.values.resize(m.n_vertices(), 0.0);
+            }
+            for p in &mut l.attributes.face {
+                p.values.resize(m.n_faces(), 0.0);
+            }
+            l.mesh = m;
+            topo = Topology::new(&l.mesh);
+            eprintln!(
+                "filled: {} hole(s) with {} face(s) and {} vertex/vertices; {} boundary loop(s) left open",
+                r.holes, r.faces_added, r.vertices_added, r.left
+            );
         }
         if a.orient {
             let sense = slicekit_core::mesh::Sense::Outward;
