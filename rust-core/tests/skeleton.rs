@@ -660,6 +660,8 @@ fn matched_places(a: &[glam::DVec3], b: &[glam::DVec3], tol: f64) -> usize {
 /// and the horses 8–10; by count, eight of the nine cat poses (all but the
 /// curled cat-07) and five of the seven horse poses (horse5 and horse6,
 /// with flipped faces, oriented by the skeleton) keep the reference's tips.
+/// The TOSCA cats (holes filled) are reported, not asserted: none of the ten
+/// poses keeps all of cat0's 8 tips in place (4–7 do).
 #[test]
 fn a_tip_count_keeps_the_same_limbs_across_poses() {
     let Some(dir) = common::data_dir() else {
@@ -668,13 +670,25 @@ fn a_tip_count_keeps_the_same_limbs_across_poses() {
     for (set, reference, tips, at_least) in [
         ("sumner_cat", "cat-reference.obj.gz", 7, 8),
         ("tosca_horse", "horse0.off.gz", 8, 5),
+        ("tosca_cat", "cat0.off.gz", 8, 0),
     ] {
         let params = Params {
             tips,
             ..Params::default()
         };
         let folder = dir.join("poses").join(set);
-        let rm = read_mesh(&folder.join(reference)).unwrap().mesh;
+        // The TOSCA cats are open (two 38-edge holes): filled first, which
+        // appends the same two vertices to every pose.
+        let load = |n: &str| {
+            let m = read_mesh(&folder.join(n)).unwrap().mesh;
+            let t = Topology::new(&m);
+            if t.boundary_edges.is_empty() {
+                m
+            } else {
+                slicekit_core::mesh::fill_holes(&m, &t, 40).0
+            }
+        };
+        let rm = load(reference);
         let diag = slicekit_core::mesh::geometry::bbox_diagonal(&rm);
         let want = tip_places(&skel(&rm, &params), &rm);
         assert_eq!(want.len(), tips, "{set}: {reference}");
@@ -686,7 +700,7 @@ fn a_tip_count_keeps_the_same_limbs_across_poses() {
         names.sort();
         let (mut same, mut closed) = (0, 0);
         for n in &names {
-            let m = read_mesh(&folder.join(n)).unwrap().mesh;
+            let m = load(n);
             assert_eq!(m.n_vertices(), rm.n_vertices(), "{set}: {n}");
             let t = Topology::new(&m);
             if t.require_closed_manifold().is_err() {
@@ -703,7 +717,12 @@ fn a_tip_count_keeps_the_same_limbs_across_poses() {
                 s.branches.len(),
                 structure(&s).1
             );
-            assert_eq!(got.len(), tips, "{set}: {n}");
+            // A set asserted on (`at_least` > 0) reaches the count in every pose.
+            assert!(
+                got.len() == tips || at_least == 0,
+                "{set}: {n}: {} tips",
+                got.len()
+            );
             if k == tips {
                 same += 1;
             }
