@@ -222,22 +222,28 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
     // consistent (3 inconsistent edges before, none after).
     let flipped = dir.join("flipped.off");
     std::fs::write(&flipped, TETRA_OFF.replace("3 0 1 3", "3 0 3 1")).unwrap();
-    let inconsistent = |p: &Path| {
+    let info = |p: &Path| {
         let o = slicekit().arg("info").arg(p).output().unwrap();
-        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        v["inconsistently_oriented_edges"].as_u64().unwrap()
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let inconsistent = |p: &Path| info(p)["inconsistently_oriented_edges"].as_u64().unwrap();
+    // `slicekit <command> <input> <flags> -o <output>` succeeds; its stderr.
+    let repair = |command: &str, input: &Path, flags: &[&str], output: &Path| {
+        let o = slicekit()
+            .arg(command)
+            .arg(input)
+            .args(flags)
+            .arg("-o")
+            .arg(output)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(0), "{command} {flags:?}: {stderr}");
+        stderr
     };
     assert_eq!(inconsistent(&flipped), 3);
     let fixed = dir.join("fixed.off");
-    let o = slicekit()
-        .arg("convert")
-        .arg(&flipped)
-        .args(["--orient", "-o"])
-        .arg(&fixed)
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(0));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("1 face(s) turned"));
+    assert!(repair("convert", &flipped, &["--orient"], &fixed).contains("1 face(s) turned"));
     assert_eq!(inconsistent(&fixed), 0);
     // `convert --split-non-manifold`: two tetrahedra sharing a vertex
     // (a bow tie) get a copy of it; `--strict` then passes.
@@ -248,26 +254,15 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
          3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 0 4 5\n3 0 6 4\n3 0 5 6\n3 4 6 5\n",
     )
     .unwrap();
-    let info = |p: &Path| {
-        let o = slicekit().arg("info").arg(p).output().unwrap();
-        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
-    };
     assert_eq!(info(&bow)["non_manifold_vertices"], 1);
     let split = dir.join("split.off");
-    let o = slicekit()
-        .arg("convert")
-        .arg(&bow)
-        .args(["--split-non-manifold", "--strict", "-o"])
-        .arg(&split)
-        .output()
-        .unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
+    let stderr = repair(
+        "convert",
+        &bow,
+        &["--split-non-manifold", "--strict"],
+        &split,
     );
-    assert!(String::from_utf8_lossy(&o.stderr).contains("1 vertex copies appended"));
+    assert!(stderr.contains("1 vertex copies appended"), "{stderr}");
     let v = info(&split);
     assert_eq!(
         (v["non_manifold_vertices"].as_u64(), v["vertices"].as_u64()),
@@ -283,18 +278,11 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
     .unwrap();
     assert_eq!(info(&open)["boundary_edges"], 3);
     let closed = dir.join("closed.off");
-    let o = slicekit()
-        .arg("convert")
-        .arg(&open)
-        .args(["--fill-holes", "3", "--strict", "-o"])
-        .arg(&closed)
-        .output()
-        .unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
+    repair(
+        "convert",
+        &open,
+        &["--fill-holes", "3", "--strict"],
+        &closed,
     );
     let v = info(&closed);
     assert_eq!(
@@ -304,19 +292,7 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
     assert_eq!(v["inconsistently_oriented_edges"], 0);
     // `simplify` turns the flipped face itself: its output is consistent.
     let simple = dir.join("simple.off");
-    let o = slicekit()
-        .arg("simplify")
-        .arg(&flipped)
-        .args(["--faces", "4", "-o"])
-        .arg(&simple)
-        .output()
-        .unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    repair("simplify", &flipped, &["--faces", "4"], &simple);
     assert_eq!(inconsistent(&simple), 0);
     // A value out of range is refused with the message `refused` (exit 1), a
     // sensible one accepted (exit 0).

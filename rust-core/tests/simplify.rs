@@ -87,6 +87,26 @@ fn sorted_rot(t: [u32; 3]) -> [u32; 3] {
     [t[i], t[(i + 1) % 3], t[(i + 2) % 3]]
 }
 
+/// Replaying every vertex split of `seq` gives `faces` (corner order up to
+/// rotation) and `m`'s positions exactly.
+fn assert_replays_to(seq: &Sequence, faces: &[[u32; 3]], m: &Mesh, name: &str) {
+    let (got, state) = seq.replay_splits();
+    for (f, t) in faces.iter().enumerate() {
+        assert_eq!(
+            got[f].map(sorted_rot),
+            Some(sorted_rot(*t)),
+            "{name}: face {f}"
+        );
+    }
+    for (v, p) in m.positions.iter().enumerate() {
+        assert_eq!(
+            &state[3 * v..3 * v + 3],
+            &p.to_array(),
+            "{name}: vertex {v}"
+        );
+    }
+}
+
 #[test]
 fn replaying_all_splits_gives_back_the_original_exactly() {
     let names = [
@@ -98,21 +118,7 @@ fn replaying_all_splits_gives_back_the_original_exactly() {
     for name in names {
         let Some(m) = load(name) else { return };
         let seq = qem(&m);
-        let (faces, state) = seq.replay_splits();
-        for (f, t) in m.triangles.iter().enumerate() {
-            assert_eq!(
-                faces[f].map(sorted_rot),
-                Some(sorted_rot(*t)),
-                "{name}: face {f}"
-            );
-        }
-        for (v, p) in m.positions.iter().enumerate() {
-            assert_eq!(
-                &state[3 * v..3 * v + 3],
-                &p.to_array(),
-                "{name}: vertex {v}"
-            );
-        }
+        assert_replays_to(&seq, &m.triangles, &m, name);
         let base = seq.extract(seq.len());
         println!(
             "{name}: {} collapses, base mesh {} vertices / {} faces",
@@ -528,21 +534,7 @@ fn flipped_faces_are_turned_before_simplifying() {
         let input = Input::new(&m, &t);
         let p = Params::default();
         let seq = simplify::build(&input, &p, None).unwrap();
-        let (faces, state) = seq.replay_splits();
-        for (f, want) in c.triangles.iter().enumerate() {
-            assert_eq!(
-                faces[f].map(sorted_rot),
-                Some(sorted_rot(*want)),
-                "{name}: face {f}"
-            );
-        }
-        for (v, q) in m.positions.iter().enumerate() {
-            assert_eq!(
-                &state[3 * v..3 * v + 3],
-                &q.to_array(),
-                "{name}: vertex {v}"
-            );
-        }
+        assert_replays_to(&seq, &c.triangles, &m, name);
         for k in [0, seq.len() / 2, seq.len() * 9 / 10, seq.len()] {
             let ex = seq.extract(k);
             let te = Topology::new(&ex.mesh);

@@ -291,16 +291,15 @@ fn run(
     progress: Option<Progress>,
 ) -> Result<Sequence, SimplifyError> {
     oriented(input, |input| {
-        run_oriented(input, params, scale, policy, limits, progress)
+        run_oriented(input, params, (scale, policy, limits), progress)
     })
 }
 
+/// [`run`] on the oriented input.
 fn run_oriented(
     input: &Input,
     params: &Params,
-    scale: Option<&[f64]>,
-    policy: Policy,
-    limits: (usize, usize),
+    (scale, policy, limits): (Option<&[f64]>, Policy, (usize, usize)),
     progress: Option<Progress>,
 ) -> Result<Sequence, SimplifyError> {
     check(input, params)?;
