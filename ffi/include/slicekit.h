@@ -327,6 +327,14 @@ int sk_mesh_copied_from(const SkMesh *mesh, uint32_t *out, size_t out_len);
 // other meshes and NULL).
 size_t sk_mesh_copied_count(const SkMesh *mesh);
 
+// A new handle with boundary loops of at most `max_edges` edges closed: a
+// triangle hole by one face, a longer one by a fan around a vertex at its
+// centroid. The new vertices and faces are appended (input ids kept; the new
+// faces' `sk_mesh_face_origin` is 0xFFFFFFFF). `*out_holes` (may be NULL)
+// gets the number of holes closed. A non-manifold mesh comes back unchanged
+// (split it first). Free the result with `sk_mesh_free`.
+int sk_mesh_fill_holes(const SkMesh *mesh, size_t max_edges, SkMesh **out_mesh, size_t *out_holes);
+
 // Defaults of `SkMspParams` (k = 8, no refinement, no callback).
 SkMspParams sk_msp_params_default(void);
 

@@ -106,6 +106,13 @@ class Mesh {
     }
     return out;
   }
+  /// A copy with boundary loops of at most `max_edges` edges closed; `holes`, if given, gets
+  /// how many were.
+  Mesh fill_holes(std::size_t max_edges, std::size_t* holes = nullptr) const {
+    SkMesh* m = nullptr;
+    check(sk_mesh_fill_holes(h_.get(), max_edges, &m, holes));
+    return Mesh(m);
+  }
   const SkMesh* get() const { return h_.get(); }
 
   std::vector<double> msp(const SkMspParams& p = sk_msp_params_default()) const {

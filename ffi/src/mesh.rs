@@ -319,3 +319,29 @@ pub unsafe extern "C" fn sk_mesh_copied_from(
 pub unsafe extern "C" fn sk_mesh_copied_count(mesh: *const SkMesh) -> usize {
     mesh_ref(mesh).map_or(0, |m| m.copied_from.len())
 }
+
+/// A new handle with boundary loops of at most `max_edges` edges closed: a
+/// triangle hole by one face, a longer one by a fan around a vertex at its
+/// centroid. The new vertices and faces are appended (input ids kept; the new
+/// faces' `sk_mesh_face_origin` is 0xFFFFFFFF). `*out_holes` (may be NULL)
+/// gets the number of holes closed. A non-manifold mesh comes back unchanged
+/// (split it first). Free the result with `sk_mesh_free`.
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_fill_holes(
+    mesh: *const SkMesh,
+    max_edges: usize,
+    out_mesh: *mut *mut SkMesh,
+    out_holes: *mut usize,
+) -> c_int {
+    guard(|| {
+        reset_out(out_mesh, "out_mesh")?;
+        let m = mesh_ref(mesh)?;
+        let (filled, r) = slicekit_core::mesh::fill_holes(&m.mesh, &m.topo, max_edges);
+        if !out_holes.is_null() {
+            // SAFETY: non-NULL; the caller provides storage for one value.
+            unsafe { *out_holes = r.holes };
+        }
+        into_handle(filled, m.report.clone(), out_mesh);
+        Ok(())
+    })
+}

@@ -668,6 +668,18 @@ static void orient_test(void) {
   CHECK(sk_mesh_topology(o, &comps, NULL, &nm, NULL) == SK_OK && comps == 2 && nm == 0, "two manifold tetrahedra");
   sk_mesh_free(o);
   sk_mesh_free(m);
+  /* Fill holes: a tetrahedron without one face is closed by one face. */
+  CHECK(sk_mesh_from_arrays(pos, 4, good, 3, &m) == SK_OK, "open tetra");
+  size_t holes = 99, boundary = 0;
+  CHECK(sk_mesh_fill_holes(m, 3, NULL, &holes) == SK_ERR_NULL_POINTER, "fill NULL out");
+  CHECK(sk_mesh_fill_holes(m, 2, &o, &holes) == SK_OK && holes == 0 && sk_mesh_face_count(o) == 3, "max 2: left open");
+  sk_mesh_free(o);
+  CHECK(sk_mesh_fill_holes(m, 3, &o, &holes) == SK_OK && holes == 1 && sk_mesh_face_count(o) == 4, "one hole, one face");
+  CHECK(sk_mesh_topology(o, NULL, &boundary, NULL, NULL) == SK_OK && boundary == 0, "closed");
+  uint32_t origin[4];
+  CHECK(sk_mesh_face_origin(o, origin, 4) == SK_OK && origin[3] == 0xFFFFFFFFu, "new face has no origin");
+  sk_mesh_free(o);
+  sk_mesh_free(m);
 }
 
 int main(int argc, char** argv) {

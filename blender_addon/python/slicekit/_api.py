@@ -128,6 +128,17 @@ class Mesh:
         f.check(f.sk_mesh_copied_from(h, src.ctypes.data_as(f.c_u32_p), src.size))
         return m, src
 
+    def fill_holes(self, max_edges):
+        """``(mesh, holes)``: a copy with boundary loops of at most ``max_edges`` edges closed (a
+        triangle by one face, a longer loop by a fan around an appended centroid vertex) and how
+        many were closed. Input vertex and face ids are kept; new faces' ``face_origin`` is
+        2**32 - 1. A non-manifold mesh comes back unchanged (split it first)."""
+        h, n = ctypes.c_void_p(), ctypes.c_size_t()
+        f.check(f.sk_mesh_fill_holes(self._h, _uint("max_edges", max_edges, 64), ctypes.byref(h), ctypes.byref(n)))
+        m = Mesh.__new__(Mesh)
+        m._h = h
+        return m, n.value
+
     def oriented(self, outward=False):
         """``(mesh, turned)``: a copy whose faces are oriented consistently, and how many faces
         were turned. In each connected part a face flipped against its neighbours is turned the

@@ -316,6 +316,21 @@ def test_split_non_manifold_gives_a_bow_tie_its_own_vertices():
     assert none.size == 0 and same.n_vertices == 1800
 
 
+def test_fill_holes_closes_a_torus_with_a_hole():
+    pts, faces = torus()
+    keep = np.ones(len(faces), bool)
+    keep[[0, len(faces) // 2]] = False  # the two triangles of one quad: a 4-edge hole
+    m = slicekit.Mesh(pts, faces[keep])
+    assert m.topology()["boundary_edges"] == 4
+    f, holes = m.fill_holes(4)
+    assert holes == 1 and f.topology()["boundary_edges"] == 0 and f.topology()["genus"] == 1
+    assert f.n_vertices == m.n_vertices + 1 and np.array_equal(f.faces[: m.n_faces], m.faces)
+    assert (f.face_origin()[m.n_faces :] == 2**32 - 1).all()
+    assert m.fill_holes(3)[1] == 0
+    with pytest.raises(ValueError):
+        m.fill_holes(-1)
+
+
 def test_face_origin_maps_triangles_past_dropped_zero_area_faces():
     v, f = torus(40, 20)
     # A zero-area sliver (three collinear points along an existing edge) in front.
