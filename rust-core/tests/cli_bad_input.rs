@@ -277,6 +277,7 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
     )
     .unwrap();
     assert_eq!(info(&open)["boundary_edges"], 3);
+    assert_eq!(info(&open)["boundary_loops"], serde_json::json!([3]));
     let closed = dir.join("closed.off");
     repair(
         "convert",

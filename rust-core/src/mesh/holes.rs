@@ -13,8 +13,7 @@ use super::{Mesh, Topology, Vec3};
 pub struct Filled {
     /// Boundary loops closed.
     pub holes: usize,
-    /// Boundary loops left open (longer than `max_edges`, or not a simple
-    /// loop).
+    /// Boundary loops left open (longer than `max_edges`).
     pub left: usize,
     /// Faces appended (after the input's; their `face_origin` is
     /// `u32::MAX`, no input polygon).
@@ -23,46 +22,60 @@ pub struct Filled {
     pub vertices_added: usize,
 }
 
-/// `mesh` with its boundary loops of at most `max_edges` edges closed (see
-/// the module docs). Input vertex and face ids are kept. Needs a manifold
-/// mesh (at a non-manifold vertex the loops are ambiguous): otherwise it is
-/// returned unchanged with every loop counted as left.
-pub fn fill_holes(mesh: &Mesh, topo: &Topology, max_edges: usize) -> (Mesh, Filled) {
-    let mut out = mesh.clone();
-    let mut report = Filled::default();
-    if topo.boundary_edges.is_empty() {
-        return (out, report);
+/// The boundary loops, each as its vertices in the hole's direction (against
+/// the faces beside it: a face's boundary side `a → b` is the loop's
+/// `b → a`). `None` when they are ambiguous: a non-manifold mesh, or two
+/// holes meeting at a vertex.
+pub fn boundary_loops(mesh: &Mesh, topo: &Topology) -> Option<Vec<Vec<u32>>> {
+    if !topo.is_manifold() {
+        return None;
     }
-    // The hole runs against the faces: a face's boundary side a → b is the
-    // hole's edge b → a. `next[b] = a` follows the hole.
     let nv = mesh.n_vertices();
     let mut next = vec![u32::MAX; nv];
-    let mut simple = topo.is_manifold();
     for &e in &topo.boundary_edges {
         let f = topo.ef[topo.ef_start[e as usize] as usize] as usize;
-        let side = (0..3).find(|&i| topo.face_edges[f][i] == e).unwrap_or(0);
+        let side = (0..3).find(|&i| topo.face_edges[f][i] == e)?;
         let t = mesh.triangles[f];
         let (a, b) = (t[side], t[(side + 1) % 3]);
         if next[b as usize] != u32::MAX {
-            simple = false; // two holes meet at b
+            return None; // two holes meet at b
         }
         next[b as usize] = a;
     }
     let mut seen = vec![false; nv];
+    let mut loops = Vec::new();
     for &e in &topo.boundary_edges {
         let start = topo.edges[e as usize][0];
-        if seen[start as usize] || next[start as usize] == u32::MAX {
+        if seen[start as usize] {
             continue;
         }
         let mut lp = Vec::new();
         let mut v = start;
-        while !seen[v as usize] && v != u32::MAX {
+        while v != u32::MAX && !seen[v as usize] {
             seen[v as usize] = true;
             lp.push(v);
             v = next[v as usize];
         }
-        let closed = v == start;
-        if !simple || !closed || lp.len() > max_edges || lp.len() < 3 {
+        if v != start {
+            return None;
+        }
+        loops.push(lp);
+    }
+    Some(loops)
+}
+
+/// `mesh` with its boundary loops of at most `max_edges` edges closed (see
+/// the module docs). Input vertex and face ids are kept. When the loops are
+/// ambiguous ([`boundary_loops`]: a non-manifold mesh, holes meeting at a
+/// vertex) it is returned unchanged with no loop counted.
+pub fn fill_holes(mesh: &Mesh, topo: &Topology, max_edges: usize) -> (Mesh, Filled) {
+    let mut out = mesh.clone();
+    let mut report = Filled::default();
+    let Some(loops) = boundary_loops(mesh, topo) else {
+        return (out, report);
+    };
+    for lp in loops {
+        if lp.len() > max_edges || lp.len() < 3 {
             report.left += 1;
             continue;
         }

@@ -55,6 +55,12 @@ pub fn info_json(l: &Loaded, topo: &Topology) -> serde_json::Value {
         "faces": l.mesh.n_faces(),
         "components": topo.n_components,
         "boundary_edges": topo.boundary_edges.len(),
+        // Edges per hole, longest first (null when ambiguous: non-manifold).
+        "boundary_loops": slicekit_core::mesh::holes::boundary_loops(&l.mesh, topo).map(|v| {
+            let mut n: Vec<usize> = v.iter().map(Vec::len).collect();
+            n.sort_unstable_by(|a, b| b.cmp(a));
+            n
+        }),
         "non_manifold_edges": topo.non_manifold_edges.len(),
         "non_manifold_vertices": topo.non_manifold_vertices.len(),
         "inconsistently_oriented_edges": topo.inconsistent_edges.len(),
