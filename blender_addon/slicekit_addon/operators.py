@@ -72,7 +72,8 @@ def _core_mesh(op, ob):
         n = m.n_vertices
         m.input_vertices, m.copied_from = n, np.empty(0, dtype=np.uint32)
         prefs = _prefs(bpy.context)
-        if getattr(prefs, "split_non_manifold", True):
+        topo = m.topology()
+        if getattr(prefs, "split_non_manifold", True) and (topo["non_manifold_edges"] or topo["non_manifold_vertices"]):
             split, src = m.split_non_manifold()
             if src.size:
                 # Sheets touching at an edge or vertex get their own vertex copies (appended

@@ -290,6 +290,11 @@ int sk_mesh_face_origin(const SkMesh *mesh, uint32_t *out, size_t out_len);
 // themselves; `sk_mesh_orient` gives hosts the oriented mesh.
 size_t sk_mesh_inconsistent_edges(const SkMesh *mesh);
 
+// Vertices whose faces form more than one fan (sheets touching at a point;
+// 0 for NULL). With `sk_mesh_topology`'s non-manifold edges: whether
+// `sk_mesh_split_non_manifold` has anything to do.
+size_t sk_mesh_non_manifold_vertices(const SkMesh *mesh);
+
 // Copies the vertex coordinates, xyz per vertex
 // (`out_len` = 3 × `sk_mesh_vertex_count`).
 int sk_mesh_positions(const SkMesh *mesh, double *out, size_t out_len);

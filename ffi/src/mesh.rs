@@ -194,6 +194,14 @@ pub unsafe extern "C" fn sk_mesh_inconsistent_edges(mesh: *const SkMesh) -> usiz
     mesh_ref(mesh).map_or(0, |m| m.topo.inconsistent_edges.len())
 }
 
+/// Vertices whose faces form more than one fan (sheets touching at a point;
+/// 0 for NULL). With `sk_mesh_topology`'s non-manifold edges: whether
+/// `sk_mesh_split_non_manifold` has anything to do.
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_non_manifold_vertices(mesh: *const SkMesh) -> usize {
+    mesh_ref(mesh).map_or(0, |m| m.topo.non_manifold_vertices.len())
+}
+
 /// Copies the vertex coordinates, xyz per vertex
 /// (`out_len` = 3 × `sk_mesh_vertex_count`).
 #[no_mangle]

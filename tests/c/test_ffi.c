@@ -656,7 +656,7 @@ static void orient_test(void) {
   /* Split: two tetrahedra sharing vertex 0 (a bow tie) get a copy of it. */
   double bpos[21] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, -1, 0, 0, 0, -1, 0, 0, 0, -1};
   uint32_t btri[24] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3, 0, 4, 5, 0, 6, 4, 0, 5, 6, 4, 6, 5};
-  CHECK(sk_mesh_from_arrays(bpos, 7, btri, 8, &m) == SK_OK, "bow tie");
+  CHECK(sk_mesh_from_arrays(bpos, 7, btri, 8, &m) == SK_OK && sk_mesh_non_manifold_vertices(m) == 1, "bow tie");
   size_t comps = 0, nm = 9;
   CHECK(sk_mesh_split_non_manifold(m, NULL) == SK_ERR_NULL_POINTER, "split NULL out");
   CHECK(sk_mesh_split_non_manifold(m, &o) == SK_OK && sk_mesh_vertex_count(o) == 8, "split adds one vertex");

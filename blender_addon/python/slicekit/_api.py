@@ -88,8 +88,8 @@ class Mesh:
         return out
 
     def topology(self):
-        """dict: components, boundary_edges, non_manifold_edges, inconsistent_edges (faces
-        flipped against their neighbours), genus (None if open)."""
+        """dict: components, boundary_edges, non_manifold_edges, non_manifold_vertices,
+        inconsistent_edges (faces flipped against their neighbours), genus (None if open)."""
         c, b, n = ctypes.c_size_t(), ctypes.c_size_t(), ctypes.c_size_t()
         g = ctypes.c_int64()
         f.check(f.sk_mesh_topology(self._h, ctypes.byref(c), ctypes.byref(b), ctypes.byref(n), ctypes.byref(g)))
@@ -97,6 +97,7 @@ class Mesh:
             "components": c.value,
             "boundary_edges": b.value,
             "non_manifold_edges": n.value,
+            "non_manifold_vertices": int(f.sk_mesh_non_manifold_vertices(self._h)),
             "inconsistent_edges": int(f.sk_mesh_inconsistent_edges(self._h)),
             "genus": None if g.value < 0 else g.value,
         }

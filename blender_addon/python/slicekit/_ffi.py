@@ -177,6 +177,7 @@ sk_mesh_face_origin = _sig("sk_mesh_face_origin", ctypes.c_int, ctypes.c_void_p,
 sk_mesh_topology = _sig(
     "sk_mesh_topology", ctypes.c_int, ctypes.c_void_p, c_size_p, c_size_p, c_size_p, ctypes.POINTER(ctypes.c_int64)
 )
+sk_mesh_non_manifold_vertices = _sig("sk_mesh_non_manifold_vertices", ctypes.c_size_t, ctypes.c_void_p)
 sk_mesh_inconsistent_edges = _sig("sk_mesh_inconsistent_edges", ctypes.c_size_t, ctypes.c_void_p)
 sk_mesh_positions = _sig("sk_mesh_positions", ctypes.c_int, ctypes.c_void_p, c_double_p, ctypes.c_size_t)
 sk_mesh_triangles = _sig("sk_mesh_triangles", ctypes.c_int, ctypes.c_void_p, c_u32_p, ctypes.c_size_t)

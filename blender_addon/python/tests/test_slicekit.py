@@ -306,9 +306,11 @@ def test_split_non_manifold_gives_a_bow_tie_its_own_vertices():
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [-1, 0, 0], [0, -1, 0], [0, 0, -1]], float)
     t = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3], [0, 4, 5], [0, 6, 4], [0, 5, 6], [4, 6, 5]])
     m = slicekit.Mesh(v, t)
+    assert m.topology()["non_manifold_vertices"] == 1 and m.topology()["non_manifold_edges"] == 0
     with pytest.raises(slicekit.SliceKitError, match="manifold"):
         slicekit.msp(m)
     s, src = m.split_non_manifold()
+    assert s.topology()["non_manifold_vertices"] == 0
     assert s.n_vertices == 8 and list(src) == [0] and s.topology()["components"] == 2
     assert np.array_equal(s.vertices[:7], v) and np.array_equal(s.vertices[7], v[0])
     assert len(slicekit.msp(s)["msp"]) == 8
