@@ -387,6 +387,14 @@ fn consistency_across_resolutions_and_poses_is_reported() {
         for n in names {
             let m = read_mesh(&dir.join(n)).unwrap().mesh;
             let t = Topology::new(&m);
+            // Open poses (the TOSCA cats' eye holes) are filled first.
+            let (m, t) = if t.boundary_edges.is_empty() {
+                (m, t)
+            } else {
+                let f = slicekit_core::mesh::fill_holes(&m, &t, 40).0;
+                let tf = Topology::new(&f);
+                (f, tf)
+            };
             // Poses with flipped faces (TOSCA horse5/horse6) are oriented
             // by the skeleton itself.
             let s = skeleton::skeletonize(&m, &t, &Params::default(), None).unwrap();
@@ -460,6 +468,7 @@ fn consistency_across_resolutions_and_poses_is_reported() {
     // the vertices (`branches::TRUNK_SHARE`; lion-06 lost 48 % at a half)
     // every pose keeps 10.4–13.2 %.
     poses("sumner_lion", true);
+    poses("tosca_cat", true);
 }
 
 #[test]
