@@ -152,6 +152,28 @@ mod tests {
             (1, 1, 0, 1)
         );
         assert!(!Topology::new(&g).boundary_edges.is_empty());
+        // Two triangle holes meeting at one vertex: ambiguous, left alone.
+        let v = 0u32;
+        let around: Vec<usize> = (0..s.n_faces())
+            .filter(|&f| s.triangles[f].contains(&v))
+            .collect();
+        let (f0, t0) = (around[0], s.triangles[around[0]]);
+        let f1 = *around
+            .iter()
+            .find(|&&f| {
+                let t = s.triangles[f];
+                t.iter().filter(|&&x| t0.contains(&x)).count() == 1
+            })
+            .unwrap();
+        let mut pinched = s.clone();
+        for f in [f0.max(f1), f0.min(f1)] {
+            pinched.triangles.remove(f);
+            pinched.face_origin.remove(f);
+        }
+        let tp = Topology::new(&pinched);
+        assert!(boundary_loops(&pinched, &tp).is_none());
+        let (same, r) = fill_holes(&pinched, &tp, 8);
+        assert_eq!((same, r), (pinched, Filled::default()));
         // A closed mesh is returned as it is.
         let (same, r) = fill_holes(&s, &Topology::new(&s), 8);
         assert_eq!((same, r), (s, Filled::default()));
