@@ -426,6 +426,19 @@ pub fn uniform(
     progress: Option<Progress>,
 ) -> Result<(Sequence, UniformInfo), SimplifyError> {
     check_region(in_region, input.mesh.n_vertices(), omega)?;
+    // Oriented once here: the base comparison and the re-run both see it.
+    oriented(input, |input| {
+        uniform_oriented(input, params, base, (in_region, omega, schedule), progress)
+    })
+}
+
+fn uniform_oriented(
+    input: &Input,
+    params: &Params,
+    base: &Sequence,
+    (in_region, omega, schedule): (&[bool], f64, Schedule),
+    progress: Option<Progress>,
+) -> Result<(Sequence, UniformInfo), SimplifyError> {
     check_base(input, base)?;
     let orders = weighting::uniform_orders(base, in_region, omega);
     let q = weighting::quota_from_orders(&orders, base.len());
@@ -436,7 +449,7 @@ pub fn uniform(
                 in_region,
                 quota: &q,
             };
-            let seq = run(input, params, None, policy, (usize::MAX, 0), progress)?;
+            let seq = run_oriented(input, params, (None, policy, (usize::MAX, 0)), progress)?;
             Ok((
                 seq,
                 UniformInfo {
@@ -454,7 +467,7 @@ pub fn uniform(
                 in_region,
                 quota: &quota,
             };
-            let seq = run(input, params, None, policy, (t_end, 0), progress)?;
+            let seq = run_oriented(input, params, (None, policy, (t_end, 0)), progress)?;
             Ok((
                 seq,
                 UniformInfo {
@@ -477,14 +490,10 @@ pub fn nonuniform(
     progress: Option<Progress>,
 ) -> Result<Sequence, SimplifyError> {
     check_weights(weights, input.mesh.n_vertices())?;
-    check_base(input, base)?;
-    let release = weighting::nonuniform_release(base, weights);
-    run(
-        input,
-        params,
-        None,
-        Policy::Release { release: &release },
-        (usize::MAX, 0),
-        progress,
-    )
+    oriented(input, |input| {
+        check_base(input, base)?;
+        let release = weighting::nonuniform_release(base, weights);
+        let policy = Policy::Release { release: &release };
+        run_oriented(input, params, (None, policy, (usize::MAX, 0)), progress)
+    })
 }
