@@ -130,8 +130,9 @@ pub fn convert(a: ConvertArgs) -> CliResult {
         if a.orient {
             let sense = slicekit_core::mesh::Sense::Outward;
             let (m, r) = slicekit_core::mesh::orient(&l.mesh, &topo, sense).map_err(at)?;
+            // Turning faces changes no edge, boundary or manifoldness:
+            // `topo` still answers `--strict`.
             l.mesh = m;
-            topo = Topology::new(&l.mesh);
             eprintln!(
                 "oriented: {} face(s) turned, {} closed component(s) turned inside out",
                 r.flipped_faces, r.inverted_components
