@@ -56,12 +56,17 @@ class Mesh:
         self._h = h
 
     @classmethod
-    def load(cls, path):
+    def _own(cls, h):
+        """A Mesh owning the library handle `h` (freed with it)."""
         m = cls.__new__(cls)
-        h = ctypes.c_void_p()
-        f.check(f.sk_mesh_load(str(path).encode(), ctypes.byref(h)))
         m._h = h
         return m
+
+    @classmethod
+    def load(cls, path):
+        h = ctypes.c_void_p()
+        f.check(f.sk_mesh_load(str(path).encode(), ctypes.byref(h)))
+        return cls._own(h)
 
     def __del__(self):
         h = getattr(self, "_h", None)
@@ -123,8 +128,7 @@ class Mesh:
         split mesh restricted to ``[:n_vertices]`` belong to the input's vertices."""
         h = ctypes.c_void_p()
         f.check(f.sk_mesh_split_non_manifold(self._h, ctypes.byref(h)))
-        m = Mesh.__new__(Mesh)
-        m._h = h
+        m = Mesh._own(h)
         src = np.empty(int(f.sk_mesh_copied_count(h)), dtype=np.uint32)
         f.check(f.sk_mesh_copied_from(h, src.ctypes.data_as(f.c_u32_p), src.size))
         return m, src
@@ -136,9 +140,7 @@ class Mesh:
         2**32 - 1. A non-manifold mesh comes back unchanged (split it first)."""
         h, n = ctypes.c_void_p(), ctypes.c_size_t()
         f.check(f.sk_mesh_fill_holes(self._h, _uint("max_edges", max_edges, 64), ctypes.byref(h), ctypes.byref(n)))
-        m = Mesh.__new__(Mesh)
-        m._h = h
-        return m, n.value
+        return Mesh._own(h), n.value
 
     def oriented(self, outward=False):
         """``(mesh, turned)``: a copy whose faces are oriented consistently, and how many faces
@@ -149,9 +151,7 @@ class Mesh:
         non-manifold surface raises SliceKitError."""
         h, n = ctypes.c_void_p(), ctypes.c_size_t()
         f.check(f.sk_mesh_orient(self._h, 1 if outward else 0, ctypes.byref(h), ctypes.byref(n)))
-        m = Mesh.__new__(Mesh)
-        m._h = h
-        return m, n.value
+        return Mesh._own(h), n.value
 
 
 def _progress(callback):
