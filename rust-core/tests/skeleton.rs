@@ -10,6 +10,26 @@ use slicekit_core::mesh::{shapes, Mesh, Topology};
 use slicekit_core::skeleton::{self, Params, Skeleton};
 use std::collections::HashSet;
 
+/// A data mesh made fit for the skeleton: non-manifold sheets split
+/// (the dino), holes of up to 40 edges filled (the TOSCA cats' eyes).
+/// A closed manifold mesh comes back as it is.
+fn load_closed(path: &std::path::Path) -> Mesh {
+    use slicekit_core::mesh::{fill_holes, split_non_manifold};
+    let m = read_mesh(path).unwrap().mesh;
+    let t = Topology::new(&m);
+    let m = if t.is_manifold() {
+        m
+    } else {
+        split_non_manifold(&m, &t).0
+    };
+    let t = Topology::new(&m);
+    if t.boundary_edges.is_empty() {
+        m
+    } else {
+        fill_holes(&m, &t, 40).0
+    }
+}
+
 fn skel(m: &Mesh, p: &Params) -> Skeleton {
     skeleton::skeletonize(m, &Topology::new(m), p, None).unwrap()
 }
@@ -213,20 +233,7 @@ fn real_meshes_give_connected_graphs_of_the_right_cycle_rank() {
         // Two 38-edge holes: filled first.
         ("poses/tosca_cat/cat0.off.gz", 0),
     ] {
-        use slicekit_core::mesh::{fill_holes, split_non_manifold, Topology};
-        let m = read_mesh(&dir.join(name)).unwrap().mesh;
-        let t = Topology::new(&m);
-        let m = if t.is_manifold() {
-            m
-        } else {
-            split_non_manifold(&m, &t).0
-        };
-        let t = Topology::new(&m);
-        let m = if t.boundary_edges.is_empty() {
-            m
-        } else {
-            fill_holes(&m, &t, 40).0
-        };
+        let m = load_closed(&dir.join(name));
         let t0 = std::time::Instant::now();
         let raw = skel(
             &m,
@@ -385,16 +392,9 @@ fn consistency_across_resolutions_and_poses_is_reported() {
     let report = |label: &str, names: &[&str], dense: bool| {
         let mut tips = Vec::new();
         for n in names {
-            let m = read_mesh(&dir.join(n)).unwrap().mesh;
-            let t = Topology::new(&m);
             // Open poses (the TOSCA cats' eye holes) are filled first.
-            let (m, t) = if t.boundary_edges.is_empty() {
-                (m, t)
-            } else {
-                let f = slicekit_core::mesh::fill_holes(&m, &t, 40).0;
-                let tf = Topology::new(&f);
-                (f, tf)
-            };
+            let m = load_closed(&dir.join(n));
+            let t = Topology::new(&m);
             // Poses with flipped faces (TOSCA horse5/horse6) are oriented
             // by the skeleton itself.
             let s = skeleton::skeletonize(&m, &t, &Params::default(), None).unwrap();
@@ -688,15 +688,7 @@ fn a_tip_count_keeps_the_same_limbs_across_poses() {
         let folder = dir.join("poses").join(set);
         // The TOSCA cats are open (two 38-edge holes): filled first, which
         // appends the same two vertices to every pose.
-        let load = |n: &str| {
-            let m = read_mesh(&folder.join(n)).unwrap().mesh;
-            let t = Topology::new(&m);
-            if t.boundary_edges.is_empty() {
-                m
-            } else {
-                slicekit_core::mesh::fill_holes(&m, &t, 40).0
-            }
-        };
+        let load = |n: &str| load_closed(&folder.join(n));
         let rm = load(reference);
         let diag = slicekit_core::mesh::geometry::bbox_diagonal(&rm);
         let want = tip_places(&skel(&rm, &params), &rm);
