@@ -1,4 +1,4 @@
-// The five SliceKit filters over CMeshO (see slicekit_core.h).
+// The six SliceKit filters over CMeshO (see slicekit_core.h).
 #include "slicekit_core.h"
 
 #include <vcg/complex/algorithms/update/color.h>
@@ -46,6 +46,14 @@ const FilterInfo kInfo[kFilterCount] = {
      "Omega); per vertex from vertex quality (mapped linearly onto [1, Omega max]); Kho-Garland (weighted quadrics, "
      "the baseline). The attribute metric also preserves UVs (per vertex or per wedge; seams are not kept).",
      Kind::Remeshing},
+    {"Repair for SliceKit (split non-manifold, fill holes, orient)", "meshing_repair_for_slicekit",
+     "SliceKit's own mesh repairs, in this order, so that the other SliceKit filters accept the mesh: "
+     "sheets that touch at an edge or a vertex get their own vertices (the faces on an edge shared by three or more "
+     "are paired across the wedges their orientation makes solid); boundary loops of at most <i>Fill holes</i> edges "
+     "are closed (a triangle by one face, longer by a fan around the loop's centroid); flipped faces are turned and "
+     "closed parts face outward. The mesh is rebuilt only when something changed; colour, quality, selection and "
+     "UVs follow their vertices and faces.",
+     Kind::Cleaning},
 };
 
 // An integer parameter as the C field (uint32) takes it. A negative value is
@@ -111,9 +119,11 @@ std::string error_message(const std::exception& e) {
   std::string m = e.what();
   // Where MeshLab mends the two refusals users meet most.
   if (m.find("not manifold") != std::string::npos)
-    m += " (Filters > Cleaning and Repairing > Repair non Manifold Edges / Vertices splits them)";
+    m += " (Filters > Cleaning and Repairing > Repair for SliceKit splits them, as do Repair non Manifold Edges / "
+         "Vertices)";
   else if (m.find("the mesh is open") != std::string::npos)
-    m += " (Filters > Remeshing, Simplification and Reconstruction > Close Holes)";
+    m += " (Filters > Cleaning and Repairing > Repair for SliceKit fills small holes; Filters > Remeshing, "
+         "Simplification and Reconstruction > Close Holes fills any)";
   return m.rfind("SliceKit", 0) == 0 ? m : "SliceKit: " + m;
 }
 
@@ -446,6 +456,143 @@ Results simplify(CMeshO& m, const SimplifyOptions& o, Progress p) {
     out.emplace_back("region_vertices", double(region.size()));
     out.emplace_back("region_kept", double(region_kept));
   }
+  out.emplace_back("seconds", seconds_since(t0));
+  return out;
+}
+
+namespace {
+
+struct Topo {
+  std::size_t components = 0, boundary_edges = 0, non_manifold_edges = 0, non_manifold_vertices = 0;
+  std::int64_t genus = 0;
+};
+
+Topo topology(const slicekit::Mesh& mesh) {
+  Topo t;
+  slicekit::check(sk_mesh_topology(mesh.get(), &t.components, &t.boundary_edges, &t.non_manifold_edges, &t.genus));
+  t.non_manifold_vertices = sk_mesh_non_manifold_vertices(mesh.get());
+  return t;
+}
+
+}  // namespace
+
+Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
+  auto t0 = std::chrono::steady_clock::now();
+  const std::size_t max_edges = count_param("FillHoles", o.fill_holes, "must be 0 (no filling) or a number of edges");
+  Flat f = flatten(m);
+  const std::size_t nv0 = f.verts.size();
+  slicekit::Mesh mesh(f.positions, f.triangles);
+  const std::size_t dropped = sk_mesh_dropped_faces(mesh.get());
+  const Topo before = topology(mesh);
+  if (p.cb) p.cb(0, p.what);
+
+  std::vector<std::uint32_t> copied;  // split copy nv0 + i repeats copied[i]
+  if (o.split_non_manifold && (before.non_manifold_edges || before.non_manifold_vertices))
+    mesh = mesh.split_non_manifold(&copied);
+  std::size_t holes = 0;
+  if (max_edges > 0 && topology(mesh).boundary_edges) mesh = mesh.fill_holes(max_edges, &holes);
+  std::size_t flipped = 0;
+  const Topo mid = topology(mesh);
+  const bool can_orient = mid.non_manifold_edges == 0;  // sk_mesh_orient refuses them
+  if (o.orient && can_orient) mesh = mesh.oriented(true, &flipped);
+  const Topo after = topology(mesh);
+  const bool changed = !copied.empty() || holes > 0 || flipped > 0;
+
+  Results out{{"changed", double(changed)},
+              {"vertices_split", double(copied.size())},
+              {"holes_filled", double(holes)},
+              {"faces_flipped", double(flipped)},
+              {"non_manifold_edges_before", double(before.non_manifold_edges)},
+              {"non_manifold_vertices_before", double(before.non_manifold_vertices)},
+              {"boundary_edges_before", double(before.boundary_edges)},
+              {"non_manifold_edges", double(after.non_manifold_edges)},
+              {"non_manifold_vertices", double(after.non_manifold_vertices)},
+              {"boundary_edges", double(after.boundary_edges)},
+              {"components", double(after.components)},
+              {"genus", double(after.genus)},
+              {"oriented", double(o.orient && can_orient)},
+              {"zero_area_faces_dropped", double(changed ? dropped : 0)}};
+  if (!changed) {
+    out.emplace_back("vertices", double(m.vn));
+    out.emplace_back("faces", double(m.fn));
+    out.emplace_back("seconds", seconds_since(t0));
+    return out;
+  }
+
+  // Computed: rebuild the mesh in place (textures and the transform stay).
+  const std::vector<double> pos = mesh.positions();
+  const std::vector<std::uint32_t> tri = mesh.triangles();
+  const std::vector<std::uint32_t> new_origin = mesh.face_origin();  // output face -> flat face (UINT32_MAX: a patch)
+  const std::size_t ov = pos.size() / 3, of = tri.size() / 3;
+  // Flat source vertex of every output vertex (UINT32_MAX: a hole's centre).
+  std::vector<std::uint32_t> src(ov, UINT32_MAX);
+  for (std::size_t i = 0; i < ov; i++) {
+    if (i < nv0) src[i] = std::uint32_t(i);
+    else if (i - nv0 < copied.size()) src[i] = copied[i - nv0];
+  }
+  const bool face_color = vcg::tri::HasPerFaceColor(m), face_quality = vcg::tri::HasPerFaceQuality(m);
+  const bool wedge_uv = vcg::tri::HasPerWedgeTexCoord(m), vert_uv = vcg::tri::HasPerVertexTexCoord(m);
+  struct VKeep {
+    vcg::Color4b c = vcg::Color4b::White;
+    Scalarm q = 0;
+    bool sel = false;
+    CMeshO::VertexType::TexCoordType uv;
+  };
+  struct FKeep {
+    vcg::Color4b c = vcg::Color4b::White;
+    Scalarm q = 0;
+    bool sel = false;
+    CMeshO::FaceType::TexCoordType wt[3];
+  };
+  std::vector<VKeep> vk(ov);
+  for (std::size_t i = 0; i < ov; i++) {
+    if (src[i] == UINT32_MAX) continue;
+    CMeshO::VertexPointer v = f.verts[src[i]];
+    vk[i] = {v->C(), v->Q(), v->IsS(), vert_uv ? v->T() : CMeshO::VertexType::TexCoordType()};
+  }
+  std::vector<FKeep> fk(of);
+  for (std::size_t t = 0; t < of; t++) {
+    if (new_origin[t] == UINT32_MAX) continue;  // a hole's patch
+    const std::uint32_t flat = new_origin[t];
+    CMeshO::FacePointer face = f.faces[flat];
+    FKeep& k = fk[t];
+    k.sel = face->IsS();
+    if (face_color) k.c = face->C();
+    if (face_quality) k.q = face->Q();
+    if (wedge_uv)  // by vertex: the corners may be turned, a split copy stands for its original
+      for (int c = 0; c < 3; c++)
+        for (int j = 0; j < 3; j++)
+          if (f.triangles[3 * flat + j] == src[tri[3 * t + c]]) k.wt[c] = face->WT(j);
+  }
+  const short tex_index = wedge_uv && !f.faces.empty() ? f.faces[0]->WT(0).N() : 0;
+  auto textures = m.textures;
+  auto normalmaps = m.normalmaps;
+  m.Clear();
+  m.textures = textures;
+  m.normalmaps = normalmaps;
+  auto vi = vcg::tri::Allocator<CMeshO>::AddVertices(m, ov);
+  for (std::size_t i = 0; i < ov; i++, ++vi) {
+    vi->P() = Point3m(Scalarm(pos[3 * i]), Scalarm(pos[3 * i + 1]), Scalarm(pos[3 * i + 2]));
+    vi->C() = vk[i].c;
+    vi->Q() = vk[i].q;
+    if (vk[i].sel) vi->SetS();
+    if (vert_uv) vi->T() = vk[i].uv;
+  }
+  auto fi = vcg::tri::Allocator<CMeshO>::AddFaces(m, of);
+  for (std::size_t t = 0; t < of; t++, ++fi) {
+    for (int k = 0; k < 3; k++) {
+      fi->V(k) = &m.vert[tri[3 * t + k]];
+      if (wedge_uv) {
+        fi->WT(k) = fk[t].wt[k];
+        fi->WT(k).N() = tex_index;
+      }
+    }
+    if (face_color) fi->C() = fk[t].c;
+    if (face_quality) fi->Q() = fk[t].q;
+    if (fk[t].sel) fi->SetS();
+  }
+  out.emplace_back("vertices", double(ov));
+  out.emplace_back("faces", double(of));
   out.emplace_back("seconds", seconds_since(t0));
   return out;
 }

@@ -1,5 +1,5 @@
 // The MeshLab-version-independent part of the SliceKit filter plugin: the
-// five filters as plain functions over CMeshO, calling SliceKit through
+// six filters as plain functions over CMeshO, calling SliceKit through
 // slicekit.hpp. Both adapters (filter_slicekit_2025.cpp for MeshLab 2022+ /
 // 2025.07, filter_slicekit_2020.cpp for Debian 12's 2020.09) compile this
 // same file against their own MeshLab tree; SLICEKIT_MESHLAB_2020 selects the
@@ -28,12 +28,12 @@
 namespace slicekit_ml {
 
 /// The filters, in menu order. The ids are stored in .mlx scripts: append only.
-enum FilterId { MSP = 0, SDF = 1, SEGMENT = 2, SKELETON = 3, SIMPLIFY = 4 };
-constexpr int kFilterCount = 5;
+enum FilterId { MSP = 0, SDF = 1, SEGMENT = 2, SKELETON = 3, SIMPLIFY = 4, REPAIR = 5 };
+constexpr int kFilterCount = 6;
 
 /// What a filter is called and where it lives; the adapters map `kind` to
 /// their API's FilterClass.
-enum class Kind { Measure, Segmentation, Remeshing };
+enum class Kind { Measure, Segmentation, Remeshing, Cleaning };
 struct FilterInfo {
   const char* name;         // the menu entry and the .mlx filter name
   const char* python_name;  // pymeshlab's name (fixed by the issue)
@@ -130,6 +130,19 @@ struct SimplifyOptions {
 /// follow each vertex's original, UVs are carried (optimal with the attribute
 /// metric, per wedge where the input had wedge UVs).
 Results simplify(CMeshO& m, const SimplifyOptions& o, Progress p);
+
+struct RepairOptions {
+  bool split_non_manifold = true;  // sheets touching at an edge or a vertex get their own vertices
+  int fill_holes = 64;             // close boundary loops of at most this many edges; 0 = none
+  bool orient = true;              // turn flipped faces; closed parts face outward
+};
+/// Makes `m` usable by the other filters, with the core's repairs in this
+/// order: split non-manifold edges and vertices, fill small holes, orient.
+/// Rebuilds the mesh only when one of them changed something (then
+/// zero-area faces are gone); vertex colour, quality and selection follow
+/// each vertex's source (a split copy: its original; a hole's centre: white,
+/// 0), face colour, quality, selection and wedge UVs each face's.
+Results repair(CMeshO& m, const RepairOptions& o, Progress p);
 
 /// The message MeshLab shows for a failed filter: "SliceKit: <the core's message>".
 std::string error_message(const std::exception& e);

@@ -78,6 +78,13 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
       par.addParam(RichBool("PreserveBoundary", false, "Preserve boundary", "Never move or remove boundary vertices."));
       break;
     }
+    case REPAIR:
+      par.addParam(RichBool("SplitNonManifold", true, "Split non-manifold",
+                            "Sheets that touch at an edge or a vertex get their own vertices (copies appended after the mesh's)."));
+      par.addParam(RichInt("FillHoles", 64, "Fill holes up to (edges)",
+                           "Close boundary loops of at most this many edges (eye holes of scans, small gaps); 0 = fill none."));
+      par.addParam(RichBool("Orient", true, "Orient", "Turn faces flipped against their neighbours; closed parts face outward."));
+      break;
   }
 }
 
@@ -91,6 +98,8 @@ typename Iface::FilterClass filter_class(FilterId id) {
       return typename Iface::FilterClass(Iface::Measure | Iface::Quality | Iface::VertexColoring);
     case Kind::Segmentation:
       return typename Iface::FilterClass(Iface::Quality | Iface::FaceColoring);
+    case Kind::Cleaning:
+      return Iface::Cleaning;
     case Kind::Remeshing:
       break;
   }
@@ -108,14 +117,17 @@ inline int data_mask(FilterId id) {
     case SKELETON:
       return MeshModel::MM_VERTQUALITY;
     case SIMPLIFY:
+    case REPAIR:
       return MeshModel::MM_NONE;
   }
   return MeshModel::MM_NONE;
 }
 
 /// What a filter changes (MeshLab's post-condition mask): the components it
-/// writes, or everything for the simplification, which rebuilds the mesh.
-inline int post_condition(FilterId id) { return id == SIMPLIFY ? int(MeshModel::MM_ALL) : data_mask(id); }
+/// writes, or everything for the simplification and the repair, which rebuild the mesh.
+inline int post_condition(FilterId id) {
+  return id == SIMPLIFY || id == REPAIR ? int(MeshModel::MM_ALL) : data_mask(id);
+}
 
 /// Runs filter `id` on the current mesh of `md`. Throws on any error, with
 /// the mesh unchanged.
@@ -183,6 +195,15 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
       o.attribute_metric = par.getEnum("Metric") == 1;
       o.preserve_boundary = par.getBool("PreserveBoundary");
       r = simplify(mm->cm, o, p);
+      SK_UPDATE_BOX_AND_NORMALS(mm);
+      break;
+    }
+    case REPAIR: {
+      RepairOptions o;
+      o.split_non_manifold = par.getBool("SplitNonManifold");
+      o.fill_holes = par.getInt("FillHoles");
+      o.orient = par.getBool("Orient");
+      r = repair(mm->cm, o, p);
       SK_UPDATE_BOX_AND_NORMALS(mm);
       break;
     }

@@ -7,6 +7,7 @@ Builds the plugins first (meshlab_plugin/build.sh; seconds when up to date).
 """
 
 import csv
+import gzip
 import json
 import os
 import shutil
@@ -289,8 +290,9 @@ def test_bad_input_is_a_clear_error_and_changes_nothing(plugin):
         ("negative tips", pymeshlab.Mesh(v, f), "msp_curve_skeleton", "tips"),
         ("negative max parts", pymeshlab.Mesh(v, f), "msp_hierarchical_segmentation", "MaxParts is -3"),
         ("negative k", pymeshlab.Mesh(v, f), "compute_minimum_slice_perimeter", "Slices is -1: must be in 1..64"),
+        ("negative fill", pymeshlab.Mesh(v, f), "meshing_repair_for_slicekit", "FillHoles is -1"),
     ]
-    kwargs = {"negative tips": {"tips": -2}, "negative max parts": {"maxparts": -3}, "negative k": {"slices": -1}, "absurd k": {"slices": 1000}, "absurd coarse step": {"coarsestep": 1.5}, "no selection": {"scheme": 1, "targetfacenum": 100}, "attr without uv": {"metric": 1}}
+    kwargs = {"negative tips": {"tips": -2}, "negative max parts": {"maxparts": -3}, "negative k": {"slices": -1}, "negative fill": {"fillholes": -1}, "absurd k": {"slices": 1000}, "absurd coarse step": {"coarsestep": 1.5}, "no selection": {"scheme": 1, "targetfacenum": 100}, "attr without uv": {"metric": 1}}
     # pymeshlab 2025.7 crashes when a MeshSet whose filter raised is destroyed after
     # another MeshSet was made (any filter: meshing_surface_subdivision_loop on a
     # non-manifold mesh does it too), so every set lives until the end.
@@ -316,6 +318,105 @@ def test_bad_input_is_a_clear_error_and_changes_nothing(plugin):
             assert np.array_equal(bad.current_mesh().vertex_scalar_array(), q0, equal_nan=True), name
     # MeshLab (this process) keeps running and the plugin still works.
     assert ms.apply_filter("compute_minimum_slice_perimeter")["vertices"] == len(v)
+
+
+def gunzipped(rel, tmp_path):
+    src = DATA / rel
+    if not src.exists():
+        pytest.skip(f"SKIP: {src} missing (../shared/data beside the checkout)")
+    out = tmp_path / Path(rel).name[: -len(".gz")]
+    out.write_bytes(gzip.decompress(src.read_bytes()))
+    return out
+
+
+# MeshSets whose filter raised live to the end (see test_bad_input_is_a_clear_error_and_changes_nothing).
+KEEP = []
+
+
+@pytest.mark.parametrize(
+    "rel,split,filled", [("models/dino_48k_vhacd.off.gz", 2, 0), ("poses/tosca_cat/cat0.off.gz", 0, 2)], ids=["dino", "cat0"]
+)
+def test_repair_makes_refused_data_meshes_usable_and_equals_the_cli(plugin, rel, split, filled, tmp_path):
+    path = gunzipped(rel, tmp_path)
+    ms = load(path)
+    KEEP.append(ms)
+    # Refused as they are (the dino's sheets touch at two edges, the cat has two open eyes),
+    # with this filter named.
+    with pytest.raises(pymeshlab.PyMeshLabException) as e:
+        ms.apply_filter("msp_curve_skeleton")
+    assert "Repair for SliceKit" in str(e.value), str(e.value)
+    r = ms.apply_filter("meshing_repair_for_slicekit")
+    assert r["changed"] == 1 and (r["vertices_split"], r["holes_filled"]) == (split, filled), r
+    assert (r["non_manifold_edges_before"] > 0) == (split > 0), r
+    assert (r["non_manifold_edges"], r["non_manifold_vertices"], r["boundary_edges"]) == (0, 0, 0), r
+    assert (r["components"], r["genus"]) == (1, 0), r
+    m = ms.current_mesh()
+    assert (m.vertex_number(), m.face_number()) == (r["vertices"], r["faces"])
+    # The CLI's repairs (the same order) give the same mesh.
+    cli("convert", path, "--split-non-manifold", "--fill-holes", 64, "--orient", "-o", tmp_path / "ref.off")
+    ref_set = load(tmp_path / "ref.off")
+    ref = ref_set.current_mesh()
+    assert np.array_equal(m.face_matrix(), ref.face_matrix())
+    assert np.allclose(m.vertex_matrix(), ref.vertex_matrix(), rtol=0, atol=1e-6)
+    # Now the skeleton runs: one tree (genus 0).
+    sk = ms.apply_filter("msp_curve_skeleton")
+    assert sk["nodes"] > 100 and sk["edges"] == sk["nodes"] - 1, sk
+    # A second repair has nothing to do and leaves the mesh as it is.
+    ms.set_current_mesh(0)
+    again = ms.apply_filter("meshing_repair_for_slicekit")
+    assert again["changed"] == 0 and again["faces"] == r["faces"], again
+
+
+def test_repair_keeps_colours_selection_and_quality(plugin):
+    ms = load(TRICERATOPS)
+    v, f = ms.current_mesh().vertex_matrix(), ms.current_mesh().face_matrix()
+    # A clean closed mesh: nothing changes, not even the arrays' order.
+    r = ms.apply_filter("meshing_repair_for_slicekit")
+    assert r["changed"] == 0 and (r["faces_flipped"], r["vertices_split"], r["holes_filled"]) == (0, 0, 0), r
+    assert np.array_equal(ms.current_mesh().face_matrix(), f)
+    # Ten flipped faces with their own colours: turned back, colours kept face by face.
+    rng = np.random.default_rng(7)
+    fcol = rng.uniform(0, 1, (len(f), 4))
+    fcol[:, 3] = 1
+    vcol = rng.uniform(0, 1, (len(v), 4))
+    vcol[:, 3] = 1
+    flipped = f.copy()
+    flipped[:10] = flipped[:10, ::-1]
+    ms2 = pymeshlab.MeshSet()
+    ms2.add_mesh(pymeshlab.Mesh(v, flipped, v_color_matrix=vcol, f_color_matrix=fcol))
+    r = ms2.apply_filter("meshing_repair_for_slicekit")
+    m = ms2.current_mesh()
+    assert r["changed"] == 1 and r["faces_flipped"] == 10, r
+    # The ten faces come back as the original's (each a rotation of the clean face).
+    got = m.face_matrix()
+    for t in range(len(f)):
+        assert tuple(got[t]) in {tuple(np.roll(f[t], k)) for k in range(3)}, t
+    assert np.allclose(m.face_color_matrix(), fcol, atol=1 / 255)
+    assert np.allclose(m.vertex_color_matrix(), vcol, atol=1 / 255)
+    # A hole around vertex 0 (its fan removed): filled by a fan around a new centre vertex;
+    # the input's vertices keep their quality, selection and ids, the centre gets quality 0.
+    fan = np.flatnonzero((f == 0).any(1))
+    keep = np.setdiff1d(np.arange(len(f)), fan)
+    ms3 = pymeshlab.MeshSet()
+    q = np.arange(len(v), dtype=float) + 1
+    ms3.add_mesh(pymeshlab.Mesh(v, f[keep], v_scalar_array=q))
+    ms3.apply_filter("compute_selection_by_condition_per_vertex", condselect="x > 0")
+    sel = ms3.current_mesh().vertex_selection_array().copy()
+    r = ms3.apply_filter("meshing_repair_for_slicekit")
+    m = ms3.current_mesh()
+    assert r["holes_filled"] == 1 and r["boundary_edges"] == 0 and r["boundary_edges_before"] == len(fan), r
+    # Vertex 0 is unreferenced in the holed mesh: it is left out of the rebuilt one.
+    assert m.vertex_number() == len(v) - 1 + 1 and m.face_number() == len(keep) + len(fan)
+    assert np.array_equal(m.vertex_scalar_array()[:-1], q[1:])
+    assert m.vertex_scalar_array()[-1] == 0
+    assert np.array_equal(m.vertex_selection_array()[:-1], sel[1:])
+    assert np.allclose(m.vertex_matrix()[-1], v[f[fan]].reshape(-1, 3)[np.isin(f[fan].ravel(), [0], invert=True)].mean(0), atol=0.05 * np.ptp(v, 0).max())
+    # Off switches reach the core: nothing is filled with FillHoles = 0.
+    ms4 = pymeshlab.MeshSet()
+    ms4.add_mesh(pymeshlab.Mesh(v, f[keep]))
+    r = ms4.apply_filter("meshing_repair_for_slicekit", fillholes=0)
+    assert r["changed"] == 0 and r["boundary_edges"] == len(fan), r
+    KEEP.extend([ms2, ms3, ms4])
 
 
 # ---- MeshLab 2020.09 (Debian 12): one .mlx through meshlabserver under Xvfb ----
@@ -348,6 +449,15 @@ MLX = """<!DOCTYPE FilterScript>
   <Param type="RichFloat" name="MergeJunctions" value="0.2"/>
  </filter>
 </FilterScript>
+"""
+
+MLX_REPAIR = """<!DOCTYPE FilterScript>
+<FilterScript>
+ <filter name="Repair for SliceKit (split non-manifold, fill holes, orient)">
+  <Param type="RichBool" name="SplitNonManifold" value="true"/>
+  <Param type="RichInt" name="FillHoles" value="64"/>
+  <Param type="RichBool" name="Orient" value="true"/>
+ </filter>
 """
 
 
@@ -454,3 +564,14 @@ def test_meshlabserver_2020_runs_an_mlx_script(tmp_path):
     )
     blog = bad.stdout + bad.stderr
     assert bad.returncode == 255 and "failed: " in blog and "manifold" in blog, blog
+    # The repair filter first: the non-manifold dino is split and skeletonised in one script.
+    dino = gunzipped("models/dino_48k_vhacd.off.gz", tmp_path)
+    skeleton = MLX[MLX.index(' <filter name="MSP Curve Skeleton">') :]
+    (tmp_path / "repair.mlx").write_text(MLX_REPAIR + skeleton)
+    fixed = subprocess.run(
+        ["xvfb-run", "-a", str(server), "-i", str(dino), "-o", str(tmp_path / "dino.ply"), "-s", str(tmp_path / "repair.mlx")],
+        capture_output=True, text=True, check=False, env=env, timeout=600,
+    )
+    flog = fixed.stdout + fixed.stderr
+    assert fixed.returncode == 0, flog
+    assert "vertices_split=2," in flog and "MSP Curve Skeleton: nodes=" in flog, flog
