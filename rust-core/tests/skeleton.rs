@@ -113,6 +113,38 @@ fn sphere_and_torus_with_homology_checked_after_every_step() {
     println!("torus: {:?}", t.stats);
 }
 
+#[test]
+fn a_sphere_beside_a_torus_gives_two_pieces_and_one_cycle() {
+    let sphere = shapes::icosphere(1.0, 3);
+    let torus = shapes::torus(2.0, 0.6, 32, 12);
+    let n = sphere.n_vertices() as u32;
+    let positions: Vec<glam::DVec3> = sphere
+        .positions
+        .iter()
+        .copied()
+        .chain(
+            torus
+                .positions
+                .iter()
+                .map(|p| *p + glam::DVec3::new(6.0, 0.0, 0.0)),
+        )
+        .collect();
+    let triangles: Vec<[u32; 3]> = sphere
+        .triangles
+        .iter()
+        .copied()
+        .chain(torus.triangles.iter().map(|t| t.map(|v| v + n)))
+        .collect();
+    let (both, _) = Mesh::from_triangles(positions, &triangles).unwrap();
+    let s = skel(&both, &Params::default());
+    // The library's own count and the union-find above agree: two pieces, one cycle.
+    assert_eq!(s.components(), 2);
+    assert_eq!(components(s.nodes.len(), &s.edges), 2);
+    assert_eq!(s.cycle_rank(), 1);
+    assert_eq!(cycle_rank(&s), 1);
+    check_mapping(&both, &s);
+}
+
 /// The signed angle from a to b about the z axis, in (−π, π].
 fn angle_about_z(a: glam::DVec3, b: glam::DVec3) -> f64 {
     let mut d = b.y.atan2(b.x) - a.y.atan2(a.x);

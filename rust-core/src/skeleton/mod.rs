@@ -193,6 +193,33 @@ impl Skeleton {
     pub fn tip_count(&self) -> usize {
         self.degrees().iter().filter(|&&d| d == 1).count()
     }
+
+    /// The connected pieces of the graph (one per connected input component).
+    pub fn components(&self) -> usize {
+        let mut parent: Vec<u32> = (0..self.nodes.len() as u32).collect();
+        fn root(p: &mut [u32], mut x: u32) -> u32 {
+            while p[x as usize] != x {
+                p[x as usize] = p[p[x as usize] as usize];
+                x = p[x as usize];
+            }
+            x
+        }
+        let mut pieces = self.nodes.len();
+        for &[a, b] in &self.edges {
+            let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+            if ra != rb {
+                parent[ra as usize] = rb;
+                pieces -= 1;
+            }
+        }
+        pieces
+    }
+
+    /// Independent cycles of the graph, `E − V + components` (the genus
+    /// summed over the input's components).
+    pub fn cycle_rank(&self) -> i64 {
+        self.edges.len() as i64 - self.nodes.len() as i64 + self.components() as i64
+    }
 }
 
 /// Wall-clock seconds spent in each phase of [`skeletonize`] (for `--json`
