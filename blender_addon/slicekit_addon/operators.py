@@ -91,6 +91,39 @@ def _core_mesh(op, ob):
     return m, co, tris, poly
 
 
+_MAX_PATCH = 0.25  # hole patches may add at most this fraction of the filled surface's area
+
+
+def _filled(op, ob, m, max_edges):
+    """`m` with its boundary loops of at most `max_edges` edges closed (a fan around an appended
+    centre vertex each), carrying which vertices are the object's; `m` itself when it is closed
+    or `max_edges` is 0; None after reporting an error."""
+    try:
+        if not max_edges or not m.topology()["boundary_edges"]:
+            return m
+        filled, holes = m.fill_holes(max_edges)
+    except sk.SliceKitError as e:
+        op.report({"ERROR"}, f"SliceKit: {ob.name}: {_explain(e)}")
+        return None
+    if not holes:
+        return m
+    # Patches for holes that are most of the surface (a grid, a half shell) would make a
+    # flat or doubled volume whose skeleton means nothing: then the mesh stays open.
+    v, t = filled.vertices, filled.faces.astype(np.int64)
+    area = 0.5 * np.linalg.norm(np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]]), axis=1)
+    patch = area[m.n_faces:].sum() / max(area.sum(), 1e-300)
+    if patch > _MAX_PATCH:
+        op.report({"WARNING"}, f"SliceKit: {ob.name}: holes not filled — the patches would be {patch:.0%} of the surface")
+        return m
+    filled.input_vertices, filled.copied_from = m.input_vertices, m.copied_from
+    op.report(
+        {"WARNING"},
+        f"SliceKit: {ob.name} is open — computed with {holes} hole(s) of at most {max_edges} edges closed "
+        "(on a copy; the mesh is unchanged)",
+    )
+    return filled
+
+
 def _on_input(m, a):
     """A per-vertex array of the core's mesh `m` on the object's vertices (drops the copies
     a non-manifold split appended)."""
@@ -117,7 +150,10 @@ def _explain(e):
     if "not manifold" in msg:
         return msg + " (Edit Mode: Select > Select All by Trait > Non Manifold shows them)"
     if "the mesh is open" in msg:
-        return msg + " (Edit Mode: Select > Select All by Trait > Non Manifold, then Face > Fill closes small holes)"
+        return msg + (
+            " (the skeleton's Fill Holes Up To closes loops up to that length; or Edit Mode: Select > Select All by "
+            "Trait > Non Manifold, then Face > Fill)"
+        )
     return msg
 
 
@@ -617,6 +653,14 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         soft_max=1.0,
         description="Junctions closer than this many ball radii along the skeleton become one joint (no bone of almost no length between them); 0 = never",
     )
+    fill_holes: bpy.props.IntProperty(
+        name="Fill Holes Up To",
+        default=64,
+        min=0,
+        soft_max=1000,
+        description="The skeleton needs a closed mesh: an open one is computed with its boundary loops of at most this many "
+        "edges closed (on a copy: the object is unchanged); 0 = open meshes are refused",
+    )
 
     def plan(self, context):
         _apply_prefs(self, context, ("salience",))
@@ -627,6 +671,9 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         if got is None:
             return None
         m, co, _, _ = got
+        m = _filled(self, ob, m, self.fill_holes)
+        if m is None:
+            return None
         # Read here: work() runs off the main thread (no bpy there).
         salience, retrace, chord, dense = self.salience, self.retrace, self.chord, self.node_fraction
         merge, tips = self.merge_junctions, self.tips

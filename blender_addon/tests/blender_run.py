@@ -88,7 +88,9 @@ check(scene_state() == before and len(empty.data.attributes) == 0, "empty mesh u
 bpy.ops.mesh.primitive_grid_add(x_subdivisions=4, y_subdivisions=4)  # open: skeleton needs closed
 grid = bpy.context.active_object
 before = scene_state()
-check("CANCELLED" in run(bpy.ops.slicekit.skeleton), "open mesh skeleton is refused")
+check("CANCELLED" in run(bpy.ops.slicekit.skeleton, fill_holes=0), "open mesh skeleton is refused (no filling)")
+# Filled, the grid would be a flat pillow: its hole is the whole surface, so it stays open.
+check("CANCELLED" in run(bpy.ops.slicekit.skeleton), "a grid is not filled into a pillow: refused")
 check(scene_state() == before and len(grid.vertex_groups) == 0, "open mesh unchanged")
 # A non-manifold mesh: three triangles on one edge.
 nm = bpy.data.meshes.new("fin")
@@ -109,7 +111,7 @@ prefs.split_non_manifold = True
 check("FINISHED" in run(bpy.ops.slicekit.msp, show_slice=False), "non-manifold msp with the split")
 a = nm.attributes.get("msp")
 check(a is not None and len(a.data) == 5, "msp on the fin's own vertices")
-check("CANCELLED" in run(bpy.ops.slicekit.skeleton), "the split fin is open: skeleton refused")
+check("CANCELLED" in run(bpy.ops.slicekit.skeleton, fill_holes=0), "the split fin is open: skeleton refused")
 # Two cubes sharing one edge (four faces on it): split, each is closed — every operator runs.
 cv = [(x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
 cv += [(x, y, z) for x in (1, 2) for y in (1, 2) for z in (0, 1) if not (x == 1 and y == 1)]
@@ -143,6 +145,26 @@ simp = bpy.data.objects["cubes_simplified"]
 oid = np.empty(len(simp.data.vertices), dtype=np.int32)
 simp.data.attributes["orig_id"].data.foreach_get("value", oid)
 check(oid.max() < nv_cubes, "simplified orig_id refers to the cubes' own vertices")
+# A ball with two small holes (a scan's eyes): the skeleton runs on a filled copy, its
+# armature skins the ball's own vertices, and the mesh keeps its holes.
+bpy.ops.mesh.primitive_uv_sphere_add(segments=24, ring_count=12, radius=1.0)
+ball = bpy.context.active_object
+bpy.ops.object.mode_set(mode="EDIT")
+bpy.ops.mesh.select_all(action="DESELECT")
+bpy.ops.object.mode_set(mode="OBJECT")
+for i in (40, 150):  # two quads away from the poles
+    ball.data.polygons[i].select = True
+bpy.ops.object.mode_set(mode="EDIT")
+bpy.ops.mesh.delete(type="FACE")
+bpy.ops.object.mode_set(mode="OBJECT")
+nv_ball, nf_ball = len(ball.data.vertices), len(ball.data.polygons)
+check("CANCELLED" in run(bpy.ops.slicekit.skeleton, fill_holes=3), "holes longer than Fill Holes Up To: refused")
+check("FINISHED" in run(bpy.ops.slicekit.skeleton), "a ball with two holes: skeleton on the filled copy")
+check((len(ball.data.vertices), len(ball.data.polygons)) == (nv_ball, nf_ball), "the holed ball is unchanged")
+arm = bpy.data.objects.get("Sphere_skeleton")
+check(arm is not None and arm.type == "ARMATURE", "the ball's armature")
+weighted = {v.index for v in ball.data.vertices if any(g.weight > 0 for g in v.groups)}
+check(len(weighted) == nv_ball, f"every vertex of the ball is skinned ({len(weighted)} of {nv_ball})")
 activate(ob)
 # The refusal says where Blender shows the elements.
 ops_mod = next(m for n, m in list(sys.modules.items()) if n.endswith(".operators") and hasattr(m, "_explain"))
