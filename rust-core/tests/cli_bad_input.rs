@@ -291,6 +291,33 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         (Some(0), Some(0))
     );
     assert_eq!(v["inconsistently_oriented_edges"], 0);
+    // `skeleton` refuses a box without its lid, naming `--fill-holes`; with
+    // it, the skeleton of the closed copy (a fan around an appended centre)
+    // maps the input's eight vertices.
+    let open = dir.join("box.off");
+    std::fs::write(
+        &open,
+        "OFF\n8 10 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n\
+         3 0 2 1\n3 0 3 2\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n",
+    )
+    .unwrap();
+    assert_eq!(info(&open)["boundary_loops"], serde_json::json!([4]));
+    let o = slicekit()
+        .args(["skeleton", "--json"])
+        .arg(&open)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("the mesh is open") && stderr.contains("--fill-holes N"),
+        "{stderr}"
+    );
+    let sk = dir.join("sk.json");
+    let stderr = repair("skeleton", &open, &["--fill-holes", "4"], &sk);
+    assert!(stderr.contains("filled: 1 hole(s)"), "{stderr}");
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&sk).unwrap()).unwrap();
+    assert_eq!(s["vertex_to_node"].as_array().unwrap().len(), 8);
     // `simplify` turns the flipped face itself: its output is consistent.
     let simple = dir.join("simple.off");
     repair("simplify", &flipped, &["--faces", "4"], &simple);

@@ -108,6 +108,8 @@ fn main() -> ExitCode {
             // One line, with the repair when there is one.
             let hint = if msg.contains("not manifold") {
                 " (`slicekit convert MESH -o OUT --split-non-manifold` gives sheets that touch their own vertices)"
+            } else if msg.contains("the mesh is open") {
+                " (`slicekit skeleton --fill-holes N`, or `convert --fill-holes N`, closes boundary loops of at most N edges)"
             } else {
                 ""
             };

@@ -42,6 +42,10 @@ pub struct SkeletonArgs {
     /// clean curves instead of zigzagging chords (off by default, see README).
     #[arg(long)]
     pub retrace: bool,
+    /// An open mesh: close its boundary loops of at most N edges first (as
+    /// `convert --fill-holes N`); the output maps the input's vertices only.
+    #[arg(long, value_name = "N")]
+    pub fill_holes: Option<usize>,
     /// Output JSON: nodes (p, r, msp), edges, vertex_to_node, branches.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
@@ -81,9 +85,19 @@ pub fn run(a: SkeletonArgs) -> CliResult {
     if a.output.is_none() && a.obj.is_none() && !a.json {
         return Err("nothing to do: give -o OUT.json, --obj OUT.obj or --json".into());
     }
-    let l = load(&a.mesh)?;
+    let mut l = load(&a.mesh)?;
     let t0 = Instant::now();
-    let topo = Topology::new(&l.mesh);
+    let mut topo = Topology::new(&l.mesh);
+    let n_input = l.mesh.n_vertices();
+    if let Some(max) = a.fill_holes.filter(|_| !topo.boundary_edges.is_empty()) {
+        let (m, r) = slicekit_core::mesh::fill_holes(&l.mesh, &topo, max);
+        eprintln!(
+            "filled: {} hole(s) of at most {max} edges; {} boundary loop(s) left open",
+            r.holes, r.left
+        );
+        l.mesh = m;
+        topo = Topology::new(&l.mesh);
+    }
     let params = Params {
         salience: a.salience,
         tips: a.tips,
@@ -98,6 +112,12 @@ pub fn run(a: SkeletonArgs) -> CliResult {
         skeleton::skeletonize(&l.mesh, &topo, &params, p)
     })
     .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
+    let mut s = s;
+    // The patches' centre vertices are not the input's.
+    s.vertex_to_node.truncate(n_input);
+    for n in &mut s.nodes {
+        n.vertices.retain(|&v| (v as usize) < n_input);
+    }
     let secs = t0.elapsed().as_secs_f64();
     if let Some(o) = &a.output {
         io::write_atomic(o, serde_json::to_string(&s)?.as_bytes())?;
@@ -106,7 +126,7 @@ pub fn run(a: SkeletonArgs) -> CliResult {
         write_obj(o, &s)?;
     }
     if a.json {
-        let nv = l.mesh.n_vertices().max(1);
+        let nv = n_input.max(1);
         print_json(&json!({
             "nodes": s.nodes.len(),
             "tips": s.tip_count(),
