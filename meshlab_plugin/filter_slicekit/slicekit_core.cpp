@@ -4,6 +4,7 @@
 #include <vcg/complex/algorithms/update/color.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -474,12 +475,63 @@ Topo topology(const slicekit::Mesh& mesh) {
   return t;
 }
 
+// Drops the faces that use a vertex twice and the repeats of a face (the same three
+// vertices; the first is kept), which the core refuses, then the vertices no face uses.
+// Returns (faces with a repeated vertex, repeated faces).
+std::pair<std::size_t, std::size_t> drop_bad_faces(Flat& f) {
+  std::size_t repeated_vertex = 0, repeated_face = 0, kept = 0;
+  std::vector<std::array<std::uint32_t, 3>> keys;
+  keys.reserve(f.faces.size());
+  for (std::size_t t = 0; t < f.faces.size(); t++) {
+    std::array<std::uint32_t, 3> k{f.triangles[3 * t], f.triangles[3 * t + 1], f.triangles[3 * t + 2]};
+    std::sort(k.begin(), k.end());
+    keys.push_back(k);
+  }
+  std::vector<std::size_t> order(keys.size());
+  for (std::size_t i = 0; i < order.size(); i++) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return keys[a] < keys[b]; });
+  std::vector<char> drop(keys.size(), 0);
+  for (std::size_t i = 0; i < order.size(); i++) {
+    const auto& k = keys[order[i]];
+    if (k[0] == k[1] || k[1] == k[2]) {
+      drop[order[i]] = 1, repeated_vertex++;
+    } else if (i > 0 && keys[order[i - 1]] == k) {
+      drop[order[i]] = 1, repeated_face++;  // a later face with the first one's vertices
+    }
+  }
+  if (repeated_vertex + repeated_face == 0) return {0, 0};
+  for (std::size_t t = 0; t < keys.size(); t++) {
+    if (drop[t]) continue;
+    f.faces[kept] = f.faces[t];
+    for (int c = 0; c < 3; c++) f.triangles[3 * kept + c] = f.triangles[3 * t + c];
+    kept++;
+  }
+  f.faces.resize(kept);
+  f.triangles.resize(3 * kept);
+  std::vector<std::uint32_t> remap(f.verts.size(), UINT32_MAX);
+  for (std::uint32_t v : f.triangles) remap[v] = 0;
+  std::size_t nv = 0;
+  for (std::size_t v = 0; v < f.verts.size(); v++) {
+    if (remap[v] == UINT32_MAX) continue;
+    remap[v] = std::uint32_t(nv);
+    f.verts[nv] = f.verts[v];
+    for (int c = 0; c < 3; c++) f.positions[3 * nv + c] = f.positions[3 * v + c];
+    nv++;
+  }
+  f.verts.resize(nv);
+  f.positions.resize(3 * nv);
+  for (std::uint32_t& v : f.triangles) v = remap[v];
+  if (f.faces.empty()) throw std::runtime_error("every face uses a vertex twice or repeats another: nothing is left");
+  return {repeated_vertex, repeated_face};
+}
+
 }  // namespace
 
 Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
   auto t0 = std::chrono::steady_clock::now();
   const std::size_t max_edges = count_param("FillHoles", o.fill_holes, "must be 0 (no filling) or a number of edges");
   Flat f = flatten(m);
+  const auto [repeated_vertex, repeated_face] = drop_bad_faces(f);
   const std::size_t nv0 = f.verts.size();
   slicekit::Mesh mesh(f.positions, f.triangles);
   const std::size_t dropped = sk_mesh_dropped_faces(mesh.get());
@@ -494,11 +546,21 @@ Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
   std::size_t flipped = 0;
   const Topo mid = topology(mesh);
   const bool can_orient = mid.non_manifold_edges == 0;  // sk_mesh_orient refuses them
-  if (o.orient && can_orient) mesh = mesh.oriented(true, &flipped);
+  bool one_sided = false;  // a Möbius-like part: the other repairs still apply
+  if (o.orient && can_orient) {
+    try {
+      mesh = mesh.oriented(true, &flipped);
+    } catch (const slicekit::Error& e) {
+      if (e.code() != SK_ERR_INVALID_MESH) throw;
+      one_sided = true;
+    }
+  }
   const Topo after = topology(mesh);
-  const bool changed = !copied.empty() || holes > 0 || flipped > 0;
+  const bool changed = !copied.empty() || holes > 0 || flipped > 0 || repeated_vertex + repeated_face > 0;
 
   Results out{{"changed", double(changed)},
+              {"faces_with_a_repeated_vertex_dropped", double(repeated_vertex)},
+              {"repeated_faces_dropped", double(repeated_face)},
               {"vertices_split", double(copied.size())},
               {"holes_filled", double(holes)},
               {"faces_flipped", double(flipped)},
@@ -510,7 +572,8 @@ Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
               {"boundary_edges", double(after.boundary_edges)},
               {"components", double(after.components)},
               {"genus", double(after.genus)},
-              {"oriented", double(o.orient && can_orient)},
+              {"oriented", double(o.orient && can_orient && !one_sided)},
+              {"one_sided", double(one_sided)},
               {"zero_area_faces_dropped", double(changed ? dropped : 0)}};
   if (!changed) {
     out.emplace_back("vertices", double(m.vn));

@@ -136,10 +136,11 @@ struct RepairOptions {
   int fill_holes = 64;             // close boundary loops of at most this many edges; 0 = none
   bool orient = true;              // turn flipped faces; closed parts face outward
 };
-/// Makes `m` usable by the other filters, with the core's repairs in this
-/// order: split non-manifold edges and vertices, fill small holes, orient.
-/// Rebuilds the mesh only when one of them changed something (then
-/// zero-area faces are gone); vertex colour, quality and selection follow
+/// Makes `m` usable by the other filters: faces that use a vertex twice and
+/// repeats of a face are dropped, then the core's repairs run in this order:
+/// split non-manifold edges and vertices, fill small holes, orient (skipped,
+/// and reported as `one_sided`, for a Möbius-like part). Rebuilds the mesh
+/// only when something changed (then zero-area faces are gone too); vertex colour, quality and selection follow
 /// each vertex's source (a split copy: its original; a hole's centre: white,
 /// 0), face colour, quality, selection and wedge UVs each face's.
 Results repair(CMeshO& m, const RepairOptions& o, Progress p);

@@ -416,7 +416,33 @@ def test_repair_keeps_colours_selection_and_quality(plugin):
     ms4.add_mesh(pymeshlab.Mesh(v, f[keep]))
     r = ms4.apply_filter("meshing_repair_for_slicekit", fillholes=0)
     assert r["changed"] == 0 and r["boundary_edges"] == len(fan), r
-    KEEP.extend([ms2, ms3, ms4])
+    # Faces the core refuses — one using a vertex twice, a repeat of face 5 — are dropped; the
+    # rest is the triceratops again, face for face.
+    ms5 = pymeshlab.MeshSet()
+    ms5.add_mesh(pymeshlab.Mesh(v, np.vstack([f[:7], [[0, 0, 1]], f[5:6, ::-1], f[7:]])))
+    r = ms5.apply_filter("meshing_repair_for_slicekit")
+    assert (r["faces_with_a_repeated_vertex_dropped"], r["repeated_faces_dropped"], r["changed"]) == (1, 1, 1), r
+    assert np.array_equal(ms5.current_mesh().face_matrix(), f)
+    assert ms5.apply_filter("compute_minimum_slice_perimeter")["vertices"] == len(v)
+    # A Möbius band cannot be oriented: reported, not an error, and the band is left as it is.
+    n = 24
+    ang = 2 * np.pi * np.arange(n) / n
+    mv = []
+    for a in ang:
+        for s in (-0.3, 0.3):
+            w = s * np.cos(a / 2)
+            mv.append([(1 + w) * np.cos(a), (1 + w) * np.sin(a), s * np.sin(a / 2)])
+    mf = []
+    for i in range(n):
+        a0, b0 = 2 * i, 2 * i + 1
+        a1, b1 = (2 * i + 2, 2 * i + 3) if i + 1 < n else (1, 0)  # the half twist
+        mf += [[a0, a1, b1], [a0, b1, b0]]
+    ms6 = pymeshlab.MeshSet()
+    ms6.add_mesh(pymeshlab.Mesh(np.array(mv), np.array(mf)))
+    r = ms6.apply_filter("meshing_repair_for_slicekit", fillholes=0)
+    assert (r["one_sided"], r["oriented"], r["changed"]) == (1, 0, 0), r
+    assert ms6.current_mesh().face_number() == 2 * n
+    KEEP.extend([ms2, ms3, ms4, ms5, ms6])
 
 
 # ---- MeshLab 2020.09 (Debian 12): one .mlx through meshlabserver under Xvfb ----
