@@ -291,6 +291,32 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         (Some(0), Some(0))
     );
     assert_eq!(v["inconsistently_oriented_edges"], 0);
+    // `convert --weld`: the tetrahedron as a triangle soup (every face its
+    // own corners) welds back into a closed one.
+    let soup = dir.join("soup.off");
+    std::fs::write(
+        &soup,
+        "OFF\n12 4 0\n0 0 0\n0 1 0\n1 0 0\n0 0 0\n1 0 0\n0 0 1\n0 0 0\n0 0 1\n0 1 0\n\
+         1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 3 4 5\n3 6 7 8\n3 9 10 11\n",
+    )
+    .unwrap();
+    assert_eq!(info(&soup)["boundary_edges"], 12);
+    let welded = dir.join("welded.off");
+    let stderr = repair("convert", &soup, &["--weld", "--strict"], &welded);
+    assert!(stderr.contains("welded: 8 vertices merged"), "{stderr}");
+    assert_eq!(info(&welded)["vertices"], 4);
+    let o = slicekit()
+        .args(["convert", "--weld=-1", "-o"])
+        .arg(dir.join("never.off"))
+        .arg(&soup)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.code() == Some(1) && stderr.contains("finite and ≥ 0"),
+        "{stderr}"
+    );
+    assert!(!dir.join("never.off").exists());
     // `skeleton` refuses a box without its lid, naming `--fill-holes`; with
     // it, the skeleton of the closed copy (a fan around an appended centre)
     // maps the input's eight vertices.

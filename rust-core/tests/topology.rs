@@ -378,3 +378,100 @@ fn small_holes_fill_into_closed_meshes() {
     assert_eq!((tf.n_components, tf.genus(&f)), (3, Some(0)));
     println!("dragon: split and filled: {r:?}, 3 closed genus-0 components");
 }
+
+/// Real meshes taken apart into triangle soups (every face its own three
+/// vertices, as some exporters write them) weld back into the originals:
+/// the same vertices and faces by position, closed with the same genus, and
+/// the same MSP at every vertex. The STL reader, which welds corners by exact
+/// f32 position in its own code, gives the same mesh from the soup's file.
+#[test]
+fn triangle_soups_of_real_meshes_weld_back() {
+    use slicekit_core::io::{self, Format};
+    use slicekit_core::mesh::{split_non_manifold, weld, Mesh};
+    use slicekit_core::msp;
+    use std::collections::HashMap;
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    for name in [
+        "models/cow_6k_libigl.off.gz",
+        "models/armadillo_29k_odedstein.obj.gz",
+        "models/neptune_30k_vmas.off.gz",
+    ] {
+        let mut m = read_mesh(&dir.join(name)).unwrap().mesh;
+        // f32 coordinates, so that the STL file holds them exactly.
+        for p in &mut m.positions {
+            *p = p.as_vec3().as_dvec3();
+        }
+        let mut positions = Vec::new();
+        let mut triangles = Vec::new();
+        for t in &m.triangles {
+            let b = positions.len() as u32;
+            positions.extend(t.map(|v| m.positions[v as usize]));
+            triangles.push([b, b + 1, b + 2]);
+        }
+        let (soup, _) = Mesh::from_triangles(positions, &triangles).unwrap();
+        let ts = Topology::new(&soup);
+        assert_eq!(ts.boundary_edges.len(), 3 * m.n_faces(), "{name}");
+        let key = |q: &glam::DVec3| q.to_array().map(f64::to_bits);
+        let mut count: HashMap<[u64; 3], usize> = HashMap::new();
+        for q in &m.positions {
+            *count.entry(key(q)).or_default() += 1;
+        }
+        // Vertices the original itself has at one position (the cow's 621
+        // and 2761, where two sheets touch) weld into one.
+        let coincident = m.n_vertices() - count.len();
+        let (w, r) = weld(&soup, 0.0).unwrap();
+        assert_eq!(w.n_vertices(), m.n_vertices() - coincident, "{name}");
+        assert_eq!((r.collapsed_faces, r.repeated_faces), (0, 0), "{name}");
+        let at = |m: &Mesh, t: &[u32; 3]| t.map(|v| key(&m.positions[v as usize]));
+        // The STL reader's weld of the same soup.
+        let bytes = io::encode(&soup, &Default::default(), Format::Stl { binary: true }).unwrap();
+        let s = io::load_bytes(&bytes, Format::Stl { binary: true })
+            .unwrap()
+            .mesh;
+        assert_eq!(s.n_vertices(), w.n_vertices(), "{name}");
+        for (a, b) in s.triangles.iter().zip(&w.triangles) {
+            assert_eq!(at(&s, a), at(&w, b), "{name}");
+        }
+        // There the welded surface touches itself (the cow's two vertices
+        // share a neighbour: one edge with four faces); splitting it gives
+        // the original back.
+        let tw = Topology::new(&w);
+        let nm = tw.non_manifold_vertices.len() + tw.non_manifold_edges.len();
+        assert_eq!(nm == 0, coincident == 0, "{name}");
+        let w = if coincident > 0 {
+            split_non_manifold(&w, &tw).0
+        } else {
+            w
+        };
+        assert_eq!(w.n_vertices(), m.n_vertices(), "{name}");
+        for (a, b) in w.triangles.iter().zip(&m.triangles) {
+            assert_eq!(at(&w, a), at(&m, b), "{name}");
+        }
+        let (tw, tm) = (Topology::new(&w), Topology::new(&m));
+        assert!(tw.is_closed_manifold(), "{name}");
+        assert_eq!(tw.genus(&w), tm.genus(&m), "{name}");
+        // MSP, vertex by vertex (matched by position).
+        let p = msp::Params::default();
+        let mw = msp::compute(&w, &tw, &p, None).unwrap();
+        let mm = msp::compute(&m, &tm, &p, None).unwrap();
+        let index: HashMap<[u64; 3], usize> = m
+            .positions
+            .iter()
+            .enumerate()
+            .map(|(i, q)| (q.to_array().map(f64::to_bits), i))
+            .collect();
+        let (mut same, mut compared) = (0, 0);
+        for (i, q) in w.positions.iter().enumerate() {
+            if count[&key(q)] > 1 {
+                continue; // which of the two is which is not fixed by position
+            }
+            compared += 1;
+            let j = index[&key(q)];
+            same += usize::from(mw.vertices[i].msp == mm.vertices[j].msp);
+        }
+        println!("{name}: {same} of {compared} vertices with the same MSP bits ({coincident} coincident pairs)");
+        assert_eq!(same, compared, "{name}");
+    }
+}

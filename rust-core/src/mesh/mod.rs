@@ -13,6 +13,7 @@ pub mod shapes;
 pub mod split;
 mod topology;
 mod triangulate;
+pub mod weld;
 
 pub use build::{build, PolygonSoup};
 pub use error::{MeshError, MAX_COORDINATE, MIN_EXTENT};
@@ -22,6 +23,7 @@ pub use report::Report;
 pub use split::{split_non_manifold, Split};
 pub use topology::{Topology, NONE};
 pub use triangulate::triangulate_polygon;
+pub use weld::{weld, Welded};
 
 /// The vector type used for positions everywhere (see the crate docs for why f64).
 pub type Vec3 = glam::DVec3;

@@ -30,6 +30,12 @@ pub struct ConvertArgs {
     /// Fail unless the input is a closed manifold.
     #[arg(long)]
     pub strict: bool,
+    /// Weld vertices within DISTANCE of each other (mesh units; without a
+    /// value, exactly coincident ones): a file that repeats vertices per face
+    /// or along seams becomes one connected surface. Faces that lose a corner
+    /// or repeat another are dropped. Runs before the other repairs.
+    #[arg(long, value_name = "DISTANCE", num_args = 0..=1, default_missing_value = "0")]
+    pub weld: Option<f64>,
     /// Turn faces flipped against their neighbours, each closed component
     /// facing outward (as Blender's Recalculate Outside).
     #[arg(long)]
@@ -89,8 +95,27 @@ pub fn convert(a: ConvertArgs) -> CliResult {
     let mut l = load(&a.mesh)?;
     let at = |e: slicekit_core::MeshError| format!("{}: {e}", a.mesh.display());
     // Connectivity only when a check or a repair needs it. The repairs run
-    // first (splitting, then orientation, which needs a manifold mesh) and
-    // `--strict` checks what is written.
+    // first (welding, splitting, filling, then orientation, which needs a
+    // manifold mesh) and `--strict` checks what is written.
+    if let Some(tol) = a.weld {
+        let (m, r) = slicekit_core::mesh::weld(&l.mesh, tol)
+            .ok_or_else(|| format!("--weld {tol}: the distance must be finite and ≥ 0"))?;
+        for p in &mut l.attributes.vertex {
+            p.values = r
+                .kept_vertices
+                .iter()
+                .map(|&v| p.values[v as usize])
+                .collect();
+        }
+        for p in &mut l.attributes.face {
+            p.values = r.kept_faces.iter().map(|&f| p.values[f as usize]).collect();
+        }
+        l.mesh = m;
+        eprintln!(
+            "welded: {} vertices merged; {} collapsed and {} repeated face(s) dropped",
+            r.merged, r.collapsed_faces, r.repeated_faces
+        );
+    }
     if a.strict || a.orient || a.split_non_manifold || a.fill_holes.is_some() {
         let mut topo = Topology::new(&l.mesh);
         if a.split_non_manifold {
