@@ -95,12 +95,25 @@ _MAX_PATCH = 0.25  # hole patches may add at most this fraction of the filled su
 
 
 def _filled(op, ob, m, max_edges):
-    """`m` with its boundary loops of at most `max_edges` edges closed (a fan around an appended
-    centre vertex each), carrying which vertices are the object's; `m` itself when it is closed
-    or `max_edges` is 0; None after reporting an error."""
+    """`m` closed for the skeleton: open seams (boundary edges at one place, as left by a split
+    of normals or UVs) welded, then boundary loops of at most `max_edges` edges closed (a fan
+    around an appended centre vertex each), carrying which vertices are the object's; `m`
+    itself when it is closed or `max_edges` is 0; None after reporting an error."""
     try:
         if not max_edges or not m.topology()["boundary_edges"]:
             return m
+        w, welded_to = m.welded()
+        if w.n_vertices < m.n_vertices:
+            w.input_vertices, w.copied_from = m.input_vertices, m.copied_from
+            w.object_map = welded_to[: m.input_vertices]
+            op.report(
+                {"WARNING"},
+                f"SliceKit: {ob.name}: {m.n_vertices - w.n_vertices} vertices on open seams welded "
+                "(on a copy; Merge by Distance does it on the mesh)",
+            )
+            m = w
+            if not m.topology()["boundary_edges"]:
+                return m
         filled, holes = m.fill_holes(max_edges)
     except sk.SliceKitError as e:
         op.report({"ERROR"}, f"SliceKit: {ob.name}: {_explain(e)}")
@@ -116,6 +129,7 @@ def _filled(op, ob, m, max_edges):
         op.report({"WARNING"}, f"SliceKit: {ob.name}: holes not filled — the patches would be {patch:.0%} of the surface")
         return m
     filled.input_vertices, filled.copied_from = m.input_vertices, m.copied_from
+    filled.object_map = getattr(m, "object_map", None)
     op.report(
         {"WARNING"},
         f"SliceKit: {ob.name} is open — computed with {holes} hole(s) of at most {max_edges} edges closed "
@@ -126,8 +140,10 @@ def _filled(op, ob, m, max_edges):
 
 def _on_input(m, a):
     """A per-vertex array of the core's mesh `m` on the object's vertices (drops the copies
-    a non-manifold split appended)."""
-    return a[: m.input_vertices]
+    a non-manifold split appended and the centres of filled holes; through the weld's map
+    when open seams were welded)."""
+    om = getattr(m, "object_map", None)
+    return a[: m.input_vertices] if om is None else a[om]
 
 
 def _to_split(m, a):

@@ -165,6 +165,25 @@ arm = bpy.data.objects.get("Sphere_skeleton")
 check(arm is not None and arm.type == "ARMATURE", "the ball's armature")
 weighted = {v.index for v in ball.data.vertices if any(g.weight > 0 for g in v.groups)}
 check(len(weighted) == nv_ball, f"every vertex of the ball is skinned ({len(weighted)} of {nv_ball})")
+# The ball's hard edges split (every vertex on them repeated, as an exporter of split normals
+# leaves them): the skeleton welds the seams on its copy and skins every vertex.
+activate(ball)
+bpy.ops.object.mode_set(mode="EDIT")
+bpy.ops.mesh.select_all(action="DESELECT")
+bpy.ops.object.mode_set(mode="OBJECT")
+for e in ball.data.edges:
+    e.select = abs(ball.data.vertices[e.vertices[0]].co.z) < 1e-6 and abs(ball.data.vertices[e.vertices[1]].co.z) < 1e-6
+bpy.ops.object.mode_set(mode="EDIT")
+bpy.ops.mesh.edge_split(type="EDGE")
+bpy.ops.object.mode_set(mode="OBJECT")
+check(len(ball.data.vertices) > nv_ball, f"the equator split ({len(ball.data.vertices)} vertices)")
+nv_split = len(ball.data.vertices)
+for g in list(ball.vertex_groups):
+    ball.vertex_groups.remove(g)
+check("FINISHED" in run(bpy.ops.slicekit.skeleton), "a ball split at its equator: skeleton on the welded copy")
+weighted = {v.index for v in ball.data.vertices if any(g.weight > 0 for g in v.groups)}
+check(len(ball.data.vertices) == nv_split and len(weighted) == nv_split, f"every vertex of the split ball skinned ({len(weighted)})")
+check("CANCELLED" in run(bpy.ops.slicekit.skeleton, fill_holes=0), "split ball, no filling: refused as open")
 activate(ob)
 # The refusal says where Blender shows the elements.
 ops_mod = next(m for n, m in list(sys.modules.items()) if n.endswith(".operators") and hasattr(m, "_explain"))

@@ -332,6 +332,24 @@ int sk_mesh_copied_from(const SkMesh *mesh, uint32_t *out, size_t out_len);
 // other meshes and NULL).
 size_t sk_mesh_copied_count(const SkMesh *mesh);
 
+// A new handle with its open seams welded, for meshes whose vertices are
+// repeated per face or along seams: boundary edges whose ends lie at the
+// same place (within `tolerance`, mesh units; 0: exactly) have their ends
+// merged. Vertices that only coincide (sheets touching at a point, the
+// copies of `sk_mesh_split_non_manifold`) stay apart. Kept vertices stay in
+// input order; a face that loses a corner or repeats an earlier face is
+// dropped (the rest keep their order and `sk_mesh_face_origin`).
+// `out_welded_to` gets the result's vertex of every input vertex
+// (`welded_to_len` = the input's vertex count), or is NULL with
+// `welded_to_len` 0. Errors: a negative or non-finite tolerance
+// (SK_ERR_INVALID_ARGUMENT), no face left (SK_ERR_INVALID_MESH). Free the
+// result with `sk_mesh_free`.
+int sk_mesh_weld(const SkMesh *mesh,
+                 double tolerance,
+                 SkMesh **out_mesh,
+                 uint32_t *out_welded_to,
+                 size_t welded_to_len);
+
 // A new handle with boundary loops of at most `max_edges` edges closed: a
 // triangle hole by one face, a longer one by a fan around a vertex at its
 // centroid. The new vertices and faces are appended (input ids kept; the new

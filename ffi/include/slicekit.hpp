@@ -113,6 +113,15 @@ class Mesh {
     check(sk_mesh_fill_holes(h_.get(), max_edges, &m, holes));
     return Mesh(m);
   }
+  /// A copy with its open seams welded: boundary edges whose ends lie at the same place (within
+  /// `tolerance`; 0: exactly) are zipped; faces that lose a corner or repeat another are dropped.
+  /// `welded_to`, if given, gets the result's vertex of every vertex of this mesh.
+  Mesh welded(double tolerance = 0, std::vector<std::uint32_t>* welded_to = nullptr) const {
+    SkMesh* m = nullptr;
+    if (welded_to) welded_to->assign(vertices(), 0);
+    check(sk_mesh_weld(h_.get(), tolerance, &m, welded_to ? welded_to->data() : nullptr, welded_to ? welded_to->size() : 0));
+    return Mesh(m);
+  }
   const SkMesh* get() const { return h_.get(); }
 
   std::vector<double> msp(const SkMspParams& p = sk_msp_params_default()) const {

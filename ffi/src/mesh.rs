@@ -328,6 +328,59 @@ pub unsafe extern "C" fn sk_mesh_copied_count(mesh: *const SkMesh) -> usize {
     mesh_ref(mesh).map_or(0, |m| m.copied_from.len())
 }
 
+/// A new handle with its open seams welded, for meshes whose vertices are
+/// repeated per face or along seams: boundary edges whose ends lie at the
+/// same place (within `tolerance`, mesh units; 0: exactly) have their ends
+/// merged. Vertices that only coincide (sheets touching at a point, the
+/// copies of `sk_mesh_split_non_manifold`) stay apart. Kept vertices stay in
+/// input order; a face that loses a corner or repeats an earlier face is
+/// dropped (the rest keep their order and `sk_mesh_face_origin`).
+/// `out_welded_to` gets the result's vertex of every input vertex
+/// (`welded_to_len` = the input's vertex count), or is NULL with
+/// `welded_to_len` 0. Errors: a negative or non-finite tolerance
+/// (SK_ERR_INVALID_ARGUMENT), no face left (SK_ERR_INVALID_MESH). Free the
+/// result with `sk_mesh_free`.
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_weld(
+    mesh: *const SkMesh,
+    tolerance: f64,
+    out_mesh: *mut *mut SkMesh,
+    out_welded_to: *mut u32,
+    welded_to_len: usize,
+) -> c_int {
+    guard(|| {
+        reset_out(out_mesh, "out_mesh")?;
+        let m = mesh_ref(mesh)?;
+        let bad = |msg: String| Error::new(SK_ERR_INVALID_ARGUMENT, msg);
+        if !(out_welded_to.is_null() && welded_to_len == 0) && welded_to_len != m.mesh.n_vertices()
+        {
+            return Err(bad(format!(
+                "welded_to_len is {welded_to_len}, expected {} (the input's vertex count) or 0 with NULL",
+                m.mesh.n_vertices()
+            )));
+        }
+        let (welded, r) = slicekit_core::mesh::weld(&m.mesh, &m.topo, tolerance)
+            .ok_or_else(|| bad(format!("tolerance {tolerance} must be finite and >= 0")))?;
+        if welded.n_faces() == 0 {
+            return Err(Error::new(
+                SK_ERR_INVALID_MESH,
+                format!("welding within {tolerance} leaves no face"),
+            ));
+        }
+        if welded_to_len > 0 {
+            copy_out(
+                out_welded_to,
+                welded_to_len,
+                r.welded_to.len(),
+                r.welded_to,
+                "the input's vertex count",
+            )?;
+        }
+        into_handle(welded, m.report.clone(), out_mesh);
+        Ok(())
+    })
+}
+
 /// A new handle with boundary loops of at most `max_edges` edges closed: a
 /// triangle hole by one face, a longer one by a fan around a vertex at its
 /// centroid. The new vertices and faces are appended (input ids kept; the new

@@ -525,6 +525,27 @@ std::pair<std::size_t, std::size_t> drop_bad_faces(Flat& f) {
   return {repeated_vertex, repeated_face};
 }
 
+// Hole patches may be at most this fraction of the filled surface's area.
+constexpr double kMaxPatch = 0.25;
+
+// The area fraction of the faces from `first` on (a fill's patches).
+double patch_fraction(const slicekit::Mesh& mesh, std::size_t first) {
+  const std::vector<double> pos = mesh.positions();
+  const std::vector<std::uint32_t> tri = mesh.triangles();
+  double all = 0, patch = 0;
+  for (std::size_t t = 0; 3 * t < tri.size(); t++) {
+    const double* a = &pos[3 * tri[3 * t]];
+    const double* b = &pos[3 * tri[3 * t + 1]];
+    const double* c = &pos[3 * tri[3 * t + 2]];
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2], z = u[0] * v[1] - u[1] * v[0];
+    const double area = 0.5 * std::sqrt(x * x + y * y + z * z);
+    all += area;
+    if (t >= first) patch += area;
+  }
+  return all > 0 ? patch / all : 0;
+}
+
 }  // namespace
 
 Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
@@ -532,17 +553,35 @@ Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
   const std::size_t max_edges = count_param("FillHoles", o.fill_holes, "must be 0 (no filling) or a number of edges");
   Flat f = flatten(m);
   const auto [repeated_vertex, repeated_face] = drop_bad_faces(f);
-  const std::size_t nv0 = f.verts.size();
+  if (!(o.weld_distance >= 0) || !std::isfinite(o.weld_distance))
+    throw std::runtime_error("WeldDistance must be a finite distance >= 0 (0: exactly coincident vertices)");
   slicekit::Mesh mesh(f.positions, f.triangles);
   const std::size_t dropped = sk_mesh_dropped_faces(mesh.get());
-  const Topo before = topology(mesh);
+  const std::size_t faces_in = mesh.faces();
   if (p.cb) p.cb(0, p.what);
+
+  // welded_to: flat vertex -> vertex of the welded mesh; kept: the other way (the first).
+  std::vector<std::uint32_t> welded_to(f.verts.size());
+  for (std::size_t i = 0; i < welded_to.size(); i++) welded_to[i] = std::uint32_t(i);
+  if (o.weld) mesh = mesh.welded(o.weld_distance, &welded_to);
+  const std::size_t nv0 = mesh.vertices(), welded = f.verts.size() - nv0, weld_dropped = faces_in - mesh.faces();
+  std::vector<std::uint32_t> kept(nv0, UINT32_MAX);
+  for (std::size_t i = welded_to.size(); i-- > 0;) kept[welded_to[i]] = std::uint32_t(i);
+  const Topo before = topology(mesh);
 
   std::vector<std::uint32_t> copied;  // split copy nv0 + i repeats copied[i]
   if (o.split_non_manifold && (before.non_manifold_edges || before.non_manifold_vertices))
     mesh = mesh.split_non_manifold(&copied);
   std::size_t holes = 0;
-  if (max_edges > 0 && topology(mesh).boundary_edges) mesh = mesh.fill_holes(max_edges, &holes);
+  double patch = 0;  // area fraction of the hole patches
+  if (max_edges > 0 && topology(mesh).boundary_edges) {
+    slicekit::Mesh filled = mesh.fill_holes(max_edges, &holes);
+    patch = patch_fraction(filled, mesh.faces());
+    // Patches that are much of the surface (every triangle of a soup, a grid, a half shell)
+    // would make flat or doubled volumes: then the holes stay open.
+    if (patch <= kMaxPatch) mesh = std::move(filled);
+    else holes = 0;
+  }
   std::size_t flipped = 0;
   const Topo mid = topology(mesh);
   const bool can_orient = mid.non_manifold_edges == 0;  // sk_mesh_orient refuses them
@@ -556,13 +595,17 @@ Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
     }
   }
   const Topo after = topology(mesh);
-  const bool changed = !copied.empty() || holes > 0 || flipped > 0 || repeated_vertex + repeated_face > 0;
+  const bool changed = welded > 0 || weld_dropped > 0 || !copied.empty() || holes > 0 || flipped > 0 ||
+                       repeated_vertex + repeated_face > 0;
 
   Results out{{"changed", double(changed)},
+              {"vertices_welded", double(welded)},
+              {"faces_dropped_by_weld", double(weld_dropped)},
               {"faces_with_a_repeated_vertex_dropped", double(repeated_vertex)},
               {"repeated_faces_dropped", double(repeated_face)},
               {"vertices_split", double(copied.size())},
               {"holes_filled", double(holes)},
+              {"hole_patch_area_fraction", patch},
               {"faces_flipped", double(flipped)},
               {"non_manifold_edges_before", double(before.non_manifold_edges)},
               {"non_manifold_vertices_before", double(before.non_manifold_vertices)},
@@ -587,11 +630,12 @@ Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
   const std::vector<std::uint32_t> tri = mesh.triangles();
   const std::vector<std::uint32_t> new_origin = mesh.face_origin();  // output face -> flat face (UINT32_MAX: a patch)
   const std::size_t ov = pos.size() / 3, of = tri.size() / 3;
-  // Flat source vertex of every output vertex (UINT32_MAX: a hole's centre).
-  std::vector<std::uint32_t> src(ov, UINT32_MAX);
+  // The welded vertex of every output vertex and its flat source (UINT32_MAX: a hole's centre).
+  std::vector<std::uint32_t> wv(ov, UINT32_MAX), src(ov, UINT32_MAX);
   for (std::size_t i = 0; i < ov; i++) {
-    if (i < nv0) src[i] = std::uint32_t(i);
-    else if (i - nv0 < copied.size()) src[i] = copied[i - nv0];
+    if (i < nv0) wv[i] = std::uint32_t(i);
+    else if (i - nv0 < copied.size()) wv[i] = copied[i - nv0];
+    if (wv[i] != UINT32_MAX) src[i] = kept[wv[i]];
   }
   const bool face_color = vcg::tri::HasPerFaceColor(m), face_quality = vcg::tri::HasPerFaceQuality(m);
   const bool wedge_uv = vcg::tri::HasPerWedgeTexCoord(m), vert_uv = vcg::tri::HasPerVertexTexCoord(m);
@@ -622,10 +666,10 @@ Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
     k.sel = face->IsS();
     if (face_color) k.c = face->C();
     if (face_quality) k.q = face->Q();
-    if (wedge_uv)  // by vertex: the corners may be turned, a split copy stands for its original
+    if (wedge_uv)  // by welded vertex: corners may be turned, a split copy stands for its original
       for (int c = 0; c < 3; c++)
         for (int j = 0; j < 3; j++)
-          if (f.triangles[3 * flat + j] == src[tri[3 * t + c]]) k.wt[c] = face->WT(j);
+          if (welded_to[f.triangles[3 * flat + j]] == wv[tri[3 * t + c]]) k.wt[c] = face->WT(j);
   }
   const short tex_index = wedge_uv && !f.faces.empty() ? f.faces[0]->WT(0).N() : 0;
   auto textures = m.textures;

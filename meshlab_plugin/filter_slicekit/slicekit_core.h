@@ -132,17 +132,20 @@ struct SimplifyOptions {
 Results simplify(CMeshO& m, const SimplifyOptions& o, Progress p);
 
 struct RepairOptions {
+  bool weld = true;                // vertices at one place (within weld_distance) become one
+  double weld_distance = 0;        // 0: exactly coincident vertices only
   bool split_non_manifold = true;  // sheets touching at an edge or a vertex get their own vertices
   int fill_holes = 64;             // close boundary loops of at most this many edges; 0 = none
   bool orient = true;              // turn flipped faces; closed parts face outward
 };
 /// Makes `m` usable by the other filters: faces that use a vertex twice and
 /// repeats of a face are dropped, then the core's repairs run in this order:
-/// split non-manifold edges and vertices, fill small holes, orient (skipped,
+/// weld coincident vertices (a file that repeats them per face or along
+/// seams), split non-manifold edges and vertices, fill small holes, orient (skipped,
 /// and reported as `one_sided`, for a Möbius-like part). Rebuilds the mesh
 /// only when something changed (then zero-area faces are gone too); vertex colour, quality and selection follow
-/// each vertex's source (a split copy: its original; a hole's centre: white,
-/// 0), face colour, quality, selection and wedge UVs each face's.
+/// each vertex's source (a welded vertex: the first of its group; a split
+/// copy: its original; a hole's centre: white, 0), face colour, quality, selection and wedge UVs each face's.
 Results repair(CMeshO& m, const RepairOptions& o, Progress p);
 
 /// The message MeshLab shows for a failed filter: "SliceKit: <the core's message>".

@@ -79,6 +79,8 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
       break;
     }
     case REPAIR:
+      par.addParam(RichBool("Weld", true, "Weld", "Vertices at one place become one (files that repeat vertices per face or along seams)."));
+      par.addParam(RichFloat("WeldDistance", 0, "Weld distance", "Weld vertices within this distance (mesh units); 0 = exactly coincident ones only."));
       par.addParam(RichBool("SplitNonManifold", true, "Split non-manifold",
                             "Sheets that touch at an edge or a vertex get their own vertices (copies appended after the mesh's)."));
       par.addParam(RichInt("FillHoles", 64, "Fill holes up to (edges)",
@@ -200,6 +202,8 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
     }
     case REPAIR: {
       RepairOptions o;
+      o.weld = par.getBool("Weld");
+      o.weld_distance = par.getFloat("WeldDistance");
       o.split_non_manifold = par.getBool("SplitNonManifold");
       o.fill_holes = par.getInt("FillHoles");
       o.orient = par.getBool("Orient");

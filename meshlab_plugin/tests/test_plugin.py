@@ -353,7 +353,7 @@ def test_repair_makes_refused_data_meshes_usable_and_equals_the_cli(plugin, rel,
     m = ms.current_mesh()
     assert (m.vertex_number(), m.face_number()) == (r["vertices"], r["faces"])
     # The CLI's repairs (the same order) give the same mesh.
-    cli("convert", path, "--split-non-manifold", "--fill-holes", 64, "--orient", "-o", tmp_path / "ref.off")
+    cli("convert", path, "--weld", "--split-non-manifold", "--fill-holes", 64, "--orient", "-o", tmp_path / "ref.off")
     ref_set = load(tmp_path / "ref.off")
     ref = ref_set.current_mesh()
     assert np.array_equal(m.face_matrix(), ref.face_matrix())
@@ -442,7 +442,25 @@ def test_repair_keeps_colours_selection_and_quality(plugin):
     r = ms6.apply_filter("meshing_repair_for_slicekit", fillholes=0)
     assert (r["one_sided"], r["oriented"], r["changed"]) == (1, 0, 0), r
     assert ms6.current_mesh().face_number() == 2 * n
-    KEEP.extend([ms2, ms3, ms4, ms5, ms6])
+    # The triceratops as a triangle soup (every face its own corners, as some exporters write
+    # it) welds back: its vertices, faces and MSP. Weld off, it stays a soup.
+    soup = pymeshlab.Mesh(v[f].reshape(-1, 3), np.arange(3 * len(f)).reshape(-1, 3))
+    ms7 = pymeshlab.MeshSet()
+    ms7.add_mesh(soup)
+    # Weld off, filling every triangle's "hole" would double the surface: left open.
+    r = ms7.apply_filter("meshing_repair_for_slicekit", weld=False)
+    assert r["boundary_edges"] == 3 * len(f) and r["vertices_welded"] == 0 and r["holes_filled"] == 0, r
+    assert r["hole_patch_area_fraction"] > 0.25, r
+    r = ms7.apply_filter("meshing_repair_for_slicekit")
+    m = ms7.current_mesh()
+    assert r["vertices_welded"] == 3 * len(f) - len(v), r
+    assert (m.vertex_number(), m.face_number(), r["boundary_edges"], r["genus"]) == (len(v), len(f), 0, 0), r
+    assert np.array_equal(m.vertex_matrix()[m.face_matrix()], v[f])
+    q = ms7.apply_filter("compute_minimum_slice_perimeter")
+    ref = load(TRICERATOPS)
+    q0 = ref.apply_filter("compute_minimum_slice_perimeter")
+    assert q["median"] == q0["median"] and q["max"] == q0["max"]
+    KEEP.extend([ms2, ms3, ms4, ms5, ms6, ms7, ref])
 
 
 # ---- MeshLab 2020.09 (Debian 12): one .mlx through meshlabserver under Xvfb ----
@@ -480,6 +498,8 @@ MLX = """<!DOCTYPE FilterScript>
 MLX_REPAIR = """<!DOCTYPE FilterScript>
 <FilterScript>
  <filter name="Repair for SliceKit (split non-manifold, fill holes, orient)">
+  <Param type="RichBool" name="Weld" value="true"/>
+  <Param type="RichFloat" name="WeldDistance" value="0"/>
   <Param type="RichBool" name="SplitNonManifold" value="true"/>
   <Param type="RichInt" name="FillHoles" value="64"/>
   <Param type="RichBool" name="Orient" value="true"/>

@@ -421,7 +421,7 @@ fn triangle_soups_of_real_meshes_weld_back() {
         // Vertices the original itself has at one position (the cow's 621
         // and 2761, where two sheets touch) weld into one.
         let coincident = m.n_vertices() - count.len();
-        let (w, r) = weld(&soup, 0.0).unwrap();
+        let (w, r) = weld(&soup, &ts, 0.0).unwrap();
         assert_eq!(w.n_vertices(), m.n_vertices() - coincident, "{name}");
         assert_eq!((r.collapsed_faces, r.repeated_faces), (0, 0), "{name}");
         let at = |m: &Mesh, t: &[u32; 3]| t.map(|v| key(&m.positions[v as usize]));

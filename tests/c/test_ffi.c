@@ -680,6 +680,31 @@ static void orient_test(void) {
   CHECK(sk_mesh_face_origin(o, origin, 4) == SK_OK && origin[3] == 0xFFFFFFFFu, "new face has no origin");
   sk_mesh_free(o);
   sk_mesh_free(m);
+  /* Weld: the tetrahedron as a soup (every face its own corners) welds back into four vertices. */
+  double spos[36];
+  uint32_t stri[12];
+  for (int f = 0; f < 4; f++)
+    for (int k = 0; k < 3; k++) {
+      uint32_t v = good[3 * f + k];
+      for (int c = 0; c < 3; c++) spos[3 * (3 * f + k) + c] = pos[3 * v + c];
+      stri[3 * f + k] = (uint32_t)(3 * f + k);
+    }
+  CHECK(sk_mesh_from_arrays(spos, 12, stri, 4, &m) == SK_OK, "tetra soup");
+  CHECK(sk_mesh_topology(m, NULL, &boundary, NULL, NULL) == SK_OK && boundary == 12, "soup: every edge open");
+  uint32_t to[12];
+  CHECK(sk_mesh_weld(m, 0.0, NULL, NULL, 0) == SK_ERR_NULL_POINTER, "weld NULL out");
+  o = (SkMesh*)0x1;
+  CHECK(sk_mesh_weld(m, -1.0, &o, NULL, 0) == SK_ERR_INVALID_ARGUMENT && o == NULL, "negative tolerance");
+  CHECK(sk_mesh_weld(m, NAN, &o, NULL, 0) == SK_ERR_INVALID_ARGUMENT, "NaN tolerance");
+  CHECK(sk_mesh_weld(m, 0.0, &o, to, 11) == SK_ERR_INVALID_ARGUMENT, "welded_to of the wrong length");
+  CHECK(sk_mesh_weld(m, 0.0, &o, to, 12) == SK_OK && sk_mesh_vertex_count(o) == 4 && sk_mesh_face_count(o) == 4, "welded");
+  CHECK(to[0] == 0 && to[11] < 4, "welded_to maps into the result");
+  CHECK(sk_mesh_topology(o, NULL, &boundary, NULL, NULL) == SK_OK && boundary == 0, "welded: closed");
+  sk_mesh_free(o);
+  /* A tolerance above the edge lengths puts every corner in one place: no edge to zip. */
+  CHECK(sk_mesh_weld(m, 10.0, &o, NULL, 0) == SK_OK && sk_mesh_vertex_count(o) == 12, "absurd tolerance: unchanged");
+  sk_mesh_free(o);
+  sk_mesh_free(m);
 }
 
 int main(int argc, char** argv) {

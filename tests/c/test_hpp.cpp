@@ -35,6 +35,18 @@ int main(int argc, char** argv) {
     std::vector<std::uint32_t> from;
     auto split = bow.split_non_manifold(&from);
     check(split.vertices() == 8 && from.size() == 1 && from[0] == 0, "split_non_manifold");
+    // The bow tie's soup (each face its own corners) welds into the two tetrahedra: 8 vertices,
+    // as the split made them (their tips only touch, no edge of one lies on the other's).
+    std::vector<double> sp;
+    std::vector<std::uint32_t> st;
+    auto bp = bow.positions();
+    for (std::uint32_t v : bow.triangles()) {
+      st.push_back(std::uint32_t(st.size()));
+      for (int c = 0; c < 3; c++) sp.push_back(bp[3 * v + c]);
+    }
+    std::vector<std::uint32_t> to;
+    auto welded = slicekit::Mesh(sp, st).welded(0, &to);
+    check(welded.vertices() == 8 && welded.faces() == 8 && to.size() == 24, "welded");
   }
   if (argc > 1) {
     auto m = slicekit::Mesh::load(argv[1]);

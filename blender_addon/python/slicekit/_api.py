@@ -142,6 +142,18 @@ class Mesh:
         f.check(f.sk_mesh_fill_holes(self._h, _uint("max_edges", max_edges, 64), ctypes.byref(h), ctypes.byref(n)))
         return Mesh._own(h), n.value
 
+    def welded(self, tolerance=0.0):
+        """``(mesh, welded_to)``: a copy with its open seams welded, for meshes whose vertices
+        repeat per face or along seams: boundary edges whose ends lie at the same place (within
+        ``tolerance``; 0: exactly) are zipped, while vertices that only coincide stay apart; faces
+        that lose a corner or repeat another are dropped. ``welded_to[i]`` is the copy's vertex of
+        vertex ``i`` (kept vertices stay in order)."""
+        tol = float(tolerance)  # a negative or non-finite one: the library's SliceKitError
+        h = ctypes.c_void_p()
+        to = np.empty(self.n_vertices, dtype=np.uint32)
+        f.check(f.sk_mesh_weld(self._h, tol, ctypes.byref(h), to.ctypes.data_as(f.c_u32_p), to.size))
+        return Mesh._own(h), to
+
     def oriented(self, outward=False):
         """``(mesh, turned)``: a copy whose faces are oriented consistently, and how many faces
         were turned. In each connected part a face flipped against its neighbours is turned the

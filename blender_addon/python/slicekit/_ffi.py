@@ -190,6 +190,9 @@ sk_mesh_copied_from = _sig("sk_mesh_copied_from", ctypes.c_int, ctypes.c_void_p,
 sk_mesh_fill_holes = _sig(
     "sk_mesh_fill_holes", ctypes.c_int, ctypes.c_void_p, ctypes.c_size_t, ctypes.POINTER(ctypes.c_void_p), c_size_p
 )
+sk_mesh_weld = _sig(
+    "sk_mesh_weld", ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.POINTER(ctypes.c_void_p), c_u32_p, ctypes.c_size_t
+)
 sk_msp_params_default = _sig("sk_msp_params_default", MspParams)
 sk_sdf_params_default = _sig("sk_sdf_params_default", SdfParams)
 sk_msp = _sig("sk_msp", ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(MspParams), c_double_p, ctypes.c_size_t)

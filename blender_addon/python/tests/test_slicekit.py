@@ -318,6 +318,22 @@ def test_split_non_manifold_gives_a_bow_tie_its_own_vertices():
     assert none.size == 0 and same.n_vertices == 1800
 
 
+def test_a_torus_soup_welds_back_with_the_same_msp():
+    v, t = torus()
+    soup = slicekit.Mesh(v[t].reshape(-1, 3), np.arange(3 * len(t)).reshape(-1, 3))
+    assert soup.topology()["boundary_edges"] == 3 * len(t)
+    w, to = soup.welded()
+    assert w.n_vertices == len(v) and w.topology()["genus"] == 1 and w.topology()["boundary_edges"] == 0
+    # Corner k of the soup is vertex t.ravel()[k] of the torus, at the same place.
+    assert np.array_equal(w.vertices[to], v[t.ravel()])
+    msp_w = slicekit.msp(w)["msp"][to]
+    assert np.array_equal(msp_w, slicekit.msp(slicekit.Mesh(v, t))["msp"][t.ravel()])
+    with pytest.raises(slicekit.SliceKitError, match="finite"):
+        soup.welded(-1)
+    # Every corner within the tolerance of every other: no edge has two ends to zip.
+    assert soup.welded(1e9)[0].n_vertices == soup.n_vertices
+
+
 def test_fill_holes_closes_a_torus_with_a_hole():
     pts, faces = torus()
     keep = np.ones(len(faces), bool)

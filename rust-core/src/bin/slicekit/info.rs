@@ -30,10 +30,12 @@ pub struct ConvertArgs {
     /// Fail unless the input is a closed manifold.
     #[arg(long)]
     pub strict: bool,
-    /// Weld vertices within DISTANCE of each other (mesh units; without a
-    /// value, exactly coincident ones): a file that repeats vertices per face
-    /// or along seams becomes one connected surface. Faces that lose a corner
-    /// or repeat another are dropped. Runs before the other repairs.
+    /// Weld open seams: boundary edges whose ends lie within DISTANCE of
+    /// each other (mesh units; without a value, at exactly the same place)
+    /// are zipped, so a file that repeats vertices per face or along seams
+    /// becomes one connected surface; vertices that only coincide stay apart.
+    /// Faces that lose a corner or repeat another are dropped. Runs before
+    /// the other repairs.
     #[arg(long, value_name = "DISTANCE", num_args = 0..=1, default_missing_value = "0")]
     pub weld: Option<f64>,
     /// Turn faces flipped against their neighbours, each closed component
@@ -98,7 +100,7 @@ pub fn convert(a: ConvertArgs) -> CliResult {
     // first (welding, splitting, filling, then orientation, which needs a
     // manifold mesh) and `--strict` checks what is written.
     if let Some(tol) = a.weld {
-        let (m, r) = slicekit_core::mesh::weld(&l.mesh, tol)
+        let (m, r) = slicekit_core::mesh::weld(&l.mesh, &Topology::new(&l.mesh), tol)
             .ok_or_else(|| format!("--weld {tol}: the distance must be finite and ≥ 0"))?;
         for p in &mut l.attributes.vertex {
             p.values = r
