@@ -301,6 +301,7 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
     )
     .unwrap();
     assert_eq!(info(&soup)["boundary_edges"], 12);
+    assert_eq!(info(&soup)["open_seam_vertices"], 8);
     let welded = dir.join("welded.off");
     let stderr = repair("convert", &soup, &["--weld", "--strict"], &welded);
     assert!(stderr.contains("welded: 8 vertices merged"), "{stderr}");

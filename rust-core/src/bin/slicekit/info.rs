@@ -69,6 +69,12 @@ pub fn info_json(l: &Loaded, topo: &Topology) -> serde_json::Value {
             n.sort_unstable_by(|a, b| b.cmp(a));
             n
         }),
+        // Boundary vertices `convert --weld` would merge (open seams).
+        "open_seam_vertices": if topo.boundary_edges.is_empty() {
+            0
+        } else {
+            slicekit_core::mesh::weld(&l.mesh, topo, 0.0).map_or(0, |(_, r)| r.merged)
+        },
         "non_manifold_edges": topo.non_manifold_edges.len(),
         "non_manifold_vertices": topo.non_manifold_vertices.len(),
         "inconsistently_oriented_edges": topo.inconsistent_edges.len(),

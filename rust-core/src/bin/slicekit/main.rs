@@ -109,7 +109,7 @@ fn main() -> ExitCode {
             let hint = if msg.contains("not manifold") {
                 " (`slicekit convert MESH -o OUT --split-non-manifold` gives sheets that touch their own vertices)"
             } else if msg.contains("the mesh is open") {
-                " (`slicekit skeleton --fill-holes N`, or `convert --fill-holes N`, closes boundary loops of at most N edges)"
+                " (`slicekit skeleton --fill-holes N`, or `convert --fill-holes N`, closes boundary loops of at most N edges; `convert --weld` zips open seams)"
             } else {
                 ""
             };
