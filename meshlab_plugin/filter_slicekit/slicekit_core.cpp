@@ -86,6 +86,15 @@ void attach(Params& params, Progress& p) {
   params.progress_user = &p;
 }
 
+// Empties `m` for a rebuild in place; its textures and normal maps stay.
+void clear_keeping_textures(CMeshO& m) {
+  auto textures = m.textures;
+  auto normalmaps = m.normalmaps;
+  m.Clear();
+  m.textures = textures;
+  m.normalmaps = normalmaps;
+}
+
 double median(std::vector<double> v) {
   v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
@@ -423,11 +432,7 @@ Results simplify(CMeshO& m, const SimplifyOptions& o, Progress p) {
   };
   std::vector<Keep> keep(ov);
   for (std::size_t i = 0; i < ov; i++) keep[i] = {f.verts[ids[i]]->C(), f.verts[ids[i]]->Q(), f.verts[ids[i]]->IsS()};
-  auto textures = m.textures;
-  auto normalmaps = m.normalmaps;
-  m.Clear();
-  m.textures = textures;
-  m.normalmaps = normalmaps;
+  clear_keeping_textures(m);
   auto vi = vcg::tri::Allocator<CMeshO>::AddVertices(m, ov);
   for (std::size_t i = 0; i < ov; i++, ++vi) {
     vi->P() = Point3m(Scalarm(pos[3 * i]), Scalarm(pos[3 * i + 1]), Scalarm(pos[3 * i + 2]));
@@ -672,11 +677,7 @@ Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
           if (welded_to[f.triangles[3 * flat + j]] == wv[tri[3 * t + c]]) k.wt[c] = face->WT(j);
   }
   const short tex_index = wedge_uv && !f.faces.empty() ? f.faces[0]->WT(0).N() : 0;
-  auto textures = m.textures;
-  auto normalmaps = m.normalmaps;
-  m.Clear();
-  m.textures = textures;
-  m.normalmaps = normalmaps;
+  clear_keeping_textures(m);
   auto vi = vcg::tri::Allocator<CMeshO>::AddVertices(m, ov);
   for (std::size_t i = 0; i < ov; i++, ++vi) {
     vi->P() = Point3m(Scalarm(pos[3 * i]), Scalarm(pos[3 * i + 1]), Scalarm(pos[3 * i + 2]));
