@@ -11,7 +11,7 @@ Errors raise :class:`SliceKitError` carrying the library's message and code.
 """
 
 from ._ffi import SliceKitError, abi_version, library_path, version
-from ._api import Mesh, ProgressiveMesh, msp, sdf, segment, skeleton, slice_polyline
+from ._api import Mesh, ProgressiveMesh, msp, repair, sdf, segment, skeleton, slice_polyline
 
 __all__ = [
     "Mesh",
@@ -20,6 +20,7 @@ __all__ = [
     "abi_version",
     "library_path",
     "msp",
+    "repair",
     "sdf",
     "segment",
     "skeleton",

@@ -484,3 +484,55 @@ class ProgressiveMesh:
         h = ctypes.c_void_p()
         f.check(f.sk_pm_load(str(path).encode(), mesh._h, ctypes.byref(h)))
         return cls(mesh, _handle=h)
+
+
+#: `repair` leaves holes open when their patches would be more than this fraction of the area.
+MAX_PATCH_FRACTION = 0.25
+
+
+def _area(m):
+    v, t = m.vertices, m.faces.astype(np.int64)
+    return 0.5 * np.linalg.norm(np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]]), axis=1)
+
+
+def repair(mesh, weld=0.0, split_non_manifold=True, fill_holes=64, orient=True):
+    """``(mesh, report)``: ``mesh`` made usable by every algorithm, as far as the library's
+    repairs go, in this order: open seams welded (``weld`` = the distance, 0 exactly, ``None``
+    off; see :meth:`Mesh.welded`), non-manifold edges and vertices split, boundary loops of at
+    most ``fill_holes`` edges closed (0 = none; left open when the patches would be over
+    ``MAX_PATCH_FRACTION`` of the surface, as for a grid), faces oriented, closed parts
+    outward (skipped for a one-sided part). ``report["source"][i]`` is the input vertex that
+    output vertex ``i`` stands for (-1: a hole's centre), so per-vertex data follow with
+    ``data[source]``; the rest of ``report`` counts what each step did."""
+    n_in = mesh.n_vertices
+    source = np.arange(n_in, dtype=np.int64)
+    rep = {"welded": 0, "split_copies": 0, "holes_filled": 0, "patch_fraction": 0.0, "faces_flipped": 0, "one_sided": False}
+    m = mesh
+    if weld is not None and m.topology()["boundary_edges"]:
+        w, to = m.welded(weld)
+        kept = np.full(w.n_vertices, n_in, dtype=np.int64)
+        np.minimum.at(kept, to.astype(np.int64), np.arange(n_in))  # each output vertex: its lowest input vertex
+        rep["welded"], m, source = n_in - w.n_vertices, w, source[kept]
+    topo = m.topology()
+    if split_non_manifold and (topo["non_manifold_edges"] or topo["non_manifold_vertices"]):
+        m, copied = m.split_non_manifold()
+        rep["split_copies"], source = len(copied), np.concatenate([source, source[copied]])
+    if fill_holes and m.topology()["boundary_edges"]:
+        g, holes = m.fill_holes(fill_holes)
+        if holes:
+            area = _area(g)
+            patch = float(area[m.n_faces:].sum() / max(area.sum(), 1e-300))
+            rep["patch_fraction"] = patch
+            if patch <= MAX_PATCH_FRACTION:
+                rep["holes_filled"], source = holes, np.concatenate([source, np.full(g.n_vertices - m.n_vertices, -1)])
+                m = g
+    if orient and not m.topology()["non_manifold_edges"]:
+        try:
+            m, rep["faces_flipped"] = m.oriented(outward=True)
+        except f.SliceKitError as e:  # one-sided (Möbius-like): leave the orientation as it is
+            if e.code != f.SK_ERR_INVALID_MESH:
+                raise
+            rep["one_sided"] = True
+    rep["source"] = source
+    rep.update({k: m.topology()[k] for k in ("boundary_edges", "non_manifold_edges", "genus")})
+    return m, rep

@@ -334,6 +334,29 @@ def test_a_torus_soup_welds_back_with_the_same_msp():
     assert soup.welded(1e9)[0].n_vertices == soup.n_vertices
 
 
+def test_repair_takes_a_split_soup_with_a_hole_to_a_closed_torus():
+    v, t = torus()
+    # The torus as a soup, minus the faces around vertex 0, with a flipped face.
+    keep = ~(t == 0).any(1)
+    tt = t[keep].copy()
+    tt[5] = tt[5, ::-1]
+    soup = slicekit.Mesh(v[tt].reshape(-1, 3), np.arange(3 * len(tt)).reshape(-1, 3))
+    m, rep = slicekit.repair(soup)
+    assert (rep["boundary_edges"], rep["non_manifold_edges"], rep["genus"]) == (0, 0, 1), rep
+    assert rep["welded"] == 3 * len(tt) - (len(v) - 1) and rep["holes_filled"] == 1 and rep["faces_flipped"] == 1
+    src = rep["source"]
+    assert len(src) == m.n_vertices == len(v) and (src == -1).sum() == 1  # the hole's centre
+    # Every other vertex stands for a soup corner at its place.
+    assert np.array_equal(m.vertices[src >= 0], soup.vertices[src[src >= 0]])
+    assert len(slicekit.skeleton(m)["edges"]) > 0
+    # Nothing to do: the same mesh back.
+    same, rep = slicekit.repair(slicekit.Mesh(v, t))
+    assert same.n_vertices == len(v) and rep["faces_flipped"] == rep["welded"] == rep["holes_filled"] == 0
+    # A soup's every triangle is not a hole to fill.
+    _, rep = slicekit.repair(soup, weld=None)
+    assert rep["holes_filled"] == 0 and rep["patch_fraction"] > slicekit._api.MAX_PATCH_FRACTION
+
+
 def test_fill_holes_closes_a_torus_with_a_hole():
     pts, faces = torus()
     keep = np.ones(len(faces), bool)
