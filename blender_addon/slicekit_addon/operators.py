@@ -91,51 +91,34 @@ def _core_mesh(op, ob):
     return m, co, tris, poly
 
 
-_MAX_PATCH = 0.25  # hole patches may add at most this fraction of the filled surface's area
-
-
 def _filled(op, ob, m, max_edges):
-    """`m` closed for the skeleton: open seams (boundary edges at one place, as left by a split
-    of normals or UVs) welded, then boundary loops of at most `max_edges` edges closed (a fan
-    around an appended centre vertex each), carrying which vertices are the object's; `m`
-    itself when it is closed or `max_edges` is 0; None after reporting an error."""
+    """`m` closed for the skeleton (`slicekit.repair` without split or orientation): open seams
+    (boundary edges at one place, as a split of normals or UVs leaves them) welded, then
+    boundary loops of at most `max_edges` edges closed — unless the patches would be much of the
+    surface, as for a grid — with which vertices are the object's; `m` itself when it is closed
+    or `max_edges` is 0; None after reporting an error."""
+    if not max_edges:
+        return m
     try:
-        if not max_edges or not m.topology()["boundary_edges"]:
+        if not m.topology()["boundary_edges"]:
             return m
-        w, welded_to = m.welded()
-        if w.n_vertices < m.n_vertices:
-            w.input_vertices, w.copied_from = m.input_vertices, m.copied_from
-            w.object_map = welded_to[: m.input_vertices]
-            op.report(
-                {"WARNING"},
-                f"SliceKit: {ob.name}: {m.n_vertices - w.n_vertices} vertices on open seams welded "
-                "(on a copy; Merge by Distance does it on the mesh)",
-            )
-            m = w
-            if not m.topology()["boundary_edges"]:
-                return m
-        filled, holes = m.fill_holes(max_edges)
+        r, rep = sk.repair(m, weld=0.0, split_non_manifold=False, fill_holes=max_edges, orient=False)
     except sk.SliceKitError as e:
         op.report({"ERROR"}, f"SliceKit: {ob.name}: {_explain(e)}")
         return None
-    if not holes:
-        return m
-    # Patches for holes that are most of the surface (a grid, a half shell) would make a
-    # flat or doubled volume whose skeleton means nothing: then the mesh stays open.
-    v, t = filled.vertices, filled.faces.astype(np.int64)
-    area = 0.5 * np.linalg.norm(np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]]), axis=1)
-    patch = area[m.n_faces:].sum() / max(area.sum(), 1e-300)
-    if patch > _MAX_PATCH:
-        op.report({"WARNING"}, f"SliceKit: {ob.name}: holes not filled — the patches would be {patch:.0%} of the surface")
-        return m
-    filled.input_vertices, filled.copied_from = m.input_vertices, m.copied_from
-    filled.object_map = getattr(m, "object_map", None)
-    op.report(
-        {"WARNING"},
-        f"SliceKit: {ob.name} is open — computed with {holes} hole(s) of at most {max_edges} edges closed "
-        "(on a copy; the mesh is unchanged)",
-    )
-    return filled
+    if rep["welded"]:
+        op.report({"WARNING"}, f"SliceKit: {ob.name}: {rep['welded']} vertices on open seams welded (on a copy; Merge by Distance does it on the mesh)")
+    if rep["holes_filled"]:
+        op.report(
+            {"WARNING"},
+            f"SliceKit: {ob.name} is open — computed with {rep['holes_filled']} hole(s) of at most {max_edges} edges "
+            "closed (on a copy; the mesh is unchanged)",
+        )
+    elif rep["patch_fraction"] > 0:
+        op.report({"WARNING"}, f"SliceKit: {ob.name}: holes not filled — the patches would be {rep['patch_fraction']:.0%} of the surface")
+    r.input_vertices, r.copied_from = m.input_vertices, m.copied_from
+    r.object_map = rep["vertex_of"][: m.input_vertices]
+    return r
 
 
 def _on_input(m, a):
@@ -674,8 +657,8 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         default=64,
         min=0,
         soft_max=1000,
-        description="The skeleton needs a closed mesh: an open one is computed with its boundary loops of at most this many "
-        "edges closed (on a copy: the object is unchanged); 0 = open meshes are refused",
+        description="The skeleton needs a closed mesh: an open one is computed with its open seams welded and its boundary "
+        "loops of at most this many edges closed (on a copy: the object is unchanged); 0 = open meshes are refused",
     )
 
     def plan(self, context):

@@ -503,16 +503,19 @@ def repair(mesh, weld=0.0, split_non_manifold=True, fill_holes=64, orient=True):
     ``MAX_PATCH_FRACTION`` of the surface, as for a grid), faces oriented, closed parts
     outward (skipped for a one-sided part). ``report["source"][i]`` is the input vertex that
     output vertex ``i`` stands for (-1: a hole's centre), so per-vertex data follow with
-    ``data[source]``; the rest of ``report`` counts what each step did."""
+    ``data[source]``, and ``report["vertex_of"][v]`` is input vertex ``v``'s output vertex, so
+    per-vertex results come back with ``result[vertex_of]``; the rest of ``report`` counts
+    what each step did."""
     n_in = mesh.n_vertices
     source = np.arange(n_in, dtype=np.int64)
+    vertex_of = np.arange(n_in, dtype=np.int64)
     rep = {"welded": 0, "split_copies": 0, "holes_filled": 0, "patch_fraction": 0.0, "faces_flipped": 0, "one_sided": False}
     m = mesh
     if weld is not None and m.topology()["boundary_edges"]:
         w, to = m.welded(weld)
         kept = np.full(w.n_vertices, n_in, dtype=np.int64)
         np.minimum.at(kept, to.astype(np.int64), np.arange(n_in))  # each output vertex: its lowest input vertex
-        rep["welded"], m, source = n_in - w.n_vertices, w, source[kept]
+        rep["welded"], m, source, vertex_of = n_in - w.n_vertices, w, source[kept], to.astype(np.int64)
     topo = m.topology()
     if split_non_manifold and (topo["non_manifold_edges"] or topo["non_manifold_vertices"]):
         m, copied = m.split_non_manifold()
@@ -533,6 +536,6 @@ def repair(mesh, weld=0.0, split_non_manifold=True, fill_holes=64, orient=True):
             if e.code != f.SK_ERR_INVALID_MESH:
                 raise
             rep["one_sided"] = True
-    rep["source"] = source
+    rep["source"], rep["vertex_of"] = source, vertex_of
     rep.update({k: m.topology()[k] for k in ("boundary_edges", "non_manifold_edges", "genus")})
     return m, rep

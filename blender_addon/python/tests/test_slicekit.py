@@ -348,6 +348,7 @@ def test_repair_takes_a_split_soup_with_a_hole_to_a_closed_torus():
     assert len(src) == m.n_vertices == len(v) and (src == -1).sum() == 1  # the hole's centre
     # Every other vertex stands for a soup corner at its place.
     assert np.array_equal(m.vertices[src >= 0], soup.vertices[src[src >= 0]])
+    assert np.array_equal(m.vertices[rep["vertex_of"]], soup.vertices)
     assert len(slicekit.skeleton(m)["edges"]) > 0
     # Nothing to do: the same mesh back.
     same, rep = slicekit.repair(slicekit.Mesh(v, t))
