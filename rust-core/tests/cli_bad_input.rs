@@ -345,6 +345,36 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
     assert!(stderr.contains("filled: 1 hole(s)"), "{stderr}");
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&sk).unwrap()).unwrap();
     assert_eq!(s["vertex_to_node"].as_array().unwrap().len(), 8);
+    // The lidless box as a soup: its seams are zipped first, and the map
+    // covers the soup's 30 corners.
+    let text = std::fs::read_to_string(&open).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let (v, f) = (&lines[2..10], &lines[10..20]);
+    let mut soup_box = String::from("OFF\n30 10 0\n");
+    for t in f {
+        for i in t.split_whitespace().skip(1) {
+            soup_box.push_str(v[i.parse::<usize>().unwrap()]);
+            soup_box.push('\n');
+        }
+    }
+    for k in 0..10 {
+        soup_box.push_str(&format!("3 {} {} {}\n", 3 * k, 3 * k + 1, 3 * k + 2));
+    }
+    let soup_path = dir.join("box_soup.off");
+    std::fs::write(&soup_path, soup_box).unwrap();
+    let stderr = repair("skeleton", &soup_path, &["--fill-holes", "4"], &sk);
+    assert!(
+        stderr.contains("welded: 22 vertices on open seams"),
+        "{stderr}"
+    );
+    let t: serde_json::Value = serde_json::from_slice(&std::fs::read(&sk).unwrap()).unwrap();
+    let map = t["vertex_to_node"].as_array().unwrap();
+    assert_eq!(map.len(), 30);
+    // Corners at one place map to one node, as the box's vertices did.
+    assert_eq!(
+        t["nodes"].as_array().unwrap().len(),
+        s["nodes"].as_array().unwrap().len()
+    );
     // `simplify` turns the flipped face itself: its output is consistent.
     let simple = dir.join("simple.off");
     repair("simplify", &flipped, &["--faces", "4"], &simple);

@@ -42,8 +42,9 @@ pub struct SkeletonArgs {
     /// clean curves instead of zigzagging chords (off by default, see README).
     #[arg(long)]
     pub retrace: bool,
-    /// An open mesh: close its boundary loops of at most N edges first (as
-    /// `convert --fill-holes N`); the output maps the input's vertices only.
+    /// An open mesh: zip its open seams and close its boundary loops of at
+    /// most N edges first (as `convert --weld --fill-holes N`); the output
+    /// maps the input's vertices.
     #[arg(long, value_name = "N")]
     pub fill_holes: Option<usize>,
     /// Output JSON: nodes (p, r, msp), edges, vertex_to_node, branches.
@@ -89,7 +90,17 @@ pub fn run(a: SkeletonArgs) -> CliResult {
     let t0 = Instant::now();
     let mut topo = Topology::new(&l.mesh);
     let n_input = l.mesh.n_vertices();
+    // Input vertex → vertex of the mesh skeletonised (the identity unless seams were welded).
+    let mut vertex_of: Vec<u32> = (0..n_input as u32).collect();
     if let Some(max) = a.fill_holes.filter(|_| !topo.boundary_edges.is_empty()) {
+        if let Some((m, r)) =
+            slicekit_core::mesh::weld(&l.mesh, &topo, 0.0).filter(|(_, r)| r.merged > 0)
+        {
+            eprintln!("welded: {} vertices on open seams", r.merged);
+            vertex_of = r.welded_to;
+            l.mesh = m;
+            topo = Topology::new(&l.mesh);
+        }
         let (m, r) = slicekit_core::mesh::fill_holes(&l.mesh, &topo, max);
         eprintln!(
             "filled: {} hole(s) of at most {max} edges; {} boundary loop(s) left open",
@@ -113,10 +124,16 @@ pub fn run(a: SkeletonArgs) -> CliResult {
     })
     .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
     let mut s = s;
-    // The patches' centre vertices are not the input's.
-    s.vertex_to_node.truncate(n_input);
+    // Back on the input's vertices (the patches' centres are not among them).
+    s.vertex_to_node = vertex_of
+        .iter()
+        .map(|&v| s.vertex_to_node[v as usize])
+        .collect();
     for n in &mut s.nodes {
-        n.vertices.retain(|&v| (v as usize) < n_input);
+        n.vertices.clear();
+    }
+    for (v, &k) in s.vertex_to_node.iter().enumerate() {
+        s.nodes[k as usize].vertices.push(v as u32);
     }
     let secs = t0.elapsed().as_secs_f64();
     if let Some(o) = &a.output {
