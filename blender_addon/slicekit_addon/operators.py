@@ -1055,6 +1055,55 @@ class SLICEKIT_OT_sdf(_CoreOperator, bpy.types.Operator):
         return work, apply
 
 
+class SLICEKIT_OT_repair(bpy.types.Operator):
+    """A repaired, triangulated copy of the mesh (what every SliceKit operator accepts, for export
+    or other tools): open seams welded, non-manifold edges and vertices split, small holes filled,
+    faces oriented with closed parts outward"""
+
+    bl_idname = "slicekit.repair"
+    bl_label = "SliceKit: Repaired Copy"
+    bl_options = {"REGISTER", "UNDO"}
+
+    weld: bpy.props.BoolProperty(name="Weld Seams", default=True, description="Zip boundary edges that lie at one place (vertices that only touch stay apart)")
+    split_non_manifold: bpy.props.BoolProperty(name="Split Non-Manifold", default=True, description="Sheets touching at an edge or a vertex get their own vertices")
+    fill_holes: bpy.props.IntProperty(
+        name="Fill Holes Up To", default=64, min=0, soft_max=1000, description="Close boundary loops of at most this many edges (0: none)"
+    )
+    orient: bpy.props.BoolProperty(name="Orient", default=True, description="Turn flipped faces; closed parts face outward")
+
+    def execute(self, context):
+        ob = context.active_object
+        if ob is None or ob.type != "MESH" or not len(ob.data.polygons):
+            self.report({"ERROR"}, "SliceKit: select a mesh object with faces")
+            return {"CANCELLED"}
+        co, tris, _ = _mesh_arrays(ob)
+        try:
+            r, rep = sk.repair(
+                sk.Mesh(co, tris),
+                weld=0.0 if self.weld else None,
+                split_non_manifold=self.split_non_manifold,
+                fill_holes=self.fill_holes,
+                orient=self.orient,
+            )
+        except sk.SliceKitError as e:
+            self.report({"ERROR"}, f"SliceKit: {ob.name}: {_explain(e)}")
+            return {"CANCELLED"}
+        faces = r.faces.astype(np.int64)
+        src = rep["source"].copy()
+        # A hole's centre takes its weights and UV from a rim vertex of its fan.
+        for c in np.nonzero(src < 0)[0]:
+            f = faces[(faces == c).any(1)][0]
+            src[c] = src[f[f != c][0]]
+        _new_object(context, ob, {"vertices": r.vertices, "faces": faces, "orig_id": src}, "_repaired")
+        self.report(
+            {"INFO"},
+            f"SliceKit: {ob.name}_repaired: {rep['welded']} welded, {rep['split_copies']} split copies, "
+            f"{rep['holes_filled']} holes filled, {rep['faces_flipped']} faces turned; {rep['boundary_edges']} boundary "
+            f"and {rep['non_manifold_edges']} non-manifold edges left",
+        )
+        return {"FINISHED"}
+
+
 class SLICEKIT_PT_panel(bpy.types.Panel):
     bl_label = "SliceKit"
     bl_space_type = "VIEW_3D"
@@ -1070,11 +1119,12 @@ class SLICEKIT_PT_panel(bpy.types.Panel):
         col.operator(SLICEKIT_OT_sdf.bl_idname)
         col.operator(SLICEKIT_OT_simplify.bl_idname)
         col.operator(SLICEKIT_OT_refine.bl_idname)
+        col.operator(SLICEKIT_OT_repair.bl_idname)
 
 
 def _menu(self, context):
     self.layout.separator()
-    for op in (SLICEKIT_OT_msp, SLICEKIT_OT_sdf, SLICEKIT_OT_segment, SLICEKIT_OT_skeleton, SLICEKIT_OT_simplify, SLICEKIT_OT_refine):
+    for op in (SLICEKIT_OT_msp, SLICEKIT_OT_sdf, SLICEKIT_OT_segment, SLICEKIT_OT_skeleton, SLICEKIT_OT_simplify, SLICEKIT_OT_refine, SLICEKIT_OT_repair):
         self.layout.operator(op.bl_idname)
 
 
@@ -1087,6 +1137,7 @@ CLASSES = (
     SLICEKIT_OT_skeleton,
     SLICEKIT_OT_simplify,
     SLICEKIT_OT_refine,
+    SLICEKIT_OT_repair,
     SLICEKIT_PT_panel,
 )
 

@@ -184,6 +184,19 @@ check("FINISHED" in run(bpy.ops.slicekit.skeleton), "a ball split at its equator
 weighted = {v.index for v in ball.data.vertices if any(g.weight > 0 for g in v.groups)}
 check(len(ball.data.vertices) == nv_split and len(weighted) == nv_split, f"every vertex of the split ball skinned ({len(weighted)})")
 check("CANCELLED" in run(bpy.ops.slicekit.skeleton, fill_holes=0), "split ball, no filling: refused as open")
+# The repaired copy: a new closed object, the ball untouched, its vertex groups carried.
+before_objects = len(bpy.data.objects)
+check("FINISHED" in run(bpy.ops.slicekit.repair), "repaired copy of the split, holed ball")
+fixed = bpy.data.objects.get("Sphere_repaired")
+check(fixed is not None and len(bpy.data.objects) == before_objects + 1, "a new object Sphere_repaired")
+check(len(ball.data.vertices) == nv_split, "the ball itself unchanged")
+fm = sys.modules[module + ".operators"].sk
+fco, ftr, _ = sys.modules[module + ".operators"]._mesh_arrays(fixed)
+ftopo = fm.Mesh(fco, ftr).topology()
+check((ftopo["boundary_edges"], ftopo["non_manifold_edges"], ftopo["genus"]) == (0, 0, 0), f"repaired copy closed: {ftopo}")
+check(len(fixed.vertex_groups) == len(ball.vertex_groups) > 0, "vertex groups carried to the repaired copy")
+activate(fixed)
+check("FINISHED" in run(bpy.ops.slicekit.skeleton, fill_holes=0), "the repaired copy takes the skeleton as it is")
 activate(ob)
 # The refusal says where Blender shows the elements.
 ops_mod = next(m for n, m in list(sys.modules.items()) if n.endswith(".operators") and hasattr(m, "_explain"))
