@@ -475,3 +475,65 @@ fn triangle_soups_of_real_meshes_weld_back() {
         assert_eq!(same, compared, "{name}");
     }
 }
+
+/// Every mesh file in shared/data (98: models, poses, the Princeton subset)
+/// goes through the four repairs in `convert`'s order — weld open seams,
+/// split non-manifold elements, fill holes of up to 64 edges, orient
+/// outward — into a closed, consistently oriented manifold with outward
+/// faces; the meshes that were closed manifolds already come back with
+/// their faces as they were (or turned, for the flipped TOSCA poses).
+#[test]
+fn every_data_mesh_repairs_into_a_closed_manifold() {
+    use slicekit_core::mesh::{fill_holes, orient, split_non_manifold, weld};
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    let mut files = Vec::new();
+    let mut stack = vec![dir.clone()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            if p.is_dir() {
+                stack.push(p);
+            } else if [".off", ".obj", ".ply"].iter().any(|x| name.contains(x)) {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    let (mut repaired, mut untouched) = (0, 0);
+    for p in &files {
+        let m = read_mesh(p).unwrap().mesh;
+        let t = Topology::new(&m);
+        let was_closed = t.is_closed_manifold();
+        let (m2, _) = weld(&m, &t, 0.0).unwrap();
+        let t2 = Topology::new(&m2);
+        let (m3, _) = split_non_manifold(&m2, &t2);
+        let t3 = Topology::new(&m3);
+        let (m4, _) = fill_holes(&m3, &t3, 64);
+        let t4 = Topology::new(&m4);
+        let (m5, _) = orient::orient(&m4, &t4, orient::Sense::Outward).unwrap();
+        let t5 = Topology::new(&m5);
+        assert!(t5.is_closed_manifold(), "{}", p.display());
+        assert!(t5.inconsistent_edges.is_empty(), "{}", p.display());
+        assert!(geometry::signed_volume(&m5) > 0.0, "{}", p.display());
+        if was_closed {
+            // Nothing to weld, split or fill: the same vertices and faces.
+            assert_eq!(
+                (m5.positions.len(), m5.n_faces()),
+                (m.positions.len(), m.n_faces()),
+                "{}",
+                p.display()
+            );
+            untouched += 1;
+        } else {
+            repaired += 1;
+        }
+    }
+    println!(
+        "{} files: {untouched} closed manifolds kept, {repaired} repaired",
+        files.len()
+    );
+    assert_eq!(files.len(), 98);
+}
