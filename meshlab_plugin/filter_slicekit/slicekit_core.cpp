@@ -47,11 +47,14 @@ const FilterInfo kInfo[kFilterCount] = {
      "Omega); per vertex from vertex quality (mapped linearly onto [1, Omega max]); Kho-Garland (weighted quadrics, "
      "the baseline). The attribute metric also preserves UVs (per vertex or per wedge; seams are not kept).",
      Kind::Remeshing},
-    {"Repair for SliceKit (split non-manifold, fill holes, orient)", "meshing_repair_for_slicekit",
+    {"Repair for SliceKit (weld seams, split non-manifold, fill holes, orient)", "meshing_repair_for_slicekit",
      "SliceKit's own mesh repairs, in this order, so that the other SliceKit filters accept the mesh: "
+     "faces that use a vertex twice and repeats of a face are dropped; open seams are welded (boundary edges that lie "
+     "at one place, within <i>Weld distance</i>, are zipped; vertices that only touch stay apart); "
      "sheets that touch at an edge or a vertex get their own vertices (the faces on an edge shared by three or more "
      "are paired across the wedges their orientation makes solid); boundary loops of at most <i>Fill holes</i> edges "
-     "are closed (a triangle by one face, longer by a fan around the loop's centroid); flipped faces are turned and "
+     "are closed (a triangle by one face, longer by a fan around the loop's centroid) unless the patches would be over a "
+     "quarter of the surface; flipped faces are turned and "
      "closed parts face outward. The mesh is rebuilt only when something changed; colour, quality, selection and "
      "UVs follow their vertices and faces.",
      Kind::Cleaning},

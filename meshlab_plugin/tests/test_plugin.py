@@ -497,7 +497,7 @@ MLX = """<!DOCTYPE FilterScript>
 
 MLX_REPAIR = """<!DOCTYPE FilterScript>
 <FilterScript>
- <filter name="Repair for SliceKit (split non-manifold, fill holes, orient)">
+ <filter name="Repair for SliceKit (weld seams, split non-manifold, fill holes, orient)">
   <Param type="RichBool" name="Weld" value="true"/>
   <Param type="RichFloat" name="WeldDistance" value="0"/>
   <Param type="RichBool" name="SplitNonManifold" value="true"/>
