@@ -23,7 +23,7 @@
 //! their order, corners and `face_origin`.
 
 use super::{Mesh, Topology};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// What [`weld`] did.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -122,9 +122,8 @@ pub fn weld(mesh: &Mesh, topo: &Topology, tolerance: f64) -> Option<(Mesh, Welde
         by_pair.entry(key).or_default().push(ends);
     }
     let mut parent: Vec<u32> = (0..nv as u32).collect();
-    let mut pairs: Vec<&Vec<[u32; 2]>> = by_pair.values().filter(|v| v.len() > 1).collect();
-    pairs.sort_unstable(); // the union order does not change the groups; keep it fixed anyway
-    for edges in pairs {
+    // Any order: a group's root is always its lowest vertex.
+    for edges in by_pair.values().filter(|v| v.len() > 1) {
         for e in &edges[1..] {
             for k in 0..2 {
                 let (x, y) = (root(&mut parent, edges[0][k]), root(&mut parent, e[k]));
@@ -152,7 +151,7 @@ pub fn weld(mesh: &Mesh, topo: &Topology, tolerance: f64) -> Option<(Mesh, Welde
     let mut triangles = Vec::with_capacity(mesh.n_faces());
     let mut face_origin = Vec::with_capacity(mesh.n_faces());
     let mut kept_faces = Vec::with_capacity(mesh.n_faces());
-    let mut seen: HashMap<[u32; 3], ()> = HashMap::with_capacity(mesh.n_faces());
+    let mut seen: HashSet<[u32; 3]> = HashSet::with_capacity(mesh.n_faces());
     let (mut collapsed_faces, mut repeated_faces) = (0, 0);
     // Zero area as the mesh builder has it (relative to the bounding box).
     let (lo, hi) = super::geometry::bounds(&positions);
@@ -171,7 +170,7 @@ pub fn weld(mesh: &Mesh, topo: &Topology, tolerance: f64) -> Option<(Mesh, Welde
         }
         let mut key = w;
         key.sort_unstable();
-        if seen.insert(key, ()).is_some() {
+        if !seen.insert(key) {
             repeated_faces += 1;
             continue;
         }
