@@ -140,6 +140,18 @@ pub(crate) fn copy_out<T>(
     Ok(())
 }
 
+/// Writes `v` to an optional out-parameter: nothing when `out` is NULL.
+///
+/// # Safety
+/// A non-NULL `out` must point to writable storage for one `T` (the C
+/// functions' contract for their optional counts).
+pub(crate) unsafe fn write_optional<T>(out: *mut T, v: T) {
+    if !out.is_null() {
+        // SAFETY: non-NULL; the caller guarantees storage for one value.
+        unsafe { *out = v };
+    }
+}
+
 /// Checks a result out-pointer and sets `*out` to NULL, so the caller sees
 /// NULL whenever the call then fails.
 pub(crate) fn reset_out<T>(out: *mut *mut T, name: &str) -> Result<(), Error> {

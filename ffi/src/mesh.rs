@@ -139,21 +139,13 @@ pub unsafe extern "C" fn sk_mesh_topology(
     guard(|| {
         let m = mesh_ref(mesh)?;
         let genus = m.topo.genus(&m.mesh).unwrap_or(-1);
-        // SAFETY: each pointer is written only when non-NULL; the caller
-        // provides storage for one value behind each.
+        // SAFETY: the caller provides storage for one value behind each
+        // non-NULL pointer (NULL ones are skipped).
         unsafe {
-            if !out_components.is_null() {
-                *out_components = m.topo.n_components;
-            }
-            if !out_boundary_edges.is_null() {
-                *out_boundary_edges = m.topo.boundary_edges.len();
-            }
-            if !out_non_manifold_edges.is_null() {
-                *out_non_manifold_edges = m.topo.non_manifold_edges.len();
-            }
-            if !out_genus.is_null() {
-                *out_genus = genus;
-            }
+            write_optional(out_components, m.topo.n_components);
+            write_optional(out_boundary_edges, m.topo.boundary_edges.len());
+            write_optional(out_non_manifold_edges, m.topo.non_manifold_edges.len());
+            write_optional(out_genus, genus);
         }
         Ok(())
     })
@@ -266,10 +258,8 @@ pub unsafe extern "C" fn sk_mesh_orient(
             orient::Sense::Majority
         };
         let (oriented, r) = orient::orient(&m.mesh, &m.topo, sense)?;
-        if !out_flipped.is_null() {
-            // SAFETY: non-NULL; the caller provides storage for one value.
-            unsafe { *out_flipped = r.flipped_faces };
-        }
+        // SAFETY: the caller provides storage for one value when non-NULL.
+        unsafe { write_optional(out_flipped, r.flipped_faces) };
         into_handle(oriented, m.report.clone(), out_mesh);
         Ok(())
     })
@@ -398,10 +388,8 @@ pub unsafe extern "C" fn sk_mesh_fill_holes(
         reset_out(out_mesh, "out_mesh")?;
         let m = mesh_ref(mesh)?;
         let (filled, r) = slicekit_core::mesh::fill_holes(&m.mesh, &m.topo, max_edges);
-        if !out_holes.is_null() {
-            // SAFETY: non-NULL; the caller provides storage for one value.
-            unsafe { *out_holes = r.holes };
-        }
+        // SAFETY: the caller provides storage for one value when non-NULL.
+        unsafe { write_optional(out_holes, r.holes) };
         into_handle(filled, m.report.clone(), out_mesh);
         Ok(())
     })
