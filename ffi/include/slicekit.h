@@ -38,6 +38,15 @@
 // A bug in SliceKit (a caught panic); the message says where.
 #define SK_ERR_INTERNAL 99
 
+// `SkFillParams.patch`: the loop triangulated to continue the surface
+// around it, refined to the edge length there and faired (after Liepa
+// 2003; the default).
+#define SK_PATCH_REFINED 0
+
+// `SkFillParams.patch`: a fan around the loop's centroid (one face for a
+// triangle hole), as `sk_mesh_fill_holes`.
+#define SK_PATCH_FAN 1
+
 // `SkMspParams.refine_search`: the refinement's arc search tries the whole
 // step to the weighted normal, then halvings, and takes the first that
 // lowers the objective (the default; half the slice walks of the scan).
@@ -80,6 +89,35 @@ typedef struct SkSegmentation SkSegmentation;
 
 // A skeleton (opaque).
 typedef struct SkSkeleton SkSkeleton;
+
+// Parameters of `sk_mesh_fill_holes_with`. Initialise with
+// `sk_fill_params_default()`, then change fields.
+typedef struct {
+  // `sizeof(SkFillParams)`, set by the initialiser.
+  uint32_t struct_size;
+  // `SK_PATCH_REFINED` (default) or `SK_PATCH_FAN`.
+  int patch;
+  // Close loops of at most this many edges (default 64; 0 = none).
+  size_t max_edges;
+  // Leave every hole open when the patches would be more than this
+  // fraction of the surface's area (default 0.25; >= 1 = no limit).
+  double max_area_fraction;
+} SkFillParams;
+
+// What `sk_mesh_fill_holes_with` did.
+typedef struct {
+  // Boundary loops closed.
+  size_t holes;
+  // Boundary loops left open (too long, or all when `too_large`).
+  size_t left;
+  // Faces and vertices appended after the input's.
+  size_t faces_added;
+  size_t vertices_added;
+  // The patches' share of the filled surface's area.
+  double patch_area_fraction;
+  // Nonzero: the patches were over `max_area_fraction`, nothing was filled.
+  int too_large;
+} SkFilled;
 
 // Progress callback: `fraction` in [0, 1]; return 0 to cancel (the call then
 // returns SK_ERR_CANCELLED promptly), nonzero to go on. Called on the thread
@@ -350,9 +388,26 @@ int sk_mesh_weld(const SkMesh *mesh,
                  uint32_t *out_welded_to,
                  size_t welded_to_len);
 
+// Defaults of `SkFillParams` (refined patches, loops of at most 64 edges,
+// patches at most a quarter of the area).
+SkFillParams sk_fill_params_default(void);
+
+// A new handle with boundary loops closed as `params` says (NULL =
+// defaults): refined patches or fans, new vertices and faces appended
+// (input ids kept; the new faces' `sk_mesh_face_origin` is 0xFFFFFFFF).
+// When the patches would be more than `max_area_fraction` of the surface
+// (a grid, a half shell), the copy is unchanged and `too_large` is set.
+// `*out_report` (may be NULL) gets the counts. A non-manifold mesh comes
+// back unchanged (split it first). Free the result with `sk_mesh_free`.
+int sk_mesh_fill_holes_with(const SkMesh *mesh,
+                            const SkFillParams *params,
+                            SkMesh **out_mesh,
+                            SkFilled *out_report);
+
 // A new handle with boundary loops of at most `max_edges` edges closed: a
 // triangle hole by one face, a longer one by a fan around a vertex at its
-// centroid. The new vertices and faces are appended (input ids kept; the new
+// centroid, whatever their area (`sk_mesh_fill_holes_with` has refined
+// patches and an area limit). The new vertices and faces are appended (input ids kept; the new
 // faces' `sk_mesh_face_origin` is 0xFFFFFFFF). `*out_holes` (may be NULL)
 // gets the number of holes closed. A non-manifold mesh comes back unchanged
 // (split it first). Free the result with `sk_mesh_free`.

@@ -113,6 +113,13 @@ class Mesh {
     check(sk_mesh_fill_holes(h_.get(), max_edges, &m, holes));
     return Mesh(m);
   }
+  /// A copy with boundary loops closed as `params` says (refined patches or fans, an area
+  /// limit; see sk_mesh_fill_holes_with); `report`, if given, gets what was done.
+  Mesh fill_holes_with(const SkFillParams& params, SkFilled* report = nullptr) const {
+    SkMesh* m = nullptr;
+    check(sk_mesh_fill_holes_with(h_.get(), &params, &m, report));
+    return Mesh(m);
+  }
   /// A copy with its open seams welded: boundary edges whose ends lie at the same place (within
   /// `tolerance`; 0: exactly) are zipped; faces that lose a corner or repeat another are dropped.
   /// `welded_to`, if given, gets the result's vertex of every vertex of this mesh.

@@ -371,9 +371,130 @@ pub unsafe extern "C" fn sk_mesh_weld(
     })
 }
 
+/// `SkFillParams.patch`: the loop triangulated to continue the surface
+/// around it, refined to the edge length there and faired (after Liepa
+/// 2003; the default).
+pub const SK_PATCH_REFINED: c_int = 0;
+/// `SkFillParams.patch`: a fan around the loop's centroid (one face for a
+/// triangle hole), as `sk_mesh_fill_holes`.
+pub const SK_PATCH_FAN: c_int = 1;
+
+/// Parameters of `sk_mesh_fill_holes_with`. Initialise with
+/// `sk_fill_params_default()`, then change fields.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct SkFillParams {
+    /// `sizeof(SkFillParams)`, set by the initialiser.
+    pub struct_size: u32,
+    /// `SK_PATCH_REFINED` (default) or `SK_PATCH_FAN`.
+    pub patch: c_int,
+    /// Close loops of at most this many edges (default 64; 0 = none).
+    pub max_edges: usize,
+    /// Leave every hole open when the patches would be more than this
+    /// fraction of the surface's area (default 0.25; >= 1 = no limit).
+    pub max_area_fraction: f64,
+}
+
+/// Defaults of `SkFillParams` (refined patches, loops of at most 64 edges,
+/// patches at most a quarter of the area).
+#[no_mangle]
+pub extern "C" fn sk_fill_params_default() -> SkFillParams {
+    let d = slicekit_core::mesh::FillParams::default();
+    SkFillParams {
+        struct_size: std::mem::size_of::<SkFillParams>() as u32,
+        patch: SK_PATCH_REFINED,
+        max_edges: d.max_edges,
+        max_area_fraction: d.max_area_fraction,
+    }
+}
+
+/// What `sk_mesh_fill_holes_with` did.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SkFilled {
+    /// Boundary loops closed.
+    pub holes: usize,
+    /// Boundary loops left open (too long, or all when `too_large`).
+    pub left: usize,
+    /// Faces and vertices appended after the input's.
+    pub faces_added: usize,
+    pub vertices_added: usize,
+    /// The patches' share of the filled surface's area.
+    pub patch_area_fraction: f64,
+    /// Nonzero: the patches were over `max_area_fraction`, nothing was filled.
+    pub too_large: c_int,
+}
+
+/// A new handle with boundary loops closed as `params` says (NULL =
+/// defaults): refined patches or fans, new vertices and faces appended
+/// (input ids kept; the new faces' `sk_mesh_face_origin` is 0xFFFFFFFF).
+/// When the patches would be more than `max_area_fraction` of the surface
+/// (a grid, a half shell), the copy is unchanged and `too_large` is set.
+/// `*out_report` (may be NULL) gets the counts. A non-manifold mesh comes
+/// back unchanged (split it first). Free the result with `sk_mesh_free`.
+#[no_mangle]
+pub unsafe extern "C" fn sk_mesh_fill_holes_with(
+    mesh: *const SkMesh,
+    params: *const SkFillParams,
+    out_mesh: *mut *mut SkMesh,
+    out_report: *mut SkFilled,
+) -> c_int {
+    guard(|| {
+        reset_out(out_mesh, "out_mesh")?;
+        let m = mesh_ref(mesh)?;
+        let p = crate::msp::read_params(params, sk_fill_params_default(), "SkFillParams", |d| {
+            d.struct_size
+        })?;
+        let patch = match p.patch {
+            SK_PATCH_REFINED => slicekit_core::mesh::Patch::Refined,
+            SK_PATCH_FAN => slicekit_core::mesh::Patch::Fan,
+            other => {
+                return Err(Error::new(
+                    SK_ERR_INVALID_ARGUMENT,
+                    format!(
+                        "SkFillParams.patch is {other}: SK_PATCH_REFINED (0) or SK_PATCH_FAN (1)"
+                    ),
+                ))
+            }
+        };
+        if p.max_area_fraction.is_nan() || p.max_area_fraction < 0.0 {
+            return Err(Error::new(
+                SK_ERR_INVALID_ARGUMENT,
+                format!(
+                    "SkFillParams.max_area_fraction is {}: a fraction >= 0 (>= 1: no limit)",
+                    p.max_area_fraction
+                ),
+            ));
+        }
+        let core = slicekit_core::mesh::FillParams {
+            max_edges: p.max_edges,
+            patch,
+            max_area_fraction: if p.max_area_fraction >= 1.0 {
+                f64::INFINITY
+            } else {
+                p.max_area_fraction
+            },
+        };
+        let (filled, r) = slicekit_core::mesh::fill_holes_with(&m.mesh, &m.topo, &core);
+        let report = SkFilled {
+            holes: r.holes,
+            left: r.left,
+            faces_added: r.faces_added,
+            vertices_added: r.vertices_added,
+            patch_area_fraction: r.patch_area_fraction,
+            too_large: r.too_large as c_int,
+        };
+        // SAFETY: the caller provides storage for one SkFilled when non-NULL.
+        unsafe { write_optional(out_report, report) };
+        into_handle(filled, m.report.clone(), out_mesh);
+        Ok(())
+    })
+}
+
 /// A new handle with boundary loops of at most `max_edges` edges closed: a
 /// triangle hole by one face, a longer one by a fan around a vertex at its
-/// centroid. The new vertices and faces are appended (input ids kept; the new
+/// centroid, whatever their area (`sk_mesh_fill_holes_with` has refined
+/// patches and an area limit). The new vertices and faces are appended (input ids kept; the new
 /// faces' `sk_mesh_face_origin` is 0xFFFFFFFF). `*out_holes` (may be NULL)
 /// gets the number of holes closed. A non-manifold mesh comes back unchanged
 /// (split it first). Free the result with `sk_mesh_free`.

@@ -484,7 +484,7 @@ fn triangle_soups_of_real_meshes_weld_back() {
 /// their faces as they were (or turned, for the flipped TOSCA poses).
 #[test]
 fn every_data_mesh_repairs_into_a_closed_manifold() {
-    use slicekit_core::mesh::{fill_holes, orient, split_non_manifold, weld};
+    use slicekit_core::mesh::{fill_holes_with, orient, split_non_manifold, weld, FillParams};
     let Some(dir) = common::data_dir() else {
         return;
     };
@@ -503,6 +503,7 @@ fn every_data_mesh_repairs_into_a_closed_manifold() {
     }
     files.sort();
     let (mut repaired, mut untouched) = (0, 0);
+    let mut patched = Vec::new();
     for p in &files {
         let m = read_mesh(p).unwrap().mesh;
         let t = Topology::new(&m);
@@ -511,8 +512,14 @@ fn every_data_mesh_repairs_into_a_closed_manifold() {
         let t2 = Topology::new(&m2);
         let (m3, _) = split_non_manifold(&m2, &t2);
         let t3 = Topology::new(&m3);
-        let (m4, _) = fill_holes(&m3, &t3, 64);
+        let (m4, filled) = fill_holes_with(&m3, &t3, &FillParams::default());
         let t4 = Topology::new(&m4);
+        if filled.holes > 0 {
+            patched.push((
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                filled,
+            ));
+        }
         let (m5, _) = orient::orient(&m4, &t4, orient::Sense::Outward).unwrap();
         let t5 = Topology::new(&m5);
         assert!(t5.is_closed_manifold(), "{}", p.display());
@@ -535,5 +542,14 @@ fn every_data_mesh_repairs_into_a_closed_manifold() {
         "{} files: {untouched} closed manifolds kept, {repaired} repaired",
         files.len()
     );
+    for (name, f) in &patched {
+        println!(
+            "  {name}: {} hole(s), {} faces and {} vertices added ({:.3} % of the area)",
+            f.holes,
+            f.faces_added,
+            f.vertices_added,
+            100.0 * f.patch_area_fraction
+        );
+    }
     assert_eq!(files.len(), 98);
 }

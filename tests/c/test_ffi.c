@@ -679,6 +679,35 @@ static void orient_test(void) {
   uint32_t origin[4];
   CHECK(sk_mesh_face_origin(o, origin, 4) == SK_OK && origin[3] == 0xFFFFFFFFu, "new face has no origin");
   sk_mesh_free(o);
+  /* With parameters: the missing face is 37 % of the tetrahedron, over the default quarter. */
+  SkFilled rep;
+  memset(&rep, 0x7f, sizeof rep);
+  CHECK(sk_mesh_fill_holes_with(m, NULL, NULL, &rep) == SK_ERR_NULL_POINTER, "fill_with NULL out");
+  CHECK(sk_mesh_fill_holes_with(m, NULL, &o, &rep) == SK_OK && sk_mesh_face_count(o) == 3, "defaults: left open");
+  CHECK(rep.too_large && rep.holes == 0 && rep.left == 1 && rep.patch_area_fraction > 0.36 && rep.patch_area_fraction < 0.37,
+        "too large: %d %zu %zu %g", rep.too_large, rep.holes, rep.left, rep.patch_area_fraction);
+  sk_mesh_free(o);
+  SkFillParams fp = sk_fill_params_default();
+  CHECK(fp.struct_size == sizeof(SkFillParams) && fp.patch == SK_PATCH_REFINED && fp.max_edges == 64 && fp.max_area_fraction == 0.25,
+        "fill defaults");
+  fp.max_area_fraction = 1.0;
+  CHECK(sk_mesh_fill_holes_with(m, &fp, &o, &rep) == SK_OK && rep.holes == 1 && !rep.too_large, "no limit: filled");
+  CHECK(sk_mesh_topology(o, NULL, &boundary, NULL, NULL) == SK_OK && boundary == 0, "refined: closed");
+  CHECK(sk_mesh_face_count(o) == 3 + rep.faces_added && sk_mesh_vertex_count(o) == 4 + rep.vertices_added, "counts add up");
+  sk_mesh_free(o);
+  fp.patch = SK_PATCH_FAN;
+  CHECK(sk_mesh_fill_holes_with(m, &fp, &o, NULL) == SK_OK && sk_mesh_face_count(o) == 4, "fan: one face, NULL report");
+  sk_mesh_free(o);
+  fp.patch = 7;
+  o = (SkMesh*)0x1;
+  CHECK(sk_mesh_fill_holes_with(m, &fp, &o, &rep) == SK_ERR_INVALID_ARGUMENT && o == NULL, "bad patch kind");
+  CHECK(strstr(sk_last_error(), "SK_PATCH_FAN") != NULL, "message: %s", sk_last_error());
+  fp.patch = SK_PATCH_REFINED;
+  fp.max_area_fraction = NAN;
+  CHECK(sk_mesh_fill_holes_with(m, &fp, &o, &rep) == SK_ERR_INVALID_ARGUMENT, "NaN fraction");
+  fp = sk_fill_params_default();
+  fp.struct_size = 4;
+  CHECK(sk_mesh_fill_holes_with(m, &fp, &o, &rep) == SK_ERR_INVALID_ARGUMENT, "short struct");
   sk_mesh_free(m);
   /* Weld: the tetrahedron as a soup (every face its own corners) welds back into four vertices. */
   double spos[36];

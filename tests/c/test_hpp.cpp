@@ -47,6 +47,15 @@ int main(int argc, char** argv) {
     std::vector<std::uint32_t> to;
     auto welded = slicekit::Mesh(sp, st).welded(0, &to);
     check(welded.vertices() == 8 && welded.faces() == 8 && to.size() == 24, "welded");
+    // The open tetrahedron (face 1 2 3 missing, 37 % of the area): refused at the default limit,
+    // closed without one.
+    slicekit::Mesh open({0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 2, 1, 0, 1, 3, 0, 3, 2});
+    SkFillParams fp = sk_fill_params_default();
+    SkFilled rep{};
+    check(open.fill_holes_with(fp, &rep).faces() == 3 && rep.too_large, "fill_holes_with: too large");
+    fp.max_area_fraction = 1;
+    auto closed = open.fill_holes_with(fp, &rep);
+    check(rep.holes == 1 && closed.faces() == 3 + rep.faces_added && [&] { std::size_t b = 9; sk_mesh_topology(closed.get(), nullptr, &b, nullptr, nullptr); return b; }() == 0, "fill_holes_with");
   }
   if (argc > 1) {
     auto m = slicekit::Mesh::load(argv[1]);

@@ -1,25 +1,75 @@
-//! Hole filling: a boundary loop of at most `max_edges` edges is closed —
-//! a triangle hole by one face, a longer one by a fan around a new vertex
-//! at the loop's centroid. The new faces traverse the loop's edges against
-//! the faces beside them, so orientation stays consistent. Meant for the
-//! small holes of scans and repaired meshes (the TOSCA cats' two 38-edge
-//! holes, the triangles a non-manifold split leaves), not for open
-//! surfaces: a long loop's fan is a poor patch.
+//! Hole filling: a boundary loop of at most `max_edges` edges is closed,
+//! by one of two patches ([`Patch`]):
+//! - [`Patch::Refined`] (the default of [`FillParams`]): the loop triangulated
+//!   to continue the surface around it, refined to the edge lengths there
+//!   and faired ([`patch`](super::patch), after Liepa 2003);
+//! - [`Patch::Fan`]: a triangle hole by one face, a longer one by a fan
+//!   around a new vertex at the loop's centroid (what [`fill_holes`] does).
+//!
+//! The new faces traverse the loop's edges against the faces beside them,
+//! so orientation stays consistent. Meant for the holes of scans and
+//! repaired meshes (the TOSCA cats' two 38-edge eye holes, the triangles a
+//! non-manifold split leaves), not for open surfaces: [`FillParams`] leaves
+//! every hole open when the patches would be more than
+//! `max_area_fraction` of the surface (a grid, a half shell, a soup).
 
-use super::{Mesh, Topology, Vec3};
+use super::{patch, Mesh, Topology, Vec3};
+
+/// How a hole is patched.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Patch {
+    /// A fan around the loop's centroid (one face for a triangle hole).
+    Fan,
+    /// Minimum-dihedral triangulation, refined to the surrounding edge
+    /// length, faired; a fan when that fails (a loop longer than
+    /// [`patch::MAX_TRIANGULATED`], or one that only closes by reusing an
+    /// edge of the mesh or with a zero-area face).
+    #[default]
+    Refined,
+}
+
+/// Parameters of [`fill_holes_with`].
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FillParams {
+    /// Close loops of at most this many edges (default 64; 0 = none).
+    pub max_edges: usize,
+    /// The patch (default [`Patch::Refined`]).
+    pub patch: Patch,
+    /// Leave every hole open when the patches would be more than this
+    /// fraction of the filled surface's area (default 0.25; ≥ 1 = no limit):
+    /// patches that big make flat or doubled volumes, not a mended surface.
+    pub max_area_fraction: f64,
+}
+
+impl Default for FillParams {
+    fn default() -> Self {
+        FillParams {
+            max_edges: 64,
+            patch: Patch::Refined,
+            max_area_fraction: 0.25,
+        }
+    }
+}
 
 /// What [`fill_holes`] did.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Filled {
     /// Boundary loops closed.
     pub holes: usize,
-    /// Boundary loops left open (longer than `max_edges`).
+    /// Boundary loops left open (longer than `max_edges`, or all of them
+    /// when `too_large`).
     pub left: usize,
     /// Faces appended (after the input's; their `face_origin` is
     /// `u32::MAX`, no input polygon).
     pub faces_added: usize,
-    /// Centroid vertices appended (after the input's).
+    /// Vertices appended (after the input's): fan centres, refined patches' insides.
     pub vertices_added: usize,
+    /// The patches' share of the filled surface's area (also when they were
+    /// left out for `too_large`).
+    pub patch_area_fraction: f64,
+    /// The patches were over [`FillParams::max_area_fraction`]: nothing was
+    /// filled.
+    pub too_large: bool,
 }
 
 /// The boundary loops, each as its vertices in the hole's direction (against
@@ -64,18 +114,40 @@ pub fn boundary_loops(mesh: &Mesh, topo: &Topology) -> Option<Vec<Vec<u32>>> {
     Some(loops)
 }
 
-/// `mesh` with its boundary loops of at most `max_edges` edges closed (see
-/// the module docs). Input vertex and face ids are kept. When the loops are
-/// ambiguous ([`boundary_loops`]: a non-manifold mesh, holes meeting at a
-/// vertex) it is returned unchanged with no loop counted.
+/// `mesh` with its boundary loops of at most `max_edges` edges closed by
+/// fans, whatever their area: [`fill_holes_with`] with [`Patch::Fan`] and no
+/// area limit (the C ABI's `sk_mesh_fill_holes`).
 pub fn fill_holes(mesh: &Mesh, topo: &Topology, max_edges: usize) -> (Mesh, Filled) {
+    fill_holes_with(
+        mesh,
+        topo,
+        &FillParams {
+            max_edges,
+            patch: Patch::Fan,
+            max_area_fraction: f64::INFINITY,
+        },
+    )
+}
+
+/// `mesh` with its boundary loops of at most `params.max_edges` edges closed
+/// (see the module docs). Input vertex and face ids are kept; new vertices
+/// and faces are appended (the faces' `face_origin` is `u32::MAX`). When the
+/// loops are ambiguous ([`boundary_loops`]: a non-manifold mesh, holes
+/// meeting at a vertex) it is returned unchanged with no loop counted; when
+/// the patches are too large, unchanged with every loop `left`.
+pub fn fill_holes_with(mesh: &Mesh, topo: &Topology, params: &FillParams) -> (Mesh, Filled) {
     let mut out = mesh.clone();
     let mut report = Filled::default();
     let Some(loops) = boundary_loops(mesh, topo) else {
         return (out, report);
     };
+    // The mesh's zero-area rule (`build`), for the refined patches' faces.
+    let (lo, hi) = super::geometry::bounds(&mesh.positions);
+    let diag2 = (hi - lo).length_squared();
+    let min_cross2 = 1e-24 * diag2 * diag2;
+    let n_loops = loops.len();
     for lp in loops {
-        if lp.len() > max_edges || lp.len() < 3 {
+        if lp.len() > params.max_edges || lp.len() < 3 {
             report.left += 1;
             continue;
         }
@@ -91,22 +163,55 @@ pub fn fill_holes(mesh: &Mesh, topo: &Topology, max_edges: usize) -> (Mesh, Fill
                     let t = mesh.triangles[f as usize];
                     t.contains(&lp[1]) && t.contains(&lp[2])
                 });
-        if lp.len() == 3 && !exists {
+        let first_new = out.positions.len() as u32;
+        let refined = (params.patch == Patch::Refined && !exists)
+            .then(|| patch::refined(mesh, topo, &lp, first_new, min_cross2))
+            .flatten();
+        if let Some(p) = refined {
+            report.vertices_added += p.positions.len();
+            report.faces_added += p.triangles.len();
+            out.positions.extend(p.positions);
+            out.triangles.extend(p.triangles);
+        } else if lp.len() == 3 && !exists {
             out.triangles.push([lp[0], lp[1], lp[2]]);
             report.faces_added += 1;
         } else {
             let c = lp.iter().map(|&v| mesh.positions[v as usize]).sum::<Vec3>() / lp.len() as f64;
-            let ci = out.positions.len() as u32;
             out.positions.push(c);
             report.vertices_added += 1;
             for i in 0..lp.len() {
-                out.triangles.push([lp[i], lp[(i + 1) % lp.len()], ci]);
+                out.triangles
+                    .push([lp[i], lp[(i + 1) % lp.len()], first_new]);
                 report.faces_added += 1;
             }
         }
         report.holes += 1;
     }
     out.face_origin.resize(out.triangles.len(), u32::MAX);
+    if report.holes > 0 {
+        let area = |m: &Mesh, fs: std::ops::Range<usize>| -> f64 {
+            fs.map(|f| {
+                let [a, b, c] = m.corners(f);
+                0.5 * (b - a).cross(c - a).length()
+            })
+            .sum()
+        };
+        let total = area(&out, 0..out.n_faces());
+        let added = area(&out, mesh.n_faces()..out.n_faces());
+        report.patch_area_fraction = if total > 0.0 { added / total } else { 1.0 };
+        if report.patch_area_fraction > params.max_area_fraction {
+            let fraction = report.patch_area_fraction;
+            return (
+                mesh.clone(),
+                Filled {
+                    left: n_loops,
+                    patch_area_fraction: fraction,
+                    too_large: true,
+                    ..Filled::default()
+                },
+            );
+        }
+    }
     (out, report)
 }
 
@@ -177,5 +282,168 @@ mod tests {
         // A closed mesh is returned as it is.
         let (same, r) = fill_holes(&s, &Topology::new(&s), 8);
         assert_eq!((same, r), (s, Filled::default()));
+    }
+
+    /// The faces of `m` with no corner above `z`, and the removed vertices
+    /// dropped from use (kept in the list, unreferenced is not allowed:
+    /// returned compacted).
+    fn cut_above(m: &Mesh, z: f64) -> Mesh {
+        let keep: Vec<[u32; 3]> = m
+            .triangles
+            .iter()
+            .copied()
+            .filter(|t| t.iter().all(|&v| m.positions[v as usize].z <= z))
+            .collect();
+        let mut map = vec![u32::MAX; m.n_vertices()];
+        let mut pos = Vec::new();
+        for t in &keep {
+            for &v in t {
+                if map[v as usize] == u32::MAX {
+                    map[v as usize] = pos.len() as u32;
+                    pos.push(m.positions[v as usize]);
+                }
+            }
+        }
+        let triangles: Vec<[u32; 3]> = keep.iter().map(|t| t.map(|v| map[v as usize])).collect();
+        Mesh {
+            positions: pos,
+            face_origin: (0..triangles.len() as u32).collect(),
+            triangles,
+        }
+    }
+
+    fn min_angle_deg(m: &Mesh, faces: std::ops::Range<usize>) -> f64 {
+        faces
+            .flat_map(|f| {
+                let [a, b, c] = m.corners(f);
+                [
+                    (b - a).angle_between(c - a),
+                    (a - b).angle_between(c - b),
+                    (a - c).angle_between(b - c),
+                ]
+            })
+            .fold(f64::INFINITY, f64::min)
+            .to_degrees()
+    }
+
+    #[test]
+    fn a_refined_patch_closes_a_round_hole_flat_and_at_the_surrounding_edge_length() {
+        let s = shapes::icosphere(1.0, 4);
+        let m = cut_above(&s, 0.8);
+        let t = Topology::new(&m);
+        let loops = boundary_loops(&m, &t).unwrap();
+        assert_eq!(loops.len(), 1);
+        let n = loops[0].len();
+        assert!(n > 30, "{n}");
+        let z_loop: Vec<f64> = loops[0]
+            .iter()
+            .map(|&v| m.positions[v as usize].z)
+            .collect();
+        let (zlo, zhi) = z_loop
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &z| (a.min(z), b.max(z)));
+        let boundary_len = (0..n)
+            .map(|i| {
+                (m.positions[loops[0][i] as usize] - m.positions[loops[0][(i + 1) % n] as usize])
+                    .length()
+            })
+            .sum::<f64>()
+            / n as f64;
+
+        let (f, r) = fill_holes_with(&m, &t, &FillParams::default());
+        assert_eq!((r.holes, r.left, r.too_large), (1, 0, false));
+        assert_eq!(f.n_vertices(), m.n_vertices() + r.vertices_added);
+        assert_eq!(f.n_faces(), m.n_faces() + r.faces_added);
+        let tf = Topology::new(&f);
+        assert!(
+            tf.is_manifold() && tf.boundary_edges.is_empty() && tf.inconsistent_edges.is_empty()
+        );
+        assert_eq!(tf.genus(&f), Some(0));
+        // Vertices inside, on the (flat) loop's plane: a membrane.
+        assert!(r.vertices_added > n / 4, "{r:?}");
+        for p in &f.positions[m.n_vertices()..] {
+            assert!(p.z > zlo - 1e-9 && p.z < zhi + 1e-9, "{p}");
+            assert!(p.x.hypot(p.y) < 0.6 + 1e-9);
+        }
+        // Edges like the surrounding ones, triangles not slivers.
+        let mut lens = Vec::new();
+        for tri in &f.triangles[m.n_faces()..] {
+            for k in 0..3 {
+                lens.push(
+                    (f.positions[tri[k] as usize] - f.positions[tri[(k + 1) % 3] as usize])
+                        .length(),
+                );
+            }
+        }
+        let mean = lens.iter().sum::<f64>() / lens.len() as f64;
+        assert!(
+            (0.6..1.5).contains(&(mean / boundary_len)),
+            "{mean} vs {boundary_len}"
+        );
+        let refined_min = min_angle_deg(&f, m.n_faces()..f.n_faces());
+        let (g, rf) = fill_holes(&m, &t, 64);
+        let fan_min = min_angle_deg(&g, m.n_faces()..g.n_faces());
+        eprintln!(
+            "n {n} added {} ratio {:.3} min angle {refined_min:.1} fan {fan_min:.1}",
+            r.vertices_added,
+            mean / boundary_len
+        );
+        assert!(
+            refined_min > 15.0 && refined_min > 2.0 * fan_min,
+            "{refined_min} vs fan {fan_min}"
+        );
+        assert_eq!((rf.vertices_added, rf.faces_added), (1, n));
+        // The same patch every time.
+        assert_eq!(fill_holes_with(&m, &t, &FillParams::default()).0, f);
+    }
+
+    #[test]
+    fn a_refined_patch_follows_a_skew_loop_and_big_patches_are_refused() {
+        // A cylinder's top cap removed and its top ring tilted: a skew loop.
+        let mut c = shapes::cylinder(1.0, 4.0, 24, 8);
+        let top = c.n_vertices() as u32 - 1;
+        c = without_faces_at(&c, top);
+        c.positions.pop();
+        for p in &mut c.positions {
+            if p.z > 1.99 {
+                p.z += 0.4 * p.x;
+            }
+        }
+        let t = Topology::new(&c);
+        let (f, r) = fill_holes_with(&c, &t, &FillParams::default());
+        assert_eq!((r.holes, r.too_large), (1, false));
+        let tf = Topology::new(&f);
+        assert!(
+            tf.boundary_edges.is_empty() && tf.inconsistent_edges.is_empty() && tf.is_manifold()
+        );
+        // Every new vertex near the tilted plane z = 2 + 0.4x.
+        for p in &f.positions[c.n_vertices()..] {
+            assert!((p.z - 2.0 - 0.4 * p.x).abs() < 0.05, "{p}");
+        }
+        // The cylinder's outward normals: the patch's point up.
+        let up = (c.n_faces()..f.n_faces())
+            .map(|k| {
+                let [a, b, cc] = f.corners(k);
+                (b - a).cross(cc - a).z
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(up > 0.0);
+        // Both caps gone: the patches are 2 · π / (2π · 4 + 2π) = 20 % of the
+        // area: filled at the default 25 %, left open at 10 %.
+        let bottom = c.n_vertices() as u32 - 1;
+        let mut tube = without_faces_at(&c, bottom);
+        tube.positions.pop();
+        let tt = Topology::new(&tube);
+        let (_, r) = fill_holes_with(&tube, &tt, &FillParams::default());
+        assert_eq!((r.holes, r.too_large), (2, false));
+        assert!((0.15..0.25).contains(&r.patch_area_fraction), "{r:?}");
+        let strict = FillParams {
+            max_area_fraction: 0.1,
+            ..FillParams::default()
+        };
+        let (same, r2) = fill_holes_with(&tube, &tt, &strict);
+        assert_eq!(same, tube);
+        assert_eq!((r2.holes, r2.left, r2.too_large), (0, 2, true));
+        assert_eq!(r2.patch_area_fraction, r.patch_area_fraction);
     }
 }

@@ -8,6 +8,7 @@ mod error;
 pub mod geometry;
 pub mod holes;
 pub mod orient;
+pub mod patch;
 mod report;
 pub mod shapes;
 pub mod split;
@@ -17,7 +18,7 @@ pub mod weld;
 
 pub use build::{build, PolygonSoup};
 pub use error::{MeshError, MAX_COORDINATE, MIN_EXTENT};
-pub use holes::{fill_holes, Filled};
+pub use holes::{fill_holes, fill_holes_with, FillParams, Filled, Patch};
 pub use orient::{orient, Orientation, Sense};
 pub use report::Report;
 pub use split::{split_non_manifold, Split};

@@ -47,11 +47,86 @@ pub struct ConvertArgs {
     /// vertex ids are kept; PLY vertex properties are copied along).
     #[arg(long)]
     pub split_non_manifold: bool,
-    /// Close boundary loops of at most N edges (a triangle by one face, a
-    /// longer loop by a fan around its centroid, appended after the input's
-    /// vertices and faces).
+    #[command(flatten)]
+    pub fill: FillArgs,
+}
+
+/// How `--fill-holes` patches a hole.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum HolePatch {
+    /// Triangulated to continue the surface, refined to the edge length
+    /// around the hole, faired (after Liepa 2003).
+    Refined,
+    /// A fan around the loop's centroid (one face for a triangle).
+    Fan,
+}
+
+/// The hole-filling options of `convert` and `skeleton`.
+#[derive(Args, Clone, Debug)]
+pub struct FillArgs {
+    /// Close boundary loops of at most N edges (new vertices and faces are
+    /// appended after the input's).
     #[arg(long, value_name = "N")]
     pub fill_holes: Option<usize>,
+    /// The patch of --fill-holes.
+    #[arg(long, value_enum, default_value = "refined", value_name = "PATCH")]
+    pub hole_patch: HolePatch,
+    /// --fill-holes leaves every hole open when the patches would be more
+    /// than this fraction of the surface (a grid or a half shell is not a
+    /// mesh with holes); 1 = no limit.
+    #[arg(long, value_name = "F", default_value_t = 0.25)]
+    pub max_patch_area: f64,
+}
+
+impl FillArgs {
+    /// The core's parameters, when --fill-holes is given.
+    pub fn params(&self) -> Result<Option<slicekit_core::mesh::FillParams>, String> {
+        if !(self.max_patch_area >= 0.0 && self.max_patch_area.is_finite()) {
+            return Err(format!(
+                "--max-patch-area must be a fraction >= 0 (1 = no limit), got {}",
+                self.max_patch_area
+            ));
+        }
+        Ok(self
+            .fill_holes
+            .map(|max_edges| slicekit_core::mesh::FillParams {
+                max_edges,
+                patch: match self.hole_patch {
+                    HolePatch::Refined => slicekit_core::mesh::Patch::Refined,
+                    HolePatch::Fan => slicekit_core::mesh::Patch::Fan,
+                },
+                max_area_fraction: if self.max_patch_area >= 1.0 {
+                    f64::INFINITY
+                } else {
+                    self.max_patch_area
+                },
+            }))
+    }
+}
+
+/// The line `convert` and `skeleton` print after filling.
+pub fn filled_line(
+    r: &slicekit_core::mesh::Filled,
+    params: &slicekit_core::mesh::FillParams,
+) -> String {
+    if r.too_large {
+        format!(
+            "not filled: the patches would be {:.0} % of the surface (over --max-patch-area {}); {} boundary loop(s) left open",
+            100.0 * r.patch_area_fraction,
+            params.max_area_fraction,
+            r.left
+        )
+    } else {
+        format!(
+            "filled: {} hole(s) of at most {} edges with {} face(s) and {} new vertices ({:.1} % of the area); {} boundary loop(s) left open",
+            r.holes,
+            params.max_edges,
+            r.faces_added,
+            r.vertices_added,
+            100.0 * r.patch_area_fraction,
+            r.left
+        )
+    }
 }
 
 /// The `info` JSON of a loaded mesh.
@@ -124,7 +199,7 @@ pub fn convert(a: ConvertArgs) -> CliResult {
             r.merged, r.collapsed_faces, r.repeated_faces
         );
     }
-    if a.strict || a.orient || a.split_non_manifold || a.fill_holes.is_some() {
+    if a.strict || a.orient || a.split_non_manifold || a.fill.fill_holes.is_some() {
         let mut topo = Topology::new(&l.mesh);
         if a.split_non_manifold {
             let (m, r) = slicekit_core::mesh::split_non_manifold(&l.mesh, &topo);
@@ -145,8 +220,8 @@ pub fn convert(a: ConvertArgs) -> CliResult {
             );
             topo.require_manifold().map_err(at)?;
         }
-        if let Some(max) = a.fill_holes {
-            let (m, r) = slicekit_core::mesh::fill_holes(&l.mesh, &topo, max);
+        if let Some(fp) = a.fill.params()? {
+            let (m, r) = slicekit_core::mesh::fill_holes_with(&l.mesh, &topo, &fp);
             for p in &mut l.attributes.vertex {
                 p.values.resize(m.n_vertices(), 0.0);
             }
@@ -155,10 +230,7 @@ pub fn convert(a: ConvertArgs) -> CliResult {
             }
             l.mesh = m;
             topo = Topology::new(&l.mesh);
-            eprintln!(
-                "filled: {} hole(s) with {} face(s) and {} vertex/vertices; {} boundary loop(s) left open",
-                r.holes, r.faces_added, r.vertices_added, r.left
-            );
+            eprintln!("{}", filled_line(&r, &fp));
         }
         if a.orient {
             let sense = slicekit_core::mesh::Sense::Outward;

@@ -42,11 +42,11 @@ pub struct SkeletonArgs {
     /// clean curves instead of zigzagging chords (off by default, see README).
     #[arg(long)]
     pub retrace: bool,
-    /// An open mesh: zip its open seams and close its boundary loops of at
-    /// most N edges first (as `convert --weld --fill-holes N`); the output
-    /// maps the input's vertices.
-    #[arg(long, value_name = "N")]
-    pub fill_holes: Option<usize>,
+    /// An open mesh: --fill-holes N zips its open seams and closes its
+    /// boundary loops of at most N edges first (as `convert --weld
+    /// --fill-holes N`); the output maps the input's vertices.
+    #[command(flatten)]
+    pub fill: crate::info::FillArgs,
     /// Output JSON: nodes (p, r, msp), edges, vertex_to_node, branches.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
@@ -92,7 +92,8 @@ pub fn run(a: SkeletonArgs) -> CliResult {
     let n_input = l.mesh.n_vertices();
     // Input vertex → vertex of the mesh skeletonised (the identity unless seams were welded).
     let mut vertex_of: Vec<u32> = (0..n_input as u32).collect();
-    if let Some(max) = a.fill_holes.filter(|_| !topo.boundary_edges.is_empty()) {
+    let fill = a.fill.params()?;
+    if let Some(fp) = fill.filter(|_| !topo.boundary_edges.is_empty()) {
         if let Some((m, r)) =
             slicekit_core::mesh::weld(&l.mesh, &topo, 0.0).filter(|(_, r)| r.merged > 0)
         {
@@ -101,11 +102,8 @@ pub fn run(a: SkeletonArgs) -> CliResult {
             l.mesh = m;
             topo = Topology::new(&l.mesh);
         }
-        let (m, r) = slicekit_core::mesh::fill_holes(&l.mesh, &topo, max);
-        eprintln!(
-            "filled: {} hole(s) of at most {max} edges; {} boundary loop(s) left open",
-            r.holes, r.left
-        );
+        let (m, r) = slicekit_core::mesh::fill_holes_with(&l.mesh, &topo, &fp);
+        eprintln!("{}", crate::info::filled_line(&r, &fp));
         l.mesh = m;
         topo = Topology::new(&l.mesh);
     }

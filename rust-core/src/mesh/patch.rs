@@ -1,0 +1,370 @@
+//! Refined hole patches, after Liepa ("Filling holes in meshes", SGP 2003):
+//!
+//! 1. **Triangulation** of the boundary loop by dynamic programming over its
+//!    sub-polygons `i..=k` (Barequet & Sharir's scheme): the weight of a
+//!    triangulation is the pair (largest dihedral angle between adjacent
+//!    triangles — the faces beside the hole included —, total area),
+//!    compared lexicographically, so the patch continues the surface around
+//!    the hole before it is small. A diagonal that is already an edge of the
+//!    mesh is never used (it would make a non-manifold edge).
+//! 2. **Refinement**: a triangle whose centroid `x` lies farther than
+//!    `σ/√2` from each corner (`σ` = the mean length of the edges at a loop
+//!    vertex, interpolated inside) is split at `x`; edges are flipped to the
+//!    Delaunay condition (the angles facing an edge sum to at most π), until
+//!    no triangle splits: the patch's edges match those around the hole.
+//! 3. **Fairing**: each new vertex moves to the mean of its neighbours
+//!    (Gauss–Seidel on the uniform Laplacian, Δx = 0 with the loop fixed: a
+//!    membrane), a bounded number of sweeps.
+//!
+//! Everything is sequential and in a fixed order: the same loop gives the same
+//! patch, bit for bit.
+
+use super::{Mesh, Topology, Vec3};
+use rustc_hash::FxHashMap;
+
+/// Longer loops are fanned instead: the triangulation takes O(n³) time and
+/// O(n²) memory.
+pub const MAX_TRIANGULATED: usize = 1000;
+
+/// `√2`: Liepa's density factor α.
+const ALPHA: f64 = std::f64::consts::SQRT_2;
+
+/// Fairing sweeps at most (each moves every new vertex once).
+const FAIR_SWEEPS: usize = 200;
+
+/// A patch over one loop: new vertex positions and faces, with the loop's
+/// own vertex ids and the new ones numbered from `first_new`.
+pub(crate) struct Patch {
+    pub positions: Vec<Vec3>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// The refined patch over loop `lp` (vertices in the hole's direction, as
+/// [`boundary_loops`](super::holes::boundary_loops) gives them); `None` when
+/// the loop cannot be triangulated without reusing an edge of the mesh or
+/// without a face of (nearly) zero area (`min_cross2` = the squared length of
+/// the smallest cross product a face may have), or is longer than
+/// [`MAX_TRIANGULATED`].
+pub(crate) fn refined(
+    mesh: &Mesh,
+    topo: &Topology,
+    lp: &[u32],
+    first_new: u32,
+    min_cross2: f64,
+) -> Option<Patch> {
+    let n = lp.len();
+    if !(3..=MAX_TRIANGULATED).contains(&n) {
+        return None;
+    }
+    let mut p = Local::new(mesh, topo, lp);
+    p.triangulate()?;
+    p.refine();
+    p.fair();
+    let ok = p.tris.iter().all(|t| {
+        let [a, b, c] = t.map(|v| p.pos[v as usize]);
+        (b - a).cross(c - a).length_squared() > min_cross2
+    });
+    ok.then(|| Patch {
+        positions: p.pos[n..].to_vec(),
+        triangles: p
+            .tris
+            .iter()
+            .map(|t| {
+                t.map(|v| {
+                    if (v as usize) < n {
+                        lp[v as usize]
+                    } else {
+                        first_new + (v - n as u32)
+                    }
+                })
+            })
+            .collect(),
+    })
+}
+
+/// The patch in local ids: `0..n` the loop, then the new vertices.
+struct Local {
+    n: usize,
+    pos: Vec<Vec3>,
+    /// Target edge length σ per vertex.
+    sigma: Vec<f64>,
+    tris: Vec<[u32; 3]>,
+    /// Directed patch edge → its triangle.
+    edge: FxHashMap<(u32, u32), usize>,
+    /// Loop vertex pairs (local, `lo < hi`) that are edges of the mesh
+    /// without being loop edges.
+    mesh_edges: rustc_hash::FxHashSet<(u32, u32)>,
+    /// Unit normal of the face beside loop edge `i → i+1`.
+    outside: Vec<Vec3>,
+}
+
+impl Local {
+    fn new(mesh: &Mesh, topo: &Topology, lp: &[u32]) -> Local {
+        let n = lp.len();
+        let index: FxHashMap<u32, u32> =
+            lp.iter().enumerate().map(|(i, &v)| (v, i as u32)).collect();
+        let mut mesh_edges = rustc_hash::FxHashSet::default();
+        let mut sigma = Vec::with_capacity(n);
+        let mut outside = vec![Vec3::ZERO; n];
+        for (i, &v) in lp.iter().enumerate() {
+            let (mut sum, mut cnt) = (0.0, 0usize);
+            let pv = mesh.positions[v as usize];
+            for &f in topo.vertex_faces(v as usize) {
+                let t = mesh.triangles[f as usize];
+                for &u in &t {
+                    if u == v {
+                        continue;
+                    }
+                    sum += (mesh.positions[u as usize] - pv).length();
+                    cnt += 1;
+                    if let Some(&j) = index.get(&u) {
+                        let (a, b) = (i.min(j as usize), i.max(j as usize));
+                        if b - a != 1 && !(a == 0 && b == n - 1) {
+                            mesh_edges.insert((a as u32, b as u32));
+                        }
+                    }
+                }
+                // The face beside loop edge v → next traverses next → v.
+                let next = lp[(i + 1) % n];
+                let s = (0..3).find(|&s| t[s] == next && t[(s + 1) % 3] == v);
+                if s.is_some() {
+                    let [a, b, c] = t.map(|x| mesh.positions[x as usize]);
+                    outside[i] = (b - a).cross(c - a).normalize_or_zero();
+                }
+            }
+            sigma.push(if cnt > 0 { sum / cnt as f64 } else { 0.0 });
+        }
+        Local {
+            n,
+            pos: lp.iter().map(|&v| mesh.positions[v as usize]).collect(),
+            sigma,
+            tris: Vec::new(),
+            edge: FxHashMap::default(),
+            mesh_edges,
+            outside,
+        }
+    }
+
+    fn is_mesh_edge(&self, a: u32, b: u32) -> bool {
+        self.mesh_edges.contains(&(a.min(b), a.max(b)))
+    }
+
+    /// Step 1: the minimum-weight triangulation of the loop polygon.
+    fn triangulate(&mut self) -> Option<()> {
+        let n = self.n;
+        let p = &self.pos;
+        // Per sub-polygon i..=k (index i·n + k): the smallest cosine of a
+        // dihedral angle inside it (larger is better; −2 marks a degenerate
+        // triangle), its area, its top triangle's apex and unit normal.
+        let mut cos = vec![f64::NEG_INFINITY; n * n];
+        let mut area = vec![f64::INFINITY; n * n];
+        let mut apex = vec![u32::MAX; n * n];
+        let mut normal = vec![Vec3::ZERO; n * n];
+        for i in 0..n - 1 {
+            cos[i * n + i + 1] = 1.0;
+            area[i * n + i + 1] = 0.0;
+        }
+        let dihedral = |a: Vec3, b: Vec3| {
+            if a == Vec3::ZERO || b == Vec3::ZERO {
+                -2.0
+            } else {
+                a.dot(b)
+            }
+        };
+        for d in 2..n {
+            for i in 0..n - d {
+                let k = i + d;
+                let top = i == 0 && k == n - 1;
+                if !top && self.is_mesh_edge(i as u32, k as u32) {
+                    continue;
+                }
+                let mut best = (f64::NEG_INFINITY, f64::INFINITY, u32::MAX, Vec3::ZERO);
+                for m in i + 1..k {
+                    let (l, r) = (i * n + m, m * n + k);
+                    if area[l] == f64::INFINITY || area[r] == f64::INFINITY {
+                        continue;
+                    }
+                    let c = (p[m] - p[i]).cross(p[k] - p[i]);
+                    let t = c.normalize_or_zero();
+                    let left = if m == i + 1 {
+                        self.outside[i]
+                    } else {
+                        normal[l]
+                    };
+                    let right = if k == m + 1 {
+                        self.outside[m]
+                    } else {
+                        normal[r]
+                    };
+                    let mut w = cos[l]
+                        .min(cos[r])
+                        .min(dihedral(t, left))
+                        .min(dihedral(t, right));
+                    if top {
+                        w = w.min(dihedral(t, self.outside[n - 1]));
+                    }
+                    let a = area[l] + area[r] + 0.5 * c.length();
+                    if w > best.0 || (w == best.0 && a < best.1) {
+                        best = (w, a, m as u32, t);
+                    }
+                }
+                let at = i * n + k;
+                (cos[at], area[at], apex[at], normal[at]) = best;
+            }
+        }
+        if apex[n - 1] == u32::MAX {
+            return None;
+        }
+        let mut stack = vec![(0usize, n - 1)];
+        while let Some((i, k)) = stack.pop() {
+            let m = apex[i * n + k] as usize;
+            self.add_triangle([i as u32, m as u32, k as u32]);
+            if m - i >= 2 {
+                stack.push((i, m));
+            }
+            if k - m >= 2 {
+                stack.push((m, k));
+            }
+        }
+        Some(())
+    }
+
+    fn add_triangle(&mut self, t: [u32; 3]) {
+        let at = self.tris.len();
+        self.tris.push(t);
+        for s in 0..3 {
+            self.edge.insert((t[s], t[(s + 1) % 3]), at);
+        }
+    }
+
+    fn set_triangle(&mut self, at: usize, t: [u32; 3]) {
+        self.tris[at] = t;
+        for s in 0..3 {
+            self.edge.insert((t[s], t[(s + 1) % 3]), at);
+        }
+    }
+
+    /// Step 2: centroid splits and Delaunay flips until no triangle splits.
+    fn refine(&mut self) {
+        // A bound on the new vertices, for loops whose σ is tiny next to
+        // their span: a round hole of n edges of length σ gets about n²/11.
+        let cap = self.n * self.n;
+        for _round in 0..64 {
+            let mut split = Vec::new();
+            for at in 0..self.tris.len() {
+                let t = self.tris[at];
+                let x = t.iter().map(|&v| self.pos[v as usize]).sum::<Vec3>() / 3.0;
+                let sx = t.iter().map(|&v| self.sigma[v as usize]).sum::<f64>() / 3.0;
+                let far = t.iter().all(|&v| {
+                    let d = ALPHA * (x - self.pos[v as usize]).length();
+                    d > sx && d > self.sigma[v as usize]
+                });
+                if far && self.pos.len() < self.n + cap {
+                    let [a, b, c] = t;
+                    let xi = self.pos.len() as u32;
+                    self.pos.push(x);
+                    self.sigma.push(sx);
+                    self.set_triangle(at, [a, b, xi]);
+                    self.add_triangle([b, c, xi]);
+                    self.add_triangle([c, a, xi]);
+                    split.extend([(a, b), (b, c), (c, a)]);
+                }
+            }
+            if split.is_empty() {
+                break;
+            }
+            for (a, b) in split {
+                self.relax(a, b);
+            }
+            // Then every edge, until none flips (bounded).
+            for _ in 0..16 {
+                let mut flipped = false;
+                for at in 0..self.tris.len() {
+                    for s in 0..3 {
+                        let t = self.tris[at];
+                        flipped |= self.relax(t[s], t[(s + 1) % 3]);
+                    }
+                }
+                if !flipped {
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Flips patch edge `a–b` when the angles facing it sum to more than π
+    /// and the new edge is not an edge already. Returns whether it flipped.
+    fn relax(&mut self, a: u32, b: u32) -> bool {
+        let (Some(&t1), Some(&t2)) = (self.edge.get(&(a, b)), self.edge.get(&(b, a))) else {
+            return false; // a loop edge
+        };
+        let third = |t: [u32; 3], x: u32, y: u32| t.into_iter().find(|&v| v != x && v != y);
+        let (Some(c), Some(d)) = (third(self.tris[t1], a, b), third(self.tris[t2], a, b)) else {
+            return false;
+        };
+        if c == d
+            || self.edge.contains_key(&(c, d))
+            || self.edge.contains_key(&(d, c))
+            || self.is_mesh_edge(c, d)
+        {
+            return false;
+        }
+        let p = |v: u32| self.pos[v as usize];
+        let angle = |o: Vec3, x: Vec3, y: Vec3| (x - o).angle_between(y - o);
+        // (NaN, from a corner on another, never flips.)
+        let facing = angle(p(c), p(a), p(b)) + angle(p(d), p(a), p(b));
+        if facing.is_nan() || facing <= std::f64::consts::PI + 1e-12 {
+            return false;
+        }
+        // t1 = a→b→c, t2 = b→a→d → (c, a, d) and (d, b, c).
+        let (n1, n2) = (
+            (p(a) - p(c)).cross(p(d) - p(c)),
+            (p(b) - p(d)).cross(p(c) - p(d)),
+        );
+        if n1.dot(n2) <= 0.0 {
+            return false;
+        }
+        self.edge.remove(&(a, b));
+        self.edge.remove(&(b, a));
+        self.set_triangle(t1, [c, a, d]);
+        self.set_triangle(t2, [d, b, c]);
+        true
+    }
+
+    /// Step 3: the new vertices to the mean of their neighbours.
+    fn fair(&mut self) {
+        let n = self.n;
+        let nv = self.pos.len();
+        if nv == n {
+            return;
+        }
+        let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); nv - n];
+        for t in &self.tris {
+            for s in 0..3 {
+                let (u, w) = (t[s], t[(s + 1) % 3]);
+                if u as usize >= n {
+                    nbrs[u as usize - n].push(w);
+                }
+                if w as usize >= n {
+                    nbrs[w as usize - n].push(u);
+                }
+            }
+        }
+        for l in &mut nbrs {
+            l.sort_unstable();
+            l.dedup();
+        }
+        let scale = self.sigma[..n].iter().sum::<f64>() / n as f64;
+        for _ in 0..FAIR_SWEEPS {
+            let mut moved: f64 = 0.0;
+            for (i, l) in nbrs.iter().enumerate() {
+                let x = l.iter().map(|&v| self.pos[v as usize]).sum::<Vec3>() / l.len() as f64;
+                moved = moved.max((x - self.pos[n + i]).length());
+                self.pos[n + i] = x;
+            }
+            if moved <= 1e-6 * scale {
+                break;
+            }
+        }
+    }
+}
