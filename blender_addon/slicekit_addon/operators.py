@@ -123,7 +123,7 @@ def _filled(op, ob, m, max_edges):
 
 def _on_input(m, a):
     """A per-vertex array of the core's mesh `m` on the object's vertices (drops the copies
-    a non-manifold split appended and the centres of filled holes; through the weld's map
+    a non-manifold split appended and the vertices inside hole patches; through the weld's map
     when open seams were welded)."""
     om = getattr(m, "object_map", None)
     return a[: m.input_vertices] if om is None else a[om]
@@ -1090,10 +1090,15 @@ class SLICEKIT_OT_repair(bpy.types.Operator):
             return {"CANCELLED"}
         faces = r.faces.astype(np.int64)
         src = rep["source"].copy()
-        # A hole's centre takes its weights and UV from a rim vertex of its fan.
-        for c in np.nonzero(src < 0)[0]:
-            f = faces[(faces == c).any(1)][0]
-            src[c] = src[f[f != c][0]]
+        # A hole patch's new vertices take their weights and UV from a rim vertex, hop by hop
+        # inwards (the vertices next to the rim first).
+        edges = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+        edges = np.concatenate([edges, edges[:, ::-1]])
+        while (src < 0).any():
+            step = edges[(src[edges[:, 0]] < 0) & (src[edges[:, 1]] >= 0)]
+            if not len(step):
+                break
+            src[step[:, 0]] = src[step[:, 1]]
         _new_object(context, ob, {"vertices": r.vertices, "faces": faces, "orig_id": src}, "_repaired")
         self.report(
             {"INFO"},

@@ -197,6 +197,31 @@ check((ftopo["boundary_edges"], ftopo["non_manifold_edges"], ftopo["genus"]) == 
 check(len(fixed.vertex_groups) == len(ball.vertex_groups) > 0, "vertex groups carried to the repaired copy")
 activate(fixed)
 check("FINISHED" in run(bpy.ops.slicekit.skeleton, fill_holes=0), "the repaired copy takes the skeleton as it is")
+# A big hole (the top cap gone) gets a refined patch with vertices inside: they take the rim's
+# vertex-group weights.
+bpy.ops.mesh.primitive_uv_sphere_add(segments=24, ring_count=12, radius=1.0, location=(5, 0, 0))
+capless = bpy.context.active_object
+capless.name = "Capless"
+bpy.ops.object.mode_set(mode="EDIT")
+bpy.ops.mesh.select_all(action="DESELECT")
+bpy.ops.object.mode_set(mode="OBJECT")
+for poly in capless.data.polygons:
+    poly.select = poly.center.z > 0.8
+bpy.ops.object.mode_set(mode="EDIT")
+bpy.ops.mesh.delete(type="FACE")
+bpy.ops.object.mode_set(mode="OBJECT")
+wg = capless.vertex_groups.new(name="w")
+wg.add(list(range(len(capless.data.vertices))), 0.5, "REPLACE")
+check("FINISHED" in run(bpy.ops.slicekit.repair), "repaired copy of the capless ball")
+fixed2 = bpy.data.objects.get("Capless_repaired")
+n_in = len(capless.data.vertices)
+check(fixed2 is not None and len(fixed2.data.vertices) > n_in, f"the cap's patch has inner vertices ({n_in} -> {len(fixed2.data.vertices) if fixed2 else None})")
+gi = fixed2.vertex_groups["w"].index
+ws = [next((g.weight for g in v.groups if g.group == gi), None) for v in fixed2.data.vertices]
+check(all(w is not None and abs(w - 0.5) < 1e-6 for w in ws), "every vertex of the patched copy has the rim's weight")
+f2co, f2tr, _ = sys.modules[module + ".operators"]._mesh_arrays(fixed2)
+f2topo = fm.Mesh(f2co, f2tr).topology()
+check((f2topo["boundary_edges"], f2topo["genus"]) == (0, 0), f"capless copy closed: {f2topo}")
 activate(ob)
 # The refusal says where Blender shows the elements.
 ops_mod = next(m for n, m in list(sys.modules.items()) if n.endswith(".operators") and hasattr(m, "_explain"))

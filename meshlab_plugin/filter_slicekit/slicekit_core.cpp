@@ -53,8 +53,8 @@ const FilterInfo kInfo[kFilterCount] = {
      "at one place, within <i>Weld distance</i>, are zipped; vertices that only touch stay apart); "
      "sheets that touch at an edge or a vertex get their own vertices (the faces on an edge shared by three or more "
      "are paired across the wedges their orientation makes solid); boundary loops of at most <i>Fill holes</i> edges "
-     "are closed (a triangle by one face, longer by a fan around the loop's centroid) unless the patches would be over a "
-     "quarter of the surface; flipped faces are turned and "
+     "are closed (triangulated to continue the surface around the hole, refined to the edge length there and faired, "
+     "after Liepa 2003) unless the patches would be over a quarter of the surface; flipped faces are turned and "
      "closed parts face outward. The mesh is rebuilt only when something changed; colour, quality, selection and "
      "UVs follow their vertices and faces.",
      Kind::Cleaning},
@@ -533,27 +533,6 @@ std::pair<std::size_t, std::size_t> drop_bad_faces(Flat& f) {
   return {repeated_vertex, repeated_face};
 }
 
-// Hole patches may be at most this fraction of the filled surface's area.
-constexpr double kMaxPatch = 0.25;
-
-// The area fraction of the faces from `first` on (a fill's patches).
-double patch_fraction(const slicekit::Mesh& mesh, std::size_t first) {
-  const std::vector<double> pos = mesh.positions();
-  const std::vector<std::uint32_t> tri = mesh.triangles();
-  double all = 0, patch = 0;
-  for (std::size_t t = 0; 3 * t < tri.size(); t++) {
-    const double* a = &pos[3 * tri[3 * t]];
-    const double* b = &pos[3 * tri[3 * t + 1]];
-    const double* c = &pos[3 * tri[3 * t + 2]];
-    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2], z = u[0] * v[1] - u[1] * v[0];
-    const double area = 0.5 * std::sqrt(x * x + y * y + z * z);
-    all += area;
-    if (t >= first) patch += area;
-  }
-  return all > 0 ? patch / all : 0;
-}
-
 }  // namespace
 
 Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
@@ -583,12 +562,14 @@ Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
   std::size_t holes = 0;
   double patch = 0;  // area fraction of the hole patches
   if (max_edges > 0 && topology(mesh).boundary_edges) {
-    slicekit::Mesh filled = mesh.fill_holes(max_edges, &holes);
-    patch = patch_fraction(filled, mesh.faces());
     // Patches that are much of the surface (every triangle of a soup, a grid, a half shell)
-    // would make flat or doubled volumes: then the holes stay open.
-    if (patch <= kMaxPatch) mesh = std::move(filled);
-    else holes = 0;
+    // would make flat or doubled volumes: the core then leaves the holes open.
+    SkFillParams fp = sk_fill_params_default();
+    fp.max_edges = max_edges;
+    SkFilled rep{};
+    mesh = mesh.fill_holes_with(fp, &rep);
+    holes = rep.holes;
+    patch = rep.patch_area_fraction;
   }
   std::size_t flipped = 0;
   const Topo mid = topology(mesh);

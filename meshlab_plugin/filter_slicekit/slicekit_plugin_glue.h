@@ -84,7 +84,7 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
       par.addParam(RichBool("SplitNonManifold", true, "Split non-manifold",
                             "Sheets that touch at an edge or a vertex get their own vertices (copies appended after the mesh's)."));
       par.addParam(RichInt("FillHoles", 64, "Fill holes up to (edges)",
-                           "Close boundary loops of at most this many edges (eye holes of scans, small gaps); 0 = fill none."));
+                           "Close boundary loops of at most this many edges (eye holes of scans, small gaps) with patches refined to the edge length around them; 0 = fill none."));
       par.addParam(RichBool("Orient", true, "Orient", "Turn faces flipped against their neighbours; closed parts face outward."));
       break;
   }

@@ -393,10 +393,14 @@ def test_repair_keeps_colours_selection_and_quality(plugin):
         assert tuple(got[t]) in {tuple(np.roll(f[t], k)) for k in range(3)}, t
     assert np.allclose(m.face_color_matrix(), fcol, atol=1 / 255)
     assert np.allclose(m.vertex_color_matrix(), vcol, atol=1 / 255)
-    # A hole around vertex 0 (its fan removed): filled by a fan around a new centre vertex;
-    # the input's vertices keep their quality, selection and ids, the centre gets quality 0.
-    fan = np.flatnonzero((f == 0).any(1))
-    keep = np.setdiff1d(np.arange(len(f)), fan)
+    # A hole where vertex 0 and its neighbours were (their faces removed): closed by a refined
+    # patch; the input's vertices keep their quality, selection and order (the unreferenced ones
+    # are left out), the patch's new vertices get quality 0 and lie within the hole's rim.
+    ring = np.unique(f[(f == 0).any(1)])
+    gone = np.isin(f, ring).any(1)
+    keep = np.flatnonzero(~gone)
+    used = np.unique(f[keep])
+    rim = np.setdiff1d(np.unique(f[gone]), ring)
     ms3 = pymeshlab.MeshSet()
     q = np.arange(len(v), dtype=float) + 1
     ms3.add_mesh(pymeshlab.Mesh(v, f[keep], v_scalar_array=q))
@@ -404,18 +408,21 @@ def test_repair_keeps_colours_selection_and_quality(plugin):
     sel = ms3.current_mesh().vertex_selection_array().copy()
     r = ms3.apply_filter("meshing_repair_for_slicekit")
     m = ms3.current_mesh()
-    assert r["holes_filled"] == 1 and r["boundary_edges"] == 0 and r["boundary_edges_before"] == len(fan), r
-    # Vertex 0 is unreferenced in the holed mesh: it is left out of the rebuilt one.
-    assert m.vertex_number() == len(v) - 1 + 1 and m.face_number() == len(keep) + len(fan)
-    assert np.array_equal(m.vertex_scalar_array()[:-1], q[1:])
-    assert m.vertex_scalar_array()[-1] == 0
-    assert np.array_equal(m.vertex_selection_array()[:-1], sel[1:])
-    assert np.allclose(m.vertex_matrix()[-1], v[f[fan]].reshape(-1, 3)[np.isin(f[fan].ravel(), [0], invert=True)].mean(0), atol=0.05 * np.ptp(v, 0).max())
+    assert r["holes_filled"] == 1 and r["boundary_edges"] == 0 and r["boundary_edges_before"] == len(rim), r
+    assert r["genus"] == 0 and 0 < r["hole_patch_area_fraction"] < 0.01, r
+    added = m.vertex_number() - len(used)
+    assert added > 0 and m.face_number() > len(keep), (added, m.face_number())
+    assert np.array_equal(m.vertex_scalar_array()[: len(used)], q[used])
+    assert (m.vertex_scalar_array()[len(used) :] == 0).all()
+    assert np.array_equal(m.vertex_selection_array()[: len(used)], sel[used])
+    lo, hi = v[rim].min(0), v[rim].max(0)
+    inner = m.vertex_matrix()[len(used) :]
+    assert ((inner > lo - 1e-6) & (inner < hi + 1e-6)).all()
     # Off switches reach the core: nothing is filled with FillHoles = 0.
     ms4 = pymeshlab.MeshSet()
     ms4.add_mesh(pymeshlab.Mesh(v, f[keep]))
     r = ms4.apply_filter("meshing_repair_for_slicekit", fillholes=0)
-    assert r["changed"] == 0 and r["boundary_edges"] == len(fan), r
+    assert r["changed"] == 0 and r["boundary_edges"] == len(rim), r
     # Faces the core refuses — one using a vertex twice, a repeat of face 5 — are dropped; the
     # rest is the triceratops again, face for face.
     ms5 = pymeshlab.MeshSet()

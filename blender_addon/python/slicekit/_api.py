@@ -134,13 +134,37 @@ class Mesh:
         return m, src
 
     def fill_holes(self, max_edges):
-        """``(mesh, holes)``: a copy with boundary loops of at most ``max_edges`` edges closed (a
-        triangle by one face, a longer loop by a fan around an appended centroid vertex) and how
-        many were closed. Input vertex and face ids are kept; new faces' ``face_origin`` is
-        2**32 - 1. A non-manifold mesh comes back unchanged (split it first)."""
+        """``(mesh, holes)``: a copy with boundary loops of at most ``max_edges`` edges closed by
+        fans (a triangle by one face, a longer loop by a fan around an appended centroid
+        vertex), whatever their area, and how many were closed; :meth:`filled` has refined
+        patches and an area limit. Input vertex and face ids are kept; new faces'
+        ``face_origin`` is 2**32 - 1. A non-manifold mesh comes back unchanged (split it
+        first)."""
         h, n = ctypes.c_void_p(), ctypes.c_size_t()
         f.check(f.sk_mesh_fill_holes(self._h, _uint("max_edges", max_edges, 64), ctypes.byref(h), ctypes.byref(n)))
         return Mesh._own(h), n.value
+
+    def filled(self, max_edges=64, patch="refined", max_area_fraction=0.25):
+        """``(mesh, report)``: a copy with boundary loops of at most ``max_edges`` edges closed.
+        ``patch="refined"``: each loop triangulated to continue the surface around it, refined
+        to the edge length there and faired (after Liepa 2003); ``"fan"``: a fan around its
+        centroid. When the patches would be more than ``max_area_fraction`` of the surface (a
+        grid, a half shell; ``>= 1``: no limit) nothing is filled and ``report["too_large"]``
+        is set. New vertices and faces are appended (input ids kept). ``report``: ``holes``,
+        ``left``, ``faces_added``, ``vertices_added``, ``patch_area_fraction``, ``too_large``."""
+        kinds = {"refined": f.SK_PATCH_REFINED, "fan": f.SK_PATCH_FAN}
+        if patch not in kinds:
+            raise ValueError(f"patch must be 'refined' or 'fan', not {patch!r}")
+        frac = float(max_area_fraction)
+        if not frac >= 0:
+            raise ValueError(f"max_area_fraction must be a fraction >= 0 (>= 1: no limit), not {max_area_fraction!r}")
+        p = f.sk_fill_params_default()
+        p.patch, p.max_edges, p.max_area_fraction = kinds[patch], _uint("max_edges", max_edges, 64), frac
+        h, r = ctypes.c_void_p(), f.Filled()
+        f.check(f.sk_mesh_fill_holes_with(self._h, ctypes.byref(p), ctypes.byref(h), ctypes.byref(r)))
+        report = {k: getattr(r, k) for k, _ in f.Filled._fields_}
+        report["too_large"] = bool(report["too_large"])
+        return Mesh._own(h), report
 
     def welded(self, tolerance=0.0):
         """``(mesh, welded_to)``: a copy with its open seams welded, for meshes whose vertices
@@ -490,19 +514,15 @@ class ProgressiveMesh:
 MAX_PATCH_FRACTION = 0.25
 
 
-def _area(m):
-    v, t = m.vertices, m.faces.astype(np.int64)
-    return 0.5 * np.linalg.norm(np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]]), axis=1)
-
-
-def repair(mesh, weld=0.0, split_non_manifold=True, fill_holes=64, orient=True):
+def repair(mesh, weld=0.0, split_non_manifold=True, fill_holes=64, orient=True, patch="refined"):
     """``(mesh, report)``: ``mesh`` made usable by every algorithm, as far as the library's
     repairs go, in this order: open seams welded (``weld`` = the distance, 0 exactly, ``None``
     off; see :meth:`Mesh.welded`), non-manifold edges and vertices split, boundary loops of at
-    most ``fill_holes`` edges closed (0 = none; left open when the patches would be over
-    ``MAX_PATCH_FRACTION`` of the surface, as for a grid), faces oriented, closed parts
+    most ``fill_holes`` edges closed by ``patch`` patches (see :meth:`Mesh.filled`; 0 = none;
+    left open when the patches would be over ``MAX_PATCH_FRACTION`` of the surface, as for a
+    grid), faces oriented, closed parts
     outward (skipped for a one-sided part). ``report["source"][i]`` is the input vertex that
-    output vertex ``i`` stands for (-1: a hole's centre), so per-vertex data follow with
+    output vertex ``i`` stands for (-1: a vertex inside a hole's patch), so per-vertex data follow with
     ``data[source]``, and ``report["vertex_of"][v]`` is input vertex ``v``'s output vertex, so
     per-vertex results come back with ``result[vertex_of]``; the rest of ``report`` counts
     what each step did."""
@@ -521,14 +541,11 @@ def repair(mesh, weld=0.0, split_non_manifold=True, fill_holes=64, orient=True):
         m, copied = m.split_non_manifold()
         rep["split_copies"], source = len(copied), np.concatenate([source, source[copied]])
     if fill_holes and m.topology()["boundary_edges"]:
-        g, holes = m.fill_holes(fill_holes)
-        if holes:
-            area = _area(g)
-            patch = float(area[m.n_faces:].sum() / max(area.sum(), 1e-300))
-            rep["patch_fraction"] = patch
-            if patch <= MAX_PATCH_FRACTION:
-                rep["holes_filled"], source = holes, np.concatenate([source, np.full(g.n_vertices - m.n_vertices, -1)])
-                m = g
+        g, filled = m.filled(fill_holes, patch=patch, max_area_fraction=MAX_PATCH_FRACTION)
+        rep["patch_fraction"] = filled["patch_area_fraction"]
+        if filled["holes"]:
+            rep["holes_filled"], source = filled["holes"], np.concatenate([source, np.full(g.n_vertices - m.n_vertices, -1)])
+            m = g
     if orient and not m.topology()["non_manifold_edges"]:
         try:
             m, rep["faces_flipped"] = m.oriented(outward=True)

@@ -20,6 +20,9 @@ SK_ERR_INTERNAL = 99
 SK_REFINE_BACKTRACK = 0
 SK_REFINE_SCAN = 1
 
+SK_PATCH_REFINED = 0
+SK_PATCH_FAN = 1
+
 
 class SliceKitError(RuntimeError):
     """An error reported by the SliceKit library: ``code`` and message."""
@@ -94,6 +97,26 @@ class SkeletonParams(ctypes.Structure):
         ("tips", ctypes.c_uint32),
         ("progress", PROGRESS),
         ("progress_user", ctypes.c_void_p),
+    ]
+
+
+class FillParams(ctypes.Structure):
+    _fields_ = [
+        ("struct_size", ctypes.c_uint32),
+        ("patch", ctypes.c_int),
+        ("max_edges", ctypes.c_size_t),
+        ("max_area_fraction", ctypes.c_double),
+    ]
+
+
+class Filled(ctypes.Structure):
+    _fields_ = [
+        ("holes", ctypes.c_size_t),
+        ("left", ctypes.c_size_t),
+        ("faces_added", ctypes.c_size_t),
+        ("vertices_added", ctypes.c_size_t),
+        ("patch_area_fraction", ctypes.c_double),
+        ("too_large", ctypes.c_int),
     ]
 
 
@@ -190,6 +213,15 @@ sk_mesh_copied_from = _sig("sk_mesh_copied_from", ctypes.c_int, ctypes.c_void_p,
 sk_mesh_fill_holes = _sig(
     "sk_mesh_fill_holes", ctypes.c_int, ctypes.c_void_p, ctypes.c_size_t, ctypes.POINTER(ctypes.c_void_p), c_size_p
 )
+sk_fill_params_default = _sig("sk_fill_params_default", FillParams)
+sk_mesh_fill_holes_with = _sig(
+    "sk_mesh_fill_holes_with",
+    ctypes.c_int,
+    ctypes.c_void_p,
+    ctypes.POINTER(FillParams),
+    ctypes.POINTER(ctypes.c_void_p),
+    ctypes.POINTER(Filled),
+)
 sk_mesh_weld = _sig(
     "sk_mesh_weld", ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.POINTER(ctypes.c_void_p), c_u32_p, ctypes.c_size_t
 )
@@ -258,6 +290,7 @@ for _default, _cls in (
     (sk_skeleton_params_default, SkeletonParams),
     (sk_pm_params_default, PmParams),
     (sk_pm_extract_params_default, PmExtractParams),
+    (sk_fill_params_default, FillParams),
 ):
     if _default().struct_size != ctypes.sizeof(_cls):
         raise ImportError(f"{_path}: {_cls.__name__} is {_default().struct_size} bytes in the library, {ctypes.sizeof(_cls)} here")

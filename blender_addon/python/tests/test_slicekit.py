@@ -345,7 +345,11 @@ def test_repair_takes_a_split_soup_with_a_hole_to_a_closed_torus():
     assert (rep["boundary_edges"], rep["non_manifold_edges"], rep["genus"]) == (0, 0, 1), rep
     assert rep["welded"] == 3 * len(tt) - (len(v) - 1) and rep["holes_filled"] == 1 and rep["faces_flipped"] == 1
     src = rep["source"]
-    assert len(src) == m.n_vertices == len(v) and (src == -1).sum() == 1  # the hole's centre
+    # The 6-edge hole's refined patch: triangles between the loop's vertices, none inside.
+    assert len(src) == m.n_vertices == len(v) - 1 and (src == -1).sum() == 0
+    fan, rep_fan = slicekit.repair(soup, patch="fan")
+    assert fan.n_vertices == len(v) and (rep_fan["source"] == -1).sum() == 1  # the fan's centre
+    assert rep_fan["genus"] == 1 and rep_fan["boundary_edges"] == 0
     # Every other vertex stands for a soup corner at its place.
     assert np.array_equal(m.vertices[src >= 0], soup.vertices[src[src >= 0]])
     assert np.array_equal(m.vertices[rep["vertex_of"]], soup.vertices)
@@ -371,6 +375,42 @@ def test_fill_holes_closes_a_torus_with_a_hole():
     assert m.fill_holes(3)[1] == 0
     with pytest.raises(ValueError):
         m.fill_holes(-1)
+
+
+def test_filled_patches_a_big_hole_and_refuses_a_grid():
+    pts, faces = torus(48, 24)
+    # The faces around the 3 x 3 vertices at the outer equator near angle 0: a 14-edge hole.
+    near = np.zeros(len(pts), bool)
+    for i in (47, 0, 1):
+        for j in (23, 0, 1):
+            near[i * 24 + j] = True
+    m = slicekit.Mesh(pts, faces[~near[faces].any(1)])
+    used = np.unique(m.faces)
+    m = slicekit.Mesh(m.vertices[used], np.searchsorted(used, m.faces))
+    assert m.topology()["boundary_edges"] == 14  # the block's corners cut by the diagonals
+    f, rep = m.filled()
+    assert rep["holes"] == 1 and not rep["too_large"] and 0 < rep["patch_area_fraction"] < 0.02, rep
+    assert rep["vertices_added"] > 0 and f.n_vertices == m.n_vertices + rep["vertices_added"]
+    assert f.topology()["boundary_edges"] == 0 and f.topology()["genus"] == 1
+    assert np.array_equal(f.faces[: m.n_faces], m.faces)
+    # The patch lies on the torus's surface, up to the membrane's sag (tube radius 1).
+    inner = f.vertices[m.n_vertices :]
+    tube = np.hypot(np.hypot(inner[:, 0], inner[:, 1]) - 3, inner[:, 2])
+    assert (tube > 0.75).all() and (tube < 1.0 + 1e-9).all(), tube
+    g, rep_fan = m.filled(patch="fan")
+    assert rep_fan["vertices_added"] == 1 and rep_fan["faces_added"] == 14
+    # A flat grid's rim is no hole: its patch would double it.
+    gx, gy = np.meshgrid(np.arange(5.0), np.arange(5.0))
+    gv = np.stack([gx.ravel(), gy.ravel(), np.zeros(25)], 1)
+    q = np.array([[i * 5 + j, i * 5 + j + 1, (i + 1) * 5 + j + 1, (i + 1) * 5 + j] for i in range(4) for j in range(4)])
+    grid = slicekit.Mesh(gv, np.concatenate([q[:, [0, 1, 2]], q[:, [0, 2, 3]]]))
+    same, rep = grid.filled()
+    assert rep["too_large"] and rep["holes"] == 0 and same.n_faces == grid.n_faces and rep["patch_area_fraction"] > 0.4
+    assert grid.filled(max_area_fraction=1)[1]["holes"] == 1
+    with pytest.raises(ValueError, match="refined"):
+        m.filled(patch="smooth")
+    with pytest.raises(ValueError, match="fraction"):
+        m.filled(max_area_fraction=float("nan"))
 
 
 def test_face_origin_maps_triangles_past_dropped_zero_area_faces():
