@@ -102,7 +102,9 @@ def _filled(op, ob, m, max_edges):
     try:
         if not m.topology()["boundary_edges"]:
             return m
-        r, rep = sk.repair(m, weld=0.0, split_non_manifold=False, fill_holes=max_edges, orient=False)
+        # Fans: the patch is only the skeleton's (one vertex per hole, the least change to the
+        # surface it shrinks); the Repaired Copy, which the user keeps, gets refined patches.
+        r, rep = sk.repair(m, weld=0.0, split_non_manifold=False, fill_holes=max_edges, orient=False, patch="fan")
     except sk.SliceKitError as e:
         op.report({"ERROR"}, f"SliceKit: {ob.name}: {_explain(e)}")
         return None

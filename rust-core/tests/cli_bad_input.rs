@@ -278,11 +278,38 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
     .unwrap();
     assert_eq!(info(&open)["boundary_edges"], 3);
     assert_eq!(info(&open)["boundary_loops"], serde_json::json!([3]));
+    // The missing face is 37 % of the surface: over the default patch
+    // limit (a quarter), so the hole stays open and --strict fails; with no
+    // limit it is closed.
     let closed = dir.join("closed.off");
+    let o = slicekit()
+        .args(["convert", "--fill-holes", "3", "--strict", "-o"])
+        .arg(&closed)
+        .arg(&open)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.code() == Some(1)
+            && stderr.contains("not filled: the patches would be 37 % of the surface"),
+        "{stderr}"
+    );
+    assert!(!closed.exists());
+    let o = slicekit()
+        .args(["convert", "--fill-holes", "3", "--max-patch-area=-1", "-o"])
+        .arg(&closed)
+        .arg(&open)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.code() == Some(1) && stderr.contains("--max-patch-area must be a fraction"),
+        "{stderr}"
+    );
     repair(
         "convert",
         &open,
-        &["--fill-holes", "3", "--strict"],
+        &["--fill-holes", "3", "--max-patch-area", "1", "--strict"],
         &closed,
     );
     let v = info(&closed);

@@ -42,11 +42,20 @@ pub struct SkeletonArgs {
     /// clean curves instead of zigzagging chords (off by default, see README).
     #[arg(long)]
     pub retrace: bool,
-    /// An open mesh: --fill-holes N zips its open seams and closes its
-    /// boundary loops of at most N edges first (as `convert --weld
-    /// --fill-holes N`); the output maps the input's vertices.
-    #[command(flatten)]
-    pub fill: crate::info::FillArgs,
+    /// An open mesh: zip its open seams and close its boundary loops of at
+    /// most N edges first (as `convert --weld --fill-holes N --hole-patch
+    /// fan`); the output maps the input's vertices.
+    #[arg(long, value_name = "N")]
+    pub fill_holes: Option<usize>,
+    /// The patch of --fill-holes: a fan by default (the patch is only the
+    /// skeleton's: one vertex per hole, the least change to the surface the
+    /// skeleton shrinks), or refined.
+    #[arg(long, value_enum, default_value = "fan", value_name = "PATCH")]
+    pub hole_patch: crate::info::HolePatch,
+    /// --fill-holes leaves every hole open when the patches would be more
+    /// than this fraction of the surface; 1 = no limit.
+    #[arg(long, value_name = "F", default_value_t = 0.25)]
+    pub max_patch_area: f64,
     /// Output JSON: nodes (p, r, msp), edges, vertex_to_node, branches.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
@@ -92,7 +101,12 @@ pub fn run(a: SkeletonArgs) -> CliResult {
     let n_input = l.mesh.n_vertices();
     // Input vertex → vertex of the mesh skeletonised (the identity unless seams were welded).
     let mut vertex_of: Vec<u32> = (0..n_input as u32).collect();
-    let fill = a.fill.params()?;
+    let fill = crate::info::FillArgs {
+        fill_holes: a.fill_holes,
+        hole_patch: a.hole_patch,
+        max_patch_area: a.max_patch_area,
+    }
+    .params()?;
     if let Some(fp) = fill.filter(|_| !topo.boundary_edges.is_empty()) {
         if let Some((m, r)) =
             slicekit_core::mesh::weld(&l.mesh, &topo, 0.0).filter(|(_, r)| r.merged > 0)
