@@ -619,7 +619,7 @@ Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
   const std::vector<std::uint32_t> tri = mesh.triangles();
   const std::vector<std::uint32_t> new_origin = mesh.face_origin();  // output face -> flat face (UINT32_MAX: a patch)
   const std::size_t ov = pos.size() / 3, of = tri.size() / 3;
-  // The welded vertex of every output vertex and its flat source (UINT32_MAX: a hole's centre).
+  // The welded vertex of every output vertex and its flat source (UINT32_MAX: a vertex of a hole's patch).
   std::vector<std::uint32_t> wv(ov, UINT32_MAX), src(ov, UINT32_MAX);
   for (std::size_t i = 0; i < ov; i++) {
     if (i < nv0) wv[i] = std::uint32_t(i);

@@ -449,6 +449,14 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    // The demo's hole: the refined patch has no sliver the fan has.
+    let d: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let h = &d["hole_filling"];
+    let angle = |k: &str| h[k]["min_angle_deg"].as_f64().unwrap();
+    assert!(angle("refined") > 10.0 && angle("fan") < 5.0, "{h}");
+    for k in ["fan", "refined"] {
+        assert!(Path::new(h[k]["picture"].as_str().unwrap()).exists(), "{h}");
+    }
 }
 
 /// Output to a closed pipe (`slicekit … --json | head -1`) ends the process

@@ -345,7 +345,7 @@ fn compare_with_cgal_diplodocus(ours: &slicekit_core::mesh::Mesh) {
 /// A limit below the loop length leaves the holes.
 #[test]
 fn small_holes_fill_into_closed_meshes() {
-    use slicekit_core::mesh::{fill_holes, split_non_manifold};
+    use slicekit_core::mesh::{fill_holes, fill_holes_with, split_non_manifold, FillParams};
     let Some(dir) = common::data_dir() else {
         return;
     };
@@ -366,6 +366,38 @@ fn small_holes_fill_into_closed_meshes() {
         assert!(geometry::signed_volume(&f) > 0.0, "{name}");
         let (_, r) = fill_holes(&m, &t, 37);
         assert_eq!((r.holes, r.left), (0, 2), "{name}");
+        // The refined patches: closed the same way, better shaped, inside
+        // the rims' box.
+        let (g, r) = fill_holes_with(&m, &t, &FillParams::default());
+        assert_eq!((r.holes, r.too_large), (2, false), "{name}");
+        let tg = Topology::new(&g);
+        assert!(tg.is_manifold() && tg.boundary_edges.is_empty(), "{name}");
+        assert!(tg.inconsistent_edges.is_empty(), "{name}");
+        assert_eq!(tg.genus(&g), Some(0), "{name}");
+        assert!(geometry::signed_volume(&g) > 0.0, "{name}");
+        let rim: Vec<_> = t
+            .boundary_edges
+            .iter()
+            .flat_map(|&e| t.edges[e as usize])
+            .map(|v| m.positions[v as usize])
+            .collect();
+        let (lo, hi) = geometry::bounds(&rim);
+        assert!(g.positions[m.n_vertices()..]
+            .iter()
+            .all(|p| p.cmpge(lo - 1e-9).all() && p.cmple(hi + 1e-9).all()));
+        let min_angle = |x: &slicekit_core::Mesh| {
+            (m.n_faces()..x.n_faces())
+                .flat_map(|k| {
+                    let [a, b, c] = x.corners(k);
+                    [
+                        (b - a).angle_between(c - a),
+                        (a - b).angle_between(c - b),
+                        (a - c).angle_between(b - c),
+                    ]
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        assert!(min_angle(&g) > min_angle(&f), "{name}");
     }
     let m = read_mesh(&dir.join("models/dragon_109k_vhacd.off.gz"))
         .unwrap()

@@ -3,7 +3,7 @@
 use crate::info::info_json;
 use crate::input::print_json;
 use crate::msp_cmd::{field_attributes, stats, write_field};
-use crate::render::{render_png, render_png_with, Overlay};
+use crate::render::{render_png, render_png_opts, render_png_with, Overlay};
 use crate::seg_cmd::label_colors;
 use crate::CliResult;
 use clap::Args;
@@ -152,9 +152,11 @@ pub fn run(a: DemoArgs) -> CliResult {
     let t = Instant::now();
     let simp = simplify_demo(&l.mesh, &topo, dir)?;
     let t_simp = t.elapsed().as_secs_f64();
+    let holes = holes_demo(&l.mesh, dir)?;
 
     print_json(&json!({
         "simplification": {"report": simp, "time_s": t_simp},
+        "hole_filling": holes,
         "skeleton": {"nodes": skel.nodes.len(), "branches": skel.branches.len(), "time_s": t_skel,
             "file": dir.join("triceratops_skeleton.json"), "regions": dir.join("triceratops_skeleton_regions.ply")},
         "mesh": "triceratops (bundled, CC0, from CGAL's example data)",
@@ -167,9 +169,124 @@ pub fn run(a: DemoArgs) -> CliResult {
         "pictures": [dir.join("triceratops_msp.png"), dir.join("triceratops_msp_refined.png"), dir.join("triceratops_segments.png"),
             dir.join("triceratops_simplified.png"), dir.join("triceratops_simplified_weighted.png"),
             dir.join("triceratops_skeleton_regions.png"), dir.join("triceratops_skeleton.png"),
-            dir.join("triceratops_skeleton_retraced.png")],
+            dir.join("triceratops_skeleton_retraced.png"), dir.join("triceratops_hole_fan.png"),
+            dir.join("triceratops_hole_refined.png")],
         "next": "look at the .png pictures, or open the .ply files in MeshLab or Blender: MSP colours run blue (thin) to red (thick)",
     }))
+}
+
+/// A hole cut in the flank facing the viewer (the faces within 6 % of the
+/// diagonal of the vertex there), closed by a fan and by a refined
+/// patch; the pictures show the neighbourhood with its edges, patch faces
+/// orange.
+fn holes_demo(mesh: &slicekit_core::Mesh, dir: &std::path::Path) -> CliResult<serde_json::Value> {
+    use slicekit_core::mesh::{fill_holes_with, FillParams, Patch, Vec3};
+    let (lo, hi) = slicekit_core::mesh::geometry::bounds(&mesh.positions);
+    let ext = hi - lo;
+    // The render's default view looks along the thinnest axis, from its + side.
+    let axis = (0..3)
+        .min_by(|&a, &b| ext[a].total_cmp(&ext[b]))
+        .unwrap_or(0);
+    // The surface point nearest to a point far out from the box's centre
+    // along that axis: the flank facing the viewer.
+    let mut out_there = 0.5 * (lo + hi);
+    out_there[axis] += 2.0 * ext[axis];
+    let centre = mesh.positions[(0..mesh.n_vertices())
+        .min_by(|&a, &b| {
+            (mesh.positions[a].distance(out_there))
+                .total_cmp(&mesh.positions[b].distance(out_there))
+        })
+        .unwrap_or(0)];
+    let r = 0.06 * ext.length();
+    let near = |f: &[u32; 3], d: f64| {
+        let c = f.iter().map(|&v| mesh.positions[v as usize]).sum::<Vec3>() / 3.0;
+        c.distance(centre) < d
+    };
+    let mut holed = slicekit_core::Mesh::default();
+    let mut map = vec![u32::MAX; mesh.n_vertices()];
+    for t in mesh.triangles.iter().filter(|t| !near(t, r)) {
+        let t = t.map(|v| {
+            if map[v as usize] == u32::MAX {
+                map[v as usize] = holed.positions.len() as u32;
+                holed.positions.push(mesh.positions[v as usize]);
+            }
+            map[v as usize]
+        });
+        holed.triangles.push(t);
+    }
+    holed.face_origin = (0..holed.triangles.len() as u32).collect();
+    let topo = Topology::new(&holed);
+    let mut out = serde_json::Map::new();
+    out.insert("hole_edges".into(), json!(topo.boundary_edges.len()));
+    for (name, patch) in [("fan", Patch::Fan), ("refined", Patch::Refined)] {
+        let params = FillParams {
+            max_edges: 1000,
+            patch,
+            max_area_fraction: f64::INFINITY,
+        };
+        let (filled, rep) = fill_holes_with(&holed, &topo, &params);
+        // The neighbourhood, patch faces orange.
+        let mut local = slicekit_core::Mesh::default();
+        let mut patch_face = Vec::new();
+        let mut lmap = vec![u32::MAX; filled.n_vertices()];
+        for (f, t) in filled.triangles.iter().enumerate() {
+            let c = t
+                .iter()
+                .map(|&v| filled.positions[v as usize])
+                .sum::<Vec3>()
+                / 3.0;
+            if c.distance(centre) > 2.5 * r {
+                continue;
+            }
+            local.triangles.push(t.map(|v| {
+                if lmap[v as usize] == u32::MAX {
+                    lmap[v as usize] = local.positions.len() as u32;
+                    local.positions.push(filled.positions[v as usize]);
+                }
+                lmap[v as usize]
+            }));
+            patch_face.push(filled.face_origin[f] == u32::MAX);
+        }
+        local.face_origin = (0..local.triangles.len() as u32).collect();
+        let mut attrs = Attributes::default();
+        for (k, (base, hot)) in ["red", "green", "blue"]
+            .iter()
+            .zip([(200.0, 245.0), (200.0, 150.0), (205.0, 60.0)])
+            .enumerate()
+        {
+            let _ = k;
+            attrs.face.push(Property::new(
+                *base,
+                ScalarType::U8,
+                patch_face
+                    .iter()
+                    .map(|&p| if p { hot.1 } else { hot.0 })
+                    .collect(),
+            ));
+        }
+        let view = ["x", "y", "z"][axis];
+        io::write_atomic(
+            &dir.join(format!("triceratops_hole_{name}.png")),
+            &render_png_opts(&local, &attrs, 500, Some(view), None, true)?,
+        )?;
+        let min_angle = (holed.n_faces()..filled.n_faces())
+            .flat_map(|f| {
+                let [a, b, c] = filled.corners(f);
+                [
+                    (b - a).angle_between(c - a),
+                    (a - b).angle_between(c - b),
+                    (a - c).angle_between(b - c),
+                ]
+            })
+            .fold(f64::INFINITY, f64::min)
+            .to_degrees();
+        out.insert(
+            name.into(),
+            json!({"faces_added": rep.faces_added, "vertices_added": rep.vertices_added,
+                "min_angle_deg": min_angle, "picture": dir.join(format!("triceratops_hole_{name}.png"))}),
+        );
+    }
+    Ok(serde_json::Value::Object(out))
 }
 
 /// The 8 % QEM mesh, unweighted and with the front 20 % of the vertices

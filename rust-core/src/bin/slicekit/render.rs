@@ -24,6 +24,9 @@ pub struct RenderArgs {
     /// View axis: x, y, z, or the negation (-x …); default: the thinnest axis.
     #[arg(long)]
     pub view: Option<String>,
+    /// Draw the mesh's edges (a wireframe over the shading, hidden lines removed).
+    #[arg(long)]
+    pub edges: bool,
     /// A skeleton JSON (`slicekit skeleton -o`) to draw over the faded surface.
     #[arg(long)]
     pub skeleton: Option<PathBuf>,
@@ -73,12 +76,13 @@ pub fn run(a: RenderArgs) -> CliResult {
         ),
         None => None,
     };
-    let bytes = render_png_with(
+    let bytes = render_png_opts(
         &l.mesh,
         &l.attributes,
         a.width,
         a.view.as_deref(),
         overlay.as_ref(),
+        a.edges,
     )?;
     slicekit_core::io::write_atomic(&a.output, &bytes)?;
     Ok(())
@@ -95,13 +99,25 @@ pub fn render_png(
 }
 
 /// [`render_png`], with a skeleton drawn over the faded surface.
-#[allow(clippy::needless_range_loop)]
 pub fn render_png_with(
     m: &slicekit_core::Mesh,
     attributes: &slicekit_core::io::Attributes,
     width: u32,
     view: Option<&str>,
     overlay: Option<&Overlay>,
+) -> CliResult<Vec<u8>> {
+    render_png_opts(m, attributes, width, view, overlay, false)
+}
+
+/// [`render_png_with`], and with `edges` the visible edges drawn dark.
+#[allow(clippy::needless_range_loop)]
+pub fn render_png_opts(
+    m: &slicekit_core::Mesh,
+    attributes: &slicekit_core::io::Attributes,
+    width: u32,
+    view: Option<&str>,
+    overlay: Option<&Overlay>,
+    edges: bool,
 ) -> CliResult<Vec<u8>> {
     if !(16..=8192).contains(&width) {
         return Err("--width must be in 16..=8192".into());
@@ -180,6 +196,10 @@ pub fn render_png_with(
         if area.abs() < 1e-12 {
             continue;
         }
+        // Side lengths opposite each corner (pixels): a barycentric weight
+        // times |area| / that length is the distance to the side.
+        let side = |a: usize, b: usize| (p[a].0 - p[b].0).hypot(p[a].1 - p[b].1).max(1e-12);
+        let sides = [side(1, 2), side(2, 0), side(0, 1)];
         for y in (miny.floor().max(0.0) as u32)..=(maxy.ceil().min(h as f64 - 1.0) as u32) {
             for x in (minx.floor().max(0.0) as u32)..=(maxx.ceil().min(w as f64 - 1.0) as u32) {
                 let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
@@ -203,6 +223,10 @@ pub fn render_png_with(
                             as u8
                     };
                     img[i] = [mix(0), mix(1), mix(2)];
+                    let d = (w0 / sides[0]).min(w1 / sides[1]).min(w2 / sides[2]) * area.abs();
+                    if edges && d < 0.75 * ss as f64 {
+                        img[i] = img[i].map(|c| (c as f64 * 0.3) as u8);
+                    }
                 }
             }
         }
