@@ -451,11 +451,14 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
     );
     // The demo's hole: the refined patch has no sliver the fan has.
     let d: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let h = &d["hole_filling"];
+    let h = &d["hole_filling"]["triceratops"];
     let angle = |k: &str| h[k]["min_angle_deg"].as_f64().unwrap();
     assert!(angle("refined") > 10.0 && angle("fan") < 5.0, "{h}");
-    for k in ["fan", "refined"] {
-        assert!(Path::new(h[k]["picture"].as_str().unwrap()).exists(), "{h}");
+    for case in ["triceratops", "sphere"] {
+        for k in ["fan", "refined"] {
+            let h = &d["hole_filling"][case];
+            assert!(Path::new(h[k]["picture"].as_str().unwrap()).exists(), "{h}");
+        }
     }
 }
 

@@ -366,8 +366,8 @@ fn small_holes_fill_into_closed_meshes() {
         assert!(geometry::signed_volume(&f) > 0.0, "{name}");
         let (_, r) = fill_holes(&m, &t, 37);
         assert_eq!((r.holes, r.left), (0, 2), "{name}");
-        // The refined patches: closed the same way, better shaped, inside
-        // the rims' box.
+        // The refined patches: closed the same way, better shaped, near
+        // the rims.
         let (g, r) = fill_holes_with(&m, &t, &FillParams::default());
         assert_eq!((r.holes, r.too_large), (2, false), "{name}");
         let tg = Topology::new(&g);
@@ -381,10 +381,13 @@ fn small_holes_fill_into_closed_meshes() {
             .flat_map(|&e| t.edges[e as usize])
             .map(|v| m.positions[v as usize])
             .collect();
+        // Near the eyes: within the rims' box grown by a quarter of its
+        // diagonal (the bi-Laplacian bulges the patch with the socket).
         let (lo, hi) = geometry::bounds(&rim);
+        let pad = 0.25 * (hi - lo).length();
         assert!(g.positions[m.n_vertices()..]
             .iter()
-            .all(|p| p.cmpge(lo - 1e-9).all() && p.cmple(hi + 1e-9).all()));
+            .all(|p| p.cmpge(lo - pad).all() && p.cmple(hi + pad).all()));
         let min_angle = |x: &slicekit_core::Mesh| {
             (m.n_faces()..x.n_faces())
                 .flat_map(|k| {

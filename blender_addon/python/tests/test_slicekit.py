@@ -393,10 +393,10 @@ def test_filled_patches_a_big_hole_and_refuses_a_grid():
     assert rep["vertices_added"] > 0 and f.n_vertices == m.n_vertices + rep["vertices_added"]
     assert f.topology()["boundary_edges"] == 0 and f.topology()["genus"] == 1
     assert np.array_equal(f.faces[: m.n_faces], m.faces)
-    # The patch lies on the torus's surface, up to the membrane's sag (tube radius 1).
+    # The patch continues the torus (tube radius 1; the fan's centre, on the rim's plane, is at 0.83).
     inner = f.vertices[m.n_vertices :]
     tube = np.hypot(np.hypot(inner[:, 0], inner[:, 1]) - 3, inner[:, 2])
-    assert (tube > 0.75).all() and (tube < 1.0 + 1e-9).all(), tube
+    assert (tube > 0.93).all() and (tube < 1.01).all() and tube.mean() > 0.95, tube
     g, rep_fan = m.filled(patch="fan")
     assert rep_fan["vertices_added"] == 1 and rep_fan["faces_added"] == 14
     # A flat grid's rim is no hole: its patch would double it.

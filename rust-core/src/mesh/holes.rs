@@ -327,7 +327,7 @@ mod tests {
     }
 
     #[test]
-    fn a_refined_patch_closes_a_round_hole_flat_and_at_the_surrounding_edge_length() {
+    fn a_refined_patch_restores_a_spheres_cap_at_the_surrounding_edge_length() {
         let s = shapes::icosphere(1.0, 4);
         let m = cut_above(&s, 0.8);
         let t = Topology::new(&m);
@@ -359,12 +359,22 @@ mod tests {
             tf.is_manifold() && tf.boundary_edges.is_empty() && tf.inconsistent_edges.is_empty()
         );
         assert_eq!(tf.genus(&f), Some(0));
-        // Vertices inside, on the (flat) loop's plane: a membrane.
         assert!(r.vertices_added > n / 4, "{r:?}");
-        for p in &f.positions[m.n_vertices()..] {
-            assert!(p.z > zlo - 1e-9 && p.z < zhi + 1e-9, "{p}");
-            assert!(p.x.hypot(p.y) < 0.6 + 1e-9);
-        }
+        // The cap comes back nearly spherical: the membrane across the rim
+        // (at z ≈ 0.76–0.79) would reach only 0.78 from the centre.
+        let radii: Vec<f64> = f.positions[m.n_vertices()..]
+            .iter()
+            .map(|p| p.length())
+            .collect();
+        let mean_r = radii.iter().sum::<f64>() / radii.len() as f64;
+        let (rlo, rhi) = radii
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &r| (a.min(r), b.max(r)));
+        assert!(zlo > 0.75 && zhi < 0.8, "{zlo} {zhi}");
+        assert!(
+            rlo > 0.9 && rhi < 1.01 && mean_r > 0.95,
+            "{rlo} {rhi} {mean_r}"
+        );
         // Edges like the surrounding ones, triangles not slivers.
         let mut lens = Vec::new();
         for tri in &f.triangles[m.n_faces()..] {
@@ -384,7 +394,7 @@ mod tests {
         let (g, rf) = fill_holes(&m, &t, 64);
         let fan_min = min_angle_deg(&g, m.n_faces()..g.n_faces());
         eprintln!(
-            "n {n} added {} ratio {:.3} min angle {refined_min:.1} fan {fan_min:.1}",
+            "n {n} added {} ratio {:.3} min angle {refined_min:.1} fan {fan_min:.1}; radii {rlo:.3}–{rhi:.3}, mean {mean_r:.3}",
             r.vertices_added,
             mean / boundary_len
         );
@@ -416,9 +426,11 @@ mod tests {
         assert!(
             tf.boundary_edges.is_empty() && tf.inconsistent_edges.is_empty() && tf.is_manifold()
         );
-        // Every new vertex near the tilted plane z = 2 + 0.4x.
+        // A dome over the tilted plane z = 2 + 0.4x (the walls rise into
+        // it), inside the tube, lower than its radius.
         for p in &f.positions[c.n_vertices()..] {
-            assert!((p.z - 2.0 - 0.4 * p.x).abs() < 0.05, "{p}");
+            let above = p.z - 2.0 - 0.4 * p.x;
+            assert!(above > 0.0 && above < 0.5 && p.x.hypot(p.y) < 1.0, "{p}");
         }
         // The cylinder's outward normals: the patch's point up.
         let up = (c.n_faces()..f.n_faces())

@@ -12,9 +12,12 @@
 //!    vertex, interpolated inside) is split at `x`; edges are flipped to the
 //!    Delaunay condition (the angles facing an edge sum to at most π), until
 //!    no triangle splits: the patch's edges match those around the hole.
-//! 3. **Fairing**: each new vertex moves to the mean of its neighbours
-//!    (Gauss–Seidel on the uniform Laplacian, Δx = 0 with the loop fixed: a
-//!    membrane), a bounded number of sweeps.
+//! 3. **Fairing**: the new vertices solve the bi-Laplace equation Δ²x = 0
+//!    (uniform weights) with the rim and the ring of mesh vertices around it
+//!    fixed, so the patch continues the surface's slope across the rim (a cap
+//!    on a sphere's hole bulges like the sphere) — conjugate gradients,
+//!    started from the membrane Δx = 0 (Gauss–Seidel), each a bounded number
+//!    of iterations.
 //!
 //! Everything is sequential and in a fixed order: the same loop gives the same
 //! patch, bit for bit.
@@ -29,8 +32,14 @@ pub const MAX_TRIANGULATED: usize = 1000;
 /// `√2`: Liepa's density factor α.
 const ALPHA: f64 = std::f64::consts::SQRT_2;
 
-/// Fairing sweeps at most (each moves every new vertex once).
+/// Membrane sweeps at most (each moves every new vertex once).
 const FAIR_SWEEPS: usize = 200;
+
+/// Conjugate-gradient iterations at most for the bi-Laplacian.
+const CG_ITERS: usize = 500;
+
+/// Marks an id of `Local::outside` in `Local::rim_nbrs`.
+const OUTSIDE: u32 = 1 << 31;
 
 /// A patch over one loop: new vertex positions and faces, with the loop's
 /// own vertex ids and the new ones numbered from `first_new`.
@@ -96,6 +105,11 @@ struct Local {
     mesh_edges: rustc_hash::FxHashSet<(u32, u32)>,
     /// Unit normal of the face beside loop edge `i → i+1`.
     outside: Vec<Vec3>,
+    /// Each rim vertex's neighbours in the mesh: a rim id, or `OUTSIDE | k`
+    /// for `ring[k]`.
+    rim_nbrs: Vec<Vec<u32>>,
+    /// Positions of the mesh vertices next to the rim (not on it).
+    ring: Vec<Vec3>,
 }
 
 impl Local {
@@ -106,6 +120,9 @@ impl Local {
         let mut mesh_edges = rustc_hash::FxHashSet::default();
         let mut sigma = Vec::with_capacity(n);
         let mut outside = vec![Vec3::ZERO; n];
+        let mut rim_nbrs = vec![Vec::new(); n];
+        let mut ring = Vec::new();
+        let mut ring_id: FxHashMap<u32, u32> = FxHashMap::default();
         for (i, &v) in lp.iter().enumerate() {
             let (mut sum, mut cnt) = (0.0, 0usize);
             let pv = mesh.positions[v as usize];
@@ -117,6 +134,16 @@ impl Local {
                     }
                     sum += (mesh.positions[u as usize] - pv).length();
                     cnt += 1;
+                    rim_nbrs[i].push(match index.get(&u) {
+                        Some(&j) => j,
+                        None => {
+                            let k = *ring_id.entry(u).or_insert_with(|| {
+                                ring.push(mesh.positions[u as usize]);
+                                ring.len() as u32 - 1
+                            });
+                            OUTSIDE | k
+                        }
+                    });
                     if let Some(&j) = index.get(&u) {
                         let (a, b) = (i.min(j as usize), i.max(j as usize));
                         if b - a != 1 && !(a == 0 && b == n - 1) {
@@ -133,6 +160,8 @@ impl Local {
                 }
             }
             sigma.push(if cnt > 0 { sum / cnt as f64 } else { 0.0 });
+            rim_nbrs[i].sort_unstable();
+            rim_nbrs[i].dedup();
         }
         Local {
             n,
@@ -142,6 +171,8 @@ impl Local {
             edge: FxHashMap::default(),
             mesh_edges,
             outside,
+            rim_nbrs,
+            ring,
         }
     }
 
@@ -331,40 +362,125 @@ impl Local {
         true
     }
 
-    /// Step 3: the new vertices to the mean of their neighbours.
+    /// Step 3: the membrane, then the bi-Laplacian (see the module docs).
     fn fair(&mut self) {
         let n = self.n;
         let nv = self.pos.len();
         if nv == n {
             return;
         }
-        let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); nv - n];
+        // Neighbours of every patch vertex; ids ≥ nv are ring vertices.
+        let mut adj: Vec<Vec<u32>> = vec![Vec::new(); nv];
         for t in &self.tris {
             for s in 0..3 {
                 let (u, w) = (t[s], t[(s + 1) % 3]);
-                if u as usize >= n {
-                    nbrs[u as usize - n].push(w);
-                }
-                if w as usize >= n {
-                    nbrs[w as usize - n].push(u);
-                }
+                adj[u as usize].push(w);
+                adj[w as usize].push(u);
             }
         }
-        for l in &mut nbrs {
+        for (i, l) in self.rim_nbrs.iter().enumerate() {
+            adj[i].extend(l.iter().map(|&x| {
+                if x & OUTSIDE != 0 {
+                    nv as u32 + (x & !OUTSIDE)
+                } else {
+                    x
+                }
+            }));
+        }
+        for l in &mut adj {
             l.sort_unstable();
             l.dedup();
         }
         let scale = self.sigma[..n].iter().sum::<f64>() / n as f64;
         for _ in 0..FAIR_SWEEPS {
             let mut moved: f64 = 0.0;
-            for (i, l) in nbrs.iter().enumerate() {
+            // (A new vertex's neighbours are all patch vertices.)
+            for (i, l) in adj.iter().enumerate().skip(n) {
                 let x = l.iter().map(|&v| self.pos[v as usize]).sum::<Vec3>() / l.len() as f64;
-                moved = moved.max((x - self.pos[n + i]).length());
-                self.pos[n + i] = x;
+                moved = moved.max((x - self.pos[i]).length());
+                self.pos[i] = x;
             }
             if moved <= 1e-6 * scale {
                 break;
             }
+        }
+        self.biharmonic(&adj);
+    }
+
+    /// Solves (L²x)ᵢ = 0 at the new vertices (L the graph Laplacian,
+    /// `(Lx)ⱼ = Σₖ xₖ − deg(j)·xⱼ`) for the three coordinates at once, by
+    /// conjugate gradients from the current positions (the membrane), at
+    /// most [`CG_ITERS`] iterations — each is closer to the solution in the
+    /// energy norm —, kept when finite.
+    fn biharmonic(&mut self, adj: &[Vec<u32>]) {
+        let (n, nv) = (self.n, self.pos.len());
+        let m = nv - n;
+        let all: Vec<Vec3> = self.pos.iter().chain(&self.ring).copied().collect();
+        // L²z at the new vertices, for z over all ids (`z(id)`).
+        let apply = |z: &dyn Fn(usize) -> Vec3| -> Vec<Vec3> {
+            let lz: Vec<Vec3> = (0..nv)
+                .map(|j| {
+                    let l = &adj[j];
+                    l.iter().map(|&k| z(k as usize)).sum::<Vec3>() - z(j) * l.len() as f64
+                })
+                .collect();
+            (n..nv)
+                .map(|i| {
+                    let l = &adj[i];
+                    l.iter().map(|&j| lz[j as usize]).sum::<Vec3>() - lz[i] * l.len() as f64
+                })
+                .collect()
+        };
+        // b = −L²[0; fixed]; M v = L²[v; 0].
+        let b: Vec<Vec3> = apply(&|k| {
+            if (n..nv).contains(&k) {
+                Vec3::ZERO
+            } else {
+                all[k]
+            }
+        })
+        .into_iter()
+        .map(|v| -v)
+        .collect();
+        let mul = |v: &[Vec3]| {
+            apply(&|k| {
+                if (n..nv).contains(&k) {
+                    v[k - n]
+                } else {
+                    Vec3::ZERO
+                }
+            })
+        };
+        let dot = |a: &[Vec3], c: &[Vec3]| a.iter().zip(c).map(|(x, y)| *x * *y).sum::<Vec3>();
+        let mut x: Vec<Vec3> = self.pos[n..].to_vec();
+        let mx = mul(&x);
+        let mut r: Vec<Vec3> = b.iter().zip(&mx).map(|(p, q)| *p - *q).collect();
+        let mut p = r.clone();
+        let mut rr = dot(&r, &r);
+        let tol = dot(&b, &b).max_element().max(1e-300) * 1e-20;
+        let mut converged = rr.max_element() <= tol;
+        for _ in 0..CG_ITERS {
+            if converged {
+                break;
+            }
+            let ap = mul(&p);
+            let pap = dot(&p, &ap);
+            // A coordinate already solved (zero residual) stays put.
+            let alpha = Vec3::select(pap.cmpgt(Vec3::ZERO), rr / pap, Vec3::ZERO);
+            for k in 0..m {
+                x[k] += alpha * p[k];
+                r[k] -= alpha * ap[k];
+            }
+            let rr_new = dot(&r, &r);
+            converged = rr_new.max_element() <= tol;
+            let beta = Vec3::select(rr.cmpgt(Vec3::ZERO), rr_new / rr, Vec3::ZERO);
+            for k in 0..m {
+                p[k] = r[k] + beta * p[k];
+            }
+            rr = rr_new;
+        }
+        if x.iter().all(|v| v.is_finite()) {
+            self.pos[n..].copy_from_slice(&x);
         }
     }
 }

@@ -170,18 +170,48 @@ pub fn run(a: DemoArgs) -> CliResult {
             dir.join("triceratops_simplified.png"), dir.join("triceratops_simplified_weighted.png"),
             dir.join("triceratops_skeleton_regions.png"), dir.join("triceratops_skeleton.png"),
             dir.join("triceratops_skeleton_retraced.png"), dir.join("triceratops_hole_fan.png"),
-            dir.join("triceratops_hole_refined.png")],
+            dir.join("triceratops_hole_refined.png"), dir.join("sphere_cap_fan.png"), dir.join("sphere_cap_refined.png")],
         "next": "look at the .png pictures, or open the .ply files in MeshLab or Blender: MSP colours run blue (thin) to red (thick)",
     }))
 }
 
-/// A hole cut in the flank facing the viewer (the faces within 6 % of the
-/// diagonal of the vertex there), closed by a fan and by a refined
-/// patch; the pictures show the neighbourhood with its edges, patch faces
-/// orange.
+/// The faces of `mesh` whose centroid is at least `r` from `centre` (a
+/// hole), unreferenced vertices dropped.
+fn without_faces_near(
+    mesh: &slicekit_core::Mesh,
+    centre: slicekit_core::mesh::Vec3,
+    r: f64,
+) -> slicekit_core::Mesh {
+    let mut holed = slicekit_core::Mesh::default();
+    let mut map = vec![u32::MAX; mesh.n_vertices()];
+    for t in &mesh.triangles {
+        let c = t
+            .iter()
+            .map(|&v| mesh.positions[v as usize])
+            .sum::<slicekit_core::mesh::Vec3>()
+            / 3.0;
+        if c.distance(centre) < r {
+            continue;
+        }
+        holed.triangles.push(t.map(|v| {
+            if map[v as usize] == u32::MAX {
+                map[v as usize] = holed.positions.len() as u32;
+                holed.positions.push(mesh.positions[v as usize]);
+            }
+            map[v as usize]
+        }));
+    }
+    holed.face_origin = (0..holed.triangles.len() as u32).collect();
+    holed
+}
+
+/// Two holes closed by a fan and by a refined patch, pictured with their
+/// edges (patch faces orange): one cut in the triceratops' flank facing the
+/// viewer (the faces within 6 % of the diagonal of the vertex there; the
+/// picture shows its neighbourhood) and a sphere's cap (seen from the side).
 fn holes_demo(mesh: &slicekit_core::Mesh, dir: &std::path::Path) -> CliResult<serde_json::Value> {
-    use slicekit_core::mesh::{fill_holes_with, FillParams, Patch, Vec3};
-    let (lo, hi) = slicekit_core::mesh::geometry::bounds(&mesh.positions);
+    use slicekit_core::mesh::{geometry, shapes, Vec3};
+    let (lo, hi) = geometry::bounds(&mesh.positions);
     let ext = hi - lo;
     // The render's default view looks along the thinnest axis, from its + side.
     let axis = (0..3)
@@ -198,34 +228,47 @@ fn holes_demo(mesh: &slicekit_core::Mesh, dir: &std::path::Path) -> CliResult<se
         })
         .unwrap_or(0)];
     let r = 0.06 * ext.length();
-    let near = |f: &[u32; 3], d: f64| {
-        let c = f.iter().map(|&v| mesh.positions[v as usize]).sum::<Vec3>() / 3.0;
-        c.distance(centre) < d
-    };
-    let mut holed = slicekit_core::Mesh::default();
-    let mut map = vec![u32::MAX; mesh.n_vertices()];
-    for t in mesh.triangles.iter().filter(|t| !near(t, r)) {
-        let t = t.map(|v| {
-            if map[v as usize] == u32::MAX {
-                map[v as usize] = holed.positions.len() as u32;
-                holed.positions.push(mesh.positions[v as usize]);
-            }
-            map[v as usize]
-        });
-        holed.triangles.push(t);
-    }
-    holed.face_origin = (0..holed.triangles.len() as u32).collect();
-    let topo = Topology::new(&holed);
+    let flank = without_faces_near(mesh, centre, r);
+    let mut out = serde_json::Map::new();
+    out.insert(
+        "triceratops".into(),
+        patch_pictures(
+            &flank,
+            dir,
+            "triceratops_hole",
+            ["x", "y", "z"][axis],
+            Some((centre, 2.5 * r)),
+        )?,
+    );
+    let sphere = shapes::icosphere(1.0, 3);
+    let capless = without_faces_near(&sphere, Vec3::Z, 0.75);
+    out.insert(
+        "sphere".into(),
+        patch_pictures(&capless, dir, "sphere_cap", "-y", None)?,
+    );
+    Ok(serde_json::Value::Object(out))
+}
+
+/// Fills the holes of `holed` with each patch and writes `{name}_fan.png`
+/// and `{name}_refined.png` (the faces within `crop`, if given).
+fn patch_pictures(
+    holed: &slicekit_core::Mesh,
+    dir: &std::path::Path,
+    name: &str,
+    view: &str,
+    crop: Option<(slicekit_core::mesh::Vec3, f64)>,
+) -> CliResult<serde_json::Value> {
+    use slicekit_core::mesh::{fill_holes_with, FillParams, Patch, Vec3};
+    let topo = Topology::new(holed);
     let mut out = serde_json::Map::new();
     out.insert("hole_edges".into(), json!(topo.boundary_edges.len()));
-    for (name, patch) in [("fan", Patch::Fan), ("refined", Patch::Refined)] {
+    for (kind, patch) in [("fan", Patch::Fan), ("refined", Patch::Refined)] {
         let params = FillParams {
             max_edges: 1000,
             patch,
             max_area_fraction: f64::INFINITY,
         };
-        let (filled, rep) = fill_holes_with(&holed, &topo, &params);
-        // The neighbourhood, patch faces orange.
+        let (filled, rep) = fill_holes_with(holed, &topo, &params);
         let mut local = slicekit_core::Mesh::default();
         let mut patch_face = Vec::new();
         let mut lmap = vec![u32::MAX; filled.n_vertices()];
@@ -235,7 +278,7 @@ fn holes_demo(mesh: &slicekit_core::Mesh, dir: &std::path::Path) -> CliResult<se
                 .map(|&v| filled.positions[v as usize])
                 .sum::<Vec3>()
                 / 3.0;
-            if c.distance(centre) > 2.5 * r {
+            if crop.is_some_and(|(p, d)| c.distance(p) > d) {
                 continue;
             }
             local.triangles.push(t.map(|v| {
@@ -249,24 +292,23 @@ fn holes_demo(mesh: &slicekit_core::Mesh, dir: &std::path::Path) -> CliResult<se
         }
         local.face_origin = (0..local.triangles.len() as u32).collect();
         let mut attrs = Attributes::default();
-        for (k, (base, hot)) in ["red", "green", "blue"]
-            .iter()
-            .zip([(200.0, 245.0), (200.0, 150.0), (205.0, 60.0)])
-            .enumerate()
+        for (channel, (plain, hot)) in
+            ["red", "green", "blue"]
+                .iter()
+                .zip([(200.0, 245.0), (200.0, 150.0), (205.0, 60.0)])
         {
-            let _ = k;
             attrs.face.push(Property::new(
-                *base,
+                *channel,
                 ScalarType::U8,
                 patch_face
                     .iter()
-                    .map(|&p| if p { hot.1 } else { hot.0 })
+                    .map(|&p| if p { hot } else { plain })
                     .collect(),
             ));
         }
-        let view = ["x", "y", "z"][axis];
+        let picture = dir.join(format!("{name}_{kind}.png"));
         io::write_atomic(
-            &dir.join(format!("triceratops_hole_{name}.png")),
+            &picture,
             &render_png_opts(&local, &attrs, 500, Some(view), None, true)?,
         )?;
         let min_angle = (holed.n_faces()..filled.n_faces())
@@ -281,9 +323,9 @@ fn holes_demo(mesh: &slicekit_core::Mesh, dir: &std::path::Path) -> CliResult<se
             .fold(f64::INFINITY, f64::min)
             .to_degrees();
         out.insert(
-            name.into(),
+            kind.into(),
             json!({"faces_added": rep.faces_added, "vertices_added": rep.vertices_added,
-                "min_angle_deg": min_angle, "picture": dir.join(format!("triceratops_hole_{name}.png"))}),
+                "min_angle_deg": min_angle, "picture": picture}),
         );
     }
     Ok(serde_json::Value::Object(out))
