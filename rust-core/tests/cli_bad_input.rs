@@ -282,29 +282,31 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
     // limit (a quarter), so the hole stays open and --strict fails; with no
     // limit it is closed.
     let closed = dir.join("closed.off");
-    let o = slicekit()
-        .args(["convert", "--fill-holes", "3", "--strict", "-o"])
-        .arg(&closed)
-        .arg(&open)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        o.status.code() == Some(1)
-            && stderr.contains("not filled: the patches would be 37 % of the surface"),
-        "{stderr}"
+    // `convert <open> <flags> -o closed.off` fails (exit 1) with `message`
+    // and writes nothing.
+    let convert_fails = |flags: &[&str], message: &str| {
+        let o = slicekit()
+            .arg("convert")
+            .arg(&open)
+            .args(flags)
+            .arg("-o")
+            .arg(&closed)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            o.status.code() == Some(1) && stderr.contains(message),
+            "{flags:?}: {stderr}"
+        );
+        assert!(!closed.exists());
+    };
+    convert_fails(
+        &["--fill-holes", "3", "--strict"],
+        "not filled: the patches would be 37 % of the surface",
     );
-    assert!(!closed.exists());
-    let o = slicekit()
-        .args(["convert", "--fill-holes", "3", "--max-patch-area=-1", "-o"])
-        .arg(&closed)
-        .arg(&open)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        o.status.code() == Some(1) && stderr.contains("--max-patch-area must be a fraction"),
-        "{stderr}"
+    convert_fails(
+        &["--fill-holes", "3", "--max-patch-area=-1"],
+        "--max-patch-area must be a fraction",
     );
     repair(
         "convert",

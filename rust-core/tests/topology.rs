@@ -388,18 +388,8 @@ fn small_holes_fill_into_closed_meshes() {
         assert!(g.positions[m.n_vertices()..]
             .iter()
             .all(|p| p.cmpge(lo - pad).all() && p.cmple(hi + pad).all()));
-        let min_angle = |x: &slicekit_core::Mesh| {
-            (m.n_faces()..x.n_faces())
-                .flat_map(|k| {
-                    let [a, b, c] = x.corners(k);
-                    [
-                        (b - a).angle_between(c - a),
-                        (a - b).angle_between(c - b),
-                        (a - c).angle_between(b - c),
-                    ]
-                })
-                .fold(f64::INFINITY, f64::min)
-        };
+        let min_angle =
+            |x: &slicekit_core::Mesh| geometry::smallest_angle(x, m.n_faces()..x.n_faces());
         assert!(min_angle(&g) > min_angle(&f), "{name}");
     }
     let m = read_mesh(&dir.join("models/dragon_109k_vhacd.off.gz"))

@@ -26,6 +26,21 @@ pub fn face_normal_raw(mesh: &Mesh, f: usize) -> Vec3 {
     (b - a).cross(c - a)
 }
 
+/// The smallest interior angle (radians) of the faces `faces` — a measure of
+/// the worst sliver; +∞ for no face.
+pub fn smallest_angle(mesh: &Mesh, faces: std::ops::Range<usize>) -> f64 {
+    faces
+        .flat_map(|f| {
+            let [a, b, c] = mesh.corners(f);
+            [
+                (b - a).angle_between(c - a),
+                (a - b).angle_between(c - b),
+                (a - c).angle_between(b - c),
+            ]
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Face areas.
 pub fn face_areas(mesh: &Mesh) -> Vec<f64> {
     (0..mesh.n_faces())

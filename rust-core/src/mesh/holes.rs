@@ -313,17 +313,7 @@ mod tests {
     }
 
     fn min_angle_deg(m: &Mesh, faces: std::ops::Range<usize>) -> f64 {
-        faces
-            .flat_map(|f| {
-                let [a, b, c] = m.corners(f);
-                [
-                    (b - a).angle_between(c - a),
-                    (a - b).angle_between(c - b),
-                    (a - c).angle_between(b - c),
-                ]
-            })
-            .fold(f64::INFINITY, f64::min)
-            .to_degrees()
+        crate::mesh::geometry::smallest_angle(m, faces).to_degrees()
     }
 
     #[test]

@@ -38,7 +38,7 @@ const FAIR_SWEEPS: usize = 200;
 /// Conjugate-gradient iterations at most for the bi-Laplacian.
 const CG_ITERS: usize = 500;
 
-/// Marks an id of `Local::outside` in `Local::rim_nbrs`.
+/// Marks an index into `Local::ring` in `Local::rim_nbrs`.
 const OUTSIDE: u32 = 1 << 31;
 
 /// A patch over one loop: new vertex positions and faces, with the loop's

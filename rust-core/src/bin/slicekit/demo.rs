@@ -175,34 +175,32 @@ pub fn run(a: DemoArgs) -> CliResult {
     }))
 }
 
-/// The faces of `mesh` whose centroid is at least `r` from `centre` (a
-/// hole), unreferenced vertices dropped.
-fn without_faces_near(
+/// The faces of `mesh` for which `keep` holds (by face id), unreferenced
+/// vertices dropped; with each kept face's id.
+fn faces_where(
     mesh: &slicekit_core::Mesh,
-    centre: slicekit_core::mesh::Vec3,
-    r: f64,
-) -> slicekit_core::Mesh {
-    let mut holed = slicekit_core::Mesh::default();
+    keep: impl Fn(usize) -> bool,
+) -> (slicekit_core::Mesh, Vec<usize>) {
+    let mut out = slicekit_core::Mesh::default();
     let mut map = vec![u32::MAX; mesh.n_vertices()];
-    for t in &mesh.triangles {
-        let c = t
-            .iter()
-            .map(|&v| mesh.positions[v as usize])
-            .sum::<slicekit_core::mesh::Vec3>()
-            / 3.0;
-        if c.distance(centre) < r {
-            continue;
-        }
-        holed.triangles.push(t.map(|v| {
+    let mut kept = Vec::new();
+    for (f, t) in mesh.triangles.iter().enumerate().filter(|&(f, _)| keep(f)) {
+        out.triangles.push(t.map(|v| {
             if map[v as usize] == u32::MAX {
-                map[v as usize] = holed.positions.len() as u32;
-                holed.positions.push(mesh.positions[v as usize]);
+                map[v as usize] = out.positions.len() as u32;
+                out.positions.push(mesh.positions[v as usize]);
             }
             map[v as usize]
         }));
+        kept.push(f);
     }
-    holed.face_origin = (0..holed.triangles.len() as u32).collect();
-    holed
+    out.face_origin = (0..out.triangles.len() as u32).collect();
+    (out, kept)
+}
+
+/// The centroid of face `f`.
+fn centroid(mesh: &slicekit_core::Mesh, f: usize) -> slicekit_core::mesh::Vec3 {
+    mesh.corners(f).iter().sum::<slicekit_core::mesh::Vec3>() / 3.0
 }
 
 /// Two holes closed by a fan and by a refined patch, pictured with their
@@ -228,7 +226,7 @@ fn holes_demo(mesh: &slicekit_core::Mesh, dir: &std::path::Path) -> CliResult<se
         })
         .unwrap_or(0)];
     let r = 0.06 * ext.length();
-    let flank = without_faces_near(mesh, centre, r);
+    let (flank, _) = faces_where(mesh, |f| centroid(mesh, f).distance(centre) >= r);
     let mut out = serde_json::Map::new();
     out.insert(
         "triceratops".into(),
@@ -241,7 +239,7 @@ fn holes_demo(mesh: &slicekit_core::Mesh, dir: &std::path::Path) -> CliResult<se
         )?,
     );
     let sphere = shapes::icosphere(1.0, 3);
-    let capless = without_faces_near(&sphere, Vec3::Z, 0.75);
+    let (capless, _) = faces_where(&sphere, |f| centroid(&sphere, f).distance(Vec3::Z) >= 0.75);
     out.insert(
         "sphere".into(),
         patch_pictures(&capless, dir, "sphere_cap", "-y", None)?,
@@ -258,7 +256,7 @@ fn patch_pictures(
     view: &str,
     crop: Option<(slicekit_core::mesh::Vec3, f64)>,
 ) -> CliResult<serde_json::Value> {
-    use slicekit_core::mesh::{fill_holes_with, FillParams, Patch, Vec3};
+    use slicekit_core::mesh::{fill_holes_with, geometry, FillParams, Patch};
     let topo = Topology::new(holed);
     let mut out = serde_json::Map::new();
     out.insert("hole_edges".into(), json!(topo.boundary_edges.len()));
@@ -269,28 +267,13 @@ fn patch_pictures(
             max_area_fraction: f64::INFINITY,
         };
         let (filled, rep) = fill_holes_with(holed, &topo, &params);
-        let mut local = slicekit_core::Mesh::default();
-        let mut patch_face = Vec::new();
-        let mut lmap = vec![u32::MAX; filled.n_vertices()];
-        for (f, t) in filled.triangles.iter().enumerate() {
-            let c = t
-                .iter()
-                .map(|&v| filled.positions[v as usize])
-                .sum::<Vec3>()
-                / 3.0;
-            if crop.is_some_and(|(p, d)| c.distance(p) > d) {
-                continue;
-            }
-            local.triangles.push(t.map(|v| {
-                if lmap[v as usize] == u32::MAX {
-                    lmap[v as usize] = local.positions.len() as u32;
-                    local.positions.push(filled.positions[v as usize]);
-                }
-                lmap[v as usize]
-            }));
-            patch_face.push(filled.face_origin[f] == u32::MAX);
-        }
-        local.face_origin = (0..local.triangles.len() as u32).collect();
+        let (local, kept) = faces_where(&filled, |f| {
+            crop.is_none_or(|(p, d)| centroid(&filled, f).distance(p) <= d)
+        });
+        let patch_face: Vec<bool> = kept
+            .iter()
+            .map(|&f| filled.face_origin[f] == u32::MAX)
+            .collect();
         let mut attrs = Attributes::default();
         for (channel, (plain, hot)) in
             ["red", "green", "blue"]
@@ -311,17 +294,8 @@ fn patch_pictures(
             &picture,
             &render_png_opts(&local, &attrs, 500, Some(view), None, true)?,
         )?;
-        let min_angle = (holed.n_faces()..filled.n_faces())
-            .flat_map(|f| {
-                let [a, b, c] = filled.corners(f);
-                [
-                    (b - a).angle_between(c - a),
-                    (a - b).angle_between(c - b),
-                    (a - c).angle_between(b - c),
-                ]
-            })
-            .fold(f64::INFINITY, f64::min)
-            .to_degrees();
+        let min_angle =
+            geometry::smallest_angle(&filled, holed.n_faces()..filled.n_faces()).to_degrees();
         out.insert(
             kind.into(),
             json!({"faces_added": rep.faces_added, "vertices_added": rep.vertices_added,
