@@ -855,6 +855,35 @@ def _cached_pm(key, m, metric, uvs, progress):
     return pm
 
 
+def _corner_uvs(ob, co, tris, r, src):
+    """UVs of the active map for every corner of the core mesh `r` made from `ob`'s loop
+    triangles (`co`, `tris`): a face from the object keeps its corners' own UVs — seams stay —
+    matched by position (the repairs move no vertex); a face of a hole's patch takes its
+    vertices' averaged UVs through `src` (output vertex → object vertex). None without a UV
+    map."""
+    me = ob.data
+    uvl = me.uv_layers.active
+    if uvl is None:
+        return None
+    uv = np.empty(2 * len(me.loops))
+    uvl.data.foreach_get("uv", uv)
+    loops = np.empty(3 * len(me.loop_triangles), dtype=np.int64)
+    me.loop_triangles.foreach_get("loops", loops)
+    tri_uv = uv.reshape(-1, 2)[loops.reshape(-1, 3)]
+    faces = r.faces.astype(np.int64)
+    out = _vertex_uvs(me)[src[faces]]
+    origin = r.face_origin().astype(np.int64)
+    own = np.flatnonzero(origin < len(tris))
+    p_out = r.vertices[faces[own]]
+    p_in = co[tris[origin[own]].astype(np.int64)]
+    same = (p_out[:, :, None, :] == p_in[:, None, :, :]).all(-1)
+    found = same.any(-1).all(-1)
+    j = same.argmax(-1)
+    f = own[found]
+    out[f] = tri_uv[origin[f][:, None], j[found]]
+    return out
+
+
 def _vertex_uvs(me):
     """Per-vertex UVs (corner UVs averaged) of the active UV map, or None."""
     uvl = me.uv_layers.active
@@ -898,10 +927,14 @@ def _new_object(context, ob, out, suffix):
     me.update(calc_edges=True)
     me.validate()
     _set_attr(me, "orig_id", "INT", "POINT", out["orig_id"].astype(np.int32))
-    # UVs: carried by the collapses (attribute metric), else each vertex keeps its original's
-    # (corner UVs averaged per vertex: seams are not kept).
+    # UVs: per corner when given (the repaired copy), else carried by the collapses (attribute
+    # metric), else each vertex keeps its original's (corner UVs averaged per vertex: seams are
+    # not kept).
     src = ob.data.uv_layers.active
-    if src is not None:
+    if src is not None and out.get("corner_uvs") is not None:
+        uvl = me.uv_layers.new(name=src.name)
+        uvl.data.foreach_set("uv", out["corner_uvs"].astype(np.float32).ravel())
+    elif src is not None:
         per_vertex = out.get("uvs")
         if per_vertex is None:
             per_vertex = _vertex_uvs(ob.data)[out["orig_id"].astype(np.int64)]
@@ -1060,7 +1093,7 @@ class SLICEKIT_OT_sdf(_CoreOperator, bpy.types.Operator):
 class SLICEKIT_OT_repair(bpy.types.Operator):
     """A repaired, triangulated copy of the mesh (what every SliceKit operator accepts, for export
     or other tools): open seams welded, non-manifold edges and vertices split, small holes filled,
-    faces oriented with closed parts outward"""
+    faces oriented with closed parts outward; vertex groups and the active UV map (seams too) kept"""
 
     bl_idname = "slicekit.repair"
     bl_label = "SliceKit: Repaired Copy"
@@ -1101,7 +1134,8 @@ class SLICEKIT_OT_repair(bpy.types.Operator):
             if not len(step):
                 break
             src[step[:, 0]] = src[step[:, 1]]
-        _new_object(context, ob, {"vertices": r.vertices, "faces": faces, "orig_id": src}, "_repaired")
+        corner_uvs = _corner_uvs(ob, co, tris, r, src)
+        _new_object(context, ob, {"vertices": r.vertices, "faces": faces, "orig_id": src, "corner_uvs": corner_uvs}, "_repaired")
         self.report(
             {"INFO"},
             f"SliceKit: {ob.name}_repaired: {rep['welded']} welded, {rep['split_copies']} split copies, "

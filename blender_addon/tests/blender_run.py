@@ -219,6 +219,28 @@ check(fixed2 is not None and len(fixed2.data.vertices) > n_in, f"the cap's patch
 gi = fixed2.vertex_groups["w"].index
 ws = [next((g.weight for g in v.groups if g.group == gi), None) for v in fixed2.data.vertices]
 check(all(w is not None and abs(w - 0.5) < 1e-6 for w in ws), "every vertex of the patched copy has the rim's weight")
+# Corner UVs come across as they were, the sphere's seam included (a vertex there has two UVs).
+def corner_pairs(o):
+    me = o.data
+    uv = np.empty(2 * len(me.loops))
+    me.uv_layers.active.data.foreach_get("uv", uv)
+    vi = np.empty(len(me.loops), dtype=np.int64)
+    me.loops.foreach_get("vertex_index", vi)
+    co = np.empty(3 * len(me.vertices))
+    me.vertices.foreach_get("co", co)
+    return np.round(np.hstack([co.reshape(-1, 3)[vi], uv.reshape(-1, 2)]), 5), vi
+
+
+capless.data.calc_loop_triangles()
+orig_pairs, _ = corner_pairs(capless)
+new_pairs, new_vi = corner_pairs(fixed2)
+known = {tuple(x) for x in orig_pairs}
+n_known = sum(tuple(x) in known for x in new_pairs)
+check(n_known >= 3 * len(capless.data.loop_triangles), f"the object's corner UVs kept ({n_known} of {len(new_pairs)} corners)")
+uvs_at = {}
+for x, v in zip(new_pairs, new_vi):
+    uvs_at.setdefault(int(v), set()).add(tuple(x[3:]))
+check(max(len(u) for u in uvs_at.values()) >= 2, "the UV seam is kept (a vertex with two UVs)")
 f2co, f2tr, _ = sys.modules[module + ".operators"]._mesh_arrays(fixed2)
 f2topo = fm.Mesh(f2co, f2tr).topology()
 check((f2topo["boundary_edges"], f2topo["genus"]) == (0, 0), f"capless copy closed: {f2topo}")
