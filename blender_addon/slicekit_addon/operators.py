@@ -855,33 +855,103 @@ def _cached_pm(key, m, metric, uvs, progress):
     return pm
 
 
-def _corner_uvs(ob, co, tris, r, src):
-    """UVs of the active map for every corner of the core mesh `r` made from `ob`'s loop
-    triangles (`co`, `tris`): a face from the object keeps its corners' own UVs — seams stay —
-    matched by position (the repairs move no vertex); a face of a hole's patch takes its
-    vertices' averaged UVs through `src` (output vertex → object vertex). None without a UV
-    map."""
-    me = ob.data
-    uvl = me.uv_layers.active
-    if uvl is None:
-        return None
-    uv = np.empty(2 * len(me.loops))
-    uvl.data.foreach_get("uv", uv)
-    loops = np.empty(3 * len(me.loop_triangles), dtype=np.int64)
-    me.loop_triangles.foreach_get("loops", loops)
-    tri_uv = uv.reshape(-1, 2)[loops.reshape(-1, 3)]
+def _corner_match(co, tris, r):
+    """Which corner of its object triangle each corner of the core mesh `r`'s faces is, by
+    position (the repairs move no vertex): ``(own, j)`` — the faces that come from the object
+    with all three corners found, and for each the object triangle's corner index per corner."""
     faces = r.faces.astype(np.int64)
-    out = _vertex_uvs(me)[src[faces]]
     origin = r.face_origin().astype(np.int64)
     own = np.flatnonzero(origin < len(tris))
     p_out = r.vertices[faces[own]]
     p_in = co[tris[origin[own]].astype(np.int64)]
     same = (p_out[:, :, None, :] == p_in[:, None, :, :]).all(-1)
     found = same.any(-1).all(-1)
-    j = same.argmax(-1)
-    f = own[found]
-    out[f] = tri_uv[origin[f][:, None], j[found]]
+    return own[found], same.argmax(-1)[found]
+
+
+def _loop_uvs(me):
+    """The active UV map per loop (n_loops x 2), or None."""
+    uvl = me.uv_layers.active
+    if uvl is None:
+        return None
+    uv = np.empty(2 * len(me.loops))
+    uvl.data.foreach_get("uv", uv)
+    return uv.reshape(-1, 2)
+
+
+def _corner_uvs(ob, r, match, src):
+    """UVs of the active map for every corner of the core mesh `r` made from `ob`'s loop
+    triangles: a face from the object keeps its corners' own UVs — seams stay — through
+    `match` (`_corner_match`); a face of a hole's patch takes its vertices' averaged UVs
+    through `src` (output vertex → object vertex). None without a UV map."""
+    me = ob.data
+    uv = _loop_uvs(me)
+    if uv is None:
+        return None
+    loops = np.empty(3 * len(me.loop_triangles), dtype=np.int64)
+    me.loop_triangles.foreach_get("loops", loops)
+    tri_uv = uv[loops.reshape(-1, 3)]
+    out = _vertex_uvs(me)[src[r.faces.astype(np.int64)]]
+    own, j = match
+    origin = r.face_origin().astype(np.int64)
+    out[own] = tri_uv[origin[own][:, None], j]
     return out
+
+
+def _polygons(ob, tris, poly, r, match, corner_uvs):
+    """The core mesh `r`'s triangles regrouped into `ob`'s polygons where a polygon came through
+    whole — all its triangles kept, turned alike, its vertices mapped to one output vertex each —
+    so quads and n-gons stay; the rest (patches, polygons split by a repair) stay triangles.
+    Returns (loop vertex ids, loops per polygon, UV per loop or None)."""
+    me = ob.data
+    faces = r.faces.astype(np.int64)
+    origin = r.face_origin().astype(np.int64)
+    own, j = match
+    # Turned: the object triangle's corners in the other cyclic order.
+    turned = ((j[:, 1] - j[:, 0]) % 3) == 2
+    by_poly = {}
+    for f, jj, t in zip(own, j, turned):
+        by_poly.setdefault(int(poly[origin[f]]), []).append((f, jj, t))
+    n_tri = np.bincount(poly, minlength=len(me.polygons))
+    loop_start = np.empty(len(me.polygons), dtype=np.int64)
+    me.polygons.foreach_get("loop_start", loop_start)
+    loop_total = np.empty(len(me.polygons), dtype=np.int64)
+    me.polygons.foreach_get("loop_total", loop_total)
+    loop_vert = np.empty(len(me.loops), dtype=np.int64)
+    me.loops.foreach_get("vertex_index", loop_vert)
+    uv = _loop_uvs(me) if corner_uvs is not None else None
+    merged = np.zeros(len(faces), dtype=bool)
+    verts, totals, uvs = [], [], []
+    for p, tri_list in by_poly.items():
+        if n_tri[p] < 2 or len(tri_list) != n_tri[p] or len({t for _, _, t in tri_list}) != 1:
+            continue
+        to_out = {}
+        ok = True
+        for f, jj, _ in tri_list:
+            for k in range(3):
+                v_in = int(tris[origin[f]][jj[k]])
+                if to_out.setdefault(v_in, int(faces[f][k])) != faces[f][k]:
+                    ok = False
+        loops = np.arange(loop_start[p], loop_start[p] + loop_total[p])
+        if not ok or any(int(loop_vert[lp]) not in to_out for lp in loops):
+            continue
+        if tri_list[0][2]:
+            loops = loops[::-1]
+        verts.extend(to_out[int(loop_vert[lp])] for lp in loops)
+        totals.append(len(loops))
+        if uv is not None:
+            uvs.append(uv[loops])
+        merged[[f for f, _, _ in tri_list]] = True
+    rest = np.flatnonzero(~merged)
+    verts.extend(faces[rest].ravel().tolist())
+    totals.extend([3] * len(rest))
+    if uv is not None:
+        uvs.append(corner_uvs[rest].reshape(-1, 2))
+    return (
+        np.asarray(verts, dtype=np.int64),
+        np.asarray(totals, dtype=np.int64),
+        np.concatenate(uvs) if uv is not None else None,
+    )
 
 
 def _vertex_uvs(me):
@@ -915,15 +985,22 @@ def _group_weights(ob, name):
 
 
 def _new_object(context, ob, out, suffix):
+    """A new object beside `ob` from `out`: ``vertices``, ``faces`` (triangles) or ``polygons``
+    (loop vertex ids, loops per polygon), ``orig_id`` (each vertex's vertex of `ob`, for the
+    vertex groups and UVs), optionally ``uvs`` per vertex or ``corner_uvs`` per loop."""
     me = bpy.data.meshes.new(ob.name + suffix)
-    verts, faces = out["vertices"], out["faces"]
+    verts, faces = out["vertices"], out.get("faces")
+    if out.get("polygons") is not None:
+        loop_verts, totals = out["polygons"]
+    else:
+        loop_verts, totals = faces.ravel(), np.full(len(faces), 3)
     me.vertices.add(len(verts))
     me.vertices.foreach_set("co", verts.astype(np.float32).ravel())
-    me.loops.add(3 * len(faces))
-    me.loops.foreach_set("vertex_index", faces.astype(np.int32).ravel())
-    me.polygons.add(len(faces))
-    me.polygons.foreach_set("loop_start", np.arange(0, 3 * len(faces), 3, dtype=np.int32))
-    me.polygons.foreach_set("loop_total", np.full(len(faces), 3, dtype=np.int32))
+    me.loops.add(len(loop_verts))
+    me.loops.foreach_set("vertex_index", loop_verts.astype(np.int32))
+    me.polygons.add(len(totals))
+    me.polygons.foreach_set("loop_start", (np.cumsum(totals) - totals).astype(np.int32))
+    me.polygons.foreach_set("loop_total", totals.astype(np.int32))
     me.update(calc_edges=True)
     me.validate()
     _set_attr(me, "orig_id", "INT", "POINT", out["orig_id"].astype(np.int32))
@@ -939,7 +1016,7 @@ def _new_object(context, ob, out, suffix):
         if per_vertex is None:
             per_vertex = _vertex_uvs(ob.data)[out["orig_id"].astype(np.int64)]
         uvl = me.uv_layers.new(name=src.name)
-        uvl.data.foreach_set("uv", per_vertex[faces.astype(np.int64).ravel()].astype(np.float32).ravel())
+        uvl.data.foreach_set("uv", per_vertex[loop_verts.astype(np.int64)].astype(np.float32).ravel())
     new = bpy.data.objects.new(ob.name + suffix, me)
     new.matrix_world = ob.matrix_world.copy()
     context.collection.objects.link(new)
@@ -1091,9 +1168,9 @@ class SLICEKIT_OT_sdf(_CoreOperator, bpy.types.Operator):
 
 
 class SLICEKIT_OT_repair(bpy.types.Operator):
-    """A repaired, triangulated copy of the mesh (what every SliceKit operator accepts, for export
-    or other tools): open seams welded, non-manifold edges and vertices split, small holes filled,
-    faces oriented with closed parts outward; vertex groups and the active UV map (seams too) kept"""
+    """A repaired copy of the mesh (what every SliceKit operator accepts, for export or other
+    tools): open seams welded, non-manifold edges and vertices split, small holes filled, faces
+    oriented with closed parts outward; quads, vertex groups and the active UV map (seams too) kept"""
 
     bl_idname = "slicekit.repair"
     bl_label = "SliceKit: Repaired Copy"
@@ -1111,7 +1188,7 @@ class SLICEKIT_OT_repair(bpy.types.Operator):
         if ob is None or ob.type != "MESH" or not len(ob.data.polygons):
             self.report({"ERROR"}, "SliceKit: select a mesh object with faces")
             return {"CANCELLED"}
-        co, tris, _ = _mesh_arrays(ob)
+        co, tris, poly = _mesh_arrays(ob)
         try:
             r, rep = sk.repair(
                 sk.Mesh(co, tris),
@@ -1134,8 +1211,12 @@ class SLICEKIT_OT_repair(bpy.types.Operator):
             if not len(step):
                 break
             src[step[:, 0]] = src[step[:, 1]]
-        corner_uvs = _corner_uvs(ob, co, tris, r, src)
-        _new_object(context, ob, {"vertices": r.vertices, "faces": faces, "orig_id": src, "corner_uvs": corner_uvs}, "_repaired")
+        match = _corner_match(co, tris, r)
+        corner_uvs = _corner_uvs(ob, r, match, src)
+        polygons = _polygons(ob, tris, poly, r, match, corner_uvs)
+        _new_object(
+            context, ob, {"vertices": r.vertices, "polygons": polygons[:2], "orig_id": src, "corner_uvs": polygons[2]}, "_repaired"
+        )
         self.report(
             {"INFO"},
             f"SliceKit: {ob.name}_repaired: {rep['welded']} welded, {rep['split_copies']} split copies, "

@@ -236,11 +236,41 @@ orig_pairs, _ = corner_pairs(capless)
 new_pairs, new_vi = corner_pairs(fixed2)
 known = {tuple(x) for x in orig_pairs}
 n_known = sum(tuple(x) in known for x in new_pairs)
-check(n_known >= 3 * len(capless.data.loop_triangles), f"the object's corner UVs kept ({n_known} of {len(new_pairs)} corners)")
+check(n_known >= len(capless.data.loops), f"the object's corner UVs kept ({n_known} of {len(new_pairs)} corners)")
 uvs_at = {}
 for x, v in zip(new_pairs, new_vi):
     uvs_at.setdefault(int(v), set()).add(tuple(x[3:]))
 check(max(len(u) for u in uvs_at.values()) >= 2, "the UV seam is kept (a vertex with two UVs)")
+quads_in = sum(len(p.vertices) == 4 for p in capless.data.polygons)
+quads_out = sum(len(p.vertices) == 4 for p in fixed2.data.polygons)
+check(quads_out == quads_in > 0, f"the capless ball's quads stay quads ({quads_out} of {quads_in})")
+# A cube without its top, two faces turned over: its quads come back as quads, turned right.
+bpy.ops.mesh.primitive_cube_add(size=2.0, location=(0, 6, 0))
+box = bpy.context.active_object
+box.name = "Lidless"
+top = next(p.index for p in box.data.polygons if p.center.z > 0.9)
+bpy.ops.object.mode_set(mode="EDIT")
+bpy.ops.mesh.select_all(action="DESELECT")
+bpy.ops.object.mode_set(mode="OBJECT")
+box.data.polygons[top].select = True
+bpy.ops.object.mode_set(mode="EDIT")
+bpy.ops.mesh.delete(type="FACE")
+bpy.ops.mesh.select_all(action="DESELECT")
+bpy.ops.object.mode_set(mode="OBJECT")
+for p in box.data.polygons[:2]:
+    p.select = True
+bpy.ops.object.mode_set(mode="EDIT")
+bpy.ops.mesh.flip_normals()
+bpy.ops.object.mode_set(mode="OBJECT")
+check("FINISHED" in run(bpy.ops.slicekit.repair), "repaired copy of the lidless box")
+fixed3 = bpy.data.objects.get("Lidless_repaired")
+sizes = sorted(len(p.vertices) for p in fixed3.data.polygons)
+check(sizes.count(4) == 5 and all(k == 3 for k in sizes if k != 4), f"five quads kept, the lid's patch in triangles: {sizes}")
+outward = all(p.normal.dot(p.center) > 0 for p in fixed3.data.polygons)
+check(outward, "every face of the repaired box faces outward (the two turned quads too)")
+f3co, f3tr, _ = sys.modules[module + ".operators"]._mesh_arrays(fixed3)
+f3topo = fm.Mesh(f3co, f3tr).topology()
+check((f3topo["boundary_edges"], f3topo["genus"], f3topo["inconsistent_edges"]) == (0, 0, 0), f"repaired box closed: {f3topo}")
 f2co, f2tr, _ = sys.modules[module + ".operators"]._mesh_arrays(fixed2)
 f2topo = fm.Mesh(f2co, f2tr).topology()
 check((f2topo["boundary_edges"], f2topo["genus"]) == (0, 0), f"capless copy closed: {f2topo}")

@@ -74,23 +74,29 @@ pub struct Filled {
 
 /// The boundary loops, each as its vertices in the hole's direction (against
 /// the faces beside it: a face's boundary side `a → b` is the loop's
-/// `b → a`). `None` when they are ambiguous: a non-manifold mesh, or two
-/// holes meeting at a vertex.
+/// `b → a`; where those faces are flipped against each other, the direction
+/// most of them give — the orientation repair then turns the rest). `None`
+/// when they are ambiguous: a non-manifold mesh, or two holes meeting at a
+/// vertex.
 pub fn boundary_loops(mesh: &Mesh, topo: &Topology) -> Option<Vec<Vec<u32>>> {
     if !topo.is_manifold() {
         return None;
     }
     let nv = mesh.n_vertices();
-    let mut next = vec![u32::MAX; nv];
+    // Each boundary vertex's two neighbours along the boundary, and the hole
+    // direction of each boundary edge.
+    let mut nb = vec![[u32::MAX; 2]; nv];
+    let mut hole_dir = rustc_hash::FxHashSet::default();
     for &e in &topo.boundary_edges {
         let f = topo.ef[topo.ef_start[e as usize] as usize] as usize;
         let side = (0..3).find(|&i| topo.face_edges[f][i] == e)?;
         let t = mesh.triangles[f];
         let (a, b) = (t[side], t[(side + 1) % 3]);
-        if next[b as usize] != u32::MAX {
-            return None; // two holes meet at b
+        hole_dir.insert((b, a));
+        for (x, y) in [(a, b), (b, a)] {
+            let slot = nb[x as usize].iter().position(|&z| z == u32::MAX)?; // two holes meet at x
+            nb[x as usize][slot] = y;
         }
-        next[b as usize] = a;
     }
     let mut seen = vec![false; nv];
     let mut loops = Vec::new();
@@ -99,15 +105,27 @@ pub fn boundary_loops(mesh: &Mesh, topo: &Topology) -> Option<Vec<Vec<u32>>> {
         if seen[start as usize] {
             continue;
         }
-        let mut lp = Vec::new();
-        let mut v = start;
-        while v != u32::MAX && !seen[v as usize] {
+        let mut lp = vec![start];
+        seen[start as usize] = true;
+        let (mut prev, mut v) = (start, nb[start as usize][0]);
+        while v != start {
+            if v == u32::MAX || seen[v as usize] {
+                return None;
+            }
             seen[v as usize] = true;
             lp.push(v);
-            v = next[v as usize];
+            let [x, y] = nb[v as usize];
+            (prev, v) = (v, if x == prev { y } else { x });
         }
-        if v != start {
-            return None;
+        let n = lp.len();
+        let votes: i64 = (0..n)
+            .map(|i| {
+                let (u, w) = (lp[i], lp[(i + 1) % n]);
+                i64::from(hole_dir.contains(&(u, w))) - i64::from(hole_dir.contains(&(w, u)))
+            })
+            .sum();
+        if votes < 0 {
+            lp[1..].reverse();
         }
         loops.push(lp);
     }
@@ -447,5 +465,49 @@ mod tests {
         assert_eq!(same, tube);
         assert_eq!((r2.holes, r2.left, r2.too_large), (0, 2, true));
         assert_eq!(r2.patch_area_fraction, r.patch_area_fraction);
+    }
+
+    #[test]
+    fn a_hole_beside_flipped_faces_is_filled_and_orientation_mends_it() {
+        let s = shapes::icosphere(1.0, 3);
+        let mut m = cut_above(&s, 0.8);
+        let t = Topology::new(&m);
+        // Two faces on the rim turned over.
+        let lp = &boundary_loops(&m, &t).unwrap()[0];
+        let beside: Vec<usize> = (0..m.n_faces())
+            .filter(|&f| {
+                let tr = m.triangles[f];
+                (0..3).any(|k| lp.contains(&tr[k]) && lp.contains(&tr[(k + 1) % 3]))
+            })
+            .take(2)
+            .collect();
+        assert_eq!(beside.len(), 2);
+        for &f in &beside {
+            m.triangles[f].swap(1, 2);
+        }
+        let t = Topology::new(&m);
+        assert!(!t.inconsistent_edges.is_empty());
+        let loops = boundary_loops(&m, &t).unwrap();
+        assert_eq!((loops.len(), &loops[0]), (1, lp));
+        for patch in [Patch::Refined, Patch::Fan] {
+            let p = FillParams {
+                patch,
+                ..FillParams::default()
+            };
+            let (f, r) = fill_holes_with(&m, &t, &p);
+            assert_eq!(r.holes, 1, "{patch:?}");
+            let tf = Topology::new(&f);
+            assert!(
+                tf.boundary_edges.is_empty() && tf.is_manifold(),
+                "{patch:?}"
+            );
+            let (o, _) = crate::mesh::orient(&f, &tf, crate::mesh::Sense::Outward).unwrap();
+            let to = Topology::new(&o);
+            assert!(
+                to.inconsistent_edges.is_empty() && to.is_closed_manifold(),
+                "{patch:?}"
+            );
+            assert_eq!(to.genus(&o), Some(0));
+        }
     }
 }

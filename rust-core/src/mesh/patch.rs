@@ -151,12 +151,21 @@ impl Local {
                         }
                     }
                 }
-                // The face beside loop edge v → next traverses next → v.
+                // The face beside loop edge v → next traverses next → v
+                // (or, flipped against the others, v → next: its normal
+                // turned, as the orientation repair will turn it).
                 let next = lp[(i + 1) % n];
-                let s = (0..3).find(|&s| t[s] == next && t[(s + 1) % 3] == v);
-                if s.is_some() {
+                let along = |x: u32, y: u32| (0..3).any(|s| t[s] == x && t[(s + 1) % 3] == y);
+                let sense = if along(next, v) {
+                    1.0
+                } else if along(v, next) {
+                    -1.0
+                } else {
+                    0.0
+                };
+                if sense != 0.0 {
                     let [a, b, c] = t.map(|x| mesh.positions[x as usize]);
-                    outside[i] = (b - a).cross(c - a).normalize_or_zero();
+                    outside[i] = sense * (b - a).cross(c - a).normalize_or_zero();
                 }
             }
             sigma.push(if cnt > 0 { sum / cnt as f64 } else { 0.0 });
