@@ -578,3 +578,84 @@ fn every_data_mesh_repairs_into_a_closed_manifold() {
     }
     assert_eq!(files.len(), 98);
 }
+
+/// Random holes in the bundled triceratops (one to four, 2–12 % of the
+/// diagonal across, some meeting, some cutting a leg or a horn off): every
+/// fill — refined and fan — gives a valid mesh (no zero-area or repeated
+/// face), manifold, and closed wherever the loops were unambiguous, each
+/// piece of genus 0.
+#[test]
+fn random_holes_in_the_triceratops_fill_into_valid_closed_meshes() {
+    use slicekit_core::mesh::{boundary_loops, fill_holes_with, FillParams, Patch, Vec3};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/triceratops.off");
+    let tri = read_mesh(&path).unwrap().mesh;
+    let diag = geometry::bbox_diagonal(&tri);
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let (mut filled_runs, mut skipped, mut holes) = (0, 0, 0);
+    for _ in 0..120 {
+        let centres: Vec<(Vec3, f64)> = (0..1 + next() % 4)
+            .map(|_| {
+                let v = (next() % tri.n_vertices() as u64) as usize;
+                let r = (0.02 + 0.10 * (next() % 1000) as f64 / 1000.0) * diag;
+                (tri.positions[v], r)
+            })
+            .collect();
+        let mut m = slicekit_core::Mesh::default();
+        let mut map = vec![u32::MAX; tri.n_vertices()];
+        for f in 0..tri.n_faces() {
+            let c = tri.corners(f).iter().sum::<Vec3>() / 3.0;
+            if centres.iter().any(|&(p, r)| c.distance(p) < r) {
+                continue;
+            }
+            m.triangles.push(tri.triangles[f].map(|v| {
+                if map[v as usize] == u32::MAX {
+                    map[v as usize] = m.positions.len() as u32;
+                    m.positions.push(tri.positions[v as usize]);
+                }
+                map[v as usize]
+            }));
+        }
+        m.face_origin = (0..m.n_faces() as u32).collect();
+        let t = Topology::new(&m);
+        if m.n_faces() == 0 || !t.is_manifold() || boundary_loops(&m, &t).is_none() {
+            skipped += 1; // two holes touch at a vertex: refused as ambiguous
+            continue;
+        }
+        holes += boundary_loops(&m, &t).unwrap().len();
+        for patch in [Patch::Refined, Patch::Fan] {
+            let p = FillParams {
+                max_edges: 1000,
+                patch,
+                max_area_fraction: f64::INFINITY,
+            };
+            let (f, r) = fill_holes_with(&m, &t, &p);
+            let tf = Topology::new(&f);
+            assert!(tf.is_closed_manifold(), "{patch:?} {r:?}");
+            assert!(tf.inconsistent_edges.is_empty(), "{patch:?}");
+            assert!(
+                tf.components(&f).iter().all(|c| c.genus == Some(0)),
+                "{patch:?}"
+            );
+            let min2 = 1e-24 * diag.powi(4);
+            let mut seen = std::collections::HashSet::new();
+            for k in 0..f.n_faces() {
+                assert!(
+                    geometry::face_normal_raw(&f, k).length_squared() > min2,
+                    "{patch:?}: face {k} has no area"
+                );
+                let mut key = f.triangles[k];
+                key.sort_unstable();
+                assert!(seen.insert(key), "{patch:?}: face {k} repeats another");
+            }
+        }
+        filled_runs += 1;
+    }
+    println!("{filled_runs} cut meshes filled ({holes} holes), {skipped} refused as ambiguous");
+    assert!(filled_runs > 60, "{filled_runs}");
+}

@@ -18,7 +18,7 @@ pub mod weld;
 
 pub use build::{build, PolygonSoup};
 pub use error::{MeshError, MAX_COORDINATE, MIN_EXTENT};
-pub use holes::{fill_holes, fill_holes_with, FillParams, Filled, Patch};
+pub use holes::{boundary_loops, fill_holes, fill_holes_with, FillParams, Filled, Patch};
 pub use orient::{orient, Orientation, Sense};
 pub use report::Report;
 pub use split::{split_non_manifold, Split};
