@@ -35,8 +35,10 @@ const ALPHA: f64 = std::f64::consts::SQRT_2;
 /// Membrane sweeps at most (each moves every new vertex once).
 const FAIR_SWEEPS: usize = 200;
 
-/// Conjugate-gradient iterations at most for the bi-Laplacian.
-const CG_ITERS: usize = 500;
+/// Conjugate-gradient iterations for the bi-Laplacian: as many as the patch
+/// has new vertices, within these bounds (CG needs about the patch's
+/// diameter squared; a 56-edge hole's 232 vertices converge in 152).
+const CG_ITERS: (usize, usize) = (500, 5000);
 
 /// Marks an index into `Local::ring` in `Local::rim_nbrs`.
 const OUTSIDE: u32 = 1 << 31;
@@ -420,59 +422,58 @@ impl Local {
     /// `(Lx)ⱼ = Σₖ xₖ − deg(j)·xⱼ`) for the three coordinates at once, by
     /// conjugate gradients from the current positions (the membrane), at
     /// most [`CG_ITERS`] iterations — each is closer to the solution in the
-    /// energy norm —, kept when finite.
+    /// energy norm: a huge patch may stop between the membrane and the
+    /// bi-harmonic surface —, kept when finite.
     fn biharmonic(&mut self, adj: &[Vec<u32>]) {
         let (n, nv) = (self.n, self.pos.len());
         let m = nv - n;
-        let all: Vec<Vec3> = self.pos.iter().chain(&self.ring).copied().collect();
-        // L²z at the new vertices, for z over all ids (`z(id)`).
-        let apply = |z: &dyn Fn(usize) -> Vec3| -> Vec<Vec3> {
-            let lz: Vec<Vec3> = (0..nv)
-                .map(|j| {
-                    let l = &adj[j];
-                    l.iter().map(|&k| z(k as usize)).sum::<Vec3>() - z(j) * l.len() as f64
-                })
-                .collect();
-            (n..nv)
-                .map(|i| {
-                    let l = &adj[i];
-                    l.iter().map(|&j| lz[j as usize]).sum::<Vec3>() - lz[i] * l.len() as f64
-                })
-                .collect()
-        };
-        // b = −L²[0; fixed]; M v = L²[v; 0].
-        let b: Vec<Vec3> = apply(&|k| {
-            if (n..nv).contains(&k) {
-                Vec3::ZERO
-            } else {
-                all[k]
+        // The adjacency flat (ids ≥ nv: ring vertices).
+        let mut start = Vec::with_capacity(nv + 1);
+        let mut ids: Vec<u32> = Vec::new();
+        start.push(0usize);
+        for l in adj {
+            ids.extend_from_slice(l);
+            start.push(ids.len());
+        }
+        // L²z at the new vertices into `out`, for z over all ids (`lz`: L z).
+        let apply = |z: &[Vec3], lz: &mut [Vec3], out: &mut [Vec3]| {
+            for j in 0..nv {
+                let l = &ids[start[j]..start[j + 1]];
+                let sum = l.iter().fold(Vec3::ZERO, |acc, &k| acc + z[k as usize]);
+                lz[j] = sum - z[j] * l.len() as f64;
             }
-        })
-        .into_iter()
-        .map(|v| -v)
-        .collect();
-        let mul = |v: &[Vec3]| {
-            apply(&|k| {
-                if (n..nv).contains(&k) {
-                    v[k - n]
-                } else {
-                    Vec3::ZERO
-                }
-            })
+            for i in n..nv {
+                let l = &ids[start[i]..start[i + 1]];
+                let sum = l.iter().fold(Vec3::ZERO, |acc, &j| acc + lz[j as usize]);
+                out[i - n] = sum - lz[i] * l.len() as f64;
+            }
+        };
+        let mut z: Vec<Vec3> = self.pos.iter().chain(&self.ring).copied().collect();
+        let mut lz = vec![Vec3::ZERO; nv];
+        // b = −L²[0; fixed]; M v = L²[v; 0].
+        z[n..nv].fill(Vec3::ZERO);
+        let mut b = vec![Vec3::ZERO; m];
+        apply(&z, &mut lz, &mut b);
+        b.iter_mut().for_each(|v| *v = -*v);
+        z.fill(Vec3::ZERO);
+        let mut mul = |v: &[Vec3], out: &mut [Vec3]| {
+            z[n..nv].copy_from_slice(v);
+            apply(&z, &mut lz, out);
         };
         let dot = |a: &[Vec3], c: &[Vec3]| a.iter().zip(c).map(|(x, y)| *x * *y).sum::<Vec3>();
         let mut x: Vec<Vec3> = self.pos[n..].to_vec();
-        let mx = mul(&x);
-        let mut r: Vec<Vec3> = b.iter().zip(&mx).map(|(p, q)| *p - *q).collect();
+        let mut ap = vec![Vec3::ZERO; m];
+        mul(&x, &mut ap);
+        let mut r: Vec<Vec3> = b.iter().zip(&ap).map(|(p, q)| *p - *q).collect();
         let mut p = r.clone();
         let mut rr = dot(&r, &r);
         let tol = dot(&b, &b).max_element().max(1e-300) * 1e-20;
         let mut converged = rr.max_element() <= tol;
-        for _ in 0..CG_ITERS {
+        for _ in 0..m.clamp(CG_ITERS.0, CG_ITERS.1) {
             if converged {
                 break;
             }
-            let ap = mul(&p);
+            mul(&p, &mut ap);
             let pap = dot(&p, &ap);
             // A coordinate already solved (zero residual) stays put.
             let alpha = Vec3::select(pap.cmpgt(Vec3::ZERO), rr / pap, Vec3::ZERO);
