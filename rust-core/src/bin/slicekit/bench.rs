@@ -84,6 +84,16 @@ pub enum BenchWhat {
         #[arg(long)]
         json: bool,
     },
+    /// Hole filling: caps cut off unit icospheres (68 to 698 rim edges), each closed by a fan
+    /// and by a refined patch: time, new vertices, smallest angle, mean radius of the new
+    /// vertices (1 = the sphere restored).
+    Holes {
+        /// Repetitions (the median is reported).
+        #[arg(long, default_value_t = 1)]
+        reps: usize,
+        #[arg(long)]
+        json: bool,
+    },
     /// Read speed: a generated 1.3 M-face binary PLY (and any meshes given).
     Io {
         /// Extra mesh files to time.
@@ -116,6 +126,7 @@ pub fn time<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 pub fn run(a: BenchArgs) -> CliResult {
     match a.what {
         BenchWhat::Io { meshes, reps, json } => bench_io(meshes, reps, json),
+        BenchWhat::Holes { reps, json } => bench_holes(reps, json),
         BenchWhat::Skeleton {
             meshes,
             no_peer,
@@ -149,6 +160,74 @@ pub fn run(a: BenchArgs) -> CliResult {
             json,
         }),
     }
+}
+
+fn bench_holes(reps: usize, as_json: bool) -> CliResult {
+    use slicekit_core::mesh::{fill_holes_with, geometry, FillParams, Mesh, Patch};
+    let mut rows = Vec::new();
+    for (level, z) in [(4u32, 0.7), (5, 0.5), (6, 0.5), (7, 0.7), (7, 0.3)] {
+        let s = shapes::icosphere(1.0, level);
+        let mut m = Mesh::default();
+        let mut map = vec![u32::MAX; s.n_vertices()];
+        for t in s
+            .triangles
+            .iter()
+            .filter(|t| t.iter().all(|&v| s.positions[v as usize].z <= z))
+        {
+            m.triangles.push(t.map(|v| {
+                if map[v as usize] == u32::MAX {
+                    map[v as usize] = m.positions.len() as u32;
+                    m.positions.push(s.positions[v as usize]);
+                }
+                map[v as usize]
+            }));
+        }
+        m.face_origin = (0..m.n_faces() as u32).collect();
+        let topo = Topology::new(&m);
+        for (kind, patch) in [("fan", Patch::Fan), ("refined", Patch::Refined)] {
+            let params = FillParams {
+                max_edges: 100_000,
+                patch,
+                max_area_fraction: f64::INFINITY,
+            };
+            let (t, (f, r)) = time(reps, || fill_holes_with(&m, &topo, &params));
+            let new = &f.positions[m.n_vertices()..];
+            rows.push(json!({
+                "rim_edges": topo.boundary_edges.len(), "patch": kind, "seconds": t,
+                "faces_added": r.faces_added, "vertices_added": r.vertices_added,
+                "smallest_angle_deg": geometry::smallest_angle(&f, m.n_faces()..f.n_faces()).to_degrees(),
+                "mean_radius": new.iter().map(|p| p.length()).sum::<f64>() / new.len().max(1) as f64,
+            }));
+        }
+    }
+    if as_json {
+        outln!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        outln!(
+            "{:>9} {:>8} {:>9} {:>9} {:>10} {:>11} {:>9}",
+            "rim edges",
+            "patch",
+            "faces+",
+            "vertices+",
+            "min angle",
+            "mean radius",
+            "s"
+        );
+        for r in &rows {
+            outln!(
+                "{:>9} {:>8} {:>9} {:>9} {:>9.1}° {:>11.3} {:>9.3}",
+                r["rim_edges"].as_u64().unwrap_or(0),
+                r["patch"].as_str().unwrap_or(""),
+                r["faces_added"].as_u64().unwrap_or(0),
+                r["vertices_added"].as_u64().unwrap_or(0),
+                r["smallest_angle_deg"].as_f64().unwrap_or(f64::NAN),
+                r["mean_radius"].as_f64().unwrap_or(f64::NAN),
+                r["seconds"].as_f64().unwrap_or(f64::NAN)
+            );
+        }
+        outln!("median of {reps}; a unit sphere's cap above z (0.7, 0.5, 0.5, 0.7, 0.3 at subdivision levels 4–7) removed");
+    }
+    Ok(())
 }
 
 fn bench_io(meshes: Vec<PathBuf>, reps: usize, as_json: bool) -> CliResult {
