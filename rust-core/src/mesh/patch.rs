@@ -423,7 +423,8 @@ impl Local {
     /// conjugate gradients from the current positions (the membrane), at
     /// most [`CG_ITERS`] iterations — each is closer to the solution in the
     /// energy norm: a huge patch may stop between the membrane and the
-    /// bi-harmonic surface —, kept when finite.
+    /// bi-harmonic surface —, kept when finite and, if it stopped short, when
+    /// its worst angle is at least half the membrane's.
     fn biharmonic(&mut self, adj: &[Vec<u32>]) {
         let (n, nv) = (self.n, self.pos.len());
         let m = nv - n;
@@ -489,8 +490,31 @@ impl Local {
             }
             rr = rr_new;
         }
-        if x.iter().all(|v| v.is_finite()) {
-            self.pos[n..].copy_from_slice(&x);
+        if !x.iter().all(|v| v.is_finite()) {
+            return;
         }
+        // Stopped short (a huge patch), the iterate may fold a triangle the
+        // membrane did not: then the membrane stays (a 698-edge cap: 0.7°
+        // against 18°; a 520-edge one, 16° against 18°, keeps its dome).
+        let membrane = self.smallest_angle();
+        let before = self.pos.clone();
+        self.pos[n..].copy_from_slice(&x);
+        if !converged && self.smallest_angle() < 0.5 * membrane {
+            self.pos = before;
+        }
+    }
+
+    /// The smallest angle of the patch's triangles (radians).
+    fn smallest_angle(&self) -> f64 {
+        self.tris
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| self.pos[v as usize]);
+                (b - a)
+                    .angle_between(c - a)
+                    .min((a - b).angle_between(c - b))
+                    .min((a - c).angle_between(b - c))
+            })
+            .fold(f64::INFINITY, f64::min)
     }
 }
