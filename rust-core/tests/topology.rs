@@ -606,22 +606,10 @@ fn random_holes_in_the_triceratops_fill_into_valid_closed_meshes() {
                 (tri.positions[v], r)
             })
             .collect();
-        let mut m = slicekit_core::Mesh::default();
-        let mut map = vec![u32::MAX; tri.n_vertices()];
-        for f in 0..tri.n_faces() {
+        let (m, _) = tri.select_faces(|f| {
             let c = tri.corners(f).iter().sum::<Vec3>() / 3.0;
-            if centres.iter().any(|&(p, r)| c.distance(p) < r) {
-                continue;
-            }
-            m.triangles.push(tri.triangles[f].map(|v| {
-                if map[v as usize] == u32::MAX {
-                    map[v as usize] = m.positions.len() as u32;
-                    m.positions.push(tri.positions[v as usize]);
-                }
-                map[v as usize]
-            }));
-        }
-        m.face_origin = (0..m.n_faces() as u32).collect();
+            centres.iter().all(|&(p, r)| c.distance(p) >= r)
+        });
         let t = Topology::new(&m);
         if m.n_faces() == 0 || !t.is_manifold() || boundary_loops(&m, &t).is_none() {
             skipped += 1; // two holes touch at a vertex: refused as ambiguous

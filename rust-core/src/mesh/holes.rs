@@ -302,32 +302,9 @@ mod tests {
         assert_eq!((same, r), (s, Filled::default()));
     }
 
-    /// The faces of `m` with no corner above `z`, and the removed vertices
-    /// dropped from use (kept in the list, unreferenced is not allowed:
-    /// returned compacted).
+    /// The faces of `m` with no corner above `z` (unused vertices dropped).
     fn cut_above(m: &Mesh, z: f64) -> Mesh {
-        let keep: Vec<[u32; 3]> = m
-            .triangles
-            .iter()
-            .copied()
-            .filter(|t| t.iter().all(|&v| m.positions[v as usize].z <= z))
-            .collect();
-        let mut map = vec![u32::MAX; m.n_vertices()];
-        let mut pos = Vec::new();
-        for t in &keep {
-            for &v in t {
-                if map[v as usize] == u32::MAX {
-                    map[v as usize] = pos.len() as u32;
-                    pos.push(m.positions[v as usize]);
-                }
-            }
-        }
-        let triangles: Vec<[u32; 3]> = keep.iter().map(|t| t.map(|v| map[v as usize])).collect();
-        Mesh {
-            positions: pos,
-            face_origin: (0..triangles.len() as u32).collect(),
-            triangles,
-        }
+        m.select_faces(|f| m.corners(f).iter().all(|p| p.z <= z)).0
     }
 
     fn min_angle_deg(m: &Mesh, faces: std::ops::Range<usize>) -> f64 {

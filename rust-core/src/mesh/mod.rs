@@ -64,6 +64,30 @@ impl Mesh {
         ]
     }
 
+    /// The faces for which `keep` holds (by face id), in order, with the
+    /// vertices they use (in order of first use; the rest dropped) and their
+    /// `face_origin`s; also each kept face's id here.
+    pub fn select_faces(&self, keep: impl Fn(usize) -> bool) -> (Mesh, Vec<usize>) {
+        let mut out = Mesh::default();
+        let mut map = vec![u32::MAX; self.n_vertices()];
+        let mut kept = Vec::new();
+        for (f, t) in self.triangles.iter().enumerate() {
+            if !keep(f) {
+                continue;
+            }
+            out.triangles.push(t.map(|v| {
+                if map[v as usize] == u32::MAX {
+                    map[v as usize] = out.positions.len() as u32;
+                    out.positions.push(self.positions[v as usize]);
+                }
+                map[v as usize]
+            }));
+            out.face_origin.push(self.face_origin[f]);
+            kept.push(f);
+        }
+        (out, kept)
+    }
+
     /// A triangle mesh from positions and triangles, validated like file input.
     pub fn from_triangles(
         positions: Vec<Vec3>,

@@ -163,26 +163,11 @@ pub fn run(a: BenchArgs) -> CliResult {
 }
 
 fn bench_holes(reps: usize, as_json: bool) -> CliResult {
-    use slicekit_core::mesh::{fill_holes_with, geometry, FillParams, Mesh, Patch};
+    use slicekit_core::mesh::{fill_holes_with, geometry, FillParams, Patch};
     let mut rows = Vec::new();
     for (level, z) in [(4u32, 0.7), (5, 0.5), (6, 0.5), (7, 0.7), (7, 0.3)] {
         let s = shapes::icosphere(1.0, level);
-        let mut m = Mesh::default();
-        let mut map = vec![u32::MAX; s.n_vertices()];
-        for t in s
-            .triangles
-            .iter()
-            .filter(|t| t.iter().all(|&v| s.positions[v as usize].z <= z))
-        {
-            m.triangles.push(t.map(|v| {
-                if map[v as usize] == u32::MAX {
-                    map[v as usize] = m.positions.len() as u32;
-                    m.positions.push(s.positions[v as usize]);
-                }
-                map[v as usize]
-            }));
-        }
-        m.face_origin = (0..m.n_faces() as u32).collect();
+        let (m, _) = s.select_faces(|f| s.corners(f).iter().all(|p| p.z <= z));
         let topo = Topology::new(&m);
         for (kind, patch) in [("fan", Patch::Fan), ("refined", Patch::Refined)] {
             let params = FillParams {

@@ -175,29 +175,6 @@ pub fn run(a: DemoArgs) -> CliResult {
     }))
 }
 
-/// The faces of `mesh` for which `keep` holds (by face id), unreferenced
-/// vertices dropped; with each kept face's id.
-fn faces_where(
-    mesh: &slicekit_core::Mesh,
-    keep: impl Fn(usize) -> bool,
-) -> (slicekit_core::Mesh, Vec<usize>) {
-    let mut out = slicekit_core::Mesh::default();
-    let mut map = vec![u32::MAX; mesh.n_vertices()];
-    let mut kept = Vec::new();
-    for (f, t) in mesh.triangles.iter().enumerate().filter(|&(f, _)| keep(f)) {
-        out.triangles.push(t.map(|v| {
-            if map[v as usize] == u32::MAX {
-                map[v as usize] = out.positions.len() as u32;
-                out.positions.push(mesh.positions[v as usize]);
-            }
-            map[v as usize]
-        }));
-        kept.push(f);
-    }
-    out.face_origin = (0..out.triangles.len() as u32).collect();
-    (out, kept)
-}
-
 /// The centroid of face `f`.
 fn centroid(mesh: &slicekit_core::Mesh, f: usize) -> slicekit_core::mesh::Vec3 {
     mesh.corners(f).iter().sum::<slicekit_core::mesh::Vec3>() / 3.0
@@ -226,7 +203,7 @@ fn holes_demo(mesh: &slicekit_core::Mesh, dir: &std::path::Path) -> CliResult<se
         })
         .unwrap_or(0)];
     let r = 0.06 * ext.length();
-    let (flank, _) = faces_where(mesh, |f| centroid(mesh, f).distance(centre) >= r);
+    let (flank, _) = mesh.select_faces(|f| centroid(mesh, f).distance(centre) >= r);
     let mut out = serde_json::Map::new();
     out.insert(
         "triceratops".into(),
@@ -239,7 +216,7 @@ fn holes_demo(mesh: &slicekit_core::Mesh, dir: &std::path::Path) -> CliResult<se
         )?,
     );
     let sphere = shapes::icosphere(1.0, 3);
-    let (capless, _) = faces_where(&sphere, |f| centroid(&sphere, f).distance(Vec3::Z) >= 0.75);
+    let (capless, _) = sphere.select_faces(|f| centroid(&sphere, f).distance(Vec3::Z) >= 0.75);
     out.insert(
         "sphere".into(),
         patch_pictures(&capless, dir, "sphere_cap", "-y", None)?,
@@ -267,9 +244,8 @@ fn patch_pictures(
             max_area_fraction: f64::INFINITY,
         };
         let (filled, rep) = fill_holes_with(holed, &topo, &params);
-        let (local, kept) = faces_where(&filled, |f| {
-            crop.is_none_or(|(p, d)| centroid(&filled, f).distance(p) <= d)
-        });
+        let (local, kept) = filled
+            .select_faces(|f| crop.is_none_or(|(p, d)| centroid(&filled, f).distance(p) <= d));
         let patch_face: Vec<bool> = kept
             .iter()
             .map(|&f| filled.face_origin[f] == u32::MAX)
