@@ -51,7 +51,7 @@ impl Default for FillParams {
     }
 }
 
-/// What [`fill_holes`] did.
+/// What [`fill_holes_with`] (or [`fill_holes`]) did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Filled {
     /// Boundary loops closed.
