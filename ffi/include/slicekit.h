@@ -117,6 +117,9 @@ typedef struct {
   double patch_area_fraction;
   // Nonzero: the patches were over `max_area_fraction`, nothing was filled.
   int too_large;
+  // Nonzero: the boundary is not a set of separate loops (non-manifold
+  // edges or vertices on it), nothing was filled: split the mesh first.
+  int ambiguous;
 } SkFilled;
 
 // Progress callback: `fraction` in [0, 1]; return 0 to cancel (the call then

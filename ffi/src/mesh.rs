@@ -423,6 +423,9 @@ pub struct SkFilled {
     pub patch_area_fraction: f64,
     /// Nonzero: the patches were over `max_area_fraction`, nothing was filled.
     pub too_large: c_int,
+    /// Nonzero: the boundary is not a set of separate loops (non-manifold
+    /// edges or vertices on it), nothing was filled: split the mesh first.
+    pub ambiguous: c_int,
 }
 
 /// A new handle with boundary loops closed as `params` says (NULL =
@@ -483,6 +486,7 @@ pub unsafe extern "C" fn sk_mesh_fill_holes_with(
             vertices_added: r.vertices_added,
             patch_area_fraction: r.patch_area_fraction,
             too_large: r.too_large as c_int,
+            ambiguous: r.ambiguous as c_int,
         };
         // SAFETY: the caller provides storage for one SkFilled when non-NULL.
         unsafe { write_optional(out_report, report) };

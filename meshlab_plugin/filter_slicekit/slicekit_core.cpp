@@ -561,6 +561,7 @@ Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
     mesh = mesh.split_non_manifold(&copied);
   std::size_t holes = 0;
   double patch = 0;  // area fraction of the hole patches
+  bool holes_not_loops = false;  // non-manifold on the boundary (split off): nothing filled
   if (max_edges > 0 && topology(mesh).boundary_edges) {
     // Patches that are much of the surface (every triangle of a soup, a grid, a half shell)
     // would make flat or doubled volumes: the core then leaves the holes open.
@@ -570,6 +571,7 @@ Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
     mesh = mesh.fill_holes_with(fp, &rep);
     holes = rep.holes;
     patch = rep.patch_area_fraction;
+    holes_not_loops = rep.ambiguous != 0;
   }
   std::size_t flipped = 0;
   const Topo mid = topology(mesh);
@@ -595,6 +597,7 @@ Results repair(CMeshO& m, const RepairOptions& o, Progress p) {
               {"vertices_split", double(copied.size())},
               {"holes_filled", double(holes)},
               {"hole_patch_area_fraction", patch},
+              {"holes_not_separate_loops", double(holes_not_loops)},
               {"faces_flipped", double(flipped)},
               {"non_manifold_edges_before", double(before.non_manifold_edges)},
               {"non_manifold_vertices_before", double(before.non_manifold_vertices)},

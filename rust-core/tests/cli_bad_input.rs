@@ -308,6 +308,23 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         &["--fill-holes", "3", "--max-patch-area=-1"],
         "--max-patch-area must be a fraction",
     );
+    // Two triangles sharing a corner: their rims are not separate loops.
+    let bow = dir.join("bow.off");
+    std::fs::write(
+        &bow,
+        "OFF\n5 2 0\n0 0 0\n1 0 0\n0 1 0\n-1 0 0\n0 -1 0\n3 0 1 2\n3 0 3 4\n",
+    )
+    .unwrap();
+    let stderr = repair(
+        "convert",
+        &bow,
+        &["--fill-holes", "3"],
+        &dir.join("bow_out.off"),
+    );
+    assert!(
+        stderr.contains("not filled: the boundary is not a set of separate loops"),
+        "{stderr}"
+    );
     repair(
         "convert",
         &open,

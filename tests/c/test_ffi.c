@@ -652,6 +652,10 @@ static void orient_test(void) {
   o = (SkMesh*)0x1;
   CHECK(sk_mesh_orient(m, 0, &o, &n) == SK_ERR_NON_MANIFOLD && o == NULL, "orient refuses non-manifold");
   CHECK(strstr(sk_last_error(), "manifold") != NULL, "message: %s", sk_last_error());
+  SkFilled amb;
+  CHECK(sk_mesh_fill_holes_with(m, NULL, &o, &amb) == SK_OK && amb.ambiguous && amb.holes == 0 && sk_mesh_face_count(o) == 3,
+        "fill on a non-manifold boundary: nothing, flagged");
+  sk_mesh_free(o);
   sk_mesh_free(m);
   /* Split: two tetrahedra sharing vertex 0 (a bow tie) get a copy of it. */
   double bpos[21] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, -1, 0, 0, 0, -1, 0, 0, 0, -1};

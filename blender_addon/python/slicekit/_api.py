@@ -150,8 +150,10 @@ class Mesh:
         to the edge length there and faired (after Liepa 2003); ``"fan"``: a fan around its
         centroid. When the patches would be more than ``max_area_fraction`` of the surface (a
         grid, a half shell; ``>= 1``: no limit) nothing is filled and ``report["too_large"]``
-        is set. New vertices and faces are appended (input ids kept). ``report``: ``holes``,
-        ``left``, ``faces_added``, ``vertices_added``, ``patch_area_fraction``, ``too_large``."""
+        is set; when the boundary is not separate loops (non-manifold there: split first),
+        nothing is filled and ``report["ambiguous"]`` is set. New vertices and faces are appended
+        (input ids kept). ``report``: ``holes``, ``left``, ``faces_added``, ``vertices_added``,
+        ``patch_area_fraction``, ``too_large``, ``ambiguous``."""
         kinds = {"refined": f.SK_PATCH_REFINED, "fan": f.SK_PATCH_FAN}
         if patch not in kinds:
             raise ValueError(f"patch must be 'refined' or 'fan', not {patch!r}")
@@ -163,7 +165,7 @@ class Mesh:
         h, r = ctypes.c_void_p(), f.Filled()
         f.check(f.sk_mesh_fill_holes_with(self._h, ctypes.byref(p), ctypes.byref(h), ctypes.byref(r)))
         report = {k: getattr(r, k) for k, _ in f.Filled._fields_}
-        report["too_large"] = bool(report["too_large"])
+        report["too_large"], report["ambiguous"] = bool(report["too_large"]), bool(report["ambiguous"])
         return Mesh._own(h), report
 
     def welded(self, tolerance=0.0):

@@ -117,6 +117,7 @@ class Filled(ctypes.Structure):
         ("vertices_added", ctypes.c_size_t),
         ("patch_area_fraction", ctypes.c_double),
         ("too_large", ctypes.c_int),
+        ("ambiguous", ctypes.c_int),
     ]
 
 

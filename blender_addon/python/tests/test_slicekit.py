@@ -407,6 +407,11 @@ def test_filled_patches_a_big_hole_and_refuses_a_grid():
     same, rep = grid.filled()
     assert rep["too_large"] and rep["holes"] == 0 and same.n_faces == grid.n_faces and rep["patch_area_fraction"] > 0.4
     assert grid.filled(max_area_fraction=1)[1]["holes"] == 1
+    # Two triangles sharing one corner: their rims meet there, not separate loops.
+    bow = slicekit.Mesh(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0.0]]), np.array([[0, 1, 2], [0, 3, 4]]))
+    same, rep = bow.filled()
+    assert rep["ambiguous"] and rep["holes"] == 0 and same.n_faces == 2
+    assert not m.filled()[1]["ambiguous"]
     with pytest.raises(ValueError, match="refined"):
         m.filled(patch="smooth")
     with pytest.raises(ValueError, match="fraction"):

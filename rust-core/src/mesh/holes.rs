@@ -70,6 +70,10 @@ pub struct Filled {
     /// The patches were over [`FillParams::max_area_fraction`]: nothing was
     /// filled.
     pub too_large: bool,
+    /// The boundary is not a set of separate loops ([`boundary_loops`]: a
+    /// non-manifold mesh, holes meeting at a vertex): nothing was filled —
+    /// split the mesh first.
+    pub ambiguous: bool,
 }
 
 /// The boundary loops, each as its vertices in the hole's direction (against
@@ -151,12 +155,14 @@ pub fn fill_holes(mesh: &Mesh, topo: &Topology, max_edges: usize) -> (Mesh, Fill
 /// (see the module docs). Input vertex and face ids are kept; new vertices
 /// and faces are appended (the faces' `face_origin` is `u32::MAX`). When the
 /// loops are ambiguous ([`boundary_loops`]: a non-manifold mesh, holes
-/// meeting at a vertex) it is returned unchanged with no loop counted; when
-/// the patches are too large, unchanged with every loop `left`.
+/// meeting at a vertex) it is returned unchanged with no loop counted and
+/// `ambiguous` set (unless it has no boundary); when the patches are too
+/// large, unchanged with every loop `left`.
 pub fn fill_holes_with(mesh: &Mesh, topo: &Topology, params: &FillParams) -> (Mesh, Filled) {
     let mut out = mesh.clone();
     let mut report = Filled::default();
     let Some(loops) = boundary_loops(mesh, topo) else {
+        report.ambiguous = !topo.boundary_edges.is_empty();
         return (out, report);
     };
     // The mesh's zero-area rule (`build`), for the refined patches' faces.
@@ -296,7 +302,11 @@ mod tests {
         let tp = Topology::new(&pinched);
         assert!(boundary_loops(&pinched, &tp).is_none());
         let (same, r) = fill_holes(&pinched, &tp, 8);
-        assert_eq!((same, r), (pinched, Filled::default()));
+        let refused = Filled {
+            ambiguous: true,
+            ..Filled::default()
+        };
+        assert_eq!((same, r), (pinched, refused));
         // A closed mesh is returned as it is.
         let (same, r) = fill_holes(&s, &Topology::new(&s), 8);
         assert_eq!((same, r), (s, Filled::default()));

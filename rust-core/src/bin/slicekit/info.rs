@@ -109,7 +109,9 @@ pub fn filled_line(
     r: &slicekit_core::mesh::Filled,
     params: &slicekit_core::mesh::FillParams,
 ) -> String {
-    if r.too_large {
+    if r.ambiguous {
+        "not filled: the boundary is not a set of separate loops (non-manifold edges or vertices on it; --split-non-manifold first)".into()
+    } else if r.too_large {
         format!(
             "not filled: the patches would be {:.0} % of the surface (over --max-patch-area {}); {} boundary loop(s) left open",
             100.0 * r.patch_area_fraction,
