@@ -1181,6 +1181,14 @@ class SLICEKIT_OT_repair(bpy.types.Operator):
     fill_holes: bpy.props.IntProperty(
         name="Fill Holes Up To", default=64, min=0, soft_max=1000, description="Close boundary loops of at most this many edges (0: none)"
     )
+    hole_patch: bpy.props.EnumProperty(
+        name="Hole Patch",
+        items=[
+            ("REFINED", "Refined", "Continue the surface: triangulated, refined to the edge length around the hole, faired"),
+            ("FAN", "Fan", "A fan of triangles around one new vertex at the hole's centre"),
+        ],
+        default="REFINED",
+    )
     orient: bpy.props.BoolProperty(name="Orient", default=True, description="Turn flipped faces; closed parts face outward")
 
     def execute(self, context):
@@ -1196,6 +1204,7 @@ class SLICEKIT_OT_repair(bpy.types.Operator):
                 split_non_manifold=self.split_non_manifold,
                 fill_holes=self.fill_holes,
                 orient=self.orient,
+                patch=self.hole_patch.lower(),
             )
         except sk.SliceKitError as e:
             self.report({"ERROR"}, f"SliceKit: {ob.name}: {_explain(e)}")

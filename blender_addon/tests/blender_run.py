@@ -241,6 +241,11 @@ uvs_at = {}
 for x, v in zip(new_pairs, new_vi):
     uvs_at.setdefault(int(v), set()).add(tuple(x[3:]))
 check(max(len(u) for u in uvs_at.values()) >= 2, "the UV seam is kept (a vertex with two UVs)")
+# Hole Patch = Fan: one new vertex at the cap's centre.
+activate(capless)
+check("FINISHED" in run(bpy.ops.slicekit.repair, hole_patch="FAN"), "repaired copy with a fan patch")
+fanned = bpy.data.objects.get("Capless_repaired.001")
+check(fanned is not None and len(fanned.data.vertices) == n_in + 1, f"the fan adds one vertex ({len(fanned.data.vertices) if fanned else None} vs {n_in})")
 quads_in = sum(len(p.vertices) == 4 for p in capless.data.polygons)
 quads_out = sum(len(p.vertices) == 4 for p in fixed2.data.polygons)
 check(quads_out == quads_in > 0, f"the capless ball's quads stay quads ({quads_out} of {quads_in})")
