@@ -630,7 +630,7 @@ fn random_holes_in_the_triceratops_fill_into_valid_closed_meshes() {
                 tf.components(&f).iter().all(|c| c.genus == Some(0)),
                 "{patch:?}"
             );
-            let min2 = 1e-24 * diag.powi(4);
+            let min2 = geometry::zero_area_cross2(&tri.positions);
             let mut seen = std::collections::HashSet::new();
             for k in 0..f.n_faces() {
                 assert!(

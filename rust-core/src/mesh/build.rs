@@ -149,9 +149,7 @@ pub fn build(soup: PolygonSoup) -> Result<(Mesh, Report), MeshError> {
     }
 
     // Zero-area faces: relative to the bounding box, so the rule is scale free.
-    let (lo, hi) = super::geometry::bounds(&soup.positions);
-    let diag2 = (hi - lo).length_squared();
-    let eps = 1e-24 * diag2 * diag2; // |cross|^2 threshold: area < 1e-12 diag^2
+    let eps = super::geometry::zero_area_cross2(&soup.positions);
     let mut keep = 0;
     for i in 0..triangles.len() {
         let t = triangles[i];

@@ -26,18 +26,28 @@ pub fn face_normal_raw(mesh: &Mesh, f: usize) -> Vec3 {
     (b - a).cross(c - a)
 }
 
+/// The zero-area rule of the mesh builder: a triangle over `points` whose
+/// `|(b − a) × (c − a)|²` is at most this has zero area (area below
+/// 10⁻¹² of the squared bounding-box diagonal, so the rule is scale free).
+pub fn zero_area_cross2(points: &[Vec3]) -> f64 {
+    let (lo, hi) = bounds(points);
+    let diag2 = (hi - lo).length_squared();
+    1e-24 * diag2 * diag2
+}
+
+/// The smallest interior angle (radians) of triangle `a b c`.
+pub fn triangle_smallest_angle([a, b, c]: [Vec3; 3]) -> f64 {
+    (b - a)
+        .angle_between(c - a)
+        .min((a - b).angle_between(c - b))
+        .min((a - c).angle_between(b - c))
+}
+
 /// The smallest interior angle (radians) of the faces `faces` — a measure of
 /// the worst sliver; +∞ for no face.
 pub fn smallest_angle(mesh: &Mesh, faces: std::ops::Range<usize>) -> f64 {
     faces
-        .flat_map(|f| {
-            let [a, b, c] = mesh.corners(f);
-            [
-                (b - a).angle_between(c - a),
-                (a - b).angle_between(c - b),
-                (a - c).angle_between(b - c),
-            ]
-        })
+        .map(|f| triangle_smallest_angle(mesh.corners(f)))
         .fold(f64::INFINITY, f64::min)
 }
 

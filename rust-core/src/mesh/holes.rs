@@ -166,9 +166,7 @@ pub fn fill_holes_with(mesh: &Mesh, topo: &Topology, params: &FillParams) -> (Me
         return (out, report);
     };
     // The mesh's zero-area rule (`build`), for the refined patches' faces.
-    let (lo, hi) = super::geometry::bounds(&mesh.positions);
-    let diag2 = (hi - lo).length_squared();
-    let min_cross2 = 1e-24 * diag2 * diag2;
+    let min_cross2 = super::geometry::zero_area_cross2(&mesh.positions);
     let n_loops = loops.len();
     for lp in loops {
         if lp.len() > params.max_edges || lp.len() < 3 {
@@ -213,15 +211,9 @@ pub fn fill_holes_with(mesh: &Mesh, topo: &Topology, params: &FillParams) -> (Me
     }
     out.face_origin.resize(out.triangles.len(), u32::MAX);
     if report.holes > 0 {
-        let area = |m: &Mesh, fs: std::ops::Range<usize>| -> f64 {
-            fs.map(|f| {
-                let [a, b, c] = m.corners(f);
-                0.5 * (b - a).cross(c - a).length()
-            })
-            .sum()
-        };
-        let total = area(&out, 0..out.n_faces());
-        let added = area(&out, mesh.n_faces()..out.n_faces());
+        let areas = super::geometry::face_areas(&out);
+        let total: f64 = areas.iter().sum();
+        let added: f64 = areas[mesh.n_faces()..].iter().sum();
         report.patch_area_fraction = if total > 0.0 { added / total } else { 1.0 };
         if report.patch_area_fraction > params.max_area_fraction {
             let fraction = report.patch_area_fraction;

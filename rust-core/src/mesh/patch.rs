@@ -102,13 +102,10 @@ struct Local {
     tris: Vec<[u32; 3]>,
     /// Directed patch edge → its triangle.
     edge: FxHashMap<(u32, u32), usize>,
-    /// Loop vertex pairs (local, `lo < hi`) that are edges of the mesh
-    /// without being loop edges.
-    mesh_edges: rustc_hash::FxHashSet<(u32, u32)>,
     /// Unit normal of the face beside loop edge `i → i+1`.
     outside: Vec<Vec3>,
-    /// Each rim vertex's neighbours in the mesh: a rim id, or `OUTSIDE | k`
-    /// for `ring[k]`.
+    /// Each rim vertex's neighbours in the mesh, sorted: a rim id, or
+    /// `OUTSIDE | k` for `ring[k]`.
     rim_nbrs: Vec<Vec<u32>>,
     /// Positions of the mesh vertices next to the rim (not on it).
     ring: Vec<Vec3>,
@@ -119,7 +116,6 @@ impl Local {
         let n = lp.len();
         let index: FxHashMap<u32, u32> =
             lp.iter().enumerate().map(|(i, &v)| (v, i as u32)).collect();
-        let mut mesh_edges = rustc_hash::FxHashSet::default();
         let mut sigma = Vec::with_capacity(n);
         let mut outside = vec![Vec3::ZERO; n];
         let mut rim_nbrs = vec![Vec::new(); n];
@@ -146,12 +142,6 @@ impl Local {
                             OUTSIDE | k
                         }
                     });
-                    if let Some(&j) = index.get(&u) {
-                        let (a, b) = (i.min(j as usize), i.max(j as usize));
-                        if b - a != 1 && !(a == 0 && b == n - 1) {
-                            mesh_edges.insert((a as u32, b as u32));
-                        }
-                    }
                 }
                 // The face beside loop edge v → next traverses next → v
                 // (or, flipped against the others, v → next: its normal
@@ -180,15 +170,16 @@ impl Local {
             sigma,
             tris: Vec::new(),
             edge: FxHashMap::default(),
-            mesh_edges,
             outside,
             rim_nbrs,
             ring,
         }
     }
 
+    /// Local vertices `a`, `b` are joined by an edge of the mesh (both on
+    /// the rim; loop edges included).
     fn is_mesh_edge(&self, a: u32, b: u32) -> bool {
-        self.mesh_edges.contains(&(a.min(b), a.max(b)))
+        (a as usize) < self.n && self.rim_nbrs[a as usize].binary_search(&b).is_ok()
     }
 
     /// Step 1: the minimum-weight triangulation of the loop polygon.
@@ -508,13 +499,7 @@ impl Local {
     fn smallest_angle(&self) -> f64 {
         self.tris
             .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|v| self.pos[v as usize]);
-                (b - a)
-                    .angle_between(c - a)
-                    .min((a - b).angle_between(c - b))
-                    .min((a - c).angle_between(b - c))
-            })
+            .map(|t| super::geometry::triangle_smallest_angle(t.map(|v| self.pos[v as usize])))
             .fold(f64::INFINITY, f64::min)
     }
 }

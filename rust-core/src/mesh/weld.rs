@@ -154,9 +154,7 @@ pub fn weld(mesh: &Mesh, topo: &Topology, tolerance: f64) -> Option<(Mesh, Welde
     let mut seen: HashSet<[u32; 3]> = HashSet::with_capacity(mesh.n_faces());
     let (mut collapsed_faces, mut repeated_faces) = (0, 0);
     // Zero area as the mesh builder has it (relative to the bounding box).
-    let (lo, hi) = super::geometry::bounds(&positions);
-    let diag2 = (hi - lo).length_squared();
-    let eps = 1e-24 * diag2 * diag2;
+    let eps = super::geometry::zero_area_cross2(&positions);
     for (f, t) in mesh.triangles.iter().enumerate() {
         let w = t.map(|v| welded_to[v as usize]);
         let [a, b, c] = w.map(|v| positions[v as usize]);
