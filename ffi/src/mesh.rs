@@ -469,14 +469,11 @@ pub unsafe extern "C" fn sk_mesh_fill_holes_with(
                 ),
             ));
         }
+        // (A fraction ≥ 1 is no limit as it stands: patches are at most the surface.)
         let core = slicekit_core::mesh::FillParams {
             max_edges: p.max_edges,
             patch,
-            max_area_fraction: if p.max_area_fraction >= 1.0 {
-                f64::INFINITY
-            } else {
-                p.max_area_fraction
-            },
+            max_area_fraction: p.max_area_fraction,
         };
         let (filled, r) = slicekit_core::mesh::fill_holes_with(&m.mesh, &m.topo, &core);
         let report = SkFilled {

@@ -36,8 +36,9 @@ pub struct FillParams {
     /// The patch (default [`Patch::Refined`]).
     pub patch: Patch,
     /// Leave every hole open when the patches would be more than this
-    /// fraction of the filled surface's area (default 0.25; ≥ 1 = no limit):
-    /// patches that big make flat or doubled volumes, not a mended surface.
+    /// fraction of the filled surface's area (default 0.25; ≥ 1 = no limit,
+    /// the patches being at most the whole surface): patches that big make
+    /// flat or doubled volumes, not a mended surface.
     pub max_area_fraction: f64,
 }
 

@@ -81,27 +81,31 @@ pub struct FillArgs {
 impl FillArgs {
     /// The core's parameters, when --fill-holes is given.
     pub fn params(&self) -> Result<Option<slicekit_core::mesh::FillParams>, String> {
-        if !(self.max_patch_area >= 0.0 && self.max_patch_area.is_finite()) {
-            return Err(format!(
-                "--max-patch-area must be a fraction >= 0 (1 = no limit), got {}",
-                self.max_patch_area
-            ));
-        }
-        Ok(self
-            .fill_holes
-            .map(|max_edges| slicekit_core::mesh::FillParams {
-                max_edges,
-                patch: match self.hole_patch {
-                    HolePatch::Refined => slicekit_core::mesh::Patch::Refined,
-                    HolePatch::Fan => slicekit_core::mesh::Patch::Fan,
-                },
-                max_area_fraction: if self.max_patch_area >= 1.0 {
-                    f64::INFINITY
-                } else {
-                    self.max_patch_area
-                },
-            }))
+        fill_params(self.fill_holes, self.hole_patch, self.max_patch_area)
     }
+}
+
+/// The core's parameters of `--fill-holes N --hole-patch P --max-patch-area F`
+/// (`None` without N). A fraction ≥ 1 is no limit as it stands: the patches
+/// are never more than the whole surface.
+pub fn fill_params(
+    fill_holes: Option<usize>,
+    patch: HolePatch,
+    max_patch_area: f64,
+) -> Result<Option<slicekit_core::mesh::FillParams>, String> {
+    if !(max_patch_area >= 0.0 && max_patch_area.is_finite()) {
+        return Err(format!(
+            "--max-patch-area must be a fraction >= 0 (1 = no limit), got {max_patch_area}"
+        ));
+    }
+    Ok(fill_holes.map(|max_edges| slicekit_core::mesh::FillParams {
+        max_edges,
+        patch: match patch {
+            HolePatch::Refined => slicekit_core::mesh::Patch::Refined,
+            HolePatch::Fan => slicekit_core::mesh::Patch::Fan,
+        },
+        max_area_fraction: max_patch_area,
+    }))
 }
 
 /// The line `convert` and `skeleton` print after filling.

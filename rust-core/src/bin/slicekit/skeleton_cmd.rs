@@ -101,12 +101,7 @@ pub fn run(a: SkeletonArgs) -> CliResult {
     let n_input = l.mesh.n_vertices();
     // Input vertex → vertex of the mesh skeletonised (the identity unless seams were welded).
     let mut vertex_of: Vec<u32> = (0..n_input as u32).collect();
-    let fill = crate::info::FillArgs {
-        fill_holes: a.fill_holes,
-        hole_patch: a.hole_patch,
-        max_patch_area: a.max_patch_area,
-    }
-    .params()?;
+    let fill = crate::info::fill_params(a.fill_holes, a.hole_patch, a.max_patch_area)?;
     if let Some(fp) = fill.filter(|_| !topo.boundary_edges.is_empty()) {
         if let Some((m, r)) =
             slicekit_core::mesh::weld(&l.mesh, &topo, 0.0).filter(|(_, r)| r.merged > 0)
