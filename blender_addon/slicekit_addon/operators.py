@@ -879,29 +879,29 @@ def _loop_uvs(me):
     return uv.reshape(-1, 2)
 
 
-def _corner_uvs(ob, r, match, src):
-    """UVs of the active map for every corner of the core mesh `r` made from `ob`'s loop
-    triangles: a face from the object keeps its corners' own UVs — seams stay — through
-    `match` (`_corner_match`); a face of a hole's patch takes its vertices' averaged UVs
-    through `src` (output vertex → object vertex). None without a UV map."""
+def _corner_uvs(ob, uv, r, match, src):
+    """UVs `uv` (per loop of `ob`, `_loop_uvs`) for every corner of the core mesh `r` made from
+    `ob`'s loop triangles: a face from the object keeps its corners' own UVs — seams stay —
+    through `match` (`_corner_match`); a face of a hole's patch takes its vertices' averaged
+    UVs through `src` (output vertex → object vertex). None when `uv` is None."""
     me = ob.data
-    uv = _loop_uvs(me)
     if uv is None:
         return None
     loops = np.empty(3 * len(me.loop_triangles), dtype=np.int64)
     me.loop_triangles.foreach_get("loops", loops)
     tri_uv = uv[loops.reshape(-1, 3)]
-    out = _vertex_uvs(me)[src[r.faces.astype(np.int64)]]
+    out = _vertex_uvs(me, uv)[src[r.faces.astype(np.int64)]]
     own, j = match
     origin = r.face_origin().astype(np.int64)
     out[own] = tri_uv[origin[own][:, None], j]
     return out
 
 
-def _polygons(ob, tris, poly, r, match, corner_uvs):
+def _polygons(ob, tris, poly, r, match, uv, corner_uvs):
     """The core mesh `r`'s triangles regrouped into `ob`'s polygons where a polygon came through
     whole — all its triangles kept, turned alike, its vertices mapped to one output vertex each —
     so quads and n-gons stay; the rest (patches, polygons split by a repair) stay triangles.
+    `uv`: the object's UVs per loop, `corner_uvs` the core mesh's per corner (both or neither).
     Returns (loop vertex ids, loops per polygon, UV per loop or None)."""
     me = ob.data
     faces = r.faces.astype(np.int64)
@@ -919,7 +919,6 @@ def _polygons(ob, tris, poly, r, match, corner_uvs):
     me.polygons.foreach_get("loop_total", loop_total)
     loop_vert = np.empty(len(me.loops), dtype=np.int64)
     me.loops.foreach_get("vertex_index", loop_vert)
-    uv = _loop_uvs(me) if corner_uvs is not None else None
     merged = np.zeros(len(faces), dtype=bool)
     verts, totals, uvs = [], [], []
     for p, tri_list in by_poly.items():
@@ -954,19 +953,19 @@ def _polygons(ob, tris, poly, r, match, corner_uvs):
     )
 
 
-def _vertex_uvs(me):
-    """Per-vertex UVs (corner UVs averaged) of the active UV map, or None."""
-    uvl = me.uv_layers.active
-    if uvl is None:
+def _vertex_uvs(me, uv=None):
+    """Per-vertex UVs (corner UVs averaged) of the active UV map (or of `uv`, its per-loop UVs
+    read already), or None."""
+    if uv is None:
+        uv = _loop_uvs(me)
+    if uv is None:
         return None
     n = len(me.loops)
-    uv = np.empty(2 * n)
-    uvl.data.foreach_get("uv", uv)
     vi = np.empty(n, dtype=np.int64)
     me.loops.foreach_get("vertex_index", vi)
     acc = np.zeros((len(me.vertices), 2))
     cnt = np.zeros(len(me.vertices))
-    np.add.at(acc, vi, uv.reshape(-1, 2))
+    np.add.at(acc, vi, uv)
     np.add.at(cnt, vi, 1)
     return acc / np.maximum(cnt, 1)[:, None]
 
@@ -1221,8 +1220,9 @@ class SLICEKIT_OT_repair(bpy.types.Operator):
                 break
             src[step[:, 0]] = src[step[:, 1]]
         match = _corner_match(co, tris, r)
-        corner_uvs = _corner_uvs(ob, r, match, src)
-        polygons = _polygons(ob, tris, poly, r, match, corner_uvs)
+        uv = _loop_uvs(ob.data)
+        corner_uvs = _corner_uvs(ob, uv, r, match, src)
+        polygons = _polygons(ob, tris, poly, r, match, uv, corner_uvs)
         _new_object(
             context, ob, {"vertices": r.vertices, "polygons": polygons[:2], "orig_id": src, "corner_uvs": polygons[2]}, "_repaired"
         )
