@@ -3,7 +3,7 @@
 use crate::info::info_json;
 use crate::input::print_json;
 use crate::msp_cmd::{field_attributes, stats, write_field};
-use crate::render::{render_png, render_png_opts, render_png_with, Overlay};
+use crate::render::{render_png, render_png_with, Overlay};
 use crate::seg_cmd::label_colors;
 use crate::CliResult;
 use clap::Args;
@@ -145,7 +145,14 @@ pub fn run(a: DemoArgs) -> CliResult {
         };
         io::write_atomic(
             &dir.join(name),
-            &render_png_with(&l.mesh, &Attributes::default(), 700, None, Some(&overlay))?,
+            &render_png_with(
+                &l.mesh,
+                &Attributes::default(),
+                700,
+                None,
+                Some(&overlay),
+                false,
+            )?,
         )?;
     }
 
@@ -268,7 +275,7 @@ fn patch_pictures(
         let picture = dir.join(format!("{name}_{kind}.png"));
         io::write_atomic(
             &picture,
-            &render_png_opts(&local, &attrs, 500, Some(view), None, true)?,
+            &render_png_with(&local, &attrs, 500, Some(view), None, true)?,
         )?;
         let min_angle =
             geometry::smallest_angle(&filled, holed.n_faces()..filled.n_faces()).to_degrees();

@@ -76,7 +76,7 @@ pub fn run(a: RenderArgs) -> CliResult {
         ),
         None => None,
     };
-    let bytes = render_png_opts(
+    let bytes = render_png_with(
         &l.mesh,
         &l.attributes,
         a.width,
@@ -95,23 +95,13 @@ pub fn render_png(
     width: u32,
     view: Option<&str>,
 ) -> CliResult<Vec<u8>> {
-    render_png_with(m, attributes, width, view, None)
+    render_png_with(m, attributes, width, view, None, false)
 }
 
-/// [`render_png`], with a skeleton drawn over the faded surface.
-pub fn render_png_with(
-    m: &slicekit_core::Mesh,
-    attributes: &slicekit_core::io::Attributes,
-    width: u32,
-    view: Option<&str>,
-    overlay: Option<&Overlay>,
-) -> CliResult<Vec<u8>> {
-    render_png_opts(m, attributes, width, view, overlay, false)
-}
-
-/// [`render_png_with`], and with `edges` the visible edges drawn dark.
+/// [`render_png`], with a skeleton drawn over the faded surface and, with
+/// `edges`, the visible edges drawn dark.
 #[allow(clippy::needless_range_loop)]
-pub fn render_png_opts(
+pub fn render_png_with(
     m: &slicekit_core::Mesh,
     attributes: &slicekit_core::io::Attributes,
     width: u32,
