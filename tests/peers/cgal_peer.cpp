@@ -4,6 +4,7 @@
 //   cgal_peer sdf MESH.off [OUT.txt]            sdf_values (per face), prints sdf_seconds
 //   cgal_peer segment MESH.off K [OUT.seg [LAMBDA]]  sdf + segmentation_from_sdf_values, K clusters, smoothing LAMBDA (default 0.26)
 //   cgal_peer skeleton MESH.off [OUT.txt]       extract_mean_curvature_flow_skeleton
+//   cgal_peer holes MESH.off OUT.off            triangulate_refine_and_fair_hole on every hole
 //
 // Output: `key value` lines on stdout. Timings cover the computation only.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -11,13 +12,16 @@
 #include <CGAL/mesh_segmentation.h>
 #include <CGAL/boost/graph/IO/polygon_mesh_io.h>
 #ifdef SLICEKIT_WITH_SKELETON
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/extract_mean_curvature_flow_skeleton.h>
 #endif
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <string>
+#include <vector>
 
 typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
 typedef CGAL::Surface_mesh<K::Point_3> Mesh;
@@ -90,6 +94,35 @@ int main(int argc, char** argv) {
     return 0;
   }
 #ifdef SLICEKIT_WITH_SKELETON
+  if (mode == "holes" && argc > 3) {
+    // One border halfedge per hole, then each hole filled (Liepa's method,
+    // CGAL's defaults: fairing with continuity 1); new elements are appended.
+    typedef boost::graph_traits<Mesh>::halfedge_descriptor halfedge_descriptor;
+    std::vector<halfedge_descriptor> holes;
+    std::vector<bool> seen(num_halfedges(mesh), false);
+    for (halfedge_descriptor h : halfedges(mesh)) {
+      if (!is_border(h, mesh) || seen[h.idx()]) continue;
+      holes.push_back(h);
+      for (halfedge_descriptor g : CGAL::halfedges_around_face(h, mesh)) seen[g.idx()] = true;
+    }
+    std::size_t faired = 0, new_faces = 0, new_vertices = 0;
+    double t0 = now();
+    for (halfedge_descriptor h : holes) {
+      std::vector<face_descriptor> fs;
+      std::vector<boost::graph_traits<Mesh>::vertex_descriptor> vs;
+      bool ok = std::get<0>(CGAL::Polygon_mesh_processing::triangulate_refine_and_fair_hole(
+          mesh, h, std::back_inserter(fs), std::back_inserter(vs)));
+      faired += ok;
+      new_faces += fs.size();
+      new_vertices += vs.size();
+    }
+    double t1 = now();
+    std::cout << "holes_seconds " << (t1 - t0) << "\nholes " << holes.size() << "\nfaired " << faired
+              << "\nfaces_added " << new_faces << "\nvertices_added " << new_vertices << "\n";
+    std::ofstream out(argv[3]);
+    out.precision(17);
+    return CGAL::IO::write_OFF(out, mesh) ? 0 : 1;
+  }
   if (mode == "skeleton") {
     typedef CGAL::Mean_curvature_flow_skeletonization<Mesh> Skeletonization;
     Skeletonization::Skeleton skeleton;

@@ -84,9 +84,10 @@ pub enum BenchWhat {
         #[arg(long)]
         json: bool,
     },
-    /// Hole filling: caps cut off unit icospheres (68 to 698 rim edges), each closed by a fan
-    /// and by a refined patch: time, new vertices, smallest angle, mean radius of the new
-    /// vertices (1 = the sphere restored).
+    /// Hole filling: caps cut off unit icospheres (68 to 698 rim edges), each closed by a fan,
+    /// by a refined patch and, when its harness is built, by CGAL's
+    /// `triangulate_refine_and_fair_hole`: time, new vertices, smallest angle, mean radius of
+    /// the new vertices (1 = the sphere restored).
     Holes {
         /// Repetitions (the median is reported).
         #[arg(long, default_value_t = 1)]
@@ -163,8 +164,9 @@ pub fn run(a: BenchArgs) -> CliResult {
 }
 
 fn bench_holes(reps: usize, as_json: bool) -> CliResult {
-    use slicekit_core::mesh::{fill_holes_with, geometry, FillParams, Patch};
+    use slicekit_core::mesh::{fill_holes_with, FillParams, Patch};
     let mut rows = Vec::new();
+    let mut cgal_error = None;
     for (level, z) in [(4u32, 0.7), (5, 0.5), (6, 0.5), (7, 0.7), (7, 0.3)] {
         let s = shapes::icosphere(1.0, level);
         let (m, _) = s.select_faces(|f| s.corners(f).iter().all(|p| p.z <= z));
@@ -175,14 +177,16 @@ fn bench_holes(reps: usize, as_json: bool) -> CliResult {
                 patch,
                 max_area_fraction: f64::INFINITY,
             };
-            let (t, (f, r)) = time(reps, || fill_holes_with(&m, &topo, &params));
-            let new = &f.positions[m.n_vertices()..];
-            rows.push(json!({
-                "rim_edges": topo.boundary_edges.len(), "patch": kind, "seconds": t,
-                "faces_added": r.faces_added, "vertices_added": r.vertices_added,
-                "smallest_angle_deg": geometry::smallest_angle(&f, m.n_faces()..f.n_faces()).to_degrees(),
-                "mean_radius": new.iter().map(|p| p.length()).sum::<f64>() / new.len().max(1) as f64,
-            }));
+            let (t, (f, _)) = time(reps, || fill_holes_with(&m, &topo, &params));
+            rows.push(hole_row(&m, &f, topo.boundary_edges.len(), kind, t));
+        }
+        // CGAL in the same run (its new faces and vertices are appended too).
+        // Once it has failed (not built, say) it is not tried again.
+        if cgal_error.is_none() {
+            match cgal_holes(&m) {
+                Ok((t, f)) => rows.push(hole_row(&m, &f, topo.boundary_edges.len(), "CGAL", t)),
+                Err(e) => cgal_error = Some(e),
+            }
         }
     }
     if as_json {
@@ -210,9 +214,52 @@ fn bench_holes(reps: usize, as_json: bool) -> CliResult {
                 r["seconds"].as_f64().unwrap_or(f64::NAN)
             );
         }
-        outln!("median of {reps}; a unit sphere's cap above z (0.7, 0.5, 0.5, 0.7, 0.3 at subdivision levels 4–7) removed");
+        outln!("ours: median of {reps}, CGAL (triangulate_refine_and_fair_hole, its defaults): one run; a unit sphere's cap above z (0.7, 0.5, 0.5, 0.7, 0.3 at subdivision levels 4–7) removed");
+        if let Some(e) = cgal_error {
+            outln!("(CGAL: {e})");
+        }
     }
     Ok(())
+}
+
+/// A `bench holes` row: `filled` is `holed` with the patch appended.
+fn hole_row(
+    holed: &slicekit_core::Mesh,
+    filled: &slicekit_core::Mesh,
+    rim_edges: usize,
+    patch: &str,
+    seconds: f64,
+) -> serde_json::Value {
+    let new = &filled.positions[holed.n_vertices()..];
+    let faces = holed.n_faces()..filled.n_faces();
+    json!({
+        "rim_edges": rim_edges, "patch": patch, "seconds": seconds,
+        "faces_added": faces.len(), "vertices_added": new.len(),
+        "smallest_angle_deg": slicekit_core::mesh::geometry::smallest_angle(filled, faces).to_degrees(),
+        "mean_radius": new.iter().map(|p| p.length()).sum::<f64>() / new.len().max(1) as f64,
+    })
+}
+
+/// CGAL's hole filling of `holed` (all holes): its time and the filled mesh.
+fn cgal_holes(holed: &slicekit_core::Mesh) -> Result<(f64, slicekit_core::Mesh), String> {
+    let input = crate::peers::temp_off(holed)?;
+    let output = crate::peers::temp_path("off");
+    let kv = crate::peers::run_peer(
+        "cgal_peer",
+        &[
+            "holes",
+            input.to_str().unwrap_or_default(),
+            output.to_str().unwrap_or_default(),
+        ],
+    );
+    let filled = io::read_mesh(&output).map_err(|e| e.to_string());
+    let _ = (std::fs::remove_file(&input), std::fs::remove_file(&output));
+    let t = kv?
+        .iter()
+        .find(|(k, _)| k == "holes_seconds")
+        .and_then(|(_, v)| v.parse().ok())
+        .ok_or("cgal_peer printed no holes_seconds")?;
+    Ok((t, filled?.mesh))
 }
 
 fn bench_io(meshes: Vec<PathBuf>, reps: usize, as_json: bool) -> CliResult {
