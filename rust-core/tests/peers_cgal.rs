@@ -45,20 +45,8 @@ fn msp_and_our_sdf_rank_like_cgal_sdf_per_face() {
         "models/camel_20k_vhacd.off.gz",
     ] {
         let l = read_mesh(&dir.join(file)).unwrap();
-        let off = tmp.join("m.off");
-        slicekit_core::io::write_mesh(&off, &l.mesh, &Default::default()).unwrap();
         let out = tmp.join("sdf.txt");
-        let st = Command::new(&peer)
-            .arg("sdf")
-            .arg(&off)
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(
-            st.status.success(),
-            "{}",
-            String::from_utf8_lossy(&st.stderr)
-        );
+        run_on(&peer, "sdf", &l.mesh, &tmp, &out);
         let cgal: Vec<f64> = std::fs::read_to_string(&out)
             .unwrap()
             .lines()
@@ -97,12 +85,26 @@ fn cgal_fill(
     holed: &slicekit_core::Mesh,
     tmp: &std::path::Path,
 ) -> slicekit_core::Mesh {
-    let (input, output) = (tmp.join("holed.off"), tmp.join("filled.off"));
-    slicekit_core::io::write_mesh(&input, holed, &Default::default()).unwrap();
+    let output = tmp.join("filled.off");
+    run_on(peer, "holes", holed, tmp, &output);
+    read_mesh(&output).unwrap().mesh
+}
+
+/// Runs `cgal_peer MODE mesh.off OUT` on `mesh` (written to `tmp` as OFF); fails the
+/// test with the harness's stderr if it fails.
+fn run_on(
+    peer: &std::path::Path,
+    mode: &str,
+    mesh: &slicekit_core::Mesh,
+    tmp: &std::path::Path,
+    out: &std::path::Path,
+) {
+    let input = tmp.join(format!("{mode}-in.off"));
+    slicekit_core::io::write_mesh(&input, mesh, &Default::default()).unwrap();
     let st = Command::new(peer)
-        .arg("holes")
+        .arg(mode)
         .arg(&input)
-        .arg(&output)
+        .arg(out)
         .output()
         .unwrap();
     assert!(
@@ -110,7 +112,6 @@ fn cgal_fill(
         "{}",
         String::from_utf8_lossy(&st.stderr)
     );
-    read_mesh(&output).unwrap().mesh
 }
 
 /// Area of the faces of `m` from `first` on (a fill appends its patches).
