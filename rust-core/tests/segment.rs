@@ -302,19 +302,11 @@ fn poses_get_similar_parts() {
             others.len(),
             counts.len()
         );
-        // Matched ≥ 0.9 on every set (the lowest, the Sumner cat, 0.917).
+        // Matched ≥ 0.9 on every set (the lowest, the Sumner cat, 0.921;
+        // its curled cat-07 alone 0.752: the head keeps a piece of the chest).
         assert!(mean >= 0.9, "{name}: mean matched fraction {mean}");
-        if name != "sumner_cat" {
-            // The sets that meet the criterion: guard them.
-            assert_eq!(same, others.len(), "{name}: level-1 counts {counts:?}");
-        } else {
-            // All but the curled cat-07 (6 parts: its foreleg joins a head
-            // part that took a piece of the chest).
-            assert!(
-                same + 1 >= others.len(),
-                "{name}: level-1 counts {counts:?}"
-            );
-        }
+        // Every pose at its reference's count.
+        assert_eq!(same, others.len(), "{name}: level-1 counts {counts:?}");
     }
 }
 

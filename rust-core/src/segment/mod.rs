@@ -879,7 +879,9 @@ fn merge_all_but_tips(topo: &Topology, field: &Field, labels: &[u32], step: f64)
 /// two parts that both border the core and each hold at least
 /// [`SIDE_BY_SIDE_HELD`] of their own vertices' minimum slices alone
 /// ([`PartSlices`]) are two limbs side by side (folded legs that touch), not
-/// joined across their shared boundary.
+/// joined across their shared boundary, and that a part with over
+/// [`LIMB_BULK`] of its core's bulk is no limb and joins nothing (a head
+/// whose boundary took a piece of the chest keeps off the foreleg below it).
 fn core_and_limbs(
     mesh: &Mesh,
     topo: &Topology,
@@ -896,6 +898,8 @@ fn core_and_limbs(
     let (area, msp, adj) = (&graph.area, &graph.msp, &graph.adj);
     let mut piece = vec![NONE; k];
     let mut is_core = vec![false; k];
+    // Per piece (indexed by its first part), the core's Σ area · MSP.
+    let mut core_bulk = vec![0.0; k];
     for s in 0..k {
         if piece[s] != NONE {
             continue;
@@ -932,7 +936,11 @@ fn core_and_limbs(
             }
             j += 1;
         }
+        core_bulk[s] = cm;
     }
+    // A part outside the core with over LIMB_BULK of its core's bulk is no
+    // limb of it (a head that took a piece of the body): it joins nothing.
+    let too_bulky = |p: usize| !is_core[p] && msp[p] > LIMB_BULK * core_bulk[piece[p] as usize];
     // Two limbs side by side (folded legs that touch) are no pieces of one
     // limb: each borders the core and holds its own slices.
     let on_core: Vec<bool> = (0..k)
@@ -955,7 +963,11 @@ fn core_and_limbs(
     let mut parent: Vec<u32> = (0..k as u32).collect();
     for a in 0..k {
         for &b in &adj[a] {
-            if is_core[a] == is_core[b as usize] && !side_by_side(a, b as usize) {
+            if is_core[a] == is_core[b as usize]
+                && !too_bulky(a)
+                && !too_bulky(b as usize)
+                && !side_by_side(a, b as usize)
+            {
                 let (ra, rb) = (
                     salience::find(&mut parent, a as u32),
                     salience::find(&mut parent, b),
@@ -1111,6 +1123,12 @@ impl<'a> PartSlices<'a> {
 /// front and back, a lion's mane and shoulder) has a part holding 44 % or
 /// less.
 const SIDE_BY_SIDE_HELD: f64 = 0.75;
+
+/// See [`core_and_limbs`]. Measured on the pose sets (README): the parts
+/// outside the core that other parts join hold at most 25 % of their core's
+/// bulk (a centaur's human torso with its arms); the curled Sumner cat-07's
+/// head, which took a piece of the chest and with it the foreleg, 58 %.
+const LIMB_BULK: f64 = 0.5;
 
 /// See [`merge_patches`].
 const PATCH_SAMPLES: usize = 64;
@@ -1536,6 +1554,34 @@ mod tests {
         let two: Vec<u32> = labels.iter().map(|&l| u32::from(l > 1)).collect();
         let field = plain_field(&m, &topo);
         assert_eq!(core_and_limbs(&m, &topo, &field, &two, 8), two);
+    }
+
+    #[test]
+    fn a_part_with_over_half_the_cores_bulk_takes_no_limb() {
+        // Bands along a tube: A (z < -3), the core B (-3..-1, thickest), C
+        // (-1..3) and D (z > 3) hanging from C.
+        let m = shapes::cylinder(1.0, 10.0, 16, 40);
+        let topo = Topology::new(&m);
+        let labels: Vec<u32> = (0..m.n_faces())
+            .map(|f| {
+                let [a, b, c] = m.corners(f);
+                let z = (a.z + b.z + c.z) / 3.0;
+                [-3.0, -1.0, 3.0].iter().filter(|&&t| z > t).count() as u32
+            })
+            .collect();
+        let parts = |c_thick: f64| {
+            let mut field = plain_field(&m, &topo);
+            for (f, &l) in labels.iter().enumerate() {
+                field.face_msp[f] = [0.5, 1.0, c_thick, 0.05][l as usize];
+            }
+            let out = core_and_limbs(&m, &topo, &field, &labels, 8);
+            out.iter().copied().max().map_or(0, |x| x + 1)
+        };
+        // C twice B's length at 0.4 of its thickness: 0.8 × B's bulk, no
+        // limb of B — D stays apart (A, B, C, D).
+        assert_eq!(parts(0.4), 4);
+        // C at 0.15 of B's thickness: 0.3 × its bulk, a limb; D joins it.
+        assert_eq!(parts(0.15), 3);
     }
 
     #[test]
