@@ -108,7 +108,8 @@ typedef struct {
 typedef struct {
   // Boundary loops closed.
   size_t holes;
-  // Boundary loops left open (too long, or all when `too_large`).
+  // Boundary loops left open (too long; a crack, whose corners lie in a
+  // line, that no face of non-zero area closes; or all when `too_large`).
   size_t left;
   // Faces and vertices appended after the input's.
   size_t faces_added;

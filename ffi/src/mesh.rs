@@ -414,7 +414,8 @@ pub extern "C" fn sk_fill_params_default() -> SkFillParams {
 pub struct SkFilled {
     /// Boundary loops closed.
     pub holes: usize,
-    /// Boundary loops left open (too long, or all when `too_large`).
+    /// Boundary loops left open (too long; a crack, whose corners lie in a
+    /// line, that no face of non-zero area closes; or all when `too_large`).
     pub left: usize,
     /// Faces and vertices appended after the input's.
     pub faces_added: usize,

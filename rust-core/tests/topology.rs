@@ -647,3 +647,109 @@ fn random_holes_in_the_triceratops_fill_into_valid_closed_meshes() {
     println!("{filled_runs} cut meshes filled ({holes} holes), {skipped} refused as ambiguous");
     assert!(filled_runs > 60, "{filled_runs}");
 }
+
+/// Random holes (balls of faces and single faces) in five data models, some
+/// with their first rim flattened onto a plane or a line, two rim vertices
+/// at one place, or the rim pinched to a point: every mesh either fill
+/// returns passes the loader again with all its faces (no zero-area face,
+/// none repeated), and closes wherever no loop was left open.
+#[test]
+fn filled_meshes_load_again_even_when_the_rims_are_degenerate() {
+    use slicekit_core::mesh::{boundary_loops, build, fill_holes_with, FillParams, Patch};
+    use slicekit_core::mesh::{Mesh, PolygonSoup, Vec3};
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    let reload = |m: &Mesh| {
+        let mut soup = PolygonSoup::new();
+        soup.positions = m.positions.clone();
+        for t in &m.triangles {
+            soup.indices.extend(t.iter().map(|&i| i as i64));
+            soup.offsets.push(soup.indices.len());
+        }
+        build(soup)
+    };
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let (mut runs, mut closed, mut left) = (0, 0, 0);
+    for file in [
+        "models/cow_6k_libigl.off.gz",
+        "models/camel_20k_vhacd.off.gz",
+        "models/octopus_14k_vmas.off.gz",
+        "models/elk_vhacd.off.gz",
+        "models/fertility_9k_libigl.off.gz",
+    ] {
+        let src = read_mesh(&dir.join(file)).unwrap().mesh;
+        let diag = geometry::bbox_diagonal(&src);
+        for _ in 0..60 {
+            let balls: Vec<(Vec3, f64)> = (0..1 + next() % 5)
+                .map(|_| {
+                    let v = (next() % src.n_vertices() as u64) as usize;
+                    let r = (0.005 + 0.08 * (next() % 1000) as f64 / 1000.0) * diag;
+                    (src.positions[v], r)
+                })
+                .collect();
+            let singles: Vec<usize> = (0..next() % 6)
+                .map(|_| (next() % src.n_faces() as u64) as usize)
+                .collect();
+            let (mut m, _) = src.select_faces(|f| {
+                let c = src.corners(f).iter().sum::<Vec3>() / 3.0;
+                !singles.contains(&f) && balls.iter().all(|&(p, r)| c.distance(p) >= r)
+            });
+            let mode = next() % 8;
+            if let Some(lp) =
+                boundary_loops(&m, &Topology::new(&m)).and_then(|l| l.first().cloned())
+            {
+                let a = m.positions[lp[0] as usize];
+                let c = lp.iter().map(|&v| m.positions[v as usize]).sum::<Vec3>() / lp.len() as f64;
+                for (i, &v) in lp.iter().enumerate() {
+                    let p = &mut m.positions[v as usize];
+                    match mode {
+                        0 => p.z = a.z,
+                        1 => (p.y, p.z) = (a.y, a.z),
+                        2 if i == 1 => *p = a,
+                        3 => *p = c + (*p - c) * 1e-7,
+                        _ => {}
+                    }
+                }
+            }
+            // Moving the rim can flatten faces beside it: the loader drops them.
+            let Ok((m, _)) = reload(&m) else { continue };
+            let t = Topology::new(&m);
+            for patch in [Patch::Refined, Patch::Fan] {
+                let p = FillParams {
+                    max_edges: 400,
+                    patch,
+                    max_area_fraction: f64::INFINITY,
+                };
+                let (f, r) = fill_holes_with(&m, &t, &p);
+                let (g, report) = reload(&f).unwrap_or_else(|e| panic!("{file} {patch:?}: {e}"));
+                assert_eq!(
+                    g.n_faces(),
+                    f.n_faces(),
+                    "{file} {patch:?}: {report:?} {r:?}"
+                );
+                assert!(f.positions.iter().all(|p| p.is_finite()));
+                if r.ambiguous || !t.is_manifold() {
+                    continue;
+                }
+                let tf = Topology::new(&f);
+                assert!(tf.is_manifold(), "{file} {patch:?}: {r:?}");
+                if r.left == 0 {
+                    assert!(tf.boundary_edges.is_empty(), "{file} {patch:?}: {r:?}");
+                    closed += 1;
+                } else {
+                    left += 1;
+                }
+            }
+            runs += 1;
+        }
+    }
+    println!("{runs} cut meshes, fills that closed them {closed}, that left loops open {left}");
+    assert!(closed > runs, "{closed} of {runs}");
+}

@@ -57,8 +57,9 @@ impl Default for FillParams {
 pub struct Filled {
     /// Boundary loops closed.
     pub holes: usize,
-    /// Boundary loops left open (longer than `max_edges`, or all of them
-    /// when `too_large`).
+    /// Boundary loops left open (longer than `max_edges`; with no patch of
+    /// faces of non-zero area — a crack whose corners lie in a line; or all
+    /// of them when `too_large`).
     pub left: usize,
     /// Faces appended (after the input's; their `face_origin` is
     /// `u32::MAX`, no input polygon).
@@ -190,21 +191,35 @@ pub fn fill_holes_with(mesh: &Mesh, topo: &Topology, params: &FillParams) -> (Me
         let refined = (params.patch == Patch::Refined && !exists)
             .then(|| patch::refined(mesh, topo, &lp, first_new, min_cross2))
             .flatten();
+        let at = |v: u32| mesh.positions[v as usize];
+        let has_area =
+            |a: Vec3, b: Vec3, c: Vec3| (b - a).cross(c - a).length_squared() > min_cross2;
         if let Some(p) = refined {
             report.vertices_added += p.positions.len();
             report.faces_added += p.triangles.len();
             out.positions.extend(p.positions);
             out.triangles.extend(p.triangles);
         } else if lp.len() == 3 && !exists {
+            if !has_area(at(lp[0]), at(lp[1]), at(lp[2])) {
+                // A crack (its corners in a line): no face closes it.
+                report.left += 1;
+                continue;
+            }
             out.triangles.push([lp[0], lp[1], lp[2]]);
             report.faces_added += 1;
         } else {
-            let c = lp.iter().map(|&v| mesh.positions[v as usize]).sum::<Vec3>() / lp.len() as f64;
+            let c = lp.iter().map(|&v| at(v)).sum::<Vec3>() / lp.len() as f64;
+            let n = lp.len();
+            if !(0..n).all(|i| has_area(at(lp[i]), at(lp[(i + 1) % n]), c)) {
+                // The centroid lies on the line of a rim edge (a crack, a
+                // loop folded on itself): the fan would have a zero-area face.
+                report.left += 1;
+                continue;
+            }
             out.positions.push(c);
             report.vertices_added += 1;
-            for i in 0..lp.len() {
-                out.triangles
-                    .push([lp[i], lp[(i + 1) % lp.len()], first_new]);
+            for i in 0..n {
+                out.triangles.push([lp[i], lp[(i + 1) % n], first_new]);
                 report.faces_added += 1;
             }
         }
@@ -245,6 +260,36 @@ mod tests {
         m.triangles = keep.iter().map(|&f| m.triangles[f]).collect();
         m.face_origin = keep.iter().map(|&f| m.face_origin[f]).collect();
         m
+    }
+
+    #[test]
+    fn a_crack_is_left_open_not_closed_by_a_zero_area_face() {
+        // A triangle hole whose corners are put in a line (a T-junction
+        // crack), and a longer hole folded flat onto a line.
+        let s = shapes::icosphere(1.0, 2);
+        let mut m = s.clone();
+        let [a, b, c] = m.triangles.remove(7);
+        m.face_origin.remove(7);
+        m.positions[c as usize] = 0.5 * (m.positions[a as usize] + m.positions[b as usize]);
+        let t = Topology::new(&m);
+        for patch in [Patch::Refined, Patch::Fan] {
+            let p = FillParams {
+                patch,
+                ..Default::default()
+            };
+            let (f, r) = fill_holes_with(&m, &t, &p);
+            assert_eq!((r.holes, r.left, r.faces_added), (0, 1, 0), "{patch:?}");
+            assert_eq!(f.triangles, m.triangles);
+        }
+        let mut m = without_faces_at(&s, 0);
+        let t = Topology::new(&m);
+        let lp = boundary_loops(&m, &t).unwrap().remove(0);
+        let (p0, p1) = (m.positions[lp[0] as usize], m.positions[lp[1] as usize]);
+        for (i, &v) in lp.iter().enumerate() {
+            m.positions[v as usize] = p0 + (p1 - p0) * i as f64;
+        }
+        let (_, r) = fill_holes_with(&m, &t, &FillParams::default());
+        assert_eq!((r.holes, r.left), (0, 1));
     }
 
     #[test]
