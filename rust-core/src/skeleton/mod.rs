@@ -226,8 +226,8 @@ impl Skeleton {
 /// summaries and benchmarks).
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct Phases {
-    /// The MSP with slice centroids and c_dev (the shrinking), with the
-    /// components' cocycle words computed alongside.
+    /// The MSP with slice centroids and c_dev (the shrinking), and before it
+    /// the components' cocycle words and complexes.
     pub msp: f64,
     /// The complex and the edge-swap degeneration.
     pub degenerate: f64,
@@ -352,26 +352,24 @@ pub fn skeletonize(
         t
     };
     let mut phases = Phases::default();
-    // The cocycles and the complexes need only the surface: they are built
-    // while the MSP runs (on whichever thread is idle between its batches).
+    // The cocycles and the complexes need only the surface. They are built
+    // before the MSP, not beside it: on two threads beside the MSP's own
+    // batches they made the pair ~10 ms slower on neptune's 30 k faces
+    // (0.126 s against 0.116 s; their allocations and the MSP's compete).
     // Progress: the MSP is about a third of the work, the degeneration the rest.
     const MSP_SHARE: f32 = 0.35;
     let msp_progress = |f: f32| progress.is_none_or(|cb| cb(MSP_SHARE * f));
-    let (field, parts) = rayon::join(
-        || {
-            msp::compute(
-                mesh,
-                topo,
-                &msp::Params {
-                    slices: params.slices,
-                    ..Default::default()
-                },
-                progress.map(|_| &msp_progress as msp::Progress),
-            )
+    let parts = components(mesh, topo);
+    let field = msp::compute(
+        mesh,
+        topo,
+        &msp::Params {
+            slices: params.slices,
+            ..Default::default()
         },
-        || components(mesh, topo),
-    );
-    let field = field.map_err(|e| match e {
+        progress.map(|_| &msp_progress as msp::Progress),
+    )
+    .map_err(|e| match e {
         msp::MspError::Cancelled => SkeletonError::Cancelled,
         e => e.into(),
     })?;
