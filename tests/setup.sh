@@ -21,7 +21,7 @@ if [ ${#need_apt[@]} -gt 0 ]; then
 fi
 
 if ! command -v cargo >/dev/null 2>&1; then
-  echo "setup: cargo not found. Install Rust >= 1.82 (rustup), then rerun." >&2
+  echo "setup: cargo not found. Install Rust >= 1.84 (rustup), then rerun." >&2
   exit 1
 fi
 for comp in rustfmt clippy; do

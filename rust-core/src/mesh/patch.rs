@@ -15,12 +15,13 @@
 //! 3. **Fairing**: the new vertices solve the bi-Laplace equation Δ²x = 0
 //!    (uniform weights) with the rim and the ring of mesh vertices around it
 //!    fixed, so the patch continues the surface's slope across the rim (a cap
-//!    on a sphere's hole bulges like the sphere) — conjugate gradients,
-//!    started from the membrane Δx = 0 (Gauss–Seidel), each a bounded number
-//!    of iterations.
+//!    on a sphere's hole bulges like the sphere) — one sparse Cholesky
+//!    factorisation (faer, with its fill-reducing ordering), as is the
+//!    membrane Δx = 0 (Gauss–Seidel sweeps if that fails); when the solution
+//!    folds (a huge patch), the blend of the two with the fewest folds.
 //!
-//! Everything is sequential and in a fixed order: the same loop gives the same
-//! patch, bit for bit.
+//! Everything is sequential and in a fixed order (faer without its rayon
+//! feature): the same loop gives the same patch, bit for bit.
 
 use super::{Mesh, Topology, Vec3};
 use rustc_hash::FxHashMap;
@@ -32,13 +33,13 @@ pub const MAX_TRIANGULATED: usize = 1000;
 /// `√2`: Liepa's density factor α.
 const ALPHA: f64 = std::f64::consts::SQRT_2;
 
-/// Membrane sweeps at most (each moves every new vertex once).
+/// Membrane sweeps at most (each moves every new vertex once), when the
+/// bi-Laplacian cannot be solved or folds.
 const FAIR_SWEEPS: usize = 200;
 
-/// Conjugate-gradient iterations for the bi-Laplacian: as many as the patch
-/// has new vertices, within these bounds (CG needs about the patch's
-/// diameter squared; a 56-edge hole's 232 vertices converge in 152).
-const CG_ITERS: (usize, usize) = (500, 5000);
+/// The surfaces between the membrane (0) and the bi-Laplacian (1) a patch
+/// may take, tried in this order while they fold.
+const FOLD_BLENDS: [f64; 5] = [1.0, 0.75, 0.5, 0.25, 0.0];
 
 /// Marks an index into `Local::ring` in `Local::rim_nbrs`.
 const OUTSIDE: u32 = 1 << 31;
@@ -364,7 +365,8 @@ impl Local {
         true
     }
 
-    /// Step 3: the membrane, then the bi-Laplacian (see the module docs).
+    /// Step 3: the bi-Laplacian, or the membrane when it cannot be solved
+    /// (see the module docs).
     fn fair(&mut self) {
         let n = self.n;
         let nv = self.pos.len();
@@ -393,6 +395,71 @@ impl Local {
             l.sort_unstable();
             l.dedup();
         }
+        // The membrane first (the fallback), then the bi-Laplacian.
+        let Some(flat) = self.solve(&adj, 1) else {
+            self.sweep_membrane(&adj);
+            return;
+        };
+        self.pos[n..].copy_from_slice(&flat);
+        let Some(x) = self.solve(&adj, 2) else {
+            return;
+        };
+        // A huge patch's bi-Laplacian can fold (a 698-edge cap: faces turned
+        // inwards at its jagged rim, where the membrane folds more): of the
+        // surfaces from it towards the membrane, the first with the fewest
+        // folds.
+        let blend = |t: f64, pos: &mut [Vec3]| {
+            for (p, (&f, &b)) in pos.iter_mut().zip(flat.iter().zip(&x)) {
+                *p = f + (b - f) * t;
+            }
+        };
+        let mut best = (usize::MAX, 0.0);
+        for t in FOLD_BLENDS {
+            blend(t, &mut self.pos[n..]);
+            let folds = self.folds();
+            if folds < best.0 {
+                best = (folds, t);
+            }
+            if folds == 0 {
+                return;
+            }
+        }
+        blend(best.1, &mut self.pos[n..]);
+    }
+
+    /// How many times a patch triangle's normal is more than 90° from a
+    /// neighbour's (a patch triangle's, or across a loop edge the mesh
+    /// face's): folds, not creases of a faired surface.
+    fn folds(&self) -> usize {
+        let normal = |t: [u32; 3]| {
+            let [a, b, c] = t.map(|v| self.pos[v as usize]);
+            (b - a).cross(c - a)
+        };
+        let n = self.n as u32;
+        self.tris
+            .iter()
+            .map(|&t| {
+                let nt = normal(t);
+                (0..3)
+                    .filter(|&s| {
+                        let (a, b) = (t[s], t[(s + 1) % 3]);
+                        match self.edge.get(&(b, a)) {
+                            Some(&o) => nt.dot(normal(self.tris[o])) < 0.0,
+                            // A loop edge: the face beside it in the mesh.
+                            None => {
+                                a < n && b == (a + 1) % n && nt.dot(self.outside[a as usize]) < 0.0
+                            }
+                        }
+                    })
+                    .count()
+            })
+            .sum()
+    }
+
+    /// The membrane Δx = 0 at the new vertices by Gauss–Seidel sweeps (when
+    /// its factorisation fails).
+    fn sweep_membrane(&mut self, adj: &[Vec<u32>]) {
+        let n = self.n;
         let scale = self.sigma[..n].iter().sum::<f64>() / n as f64;
         for _ in 0..FAIR_SWEEPS {
             let mut moved: f64 = 0.0;
@@ -406,100 +473,77 @@ impl Local {
                 break;
             }
         }
-        self.biharmonic(&adj);
     }
 
-    /// Solves (L²x)ᵢ = 0 at the new vertices (L the graph Laplacian,
-    /// `(Lx)ⱼ = Σₖ xₖ − deg(j)·xⱼ`) for the three coordinates at once, by
-    /// conjugate gradients from the current positions (the membrane), at
-    /// most [`CG_ITERS`] iterations — each is closer to the solution in the
-    /// energy norm: a huge patch may stop between the membrane and the
-    /// bi-harmonic surface —, kept when finite and, if it stopped short, when
-    /// its worst angle is at least half the membrane's.
-    fn biharmonic(&mut self, adj: &[Vec<u32>]) {
+    /// The new vertices of the membrane (`order` 1: (Lx)ᵢ = 0) or of the
+    /// bi-Laplacian (`order` 2: (L²x)ᵢ = 0) at the new vertices i, L the
+    /// graph Laplacian (`(Lx)ⱼ = Σₖ xₖ − deg(j)·xⱼ`, at the patch's vertices),
+    /// the rim and the ring fixed. With B = L's columns of the new vertices
+    /// (rows: every patch vertex) and x₀ the fixed positions (0 at the new
+    /// ones), the bi-Laplacian solves BᵀB x = −Bᵀ L x₀; the membrane solves
+    /// −B' x = L x₀ for B' = B's rows of the new vertices (positive definite
+    /// itself). One sparse Cholesky factorisation for the three coordinates;
+    /// `None` when it fails (not positive definite) or is not finite.
+    fn solve(&self, adj: &[Vec<u32>], order: u32) -> Option<Vec<Vec3>> {
+        use faer::linalg::solvers::Solve;
         let (n, nv) = (self.n, self.pos.len());
         let m = nv - n;
-        // The adjacency flat (ids ≥ nv: ring vertices).
-        let mut start = Vec::with_capacity(nv + 1);
-        let mut ids: Vec<u32> = Vec::new();
-        start.push(0usize);
-        for l in adj {
-            ids.extend_from_slice(l);
-            start.push(ids.len());
-        }
-        // L²z at the new vertices into `out`, for z over all ids (`lz`: L z).
-        let apply = |z: &[Vec3], lz: &mut [Vec3], out: &mut [Vec3]| {
-            for j in 0..nv {
-                let l = &ids[start[j]..start[j + 1]];
-                let sum = l.iter().fold(Vec3::ZERO, |acc, &k| acc + z[k as usize]);
-                lz[j] = sum - z[j] * l.len() as f64;
-            }
-            for i in n..nv {
-                let l = &ids[start[i]..start[i + 1]];
-                let sum = l.iter().fold(Vec3::ZERO, |acc, &j| acc + lz[j as usize]);
-                out[i - n] = sum - lz[i] * l.len() as f64;
+        let fixed = |k: u32| -> Vec3 {
+            let k = k as usize;
+            if k < n {
+                self.pos[k]
+            } else {
+                self.ring[k - nv]
             }
         };
-        let mut z: Vec<Vec3> = self.pos.iter().chain(&self.ring).copied().collect();
-        let mut lz = vec![Vec3::ZERO; nv];
-        // b = −L²[0; fixed]; M v = L²[v; 0].
-        z[n..nv].fill(Vec3::ZERO);
-        let mut b = vec![Vec3::ZERO; m];
-        apply(&z, &mut lz, &mut b);
-        b.iter_mut().for_each(|v| *v = -*v);
-        z.fill(Vec3::ZERO);
-        let mut mul = |v: &[Vec3], out: &mut [Vec3]| {
-            z[n..nv].copy_from_slice(v);
-            apply(&z, &mut lz, out);
-        };
-        let dot = |a: &[Vec3], c: &[Vec3]| a.iter().zip(c).map(|(x, y)| *x * *y).sum::<Vec3>();
-        let mut x: Vec<Vec3> = self.pos[n..].to_vec();
-        let mut ap = vec![Vec3::ZERO; m];
-        mul(&x, &mut ap);
-        let mut r: Vec<Vec3> = b.iter().zip(&ap).map(|(p, q)| *p - *q).collect();
-        let mut p = r.clone();
-        let mut rr = dot(&r, &r);
-        let tol = dot(&b, &b).max_element().max(1e-300) * 1e-20;
-        let mut converged = rr.max_element() <= tol;
-        for _ in 0..m.clamp(CG_ITERS.0, CG_ITERS.1) {
-            if converged {
-                break;
+        let mut lower = Vec::new();
+        let mut rhs = vec![Vec3::ZERO; m];
+        let mut row: Vec<(usize, f64)> = Vec::new();
+        let first = if order == 1 { n } else { 0 };
+        for (j, l) in adj.iter().enumerate().skip(first) {
+            // Row j of B (new columns) and (L x₀)ⱼ.
+            row.clear();
+            let mut l0 = Vec3::ZERO;
+            for &k in l {
+                if (n..nv).contains(&(k as usize)) {
+                    row.push((k as usize - n, 1.0));
+                } else {
+                    l0 += fixed(k);
+                }
             }
-            mul(&p, &mut ap);
-            let pap = dot(&p, &ap);
-            // A coordinate already solved (zero residual) stays put.
-            let alpha = Vec3::select(pap.cmpgt(Vec3::ZERO), rr / pap, Vec3::ZERO);
-            for k in 0..m {
-                x[k] += alpha * p[k];
-                r[k] -= alpha * ap[k];
+            let deg = l.len() as f64;
+            if j >= n {
+                row.push((j - n, -deg));
+            } else {
+                l0 -= self.pos[j] * deg;
             }
-            let rr_new = dot(&r, &r);
-            converged = rr_new.max_element() <= tol;
-            let beta = Vec3::select(rr.cmpgt(Vec3::ZERO), rr_new / rr, Vec3::ZERO);
-            for k in 0..m {
-                p[k] = r[k] + beta * p[k];
+            if order == 1 {
+                // Row j − n of −B' x = L x₀.
+                rhs[j - n] = l0;
+                for &(a, va) in &row {
+                    if a >= j - n {
+                        lower.push(faer::sparse::Triplet::new(a, j - n, -va));
+                    }
+                }
+                continue;
             }
-            rr = rr_new;
+            for &(a, va) in &row {
+                rhs[a] -= l0 * va;
+                for &(b, vb) in &row {
+                    if a >= b {
+                        lower.push(faer::sparse::Triplet::new(a, b, va * vb));
+                    }
+                }
+            }
         }
-        if !x.iter().all(|v| v.is_finite()) {
-            return;
-        }
-        // Stopped short (a huge patch), the iterate may fold a triangle the
-        // membrane did not: then the membrane stays (a 698-edge cap: 0.7°
-        // against 18°; a 520-edge one, 16° against 18°, keeps its dome).
-        let membrane = self.smallest_angle();
-        let before = self.pos.clone();
-        self.pos[n..].copy_from_slice(&x);
-        if !converged && self.smallest_angle() < 0.5 * membrane {
-            self.pos = before;
-        }
-    }
-
-    /// The smallest angle of the patch's triangles (radians).
-    fn smallest_angle(&self) -> f64 {
-        self.tris
-            .iter()
-            .map(|t| super::geometry::triangle_smallest_angle(t.map(|v| self.pos[v as usize])))
-            .fold(f64::INFINITY, f64::min)
+        let mat =
+            faer::sparse::SparseColMat::<usize, f64>::try_new_from_triplets(m, m, &lower).ok()?;
+        let llt = mat.sp_cholesky(faer::Side::Lower).ok()?;
+        let mut x = faer::Mat::<f64>::from_fn(m, 3, |i, c| rhs[i][c]);
+        llt.solve_in_place(x.as_mut());
+        let x: Vec<Vec3> = (0..m)
+            .map(|i| Vec3::new(x[(i, 0)], x[(i, 1)], x[(i, 2)]))
+            .collect();
+        x.iter().all(|v| v.is_finite()).then_some(x)
     }
 }
