@@ -250,7 +250,7 @@ pub fn fill_holes_with(mesh: &Mesh, topo: &Topology, params: &FillParams) -> (Me
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::shapes;
+    use crate::mesh::{geometry, shapes};
 
     fn without_faces_at(m: &Mesh, v: u32) -> Mesh {
         let mut m = m.clone();
@@ -357,6 +357,34 @@ mod tests {
 
     fn min_angle_deg(m: &Mesh, faces: std::ops::Range<usize>) -> f64 {
         crate::mesh::geometry::smallest_angle(m, faces).to_degrees()
+    }
+
+    #[test]
+    fn huge_caps_come_back_as_domes_without_folding_where_the_bi_laplacian_does_not() {
+        let params = FillParams {
+            max_edges: 1000,
+            max_area_fraction: f64::INFINITY,
+            ..Default::default()
+        };
+        // (level, cut height, least mean radius, the patch's faces that may face inwards)
+        for (level, z, radius, inward) in [(6u32, 0.5, 0.94, 0), (7, 0.3, 0.78, 10)] {
+            let s = shapes::icosphere(1.0, level);
+            let m = cut_above(&s, z);
+            let t = Topology::new(&m);
+            let (f, r) = fill_holes_with(&m, &t, &params);
+            assert_eq!((r.holes, r.left), (1, 0));
+            let tf = Topology::new(&f);
+            assert!(tf.is_manifold() && tf.boundary_edges.is_empty());
+            let new = &f.positions[m.n_vertices()..];
+            let mean_r = new.iter().map(|p| p.length()).sum::<f64>() / new.len() as f64;
+            let normals = geometry::face_normals(&f);
+            let turned = (m.n_faces()..f.n_faces())
+                .filter(|&k| normals[k].dot(f.corners(k).iter().sum::<Vec3>()) < 0.0)
+                .count();
+            // The membrane across the 698-edge rim at z ≈ 0.3 reaches 0.70 only.
+            assert!(mean_r > radius, "level {level}: {mean_r}");
+            assert!(turned <= inward, "level {level}: {turned} faces turned");
+        }
     }
 
     #[test]
