@@ -590,13 +590,7 @@ fn random_holes_in_the_triceratops_fill_into_valid_closed_meshes() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/triceratops.off");
     let tri = read_mesh(&path).unwrap().mesh;
     let diag = geometry::bbox_diagonal(&tri);
-    let mut state = 0x2545_f491_4f6c_dd1du64;
-    let mut next = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        state
-    };
+    let mut next = common::xorshift(0x2545_f491_4f6c_dd1du64);
     let (mut filled_runs, mut skipped, mut holes) = (0, 0, 0);
     for _ in 0..120 {
         let centres: Vec<(Vec3, f64)> = (0..1 + next() % 4)
@@ -669,13 +663,7 @@ fn filled_meshes_load_again_even_when_the_rims_are_degenerate() {
         }
         build(soup)
     };
-    let mut state = 0x9e37_79b9_7f4a_7c15u64;
-    let mut next = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        state
-    };
+    let mut next = common::xorshift(0x9e37_79b9_7f4a_7c15u64);
     let (mut runs, mut closed, mut left) = (0, 0, 0);
     for file in [
         "models/cow_6k_libigl.off.gz",

@@ -43,3 +43,13 @@ pub fn peer(name: &str) -> Option<PathBuf> {
         None
     }
 }
+
+/// A xorshift64 generator from `seed` (nonzero): reproducible random tests.
+pub fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    }
+}
