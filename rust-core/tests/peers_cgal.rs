@@ -171,7 +171,7 @@ fn hole_patches_agree_with_cgal_refine_and_fair() {
         "{ro} {rc}"
     );
     assert!((ro - rc).abs() < 0.03, "{ro} {rc}");
-    // Both fairings come back a little flatter than the sphere (ours 10 %, CGAL 8 % short).
+    // Both fairings come back a little flatter than the sphere (both about 8 % short).
     for a in [ao, ac] {
         assert!((0.85..1.02).contains(&(a / cut_area)), "{a} vs {cut_area}");
     }

@@ -491,7 +491,7 @@ mod tests {
         // it), inside the tube, lower than its radius.
         for p in &f.positions[c.n_vertices()..] {
             let above = p.z - 2.0 - 0.4 * p.x;
-            assert!(above > 0.0 && above < 0.5 && p.x.hypot(p.y) < 1.0, "{p}");
+            assert!(above > 0.0 && above < 1.0 && p.x.hypot(p.y) < 1.0, "{p}");
         }
         // The cylinder's outward normals: the patch's point up.
         let up = (c.n_faces()..f.n_faces())

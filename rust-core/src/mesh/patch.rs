@@ -13,7 +13,7 @@
 //!    Delaunay condition (the angles facing an edge sum to at most π), until
 //!    no triangle splits: the patch's edges match those around the hole.
 //! 3. **Fairing**: the new vertices solve the bi-Laplace equation Δ²x = 0
-//!    (uniform weights) with the rim and the ring of mesh vertices around it
+//!    (cotangent weights) with the rim and the ring of mesh vertices around it
 //!    fixed, so the patch continues the surface's slope across the rim (a cap
 //!    on a sphere's hole bulges like the sphere) — one sparse Cholesky
 //!    factorisation (faer, with its fill-reducing ordering), as is the
@@ -36,6 +36,10 @@ const ALPHA: f64 = std::f64::consts::SQRT_2;
 /// Membrane sweeps at most (each moves every new vertex once), when the
 /// bi-Laplacian cannot be solved or folds.
 const FAIR_SWEEPS: usize = 200;
+
+/// The least edge weight of the fairing's Laplacian (an obtuse angle's
+/// cotangent is negative).
+const MIN_WEIGHT: f64 = 1e-3;
 
 /// The surfaces between the membrane (0) and the bi-Laplacian (1) a patch
 /// may take, tried in this order while they fold.
@@ -477,7 +481,7 @@ impl Local {
 
     /// The new vertices of the membrane (`order` 1: (Lx)ᵢ = 0) or of the
     /// bi-Laplacian (`order` 2: (L²x)ᵢ = 0) at the new vertices i, L the
-    /// graph Laplacian (`(Lx)ⱼ = Σₖ xₖ − deg(j)·xⱼ`, at the patch's vertices),
+    /// cotangent Laplacian (`(Lx)ⱼ = Σₖ wⱼₖ (xₖ − xⱼ)`, at the patch's vertices),
     /// the rim and the ring fixed. With B = L's columns of the new vertices
     /// (rows: every patch vertex) and x₀ the fixed positions (0 at the new
     /// ones), the bi-Laplacian solves BᵀB x = −Bᵀ L x₀; the membrane solves
@@ -496,6 +500,29 @@ impl Local {
                 self.ring[k - nv]
             }
         };
+        // Edge weights (Botsch & Kobbelt's cotangent Laplacian): on a patch
+        // edge ½(cot α + cot β) of the angles facing it, from the positions
+        // before fairing (after the Delaunay flips they are ≥ 0 inside the
+        // patch; a rim edge's single angle may be obtuse: floored at
+        // MIN_WEIGHT); on the mesh's edges at the rim, the equilateral ⅓√3.
+        let mut cot: FxHashMap<(u32, u32), f64> = FxHashMap::default();
+        for t in &self.tris {
+            for s in 0..3 {
+                let (a, b, c) = (t[s], t[(s + 1) % 3], t[(s + 2) % 3]);
+                let (u, v) = (
+                    self.pos[a as usize] - self.pos[c as usize],
+                    self.pos[b as usize] - self.pos[c as usize],
+                );
+                let w = 0.5 * u.dot(v) / u.cross(v).length().max(f64::MIN_POSITIVE);
+                *cot.entry((a.min(b), a.max(b))).or_insert(0.0) += w;
+            }
+        }
+        let weight = |j: u32, k: u32| -> f64 {
+            cot.get(&(j.min(k), j.max(k)))
+                .copied()
+                .unwrap_or(1.0 / 3f64.sqrt())
+                .max(MIN_WEIGHT)
+        };
         let mut lower = Vec::new();
         let mut rhs = vec![Vec3::ZERO; m];
         let mut row: Vec<(usize, f64)> = Vec::new();
@@ -504,14 +531,16 @@ impl Local {
             // Row j of B (new columns) and (L x₀)ⱼ.
             row.clear();
             let mut l0 = Vec3::ZERO;
+            let mut deg = 0.0;
             for &k in l {
+                let w = weight(j as u32, k);
+                deg += w;
                 if (n..nv).contains(&(k as usize)) {
-                    row.push((k as usize - n, 1.0));
+                    row.push((k as usize - n, w));
                 } else {
-                    l0 += fixed(k);
+                    l0 += fixed(k) * w;
                 }
             }
-            let deg = l.len() as f64;
             if j >= n {
                 row.push((j - n, -deg));
             } else {
