@@ -593,13 +593,7 @@ fn random_holes_in_the_triceratops_fill_into_valid_closed_meshes() {
     let mut next = common::xorshift(0x2545_f491_4f6c_dd1du64);
     let (mut filled_runs, mut skipped, mut holes) = (0, 0, 0);
     for _ in 0..120 {
-        let centres: Vec<(Vec3, f64)> = (0..1 + next() % 4)
-            .map(|_| {
-                let v = (next() % tri.n_vertices() as u64) as usize;
-                let r = (0.02 + 0.10 * (next() % 1000) as f64 / 1000.0) * diag;
-                (tri.positions[v], r)
-            })
-            .collect();
+        let centres = random_balls(&tri, &mut next, 4, (0.02, 0.10), diag);
         let (m, _) = tri.select_faces(|f| {
             let c = tri.corners(f).iter().sum::<Vec3>() / 3.0;
             centres.iter().all(|&(p, r)| c.distance(p) >= r)
@@ -642,6 +636,24 @@ fn random_holes_in_the_triceratops_fill_into_valid_closed_meshes() {
     assert!(filled_runs > 60, "{filled_runs}");
 }
 
+/// 1 to `most` balls around random vertices of `m`, of radii `r.0 + r.1 · u`
+/// times `diag` (u uniform in [0, 1)).
+fn random_balls(
+    m: &slicekit_core::mesh::Mesh,
+    next: &mut impl FnMut() -> u64,
+    most: u64,
+    r: (f64, f64),
+    diag: f64,
+) -> Vec<(slicekit_core::mesh::Vec3, f64)> {
+    (0..1 + next() % most)
+        .map(|_| {
+            let v = (next() % m.n_vertices() as u64) as usize;
+            let radius = (r.0 + r.1 * (next() % 1000) as f64 / 1000.0) * diag;
+            (m.positions[v], radius)
+        })
+        .collect()
+}
+
 /// Random holes (balls of faces and single faces) in five data models, some
 /// with their first rim flattened onto a plane or a line, two rim vertices
 /// at one place, or the rim pinched to a point: every mesh either fill
@@ -675,13 +687,7 @@ fn filled_meshes_load_again_even_when_the_rims_are_degenerate() {
         let src = read_mesh(&dir.join(file)).unwrap().mesh;
         let diag = geometry::bbox_diagonal(&src);
         for _ in 0..60 {
-            let balls: Vec<(Vec3, f64)> = (0..1 + next() % 5)
-                .map(|_| {
-                    let v = (next() % src.n_vertices() as u64) as usize;
-                    let r = (0.005 + 0.08 * (next() % 1000) as f64 / 1000.0) * diag;
-                    (src.positions[v], r)
-                })
-                .collect();
+            let balls = random_balls(&src, &mut next, 5, (0.005, 0.08), diag);
             let singles: Vec<usize> = (0..next() % 6)
                 .map(|_| (next() % src.n_faces() as u64) as usize)
                 .collect();
