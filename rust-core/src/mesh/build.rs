@@ -153,8 +153,7 @@ pub fn build(soup: PolygonSoup) -> Result<(Mesh, Report), MeshError> {
     let mut keep = 0;
     for i in 0..triangles.len() {
         let t = triangles[i];
-        let [a, b, c] = t.map(|v| soup.positions[v as usize]);
-        if (b - a).cross(c - a).length_squared() <= eps {
+        if !super::geometry::has_area(t.map(|v| soup.positions[v as usize]), eps) {
             report.zero_area_faces_dropped += 1;
             continue;
         }

@@ -35,6 +35,12 @@ pub fn zero_area_cross2(points: &[Vec3]) -> f64 {
     1e-24 * diag2 * diag2
 }
 
+/// Whether triangle `a b c` has area by that rule (`min_cross2` from
+/// [`zero_area_cross2`]).
+pub fn has_area([a, b, c]: [Vec3; 3], min_cross2: f64) -> bool {
+    (b - a).cross(c - a).length_squared() > min_cross2
+}
+
 /// The smallest interior angle (radians) of triangle `a b c`.
 pub fn triangle_smallest_angle([a, b, c]: [Vec3; 3]) -> f64 {
     (b - a)

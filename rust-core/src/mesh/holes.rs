@@ -192,15 +192,14 @@ pub fn fill_holes_with(mesh: &Mesh, topo: &Topology, params: &FillParams) -> (Me
             .then(|| patch::refined(mesh, topo, &lp, first_new, min_cross2))
             .flatten();
         let at = |v: u32| mesh.positions[v as usize];
-        let has_area =
-            |a: Vec3, b: Vec3, c: Vec3| (b - a).cross(c - a).length_squared() > min_cross2;
+        let has_area = |t: [Vec3; 3]| super::geometry::has_area(t, min_cross2);
         if let Some(p) = refined {
             report.vertices_added += p.positions.len();
             report.faces_added += p.triangles.len();
             out.positions.extend(p.positions);
             out.triangles.extend(p.triangles);
         } else if lp.len() == 3 && !exists {
-            if !has_area(at(lp[0]), at(lp[1]), at(lp[2])) {
+            if !has_area([at(lp[0]), at(lp[1]), at(lp[2])]) {
                 // A crack (its corners in a line): no face closes it.
                 report.left += 1;
                 continue;
@@ -210,7 +209,7 @@ pub fn fill_holes_with(mesh: &Mesh, topo: &Topology, params: &FillParams) -> (Me
         } else {
             let c = lp.iter().map(|&v| at(v)).sum::<Vec3>() / lp.len() as f64;
             let n = lp.len();
-            if !(0..n).all(|i| has_area(at(lp[i]), at(lp[(i + 1) % n]), c)) {
+            if !(0..n).all(|i| has_area([at(lp[i]), at(lp[(i + 1) % n]), c])) {
                 // The centroid lies on the line of a rim edge (a crack, a
                 // loop folded on itself): the fan would have a zero-area face.
                 report.left += 1;

@@ -76,10 +76,10 @@ pub(crate) fn refined(
     p.triangulate()?;
     p.refine();
     p.fair();
-    let ok = p.tris.iter().all(|t| {
-        let [a, b, c] = t.map(|v| p.pos[v as usize]);
-        (b - a).cross(c - a).length_squared() > min_cross2
-    });
+    let ok = p
+        .tris
+        .iter()
+        .all(|t| super::geometry::has_area(t.map(|v| p.pos[v as usize]), min_cross2));
     ok.then(|| Patch {
         positions: p.pos[n..].to_vec(),
         triangles: p
@@ -502,8 +502,9 @@ impl Local {
         };
         // Edge weights (Botsch & Kobbelt's cotangent Laplacian): on a patch
         // edge ½(cot α + cot β) of the angles facing it, from the positions
-        // before fairing (after the Delaunay flips they are ≥ 0 inside the
-        // patch; a rim edge's single angle may be obtuse: floored at
+        // the solve starts from — the refined patch for the membrane, the
+        // membrane for the bi-Laplacian (≥ 0 inside the patch after the
+        // Delaunay flips; a rim edge's single angle may be obtuse: floored at
         // MIN_WEIGHT); on the mesh's edges at the rim, the equilateral ⅓√3.
         let mut cot: FxHashMap<(u32, u32), f64> = FxHashMap::default();
         for t in &self.tris {

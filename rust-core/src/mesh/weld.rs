@@ -157,11 +157,10 @@ pub fn weld(mesh: &Mesh, topo: &Topology, tolerance: f64) -> Option<(Mesh, Welde
     let eps = super::geometry::zero_area_cross2(&positions);
     for (f, t) in mesh.triangles.iter().enumerate() {
         let w = t.map(|v| welded_to[v as usize]);
-        let [a, b, c] = w.map(|v| positions[v as usize]);
         if w[0] == w[1]
             || w[1] == w[2]
             || w[0] == w[2]
-            || (b - a).cross(c - a).length_squared() <= eps
+            || !super::geometry::has_area(w.map(|v| positions[v as usize]), eps)
         {
             collapsed_faces += 1;
             continue;
