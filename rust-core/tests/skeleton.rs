@@ -767,3 +767,93 @@ fn a_tip_count_keeps_the_same_limbs_across_poses() {
         );
     }
 }
+
+/// With one branch per limb of the segmentation (`Params::parts`), every
+/// pose of the five pose sets and both resolutions of three models get
+/// their reference's tip count (the threshold gives the Sumner cats 4–7,
+/// the lions 2–4, the TOSCA cats 6–11); the tips' places on the reference
+/// pose and the junction degrees are reported. The junction structure
+/// still varies: where two limbs join the trunk at one node or at two.
+#[test]
+fn one_branch_per_limb_gives_every_pose_the_same_tips() {
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    let params = Params {
+        parts: true,
+        ..Params::default()
+    };
+    for (set, reference) in [
+        ("sumner_cat", "cat-reference.obj.gz"),
+        ("sumner_lion", "lion-reference.obj.gz"),
+        ("tosca_cat", "cat0.off.gz"),
+        ("tosca_centaur", "centaur0.off.gz"),
+        ("tosca_horse", "horse0.off.gz"),
+    ] {
+        let folder = dir.join("poses").join(set);
+        let rm = load_closed(&folder.join(reference));
+        let diag = slicekit_core::mesh::geometry::bbox_diagonal(&rm);
+        let rs = skel(&rm, &params);
+        let want = tip_places(&rs, &rm);
+        let mut names: Vec<String> = std::fs::read_dir(&folder)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n != reference)
+            .collect();
+        names.sort();
+        let mut placed = Vec::new();
+        for n in &names {
+            let m = load_closed(&folder.join(n));
+            let t = Topology::new(&m);
+            let s = skeleton::skeletonize(&m, &t, &params, None).unwrap();
+            let got = tip_places(&s, &rm);
+            let k = matched_places(&want, &got, 0.1 * diag);
+            println!(
+                "parts: {set}: {n}: {} tips ({k} of the reference's {} in place), {} branches, \
+                 junction degrees {:?}",
+                got.len(),
+                want.len(),
+                s.branches.len(),
+                structure(&s).1
+            );
+            assert_eq!(got.len(), want.len(), "{set}: {n}: tips");
+            placed.push(k);
+        }
+        println!(
+            "parts: {set}: {reference}: {} tips, {} branches, junction degrees {:?}; \
+             tips in place per pose {placed:?}",
+            want.len(),
+            rs.branches.len(),
+            structure(&rs).1
+        );
+    }
+    for pair in [
+        [
+            "models/horse_40k_vhacd.off.gz",
+            "models/horse_97k_cyberware.ply.gz",
+        ],
+        [
+            "models/armadillo_29k_odedstein.obj.gz",
+            "models/armadillo_73k_vmas.off.gz",
+        ],
+        [
+            "models/fertility_9k_libigl.off.gz",
+            "models/fertility_36k_vmas.off.gz",
+        ],
+    ] {
+        let tips: Vec<usize> = pair
+            .iter()
+            .map(|n| {
+                let s = skel(&load_closed(&dir.join(n)), &params);
+                println!(
+                    "parts: resolution: {n}: {} tips, {} branches, junction degrees {:?}",
+                    s.tip_count(),
+                    s.branches.len(),
+                    structure(&s).1
+                );
+                s.tip_count()
+            })
+            .collect();
+        assert_eq!(tips[0], tips[1], "{pair:?}");
+    }
+}

@@ -14,7 +14,7 @@
 //! test sweeps the cow from 0 to 10⁶).
 
 use crate::mesh::Vec3;
-use rustc_hash::FxHashSet as HashSet;
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 /// Eq. 5.6's inscribed-ball radius for a node at `x` with surface point `t`,
 /// capped at `MSP/2π`: no ball inside a slice of perimeter MSP is larger
@@ -195,6 +195,7 @@ fn remove_tips(
     limit: f64,
     mut removals: usize,
     mut value: impl FnMut(&Graph, &[u32], u32) -> f64,
+    mut keep: impl FnMut(u32) -> bool,
 ) {
     use std::cmp::Reverse;
     let n = g.adj.len();
@@ -222,7 +223,7 @@ fn remove_tips(
             continue;
         }
         let w: u64 = chain.iter().map(|&x| weight[x as usize]).sum();
-        if w >= trunk[j as usize] {
+        if w >= trunk[j as usize] || keep(t) {
             continue;
         }
         for &x in &chain {
@@ -235,7 +236,7 @@ fn remove_tips(
 
 /// Which branches [`prune`] keeps, after the hairs and redundant strands.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Cut {
+pub enum Cut<'a> {
     /// Those whose Eq. 5.6 salience is above the threshold (0: no pruning
     /// at all, not even of hairs).
     Salience(f64),
@@ -245,7 +246,17 @@ pub enum Cut {
     /// tip (its junction keeps two other edges), so `n` tips remain unless
     /// the hair pass left fewer or the trunk stops the removals first.
     Tips(usize),
+    /// One branch per limb: per node (surface vertex) the limb part it lies
+    /// in, or [`CORE`] for a body part. Branches are removed least salient
+    /// first (Eq. 5.6) while their tip lies in a body part or shares its
+    /// limb with another tip, so each limb keeps its most salient branch and
+    /// the tip count is the number of limbs the skeleton reaches — however
+    /// the salience values move with the pose.
+    Parts(&'a [u32]),
 }
+
+/// [`Cut::Parts`]'s label of a node in a body (core) part.
+pub const CORE: u32 = u32::MAX;
 
 /// Removes, first, hairs and redundant strands (a tip chain that stays
 /// within 1.5 ball radii of its junction, or whose tip lies inside the ball
@@ -291,54 +302,97 @@ pub fn prune(g: &mut Graph, sal: &Salience, cut: Cut, surface: Option<SurfaceGra
             trunk[x as usize] = h;
         }
     }
+    // Tips left per limb part (removing a tip chain never makes a new tip:
+    // its junction keeps two other edges).
+    let limb_of = |t: u32| match cut {
+        Cut::Parts(part) => part.get(t as usize).copied().unwrap_or(CORE),
+        _ => CORE,
+    };
+    let mut tips_in: HashMap<u32, usize> = HashMap::default();
+    if matches!(cut, Cut::Parts(_)) {
+        for t in 0..n as u32 {
+            if g.alive[t as usize] && g.degree(t) == 1 && limb_of(t) != CORE {
+                *tips_in.entry(limb_of(t)).or_default() += 1;
+            }
+        }
+    }
+    // A limb's last tip stays, in the hair pass too (a tail lying along a
+    // leg or the body ends inside their balls, but it is the tail).
+    let mut keep = |t: u32| {
+        let l = limb_of(t);
+        if !matches!(cut, Cut::Parts(_)) || l == CORE {
+            return false;
+        }
+        let left = tips_in.get_mut(&l).expect("counted");
+        if *left == 1 {
+            return true;
+        }
+        *left -= 1;
+        false
+    };
     // The nodes of the chain being valued: `mark[x] == stamp`.
     let (mut mark, mut stamp) = (vec![0u32; n], 0u32);
     let surface_reach = surface.map(|sg| std::cell::RefCell::new(SurfaceReach::new(sg)));
-    remove_tips(g, &mut weight, &trunk, 1.5, usize::MAX, |g, chain, j| {
-        let pj = sal.pos[j as usize];
-        let tip = sal.pos[chain[0] as usize];
-        let dir = (tip - pj).normalize_or_zero();
-        stamp += 1;
-        for &x in chain {
-            mark[x as usize] = stamp;
-        }
-        // Long strands: the coverer must be near along the surface too.
-        let reach = surface_reach
-            .as_ref()
-            .filter(|_| chain.len() > SHORT_STRAND);
-        // Strands ending at the same place: near a limb's end the balls are
-        // tiny, so half the junction's radius is the least distance that counts.
-        let covered = grid.any_covering(
-            tip,
-            0.5 * radius[j as usize],
-            |m| {
-                g.alive[m as usize]
-                    && mark[m as usize] != stamp
-                    && (sal.pos[m as usize] - tip).dot(dir) >= -0.25 * radius[m as usize]
-                    && reach.is_none_or(|r| r.borrow_mut().near(chain[0], m))
-            },
-            sal.pos,
-            radius,
-        );
-        if covered {
-            return 0.0;
-        }
-        let extent = chain
-            .iter()
-            .map(|&v| sal.pos[v as usize].distance(pj))
-            .fold(0.0, f64::max);
-        extent / radius[j as usize].max(1e-12)
-    });
+    remove_tips(
+        g,
+        &mut weight,
+        &trunk,
+        1.5,
+        usize::MAX,
+        |g, chain, j| {
+            let pj = sal.pos[j as usize];
+            let tip = sal.pos[chain[0] as usize];
+            let dir = (tip - pj).normalize_or_zero();
+            stamp += 1;
+            for &x in chain {
+                mark[x as usize] = stamp;
+            }
+            // Long strands: the coverer must be near along the surface too.
+            let reach = surface_reach
+                .as_ref()
+                .filter(|_| chain.len() > SHORT_STRAND);
+            // Strands ending at the same place: near a limb's end the balls are
+            // tiny, so half the junction's radius is the least distance that counts.
+            let covered = grid.any_covering(
+                tip,
+                0.5 * radius[j as usize],
+                |m| {
+                    g.alive[m as usize]
+                        && mark[m as usize] != stamp
+                        && (sal.pos[m as usize] - tip).dot(dir) >= -0.25 * radius[m as usize]
+                        && reach.is_none_or(|r| r.borrow_mut().near(chain[0], m))
+                },
+                sal.pos,
+                radius,
+            );
+            if covered {
+                return 0.0;
+            }
+            let extent = chain
+                .iter()
+                .map(|&v| sal.pos[v as usize].distance(pj))
+                .fold(0.0, f64::max);
+            extent / radius[j as usize].max(1e-12)
+        },
+        &mut keep,
+    );
     let (limit, removals) = match cut {
         Cut::Salience(t) => (t, usize::MAX),
         Cut::Tips(k) => {
             let tips = (0..n).filter(|&t| g.alive[t] && g.degree(t as u32) == 1);
             (f64::INFINITY, tips.count().saturating_sub(k))
         }
+        Cut::Parts(_) => (f64::INFINITY, usize::MAX),
     };
-    remove_tips(g, &mut weight, &trunk, limit, removals, |_, chain, j| {
-        sal.of_chain(chain, j)
-    });
+    remove_tips(
+        g,
+        &mut weight,
+        &trunk,
+        limit,
+        removals,
+        |_, chain, j| sal.of_chain(chain, j),
+        &mut keep,
+    );
 }
 
 /// Strands of at most this many nodes (hairs) are redundant whenever a
@@ -1779,6 +1833,42 @@ mod tests {
                 "{k} tips"
             );
         }
+    }
+
+    /// Six arms from a junction: two limbs of two arms each (parts 7 and 9),
+    /// one limb of one arm (part 8, the least salient arm of all), one arm
+    /// in the body. Each limb keeps its most salient arm, whatever the
+    /// values: the lone arm of part 8 stays, the body's arm goes.
+    #[test]
+    fn one_branch_is_kept_per_limb() {
+        let spec: Vec<(Vec3, u32, f64)> = (0..6)
+            .map(|i| {
+                let a = i as f64 * std::f64::consts::TAU / 6.0;
+                (Vec3::new(a.cos(), a.sin(), 0.0), 8, 0.4 + 0.1 * i as f64)
+            })
+            .collect();
+        let (pos, radius, edges, arms) = star(&spec);
+        let sections = round_sections(&radius);
+        let sal = unit_salience(&pos, &radius, &sections);
+        let s: Vec<f64> = arms.iter().map(|a| sal.of_chain(a, 0)).collect();
+        assert!(s.windows(2).all(|w| w[0] > w[1]), "saliences {s:?}");
+        // Arms 0, 3 → part 7; 1, 4 → part 9; 5 → part 8; 2 → the body.
+        let of_arm = [7, 9, CORE, 7, 9, 8];
+        let mut part = vec![CORE; pos.len()];
+        for (a, chain) in arms.iter().enumerate() {
+            for &v in chain {
+                part[v as usize] = of_arm[a];
+            }
+        }
+        let mut g = Graph::new(pos.len(), &edges);
+        prune(&mut g, &sal, Cut::Parts(&part), None);
+        let kept: Vec<bool> = arms.iter().map(|a| g.alive[a[0] as usize]).collect();
+        assert_eq!(kept, vec![true, true, false, false, false, true]);
+        // A threshold between the arms' saliences keeps the thin arms instead.
+        let mut g = Graph::new(pos.len(), &edges);
+        prune(&mut g, &sal, Cut::Salience(0.5 * (s[2] + s[3])), None);
+        let kept: Vec<bool> = arms.iter().map(|a| g.alive[a[0] as usize]).collect();
+        assert_eq!(kept, vec![true, true, true, false, false, false]);
     }
 
     /// A tail curled back over the body: its tip lies in a body node's ball

@@ -66,6 +66,18 @@ pub struct Params {
     /// never gives fewer branches.
     #[serde(default)]
     pub tips: usize,
+    /// One branch per limb of the segmentation instead of a threshold
+    /// (default false): the mesh is segmented at the default settings
+    /// (issue 4's level 1, body + limbs: the same level-1 count in all 40
+    /// poses of the data's five pose sets), and branches are removed least
+    /// salient first (Eq. 5.6) while their tip lies in the body or shares
+    /// its limb with another tip ([`branches::Cut::Parts`]). The tip count
+    /// is then the number of limbs the skeleton reaches, however the
+    /// salience values move with the pose. `salience` and `tips` are not
+    /// used. The segmentation runs beside the (single-threaded)
+    /// degeneration; it costs about as much as the skeleton (README).
+    #[serde(default)]
+    pub parts: bool,
     /// Path smoothing after each swap (Eq. 5.4–5.5), default false:
     /// smoothing (restricted to swaps within two mean edge lengths) moves
     /// nodes out of the solid — 93–99 % inside with it, 99–100 % without
@@ -128,6 +140,7 @@ impl Default for Params {
         Params {
             salience: 2000.0,
             tips: 0,
+            parts: false,
             smoothing: false,
             slices: 8,
             chord: 1.0,
@@ -254,6 +267,59 @@ struct Part {
     cx: complex::Complex,
 }
 
+/// [`Params::parts`]: per vertex, its limb in the segmentation's level 1
+/// (default settings, the given MSP), or [`branches::CORE`] in the body —
+/// the bulkiest level-1 part (Σ area · MSP) of its connected component, as
+/// the segmentation's own core-and-limbs step picks it. Stops (cancelled)
+/// when `stop` is set.
+fn limb_parts(
+    mesh: &Mesh,
+    topo: &Topology,
+    msp: &[f64],
+    stop: &std::sync::atomic::AtomicBool,
+) -> Result<Vec<u32>, SkeletonError> {
+    use crate::segment;
+    let watch = |_: f32| !stop.load(std::sync::atomic::Ordering::Relaxed);
+    let seg = segment::segment_with_progress(
+        mesh,
+        topo,
+        Some(msp),
+        &segment::Params::default(),
+        Some(&watch),
+    )
+    .map_err(|e| match e {
+        segment::SegError::Cancelled => SkeletonError::Cancelled,
+        e => SkeletonError::Internal(format!("segmentation for the limbs: {e}")),
+    })?;
+    let Some(level) = seg.levels.first() else {
+        return Ok(vec![branches::CORE; mesh.n_vertices()]);
+    };
+    let area = crate::mesh::geometry::face_areas(mesh);
+    let mut bulk: rustc_hash::FxHashMap<(u32, u32), f64> = Default::default();
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        let m = t.iter().map(|&v| msp[v as usize]).sum::<f64>() / 3.0;
+        *bulk.entry((topo.face_component[f], level[f])).or_default() += area[f] * m;
+    }
+    let mut core: rustc_hash::FxHashMap<u32, (f64, u32)> = Default::default();
+    for (&(c, l), &b) in &bulk {
+        let e = core.entry(c).or_insert((b, l));
+        // Ties to the lower label, so the map's order does not matter.
+        if b > e.0 || (b == e.0 && l < e.1) {
+            *e = (b, l);
+        }
+    }
+    let mut part = vec![branches::CORE; mesh.n_vertices()];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        let l = level[f];
+        if core[&topo.face_component[f]].1 != l {
+            for &v in t {
+                part[v as usize] = l;
+            }
+        }
+    }
+    Ok(part)
+}
+
 /// The connected components with their cocycle words.
 fn components(mesh: &Mesh, topo: &Topology) -> Vec<Part> {
     let mut comp_faces: Vec<Vec<[u32; 3]>> = vec![Vec::new(); topo.n_components];
@@ -344,7 +410,7 @@ pub fn skeletonize(
         )));
     }
     // Branch removal (and what follows it) runs unless both are off.
-    let pruning = params.salience > 0.0 || params.tips > 0;
+    let pruning = params.salience > 0.0 || params.tips > 0 || params.parts;
     let mut clock = std::time::Instant::now();
     let mut lap = || {
         let t = clock.elapsed().as_secs_f64();
@@ -386,92 +452,117 @@ pub fn skeletonize(
     let mut surface_word: rustc_hash::FxHashMap<u64, u64> = Default::default();
     let total_v = nv.max(1) as f32;
     let mut done_v = 0usize;
-    for Part {
-        global,
-        sub,
-        cc,
-        mut cx,
-    } in parts
-    {
-        if cc.genus > 32 {
-            return Err(SkeletonError::Input(format!(
-                "genus {} is above the supported 32",
-                cc.genus
-            )));
-        }
-        cx.pos = global.iter().map(|&v| shrunk[v as usize]).collect();
-        // The surface edges' words, for `branches::reembed_cycles` (which
-        // runs only with re-embedding and branch removal on).
-        let cycles_too = params.reembed && pruning;
-        let initial_words = if cycles_too {
-            cc.words.clone()
-        } else {
-            Default::default()
-        };
-        if let Some(f) = params.transport {
-            let ch = cx
-                .edges()
-                .into_iter()
-                .map(|(a, b)| {
-                    (
-                        complex::key(a, b),
-                        f(sub.positions[a as usize], sub.positions[b as usize]),
-                    )
-                })
-                .collect();
-            cx.cochain = Some(ch);
-        }
-        let ldev: Vec<f64> = global.iter().map(|&v| dev[v as usize]).collect();
-        let lrad: Vec<f64> = global
-            .iter()
-            .map(|&v| mspv[v as usize] / std::f64::consts::TAU)
-            .collect();
-        let inputs = edge_swap::Inputs {
-            dev: &ldev,
-            radius: &lrad,
-            chord: params.chord,
-            smoothing: params.smoothing,
-            check_every: params.check_every,
-        };
-        let mut d = edge_swap::Degenerator::new(cx, cc.genus, cc.solid_mask, inputs);
-        let n_local = global.len();
-        let base = done_v;
-        let mut tick = |steps: usize| {
-            progress.is_none_or(|cb| {
-                let f = (base as f32 + (steps as f32 / 8.0).min(n_local as f32)) / total_v;
-                cb(MSP_SHARE + (1.0 - MSP_SHARE) * f.min(1.0))
-            })
-        };
-        d.run(200 * n_local + 1000, &mut tick)?;
-        done_v += n_local;
-        // ... in the basis the cuts left.
-        for (&k, &w) in &initial_words {
-            let (a, b) = complex::unkey(k);
-            let w = edge_swap::apply_cuts(w, &d.cut_masks);
-            surface_word.insert(complex::key(global[a as usize], global[b as usize]), w);
-        }
-        for (i, &g) in global.iter().enumerate() {
-            final_pos[g as usize] = d.c.pos[i];
-        }
-        for (a, b) in d.c.edges() {
-            edges.push((global[a as usize], global[b as usize]));
-            if cycles_too {
-                edge_word.insert(
-                    complex::key(global[a as usize], global[b as usize]),
-                    d.c.word(a, b),
-                );
-            }
-            cochain.insert(complex::key(global[a as usize], global[b as usize]), {
-                let v = d.c.cochain_at(a, b);
-                if global[a as usize] < global[b as usize] {
-                    v
-                } else {
-                    -v
+    // With `parts`, the segmentation runs on another thread beside the
+    // degeneration (which is sequential); a failed degeneration stops it.
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let (degenerated, limbs) = std::thread::scope(|scope| {
+        let limbs = params
+            .parts
+            .then(|| scope.spawn(|| limb_parts(mesh, topo, &mspv, &stop)));
+        let r = (|| -> Result<(), SkeletonError> {
+            for Part {
+                global,
+                sub,
+                cc,
+                mut cx,
+            } in parts
+            {
+                if cc.genus > 32 {
+                    return Err(SkeletonError::Input(format!(
+                        "genus {} is above the supported 32",
+                        cc.genus
+                    )));
                 }
-            });
+                cx.pos = global.iter().map(|&v| shrunk[v as usize]).collect();
+                // The surface edges' words, for `branches::reembed_cycles` (which
+                // runs only with re-embedding and branch removal on).
+                let cycles_too = params.reembed && pruning;
+                let initial_words = if cycles_too {
+                    cc.words.clone()
+                } else {
+                    Default::default()
+                };
+                if let Some(f) = params.transport {
+                    let ch = cx
+                        .edges()
+                        .into_iter()
+                        .map(|(a, b)| {
+                            (
+                                complex::key(a, b),
+                                f(sub.positions[a as usize], sub.positions[b as usize]),
+                            )
+                        })
+                        .collect();
+                    cx.cochain = Some(ch);
+                }
+                let ldev: Vec<f64> = global.iter().map(|&v| dev[v as usize]).collect();
+                let lrad: Vec<f64> = global
+                    .iter()
+                    .map(|&v| mspv[v as usize] / std::f64::consts::TAU)
+                    .collect();
+                let inputs = edge_swap::Inputs {
+                    dev: &ldev,
+                    radius: &lrad,
+                    chord: params.chord,
+                    smoothing: params.smoothing,
+                    check_every: params.check_every,
+                };
+                let mut d = edge_swap::Degenerator::new(cx, cc.genus, cc.solid_mask, inputs);
+                let n_local = global.len();
+                let base = done_v;
+                let mut tick = |steps: usize| {
+                    progress.is_none_or(|cb| {
+                        let f = (base as f32 + (steps as f32 / 8.0).min(n_local as f32)) / total_v;
+                        cb(MSP_SHARE + (1.0 - MSP_SHARE) * f.min(1.0))
+                    })
+                };
+                d.run(200 * n_local + 1000, &mut tick)?;
+                done_v += n_local;
+                // ... in the basis the cuts left.
+                for (&k, &w) in &initial_words {
+                    let (a, b) = complex::unkey(k);
+                    let w = edge_swap::apply_cuts(w, &d.cut_masks);
+                    surface_word.insert(complex::key(global[a as usize], global[b as usize]), w);
+                }
+                for (i, &g) in global.iter().enumerate() {
+                    final_pos[g as usize] = d.c.pos[i];
+                }
+                for (a, b) in d.c.edges() {
+                    edges.push((global[a as usize], global[b as usize]));
+                    if cycles_too {
+                        edge_word.insert(
+                            complex::key(global[a as usize], global[b as usize]),
+                            d.c.word(a, b),
+                        );
+                    }
+                    cochain.insert(complex::key(global[a as usize], global[b as usize]), {
+                        let v = d.c.cochain_at(a, b);
+                        if global[a as usize] < global[b as usize] {
+                            v
+                        } else {
+                            -v
+                        }
+                    });
+                }
+                stats += d.stats;
+            }
+            Ok(())
+        })();
+        if r.is_err() {
+            stop.store(true, std::sync::atomic::Ordering::Relaxed);
         }
-        stats += d.stats;
-    }
+        (r, limbs.map(|h| h.join()))
+    });
+    degenerated?;
+    let limbs = match limbs {
+        None => None,
+        Some(Ok(l)) => Some(l?),
+        Some(Err(_)) => {
+            return Err(SkeletonError::Internal(
+                "the segmentation thread panicked".into(),
+            ))
+        }
+    };
     phases.degenerate = lap();
     // Branch removal. Node positions stay fixed from here on, so the
     // inscribed-ball radii are computed once.
@@ -496,9 +587,10 @@ pub fn skeletonize(
         adj: &surface_adj,
         pos: &mesh.positions,
     };
-    let cut = match params.tips {
-        0 => branches::Cut::Salience(params.salience),
-        k => branches::Cut::Tips(k),
+    let cut = match (&limbs, params.tips) {
+        (Some(l), _) => branches::Cut::Parts(l),
+        (None, 0) => branches::Cut::Salience(params.salience),
+        (None, k) => branches::Cut::Tips(k),
     };
     branches::prune(&mut g, &sal, cut, Some(surface));
     phases.prune = lap();

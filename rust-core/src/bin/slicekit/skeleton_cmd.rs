@@ -22,6 +22,12 @@ pub struct SkeletonArgs {
     /// than a threshold when you know how many limbs the shape has.
     #[arg(long, default_value_t = 0, value_name = "N")]
     pub tips: usize,
+    /// One branch per limb instead of --salience / --tips: the mesh is
+    /// segmented (as `slicekit segment`, level 1: body + limbs) and each
+    /// limb keeps its most salient branch — the same tip count in every
+    /// pose of a shape whose segmentation finds the same limbs.
+    #[arg(long, conflicts_with = "tips")]
+    pub parts: bool,
     /// Chord deferral: a flip whose new edge is longer than this many times
     /// the sum of its ends' ball radii waits, and a free triangle is
     /// collapsed first; 0 = the thesis's order only.
@@ -119,6 +125,7 @@ pub fn run(a: SkeletonArgs) -> CliResult {
     let params = Params {
         salience: a.salience,
         tips: a.tips,
+        parts: a.parts,
         smoothing: a.smoothing,
         retrace: a.retrace,
         chord: a.chord,
