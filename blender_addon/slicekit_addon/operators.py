@@ -620,6 +620,12 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         soft_max=32,
         description="Keep this many branch tips instead of using the salience: the least salient branches go first, and thin parts (ears, horns) rank before thick legs; 0 = by salience",
     )
+    parts: bpy.props.BoolProperty(
+        name="One Branch per Limb",
+        default=False,
+        description="Segment the mesh (body + limbs, as Segment's level 1) and keep each limb's most salient branch instead of using the salience or a tip count: "
+        "the same bones in every pose of a character; about twice the time",
+    )
     bone_length: bpy.props.FloatProperty(
         name="Bone Length", default=0.0, min=0.0, description="Target bone length (0: the preferences' fraction of the object's size, 4 %); junctions and tips always end a bone"
     )
@@ -677,7 +683,7 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
             return None
         # Read here: work() runs off the main thread (no bpy there).
         salience, retrace, chord, dense = self.salience, self.retrace, self.chord, self.node_fraction
-        merge, tips = self.merge_junctions, self.tips
+        merge, tips, parts = self.merge_junctions, self.tips, self.parts
 
         def work(tick):
             s = sk.skeleton(
@@ -689,6 +695,7 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
                 node_fraction=dense,
                 merge_junctions=merge,
                 tips=tips,
+                parts=parts,
             )
             s["vertex_to_node"] = _on_input(m, s["vertex_to_node"])
             return s

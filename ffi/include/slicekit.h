@@ -7,7 +7,7 @@
 #include <stdint.h>
 
 // ABI version: bumped on any incompatible change of this header.
-#define SK_ABI_VERSION 6
+#define SK_ABI_VERSION 7
 
 // Success.
 #define SK_OK 0
@@ -269,6 +269,12 @@ typedef struct {
   // are removed least salient first until `tips` are left (default 0;
   // ABI version 6).
   uint32_t tips;
+  // Nonzero: one branch per limb of the segmentation (body + limbs, as
+  // `sk_segment`'s level 1) instead of `salience` and `tips` — the same
+  // tip count in every pose of a shape whose limbs the segmentation
+  // finds; the segmentation runs beside the degeneration, about as long
+  // again (default 0; ABI version 7).
+  int parts;
   SkProgressFn progress;
   void *progress_user;
 } SkSkeletonParams;

@@ -30,7 +30,7 @@ pub use skeleton::*;
 use std::ffi::c_char;
 
 /// ABI version: bumped on any incompatible change of this header.
-pub const SK_ABI_VERSION: u32 = 6;
+pub const SK_ABI_VERSION: u32 = 7;
 
 /// The ABI version the library was built with (`SK_ABI_VERSION`).
 #[no_mangle]

@@ -38,6 +38,12 @@ pub struct SkSkeletonParams {
     /// are removed least salient first until `tips` are left (default 0;
     /// ABI version 6).
     pub tips: u32,
+    /// Nonzero: one branch per limb of the segmentation (body + limbs, as
+    /// `sk_segment`'s level 1) instead of `salience` and `tips` — the same
+    /// tip count in every pose of a shape whose limbs the segmentation
+    /// finds; the segmentation runs beside the degeneration, about as long
+    /// again (default 0; ABI version 7).
+    pub parts: c_int,
     pub progress: SkProgressFn,
     pub progress_user: *mut c_void,
 }
@@ -61,6 +67,7 @@ pub extern "C" fn sk_skeleton_params_default() -> SkSkeletonParams {
         node_fraction: d.node_fraction,
         merge_junctions: d.merge_junctions,
         tips: d.tips as u32,
+        parts: d.parts as c_int,
         progress: None,
         progress_user: std::ptr::null_mut(),
     }
@@ -97,6 +104,7 @@ pub unsafe extern "C" fn sk_skeleton(
             node_fraction: p.node_fraction,
             merge_junctions: p.merge_junctions,
             tips: p.tips as usize,
+            parts: p.parts != 0,
             ..Default::default()
         };
         let sk = with_progress(p.progress, p.progress_user, |prog| {

@@ -301,6 +301,7 @@ slicekit::SkeletonResult compute_skeleton(CMeshO& m, const SkeletonOptions& o, P
   params.merge_junctions = o.merge_junctions;
   if (o.tips < 0) throw std::runtime_error("Tips must be 0 (by salience) or a count of tips, not " + std::to_string(o.tips));
   params.tips = uint32_t(o.tips);
+  params.parts = o.parts ? 1 : 0;
   attach(params, p);
   slicekit::SkeletonResult s = mesh.skeleton(params);
   for (std::size_t i = 0; i < f.verts.size(); i++) f.verts[i]->Q() = Scalarm(s.vertex_to_node[i]);

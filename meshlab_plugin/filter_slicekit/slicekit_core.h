@@ -108,6 +108,7 @@ struct SkeletonOptions {
   double merge_junctions = 0.2;  // junctions closer than this many ball radii become one (0 = never)
   bool retrace = false;    // chains retraced along the surface and smoothed
   int tips = 0;            // keep this many tips instead of the threshold (0 = off)
+  bool parts = false;      // one branch per limb of the segmentation instead of the threshold
 };
 /// The curve skeleton of `m`; the input's vertex quality becomes the node id
 /// of each vertex. Fill a new layer with `fill_edge_mesh`.

@@ -55,6 +55,8 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
                              "Branch-removal threshold (thesis Eq. 5.6): higher gives fewer branches; 0 keeps every node."));
       par.addParam(RichInt("Tips", 0, "Tips (0 = by salience)",
                            "Keep this many branch tips instead of using the salience threshold: the least salient branches are removed first, and thin parts (ears, horns) rank before thick legs."));
+      par.addParam(RichBool("Parts", false, "One branch per limb",
+                            "Segment the mesh (body + limbs, the segmentation filter's level 1) and keep each limb's most salient branch instead of the threshold or a tip count: the same tips in every pose of a shape; about twice the time."));
       par.addParam(RichBool("Smoothing", false, "Path smoothing", "Path smoothing after each swap (Eq. 5.4-5.5)."));
       par.addParam(RichBool("Retrace", false, "Retrace chains", "Retrace the skeleton's chains along the surface and smooth them: clean curves instead of zigzagging chords, same branches."));
       par.addParam(RichFloat("ChordRatio", 1, "Chord deferral",
@@ -179,6 +181,7 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
       o.node_fraction = par.getFloat("NodeFraction");
       o.merge_junctions = par.getFloat("MergeJunctions");
       o.tips = par.getInt("Tips");
+      o.parts = par.getBool("Parts");
       slicekit::SkeletonResult s = compute_skeleton(mm->cm, o, p, r);
       MeshModel* layer = md.addNewMesh("", "Skeleton of " + mm->label(), false);
       fill_edge_mesh(layer->cm, s);

@@ -188,6 +188,12 @@ def test_skeleton_layer_equals_the_cli(plugin, mesh, genus, tmp_path):
     cli("skeleton", mesh, "--tips", 3, "-o", tmp_path / "sk3.json")
     ref3 = json.loads((tmp_path / "sk3.json").read_text())
     assert np.array_equal(ms.current_mesh().vertex_scalar_array().astype(int), ref3["vertex_to_node"])
+    # One branch per limb reaches the core: the CLI's --parts skeleton.
+    ms = load(mesh)
+    ms.apply_filter("msp_curve_skeleton", parts=True)
+    cli("skeleton", mesh, "--parts", "-o", tmp_path / "skp.json")
+    refp = json.loads((tmp_path / "skp.json").read_text())
+    assert np.array_equal(ms.current_mesh().vertex_scalar_array().astype(int), refp["vertex_to_node"])
 
 
 def test_simplification_equals_the_cli(plugin, tmp_path):
@@ -493,6 +499,7 @@ MLX = """<!DOCTYPE FilterScript>
  <filter name="MSP Curve Skeleton">
   <Param type="RichFloat" name="Salience" value="2000"/>
   <Param type="RichInt" name="Tips" value="0"/>
+  <Param type="RichBool" name="Parts" value="false"/>
   <Param type="RichBool" name="Smoothing" value="false"/>
   <Param type="RichBool" name="Retrace" value="false"/>
   <Param type="RichFloat" name="ChordRatio" value="1"/>

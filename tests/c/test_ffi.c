@@ -461,6 +461,26 @@ static void skeleton_test(const char* mesh_path, const char* cli_json) {
     free(degree);
     sk_skeleton_free(s4);
   }
+  // One branch per limb: the triceratops' segmentation has four legs, a
+  // head and a tail beside the body (7 level-1 parts), so six tips.
+  p = sk_skeleton_params_default();
+  CHECK(p.parts == 0, "branches by salience by default");
+  p.parts = 1;
+  SkSkeleton* sp = NULL;
+  CHECK(sk_skeleton(m, &p, &sp) == SK_OK && sp != NULL, "skeleton by parts");
+  if (sp) {
+    size_t np = sk_skeleton_node_count(sp), ep = sk_skeleton_edge_count(sp);
+    uint32_t* ends = malloc(2 * ep * sizeof *ends);
+    unsigned* degree = calloc(np, sizeof *degree);
+    CHECK(sk_skeleton_edges(sp, ends, 2 * ep) == SK_OK, "edges by parts");
+    for (size_t i = 0; i < 2 * ep; i++) degree[ends[i]]++;
+    size_t tips = 0;
+    for (size_t i = 0; i < np; i++) tips += degree[i] == 1;
+    CHECK(tips == 6, "one tip per limb (%zu)", tips);
+    free(ends);
+    free(degree);
+    sk_skeleton_free(sp);
+  }
   free(pos);
   free(r);
   free(e);

@@ -362,6 +362,7 @@ def skeleton(
     node_fraction=None,
     merge_junctions=None,
     tips=None,
+    parts=False,
 ):
     """Curve skeleton: ``{"positions": (k, 3), "radius": (k,), "msp": (k,), "edges": (e, 2),
     "vertex_to_node": (n,), "branches": [[node ids], …]}``. ``retrace``: chains retraced along
@@ -371,7 +372,9 @@ def skeleton(
     back on it, in (0, 1] (default 0.25: a node for about four surface vertices).
     ``merge_junctions``: junctions closer than this many ball radii along the skeleton become one
     (default 0.2; 0 = never). ``tips``: keep this many tips instead of using ``salience``
-    (branches removed least salient first until ``tips`` are left; 0 or None = off)."""
+    (branches removed least salient first until ``tips`` are left; 0 or None = off). ``parts``:
+    one branch per limb of the segmentation (body + limbs, as :func:`segment`'s level 1) instead
+    of ``salience`` and ``tips`` — the same tip count in every pose of a shape; about twice the time."""
     p = f.sk_skeleton_params_default()
     if salience is not None:
         p.salience = float(salience)
@@ -385,6 +388,7 @@ def skeleton(
         p.tips = _uint("tips", tips)
     p.smoothing = _flag(smoothing)
     p.retrace = _flag(retrace)
+    p.parts = _flag(parts)
     cb = _progress(progress)
     p.progress = cb
     h = ctypes.c_void_p()

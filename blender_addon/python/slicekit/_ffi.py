@@ -5,7 +5,7 @@ import os
 import sys
 from pathlib import Path
 
-ABI_VERSION = 6
+ABI_VERSION = 7
 
 SK_OK = 0
 SK_ERR_NULL_POINTER = 1
@@ -95,6 +95,7 @@ class SkeletonParams(ctypes.Structure):
         ("node_fraction", ctypes.c_double),
         ("merge_junctions", ctypes.c_double),
         ("tips", ctypes.c_uint32),
+        ("parts", ctypes.c_int),
         ("progress", PROGRESS),
         ("progress_user", ctypes.c_void_p),
     ]

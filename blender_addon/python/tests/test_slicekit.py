@@ -28,7 +28,7 @@ def torus(nu=60, nv=30, big=3.0, small=1.0):
 
 
 def test_version_and_library():
-    assert slicekit.abi_version() == 6
+    assert slicekit.abi_version() == 7
     assert slicekit.version()
     assert Path(slicekit.library_path()).is_file()
     if os.environ.get("SLICEKIT_EXPECT_WHEEL"):  # run against the installed wheel
@@ -216,6 +216,9 @@ def test_skeleton_of_a_torus_has_one_cycle_and_maps_every_vertex():
     assert (tips(few), tips(more)) == (3, 5) and len(few["branches"]) < len(more["branches"])
     with pytest.raises(ValueError, match="tips"):
         slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS), tips=-1)
+    # One branch per limb: four legs, head and tail (the segmentation's 7 level-1 parts).
+    by_parts = slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS), parts=True)
+    assert tips(by_parts) == 6 and slicekit.segment(slicekit.Mesh.load(TRICERATOPS))["levels"][0].max() == 6
 
 
 def test_progressive_mesh_extract_weight_refine_and_cache(tmp_path):
