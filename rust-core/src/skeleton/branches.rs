@@ -19,7 +19,10 @@ use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 /// Eq. 5.6's inscribed-ball radius for a node at `x` with surface point `t`,
 /// capped at `MSP/2π`: no ball inside a slice of perimeter MSP is larger
 /// (isoperimetric inequality), and the formula blows up when a poor slice
-/// puts `x` next to `t`.
+/// puts `x` next to `t`. With `a = MSP/2π` and `d = |x − t|` the formula is
+/// `a²/2d + d/2 = a + (a − d)²/2d ≥ a`, so the cap always applies: the
+/// result is `MSP/2π` (to rounding) — the radius of the circle of the
+/// slice's perimeter, whatever the distance.
 pub fn ball_radius(msp: f64, x: Vec3, t: Vec3) -> f64 {
     let d = x.distance(t).max(1e-12);
     let r = msp * msp / (8.0 * std::f64::consts::PI.powi(2) * d) + d / 2.0;

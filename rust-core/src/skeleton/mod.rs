@@ -160,7 +160,10 @@ impl Default for Params {
 pub struct Node {
     /// Position.
     pub p: [f64; 3],
-    /// Radius: Eq. 5.6's inscribed-ball estimate.
+    /// Radius: Eq. 5.6's inscribed-ball estimate capped at `MSP/2π`, which
+    /// is always `MSP/2π` ([`branches::ball_radius`]): the radius of a round
+    /// section of the node's slice perimeter, an overestimate of the
+    /// thickness on flat parts.
     pub r: f64,
     /// The MSP of the node's surface vertex.
     pub msp: f64,
