@@ -454,6 +454,18 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         "node fraction 0 must be in (0, 1]",
         "0.5",
     );
+    // One branch per limb replaces the threshold and the tip count: asking
+    // for both is a usage error (exit 2), naming the clash.
+    for other in [["--salience", "5"], ["--tips", "3"]] {
+        let o = slicekit()
+            .args(["skeleton", "--json", "--parts"])
+            .args(other)
+            .arg(&good)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "--parts {other:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("cannot be used with"));
+    }
     // A segmentation parameter: the error names it, its range and the value.
     refuses(
         &["segment", "--json", "--levels"],

@@ -26,7 +26,7 @@ pub struct SkeletonArgs {
     /// segmented (as `slicekit segment`, level 1: body + limbs) and each
     /// limb keeps its most salient branch — the same tip count in every
     /// pose of a shape whose segmentation finds the same limbs.
-    #[arg(long, conflicts_with = "tips")]
+    #[arg(long, conflicts_with_all = ["tips", "salience"])]
     pub parts: bool,
     /// Chord deferral: a flip whose new edge is longer than this many times
     /// the sum of its ends' ball radii waits, and a free triangle is
