@@ -143,6 +143,19 @@ fn a_sphere_beside_a_torus_gives_two_pieces_and_one_cycle() {
     assert_eq!(s.cycle_rank(), 1);
     assert_eq!(cycle_rank(&s), 1);
     check_mapping(&both, &s);
+    // One branch per limb: each piece is one part (its own body), so no
+    // limb keeps a tip; the trunk rule stops the removals; same topology.
+    let p = skel(
+        &both,
+        &Params {
+            parts: true,
+            ..Params::default()
+        },
+    );
+    assert_eq!(components(p.nodes.len(), &p.edges), 2);
+    assert_eq!(cycle_rank(&p), 1);
+    assert!(p.tip_count() <= s.tip_count(), "{} tips", p.tip_count());
+    check_mapping(&both, &p);
 }
 
 /// The signed angle from a to b about the z axis, in (−π, π].
@@ -856,4 +869,39 @@ fn one_branch_per_limb_gives_every_pose_the_same_tips() {
             .collect();
         assert_eq!(tips[0], tips[1], "{pair:?}");
     }
+}
+
+/// With `parts`, the segmentation may outlast the degeneration; the host's
+/// callback is still asked while it runs, and a cancel then stops both.
+#[test]
+fn one_branch_per_limb_is_cancelled_while_the_segmentation_runs() {
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    let m = load_closed(&dir.join("models/neptune_30k_vmas.off.gz"));
+    let t = Topology::new(&m);
+    let params = Params {
+        parts: true,
+        ..Params::default()
+    };
+    let waited = std::sync::atomic::AtomicBool::new(false);
+    let cb = |f: f32| {
+        // 1.0 is reported only while the segmentation is waited for.
+        if f >= 1.0 {
+            waited.store(true, std::sync::atomic::Ordering::Relaxed);
+            return false;
+        }
+        true
+    };
+    let r = skeleton::skeletonize(&m, &t, &params, Some(&cb));
+    if waited.load(std::sync::atomic::Ordering::Relaxed) {
+        assert!(matches!(r, Err(skeleton::SkeletonError::Cancelled)));
+    } else {
+        // The segmentation was done first (a fast machine): nothing to stop.
+        assert!(r.is_ok());
+    }
+    println!(
+        "parts: cancelled while segmenting: {}",
+        waited.load(std::sync::atomic::Ordering::Relaxed)
+    );
 }

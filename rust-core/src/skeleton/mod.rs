@@ -551,8 +551,23 @@ pub fn skeletonize(
             }
             Ok(())
         })();
+        let mut r = r;
         if r.is_err() {
             stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        // The segmentation may still run: the host's callback keeps being
+        // asked (on this thread, every 20 ms); a cancel makes the result
+        // `Cancelled` and stops the segmentation after the part it is
+        // splitting (it checks between parts: up to ~1 s on neptune's 30 k
+        // faces, whose level 1 is one split of the whole mesh).
+        if let (Some(h), Some(cb)) = (&limbs, progress) {
+            while !h.is_finished() && !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                if !cb(1.0) {
+                    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+                    r = Err(SkeletonError::Cancelled);
+                }
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
         }
         (r, limbs.map(|h| h.join()))
     });
