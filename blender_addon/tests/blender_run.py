@@ -425,11 +425,13 @@ arm4 = [o for o in bpy.data.objects if o.type == "ARMATURE" and o is not arm and
 check(len(arm4) == 1 and 0 < len(arm4[0].data.bones) < n_bones,
       f"4 tips: {len(arm4[0].data.bones) if arm4 else 0} bones (default {n_bones})")
 activate(ob)
-# One branch per limb: the triceratops' four legs, head and tail (6 tips, 10 by salience).
+# One branch per limb: on the triceratops four legs, head and tail (6 tips, 10 by salience),
+# so fewer bones; elsewhere it may keep the threshold's branches (PSB 121: 7 tips both ways).
 before = {o.name for o in bpy.data.objects}
 check(bpy.ops.slicekit.skeleton(parts=True, skin=False) == {"FINISHED"}, "skeleton by parts")
 armp = [o for o in bpy.data.objects if o.type == "ARMATURE" and o.name not in before]
-check(len(armp) == 1 and 0 < len(armp[0].data.bones) < n_bones,
+fewer = "triceratops" not in str(MESH) or (armp and len(armp[0].data.bones) < n_bones)
+check(len(armp) == 1 and len(armp[0].data.bones) > 0 and fewer,
       f"by parts: {len(armp[0].data.bones) if armp else 0} bones (default {n_bones})")
 activate(ob)
 # Weighted simplification from a painted group (front 20 % along x, weight 1).
