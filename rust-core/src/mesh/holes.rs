@@ -2,7 +2,7 @@
 //! by one of two patches ([`Patch`]):
 //! - [`Patch::Refined`] (the default of [`FillParams`]): the loop triangulated
 //!   to continue the surface around it, refined to the edge lengths there
-//!   and faired ([`patch`](super::patch), after Liepa 2003);
+//!   and faired ([`patch`], after Liepa 2003);
 //! - [`Patch::Fan`]: a triangle hole by one face, a longer one by a fan
 //!   around a new vertex at the loop's centroid (what [`fill_holes`] does).
 //!

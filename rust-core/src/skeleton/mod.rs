@@ -26,6 +26,7 @@ pub mod branches;
 pub mod cocycle;
 pub mod complex;
 pub mod edge_swap;
+pub mod limbs;
 pub mod queue;
 
 use crate::mesh::{Mesh, MeshError, Topology, Vec3};
@@ -270,59 +271,6 @@ struct Part {
     cx: complex::Complex,
 }
 
-/// [`Params::parts`]: per vertex, its limb in the segmentation's level 1
-/// (default settings, the given MSP), or [`branches::CORE`] in the body —
-/// the bulkiest level-1 part (Σ area · MSP) of its connected component, as
-/// the segmentation's own core-and-limbs step picks it. Stops (cancelled)
-/// when `stop` is set.
-fn limb_parts(
-    mesh: &Mesh,
-    topo: &Topology,
-    msp: &[f64],
-    stop: &std::sync::atomic::AtomicBool,
-) -> Result<Vec<u32>, SkeletonError> {
-    use crate::segment;
-    let watch = |_: f32| !stop.load(std::sync::atomic::Ordering::Relaxed);
-    let seg = segment::segment_with_progress(
-        mesh,
-        topo,
-        Some(msp),
-        &segment::Params::default(),
-        Some(&watch),
-    )
-    .map_err(|e| match e {
-        segment::SegError::Cancelled => SkeletonError::Cancelled,
-        e => SkeletonError::Internal(format!("segmentation for the limbs: {e}")),
-    })?;
-    let Some(level) = seg.levels.first() else {
-        return Ok(vec![branches::CORE; mesh.n_vertices()]);
-    };
-    let area = crate::mesh::geometry::face_areas(mesh);
-    let mut bulk: rustc_hash::FxHashMap<(u32, u32), f64> = Default::default();
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        let m = t.iter().map(|&v| msp[v as usize]).sum::<f64>() / 3.0;
-        *bulk.entry((topo.face_component[f], level[f])).or_default() += area[f] * m;
-    }
-    let mut core: rustc_hash::FxHashMap<u32, (f64, u32)> = Default::default();
-    for (&(c, l), &b) in &bulk {
-        let e = core.entry(c).or_insert((b, l));
-        // Ties to the lower label, so the map's order does not matter.
-        if b > e.0 || (b == e.0 && l < e.1) {
-            *e = (b, l);
-        }
-    }
-    let mut part = vec![branches::CORE; mesh.n_vertices()];
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        let l = level[f];
-        if core[&topo.face_component[f]].1 != l {
-            for &v in t {
-                part[v as usize] = l;
-            }
-        }
-    }
-    Ok(part)
-}
-
 /// The connected components with their cocycle words.
 fn components(mesh: &Mesh, topo: &Topology) -> Vec<Part> {
     let mut comp_faces: Vec<Vec<[u32; 3]>> = vec![Vec::new(); topo.n_components];
@@ -461,7 +409,7 @@ pub fn skeletonize(
     let (degenerated, limbs) = std::thread::scope(|scope| {
         let limbs = params
             .parts
-            .then(|| scope.spawn(|| limb_parts(mesh, topo, &mspv, &stop)));
+            .then(|| scope.spawn(|| limbs::limb_parts(mesh, topo, &mspv, &stop)));
         let r = (|| -> Result<(), SkeletonError> {
             for Part {
                 global,
