@@ -706,6 +706,17 @@ fn matched_places(a: &[glam::DVec3], b: &[glam::DVec3], tol: f64) -> usize {
     n
 }
 
+/// The file names in a pose folder but the reference's, sorted.
+fn other_poses(folder: &std::path::Path, reference: &str) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(folder)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != reference)
+        .collect();
+    names.sort();
+    names
+}
+
 /// With a tip count (`Params::tips`) the poses of one shape keep the same
 /// limbs. The pose sets share their connectivity, so each tip's surface
 /// region can be placed on the reference pose: a pose keeps the same limbs
@@ -738,12 +749,7 @@ fn a_tip_count_keeps_the_same_limbs_across_poses() {
         let diag = slicekit_core::mesh::geometry::bbox_diagonal(&rm);
         let want = tip_places(&skel(&rm, &params), &rm);
         assert_eq!(want.len(), tips, "{set}: {reference}");
-        let mut names: Vec<String> = std::fs::read_dir(&folder)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .filter(|n| n != reference)
-            .collect();
-        names.sort();
+        let names = other_poses(&folder, reference);
         let (mut same, mut closed) = (0, 0);
         for n in &names {
             let m = load(n);
@@ -808,12 +814,7 @@ fn one_branch_per_limb_gives_every_pose_the_same_tips() {
         let diag = slicekit_core::mesh::geometry::bbox_diagonal(&rm);
         let rs = skel(&rm, &params);
         let want = tip_places(&rs, &rm);
-        let mut names: Vec<String> = std::fs::read_dir(&folder)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .filter(|n| n != reference)
-            .collect();
-        names.sort();
+        let names = other_poses(&folder, reference);
         let mut placed = Vec::new();
         for n in &names {
             let m = load_closed(&folder.join(n));

@@ -386,6 +386,22 @@ static long read_number_after(const char* path, const char* key) {
   return at ? strtol(at + strlen(key), NULL, 10) : -1;
 }
 
+// The nodes of degree 1 of a skeleton (SIZE_MAX if its edges cannot be read).
+static size_t tip_count(const SkSkeleton* s) {
+  size_t n = sk_skeleton_node_count(s), e = sk_skeleton_edge_count(s), tips = 0;
+  uint32_t* ends = malloc((2 * e + 1) * sizeof *ends);
+  unsigned* degree = calloc(n + 1, sizeof *degree);
+  if (ends && degree && sk_skeleton_edges(s, ends, 2 * e) == SK_OK) {
+    for (size_t i = 0; i < 2 * e; i++) degree[ends[i]]++;
+    for (size_t i = 0; i < n; i++) tips += degree[i] == 1;
+  } else {
+    tips = SIZE_MAX;
+  }
+  free(ends);
+  free(degree);
+  return tips;
+}
+
 static void skeleton_test(const char* mesh_path, const char* cli_json) {
   SkMesh* m = NULL;
   CHECK(sk_mesh_load(mesh_path, &m) == SK_OK, "load for skeleton");
@@ -449,16 +465,8 @@ static void skeleton_test(const char* mesh_path, const char* cli_json) {
   SkSkeleton* s4 = NULL;
   CHECK(sk_skeleton(m, &p, &s4) == SK_OK && s4 != NULL, "skeleton with 4 tips");
   if (s4) {
-    size_t n4 = sk_skeleton_node_count(s4), e4 = sk_skeleton_edge_count(s4);
-    uint32_t* ends = malloc(2 * e4 * sizeof *ends);
-    unsigned* degree = calloc(n4, sizeof *degree);
-    CHECK(sk_skeleton_edges(s4, ends, 2 * e4) == SK_OK, "edges with 4 tips");
-    for (size_t i = 0; i < 2 * e4; i++) degree[ends[i]]++;
-    size_t tips = 0;
-    for (size_t i = 0; i < n4; i++) tips += degree[i] == 1;
+    size_t tips = tip_count(s4);
     CHECK(tips == 4, "4 tips kept (%zu)", tips);
-    free(ends);
-    free(degree);
     sk_skeleton_free(s4);
   }
   // One branch per limb: the triceratops' segmentation has four legs, a
@@ -469,16 +477,8 @@ static void skeleton_test(const char* mesh_path, const char* cli_json) {
   SkSkeleton* sp = NULL;
   CHECK(sk_skeleton(m, &p, &sp) == SK_OK && sp != NULL, "skeleton by parts");
   if (sp) {
-    size_t np = sk_skeleton_node_count(sp), ep = sk_skeleton_edge_count(sp);
-    uint32_t* ends = malloc(2 * ep * sizeof *ends);
-    unsigned* degree = calloc(np, sizeof *degree);
-    CHECK(sk_skeleton_edges(sp, ends, 2 * ep) == SK_OK, "edges by parts");
-    for (size_t i = 0; i < 2 * ep; i++) degree[ends[i]]++;
-    size_t tips = 0;
-    for (size_t i = 0; i < np; i++) tips += degree[i] == 1;
+    size_t tips = tip_count(sp);
     CHECK(tips == 6, "one tip per limb (%zu)", tips);
-    free(ends);
-    free(degree);
     sk_skeleton_free(sp);
   }
   free(pos);

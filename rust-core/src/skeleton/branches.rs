@@ -1770,6 +1770,19 @@ mod tests {
         (pos, radius, edges, chains)
     }
 
+    /// [`star`] with `n` arms of 8 nodes evenly spread in the plane, arm `i`
+    /// of radius 0.4 + 0.1 i: thinner arms first, so more salient first.
+    #[allow(clippy::type_complexity)]
+    fn fan(n: u32) -> (Vec<Vec3>, Vec<f64>, Vec<(u32, u32)>, Vec<Vec<u32>>) {
+        let spec: Vec<(Vec3, u32, f64)> = (0..n)
+            .map(|i| {
+                let a = i as f64 * std::f64::consts::TAU / n as f64;
+                (Vec3::new(a.cos(), a.sin(), 0.0), 8, 0.4 + 0.1 * i as f64)
+            })
+            .collect();
+        star(&spec)
+    }
+
     /// A thick chain standing for 45 % of the nodes, below the threshold,
     /// with two thin, salient ones at its junction: more than
     /// [`TRUNK_SHARE`], so it is the trunk and stays (a half, the old share,
@@ -1798,13 +1811,7 @@ mod tests {
     /// and stay whatever the count.
     #[test]
     fn a_tip_count_removes_the_least_salient_arms_as_a_threshold_would() {
-        let spec: Vec<(Vec3, u32, f64)> = (0..5)
-            .map(|i| {
-                let a = i as f64 * std::f64::consts::TAU / 5.0;
-                (Vec3::new(a.cos(), a.sin(), 0.0), 8, 0.4 + 0.1 * i as f64)
-            })
-            .collect();
-        let (pos, radius, edges, arms) = star(&spec);
+        let (pos, radius, edges, arms) = fan(5);
         let sections = round_sections(&radius);
         let sal = unit_salience(&pos, &radius, &sections);
         let s: Vec<f64> = arms.iter().map(|a| sal.of_chain(a, 0)).collect();
@@ -1844,13 +1851,7 @@ mod tests {
     /// values: the lone arm of part 8 stays, the body's arm goes.
     #[test]
     fn one_branch_is_kept_per_limb() {
-        let spec: Vec<(Vec3, u32, f64)> = (0..6)
-            .map(|i| {
-                let a = i as f64 * std::f64::consts::TAU / 6.0;
-                (Vec3::new(a.cos(), a.sin(), 0.0), 8, 0.4 + 0.1 * i as f64)
-            })
-            .collect();
-        let (pos, radius, edges, arms) = star(&spec);
+        let (pos, radius, edges, arms) = fan(6);
         let sections = round_sections(&radius);
         let sal = unit_salience(&pos, &radius, &sections);
         let s: Vec<f64> = arms.iter().map(|a| sal.of_chain(a, 0)).collect();
