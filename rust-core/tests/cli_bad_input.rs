@@ -466,6 +466,20 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         assert_eq!(o.status.code(), Some(2), "--parts {other:?}");
         assert!(String::from_utf8_lossy(&o.stderr).contains("cannot be used with"));
     }
+    // The skeleton benchmark by parts (without the peer) says so in its JSON.
+    let o = slicekit()
+        .args(["bench", "skeleton", "--no-peer", "--parts", "--json"])
+        .arg(&good)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["parts"], true);
     // A segmentation parameter: the error names it, its range and the value.
     refuses(
         &["segment", "--json", "--levels"],

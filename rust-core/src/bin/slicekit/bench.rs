@@ -81,6 +81,10 @@ pub enum BenchWhat {
         /// Repetitions, ours and CGAL's alternating (the medians are reported).
         #[arg(long, default_value_t = 1)]
         reps: usize,
+        /// Ours with one branch per limb (`slicekit skeleton --parts`: the
+        /// segmentation beside the degeneration) instead of the threshold.
+        #[arg(long)]
+        parts: bool,
         #[arg(long)]
         json: bool,
     },
@@ -132,8 +136,9 @@ pub fn run(a: BenchArgs) -> CliResult {
             meshes,
             no_peer,
             reps,
+            parts,
             json,
-        } => crate::bench_skeleton::run(&meshes, no_peer, reps, json),
+        } => crate::bench_skeleton::run(&meshes, no_peer, reps, parts, json),
         BenchWhat::Simplify {
             meshes,
             ratio,

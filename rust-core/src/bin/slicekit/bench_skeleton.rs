@@ -58,7 +58,13 @@ fn cgal(mesh: &Mesh) -> Result<(f64, Vec<Vec3>, usize), String> {
     Ok((secs, pts, edges))
 }
 
-pub fn run(meshes: &[PathBuf], no_peer: bool, reps: usize, json_out: bool) -> CliResult {
+pub fn run(
+    meshes: &[PathBuf],
+    no_peer: bool,
+    reps: usize,
+    parts: bool,
+    json_out: bool,
+) -> CliResult {
     if !(1..=100).contains(&reps) {
         return Err(format!("--reps must be in 1..=100, got {reps}").into());
     }
@@ -66,7 +72,12 @@ pub fn run(meshes: &[PathBuf], no_peer: bool, reps: usize, json_out: bool) -> Cl
     let mut rows = Vec::new();
     if !json_out {
         outln!(
-            "threads: {threads}; ours includes the MSP; inside = nodes with winding number > 0.5"
+            "threads: {threads}; ours includes the MSP{}; inside = nodes with winding number > 0.5",
+            if parts {
+                " and, by --parts, the segmentation"
+            } else {
+                ""
+            }
         );
         outln!(
             "{:<30} {:>7} | {:>7} {:>6} {:>7} {:>6} {:>7} {:>6} | {:>8} {:>6} {:>6} | {:>6}",
@@ -96,7 +107,11 @@ pub fn run(meshes: &[PathBuf], no_peer: bool, reps: usize, json_out: bool) -> Cl
         for _ in 0..reps {
             let t0 = Instant::now();
             let topo = Topology::new(&mesh);
-            let s = skeleton::skeletonize(&mesh, &topo, &Params::default(), None)
+            let params = Params {
+                parts,
+                ..Params::default()
+            };
+            let s = skeleton::skeletonize(&mesh, &topo, &params, None)
                 .map_err(|e| format!("{name}: {e}"))?;
             ours.push(t0.elapsed().as_secs_f64());
             last = Some(s);
@@ -158,7 +173,7 @@ pub fn run(meshes: &[PathBuf], no_peer: bool, reps: usize, json_out: bool) -> Cl
         }));
     }
     if json_out {
-        crate::input::print_json(&json!({"threads": threads, "meshes": rows}))?;
+        crate::input::print_json(&json!({"threads": threads, "parts": parts, "meshes": rows}))?;
     }
     Ok(())
 }
