@@ -7,11 +7,11 @@ use super::branches::CORE;
 use super::SkeletonError;
 use crate::mesh::{Mesh, Topology};
 
-/// [`Params::parts`](super::Params::parts): per vertex, its limb in the segmentation's level 1
-/// (default settings, the given MSP), or [`CORE`] in the body —
-/// the bulkiest level-1 part (Σ area · MSP) of its connected component, as
-/// the segmentation's own core-and-limbs step picks it. Stops (cancelled)
-/// when `stop` is set.
+/// [`Params::parts`](super::Params::parts): per vertex, its limb in the
+/// segmentation's level 1 (default settings, the given MSP), or [`CORE`] in
+/// the body — the bulkiest level-1 part (Σ area · smoothed MSP, from the part
+/// tree) of its connected component, the measure the segmentation's own
+/// core-and-limbs step picks its core by. Stops (cancelled) when `stop` is set.
 pub fn limb_parts(
     mesh: &Mesh,
     topo: &Topology,
@@ -34,18 +34,22 @@ pub fn limb_parts(
     let Some(level) = seg.levels.first() else {
         return Ok(vec![CORE; mesh.n_vertices()]);
     };
-    let area = crate::mesh::geometry::face_areas(mesh);
-    let mut bulk: rustc_hash::FxHashMap<(u32, u32), f64> = Default::default();
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        let m = t.iter().map(|&v| msp[v as usize]).sum::<f64>() / 3.0;
-        *bulk.entry((topo.face_component[f], level[f])).or_default() += area[f] * m;
+    // The part tree's level-1 nodes hold each part's area and RMSP (on the
+    // segmentation's smoothed MSP): area · RMSP is the bulk its core step
+    // compares. Per connected component (that of any face of the part), the
+    // bulkiest, ties to the lower label.
+    let mut component = vec![u32::MAX; seg.parts(0)];
+    for (f, &l) in level.iter().enumerate() {
+        component[l as usize] = topo.face_component[f];
     }
     let mut core: rustc_hash::FxHashMap<u32, (f64, u32)> = Default::default();
-    for (&(c, l), &b) in &bulk {
-        let e = core.entry(c).or_insert((b, l));
-        // Ties to the lower label, so the map's order does not matter.
-        if b > e.0 || (b == e.0 && l < e.1) {
-            *e = (b, l);
+    for n in seg.tree.iter().filter(|n| n.level == 1) {
+        let b = n.area * n.rmsp;
+        let e = core
+            .entry(component[n.label as usize])
+            .or_insert((b, n.label));
+        if b > e.0 {
+            *e = (b, n.label);
         }
     }
     let mut part = vec![CORE; mesh.n_vertices()];
