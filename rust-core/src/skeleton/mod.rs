@@ -76,7 +76,7 @@ pub struct Params {
     /// is then the number of limbs the skeleton reaches, however the
     /// salience values move with the pose. `salience` and `tips` are not
     /// used. The segmentation runs beside the (single-threaded)
-    /// degeneration; it costs about as much as the skeleton (README).
+    /// degeneration; the skeleton takes 2–3× as long (README).
     #[serde(default)]
     pub parts: bool,
     /// Path smoothing after each swap (Eq. 5.4–5.5), default false:
@@ -271,6 +271,136 @@ struct Part {
     cx: complex::Complex,
 }
 
+/// What the degeneration of every component leaves, in input vertex numbers.
+struct Degenerated {
+    /// The shrunk positions as the swaps left them (moved by smoothing).
+    final_pos: Vec<Vec3>,
+    edges: Vec<(u32, u32)>,
+    stats: edge_swap::Stats,
+    /// [`Params::transport`]'s cochain on each edge, keyed a < b, a → b.
+    cochain: rustc_hash::FxHashMap<u64, f64>,
+    /// The GF(2) word of each graph edge and of each surface edge, in the
+    /// basis the cuts left (for `branches::reembed_cycles`).
+    edge_word: rustc_hash::FxHashMap<u64, u64>,
+    surface_word: rustc_hash::FxHashMap<u64, u64>,
+}
+
+/// Degenerates each component's shrunk complex by the guarded swaps; the
+/// inputs are the shrunk positions, `c_dev` and MSP per input vertex.
+fn degenerate_parts(
+    parts: Vec<Part>,
+    (shrunk, dev, mspv): (&[Vec3], &[f64], &[f64]),
+    params: &Params,
+    pruning: bool,
+    progress: Option<Progress>,
+) -> Result<Degenerated, SkeletonError> {
+    let mut final_pos = shrunk.to_vec();
+    let mut edges: Vec<(u32, u32)> = Vec::new();
+    let mut stats = edge_swap::Stats::default();
+    let mut cochain: rustc_hash::FxHashMap<u64, f64> = Default::default();
+    let mut edge_word: rustc_hash::FxHashMap<u64, u64> = Default::default();
+    let mut surface_word: rustc_hash::FxHashMap<u64, u64> = Default::default();
+    let total_v = shrunk.len().max(1) as f32;
+    let mut done_v = 0usize;
+    for Part {
+        global,
+        sub,
+        cc,
+        mut cx,
+    } in parts
+    {
+        if cc.genus > 32 {
+            return Err(SkeletonError::Input(format!(
+                "genus {} is above the supported 32",
+                cc.genus
+            )));
+        }
+        cx.pos = global.iter().map(|&v| shrunk[v as usize]).collect();
+        // The surface edges' words, for `branches::reembed_cycles` (which
+        // runs only with re-embedding and branch removal on).
+        let cycles_too = params.reembed && pruning;
+        let initial_words = if cycles_too {
+            cc.words.clone()
+        } else {
+            Default::default()
+        };
+        if let Some(f) = params.transport {
+            let ch = cx
+                .edges()
+                .into_iter()
+                .map(|(a, b)| {
+                    (
+                        complex::key(a, b),
+                        f(sub.positions[a as usize], sub.positions[b as usize]),
+                    )
+                })
+                .collect();
+            cx.cochain = Some(ch);
+        }
+        let ldev: Vec<f64> = global.iter().map(|&v| dev[v as usize]).collect();
+        let lrad: Vec<f64> = global
+            .iter()
+            .map(|&v| mspv[v as usize] / std::f64::consts::TAU)
+            .collect();
+        let inputs = edge_swap::Inputs {
+            dev: &ldev,
+            radius: &lrad,
+            chord: params.chord,
+            smoothing: params.smoothing,
+            check_every: params.check_every,
+        };
+        let mut d = edge_swap::Degenerator::new(cx, cc.genus, cc.solid_mask, inputs);
+        let n_local = global.len();
+        let base = done_v;
+        let mut tick = |steps: usize| {
+            progress.is_none_or(|cb| {
+                let f = (base as f32 + (steps as f32 / 8.0).min(n_local as f32)) / total_v;
+                cb(MSP_SHARE + (1.0 - MSP_SHARE) * f.min(1.0))
+            })
+        };
+        d.run(200 * n_local + 1000, &mut tick)?;
+        done_v += n_local;
+        // ... in the basis the cuts left.
+        for (&k, &w) in &initial_words {
+            let (a, b) = complex::unkey(k);
+            let w = edge_swap::apply_cuts(w, &d.cut_masks);
+            surface_word.insert(complex::key(global[a as usize], global[b as usize]), w);
+        }
+        for (i, &g) in global.iter().enumerate() {
+            final_pos[g as usize] = d.c.pos[i];
+        }
+        for (a, b) in d.c.edges() {
+            edges.push((global[a as usize], global[b as usize]));
+            if cycles_too {
+                edge_word.insert(
+                    complex::key(global[a as usize], global[b as usize]),
+                    d.c.word(a, b),
+                );
+            }
+            cochain.insert(complex::key(global[a as usize], global[b as usize]), {
+                let v = d.c.cochain_at(a, b);
+                if global[a as usize] < global[b as usize] {
+                    v
+                } else {
+                    -v
+                }
+            });
+        }
+        stats += d.stats;
+    }
+    Ok(Degenerated {
+        final_pos,
+        edges,
+        stats,
+        cochain,
+        edge_word,
+        surface_word,
+    })
+}
+
+/// Progress: the MSP's share of the work, the degeneration the rest.
+const MSP_SHARE: f32 = 0.35;
+
 /// The connected components with their cocycle words.
 fn components(mesh: &Mesh, topo: &Topology) -> Vec<Part> {
     let mut comp_faces: Vec<Vec<[u32; 3]>> = vec![Vec::new(); topo.n_components];
@@ -374,7 +504,6 @@ pub fn skeletonize(
     // batches they made the pair ~10 ms slower on neptune's 30 k faces
     // (0.126 s against 0.116 s; their allocations and the MSP's compete).
     // Progress: the MSP is about a third of the work, the degeneration the rest.
-    const MSP_SHARE: f32 = 0.35;
     let msp_progress = |f: f32| progress.is_none_or(|cb| cb(MSP_SHARE * f));
     let parts = components(mesh, topo);
     let field = msp::compute(
@@ -395,14 +524,6 @@ pub fn skeletonize(
     let mspv: Vec<f64> = field.vertices.iter().map(|v| v.msp).collect();
     let dev: Vec<f64> = field.vertices.iter().map(|v| v.dev).collect();
     let shrunk: Vec<Vec3> = field.vertices.iter().map(|v| v.centroid).collect();
-    let mut final_pos = shrunk.clone();
-    let mut edges: Vec<(u32, u32)> = Vec::new();
-    let mut stats = edge_swap::Stats::default();
-    let mut cochain: rustc_hash::FxHashMap<u64, f64> = Default::default();
-    let mut edge_word: rustc_hash::FxHashMap<u64, u64> = Default::default();
-    let mut surface_word: rustc_hash::FxHashMap<u64, u64> = Default::default();
-    let total_v = nv.max(1) as f32;
-    let mut done_v = 0usize;
     // With `parts`, the segmentation runs on another thread beside the
     // degeneration (which is sequential); a failed degeneration stops it.
     let stop = std::sync::atomic::AtomicBool::new(false);
@@ -410,96 +531,8 @@ pub fn skeletonize(
         let limbs = params
             .parts
             .then(|| scope.spawn(|| limbs::limb_parts(mesh, topo, &mspv, &stop)));
-        let r = (|| -> Result<(), SkeletonError> {
-            for Part {
-                global,
-                sub,
-                cc,
-                mut cx,
-            } in parts
-            {
-                if cc.genus > 32 {
-                    return Err(SkeletonError::Input(format!(
-                        "genus {} is above the supported 32",
-                        cc.genus
-                    )));
-                }
-                cx.pos = global.iter().map(|&v| shrunk[v as usize]).collect();
-                // The surface edges' words, for `branches::reembed_cycles` (which
-                // runs only with re-embedding and branch removal on).
-                let cycles_too = params.reembed && pruning;
-                let initial_words = if cycles_too {
-                    cc.words.clone()
-                } else {
-                    Default::default()
-                };
-                if let Some(f) = params.transport {
-                    let ch = cx
-                        .edges()
-                        .into_iter()
-                        .map(|(a, b)| {
-                            (
-                                complex::key(a, b),
-                                f(sub.positions[a as usize], sub.positions[b as usize]),
-                            )
-                        })
-                        .collect();
-                    cx.cochain = Some(ch);
-                }
-                let ldev: Vec<f64> = global.iter().map(|&v| dev[v as usize]).collect();
-                let lrad: Vec<f64> = global
-                    .iter()
-                    .map(|&v| mspv[v as usize] / std::f64::consts::TAU)
-                    .collect();
-                let inputs = edge_swap::Inputs {
-                    dev: &ldev,
-                    radius: &lrad,
-                    chord: params.chord,
-                    smoothing: params.smoothing,
-                    check_every: params.check_every,
-                };
-                let mut d = edge_swap::Degenerator::new(cx, cc.genus, cc.solid_mask, inputs);
-                let n_local = global.len();
-                let base = done_v;
-                let mut tick = |steps: usize| {
-                    progress.is_none_or(|cb| {
-                        let f = (base as f32 + (steps as f32 / 8.0).min(n_local as f32)) / total_v;
-                        cb(MSP_SHARE + (1.0 - MSP_SHARE) * f.min(1.0))
-                    })
-                };
-                d.run(200 * n_local + 1000, &mut tick)?;
-                done_v += n_local;
-                // ... in the basis the cuts left.
-                for (&k, &w) in &initial_words {
-                    let (a, b) = complex::unkey(k);
-                    let w = edge_swap::apply_cuts(w, &d.cut_masks);
-                    surface_word.insert(complex::key(global[a as usize], global[b as usize]), w);
-                }
-                for (i, &g) in global.iter().enumerate() {
-                    final_pos[g as usize] = d.c.pos[i];
-                }
-                for (a, b) in d.c.edges() {
-                    edges.push((global[a as usize], global[b as usize]));
-                    if cycles_too {
-                        edge_word.insert(
-                            complex::key(global[a as usize], global[b as usize]),
-                            d.c.word(a, b),
-                        );
-                    }
-                    cochain.insert(complex::key(global[a as usize], global[b as usize]), {
-                        let v = d.c.cochain_at(a, b);
-                        if global[a as usize] < global[b as usize] {
-                            v
-                        } else {
-                            -v
-                        }
-                    });
-                }
-                stats += d.stats;
-            }
-            Ok(())
-        })();
-        let mut r = r;
+        let inputs = (&shrunk[..], &dev[..], &mspv[..]);
+        let mut r = degenerate_parts(parts, inputs, params, pruning, progress);
         if r.is_err() {
             stop.store(true, std::sync::atomic::Ordering::Relaxed);
         }
@@ -519,7 +552,14 @@ pub fn skeletonize(
         }
         (r, limbs.map(|h| h.join()))
     });
-    degenerated?;
+    let Degenerated {
+        mut final_pos,
+        edges,
+        stats,
+        mut cochain,
+        edge_word,
+        surface_word,
+    } = degenerated?;
     let limbs = match limbs {
         None => None,
         Some(Ok(l)) => Some(l?),
