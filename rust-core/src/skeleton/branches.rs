@@ -306,32 +306,27 @@ pub fn prune(g: &mut Graph, sal: &Salience, cut: Cut, surface: Option<SurfaceGra
         }
     }
     // Tips left per limb part (removing a tip chain never makes a new tip:
-    // its junction keeps two other edges).
+    // its junction keeps two other edges). Without `Cut::Parts` every node
+    // is in the body and nothing is kept by this rule.
     let limb_of = |t: u32| match cut {
         Cut::Parts(part) => part.get(t as usize).copied().unwrap_or(CORE),
         _ => CORE,
     };
     let mut tips_in: HashMap<u32, usize> = HashMap::default();
-    if matches!(cut, Cut::Parts(_)) {
-        for t in 0..n as u32 {
-            if g.alive[t as usize] && g.degree(t) == 1 && limb_of(t) != CORE {
-                *tips_in.entry(limb_of(t)).or_default() += 1;
-            }
+    for t in 0..n as u32 {
+        if g.alive[t as usize] && g.degree(t) == 1 && limb_of(t) != CORE {
+            *tips_in.entry(limb_of(t)).or_default() += 1;
         }
     }
     // A limb's last tip stays, in the hair pass too (a tail lying along a
     // leg or the body ends inside their balls, but it is the tail).
-    let mut keep = |t: u32| {
-        let l = limb_of(t);
-        if !matches!(cut, Cut::Parts(_)) || l == CORE {
-            return false;
+    let mut keep = |t: u32| match tips_in.get_mut(&limb_of(t)) {
+        Some(&mut 1) => true,
+        Some(left) => {
+            *left -= 1;
+            false
         }
-        let left = tips_in.get_mut(&l).expect("counted");
-        if *left == 1 {
-            return true;
-        }
-        *left -= 1;
-        false
+        None => false,
     };
     // The nodes of the chain being valued: `mark[x] == stamp`.
     let (mut mark, mut stamp) = (vec![0u32; n], 0u32);
