@@ -41,8 +41,8 @@ pub struct SkSkeletonParams {
     /// Nonzero: one branch per limb of the segmentation (body + limbs, as
     /// `sk_segment`'s level 1) instead of `salience` and `tips` — the same
     /// tip count in every pose of a shape whose limbs the segmentation
-    /// finds; the segmentation runs beside the degeneration, about as long
-    /// again (default 0; ABI version 7).
+    /// finds; the segmentation runs beside the degeneration, and the
+    /// skeleton takes 2–3× as long (default 0; ABI version 7).
     pub parts: c_int,
     pub progress: SkProgressFn,
     pub progress_user: *mut c_void,

@@ -95,6 +95,10 @@ pub fn run(
             "speed×"
         );
     }
+    let params = Params {
+        parts,
+        ..Params::default()
+    };
     for path in meshes {
         let mesh = crate::input::load(path)?.mesh;
         let name = path
@@ -107,10 +111,6 @@ pub fn run(
         for _ in 0..reps {
             let t0 = Instant::now();
             let topo = Topology::new(&mesh);
-            let params = Params {
-                parts,
-                ..Params::default()
-            };
             let s = skeleton::skeletonize(&mesh, &topo, &params, None)
                 .map_err(|e| format!("{name}: {e}"))?;
             ours.push(t0.elapsed().as_secs_f64());
@@ -144,7 +144,7 @@ pub fn run(
         let speedup = peer.as_ref().map_or(f64::NAN, |(secs, _, _)| secs / ours_s);
         if !json_out {
             outln!(
-                "{:<30} {:>7} | {:>7.2} {:>6} {:>7.1} {:>6} {:>7.1} {:>6.1} | {:>8} {:>6} {:>6} | {:>6.1}",
+                "{:<30} {:>7} | {:>7.2} {:>6} {:>7.1} {:>6} {:>7.1} {:>6.1} | {:>8} {:>6} {:>6} | {:>6}",
                 name,
                 mesh.n_faces(),
                 ours_s,
@@ -156,7 +156,11 @@ pub fn run(
                 c_s,
                 c_n,
                 c_in,
-                speedup
+                if speedup.is_finite() {
+                    format!("{speedup:.1}")
+                } else {
+                    "n/a".into()
+                }
             );
             if let Err(e) = &peer {
                 if e != "skipped" {
