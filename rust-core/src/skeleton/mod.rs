@@ -402,33 +402,38 @@ fn degenerate_parts(
 const MSP_SHARE: f32 = 0.35;
 
 /// The connected components with their cocycle words.
+///
+/// A component's vertices are numbered in the order its faces first use
+/// them. Its cocycles and its complex are built side by side.
 fn components(mesh: &Mesh, topo: &Topology) -> Vec<Part> {
     let mut comp_faces: Vec<Vec<[u32; 3]>> = vec![Vec::new(); topo.n_components];
     for (f, t) in mesh.triangles.iter().enumerate() {
         comp_faces[topo.face_component[f] as usize].push(*t);
     }
+    let mut local = vec![u32::MAX; mesh.n_vertices()];
     comp_faces
         .iter()
         .map(|faces| {
-            // Local indices.
-            let mut local = rustc_hash::FxHashMap::default();
+            // Local indices, by first use.
             let mut global = Vec::new();
             for t in faces {
                 for &v in t {
-                    local.entry(v).or_insert_with(|| {
+                    if local[v as usize] == u32::MAX {
+                        local[v as usize] = global.len() as u32;
                         global.push(v);
-                        (global.len() - 1) as u32
-                    });
+                    }
                 }
             }
-            let tris: Vec<[u32; 3]> = faces.iter().map(|t| t.map(|v| local[&v])).collect();
+            let tris: Vec<[u32; 3]> = faces.iter().map(|t| t.map(|v| local[v as usize])).collect();
             let sub = Mesh {
                 positions: global.iter().map(|&v| mesh.positions[v as usize]).collect(),
                 face_origin: (0..tris.len() as u32).collect(),
                 triangles: tris,
             };
-            let cc = cocycle::compute(&sub, &Topology::new(&sub));
-            let mut cx = complex::Complex::new(vec![Vec3::ZERO; global.len()], &sub.triangles);
+            let (cc, mut cx) = rayon::join(
+                || cocycle::compute(&sub, &Topology::new(&sub)),
+                || complex::Complex::new(vec![Vec3::ZERO; global.len()], &sub.triangles),
+            );
             cx.set_words(&cc.words);
             Part {
                 global,
