@@ -324,10 +324,23 @@ fn real_meshes_give_connected_graphs_of_the_right_cycle_rank() {
             (ratio - 1.0).abs() <= 0.25,
             "{name}: mean |node − mapped vertex| / r = {ratio:.2}"
         );
+        // The ceiling the shrink sets: a surface vertex and the centroid of
+        // its own MSP slice, where the degeneration starts it, against that
+        // slice's MSP/2π — a node's r (non-round sections fall outside).
+        let shrink = shrink_within(&m);
+        // The nodes are about as centred, per node, as the shrink's own
+        // targets: 53–89 % against 50–93 % on these models.
+        assert!(
+            within >= shrink - 0.12,
+            "{name}: {:.1} % of nodes within 25 %, the shrink {:.1} %",
+            100.0 * within,
+            100.0 * shrink
+        );
         println!(
-            "{name}: centredness: {:.1} % of nodes inside, mean |node − mapped vertex| / r = {ratio:.2}, {:.1} % of nodes within 25 %",
+            "{name}: centredness: {:.1} % of nodes inside, mean |node − mapped vertex| / r = {ratio:.2}, {:.1} % of nodes within 25 % ({:.1} % of the surface vertices within 25 % of MSP/2π from their own slice centroid)",
             100.0 * inside,
-            100.0 * within
+            100.0 * within,
+            100.0 * shrink
         );
         println!(
             "{name}: V {} → {} nodes ({:.1} %), {} branches, {:.1} steps/vertex ({} flips, {} peels, {} cuts, {} collapses), {secs:.2} s",
@@ -418,6 +431,21 @@ fn centredness(m: &Mesh, s: &Skeleton) -> (f64, f64, f64) {
     }
     let k = s.nodes.len() as f64;
     (inside as f64 / k, ratio / k, within as f64 / k)
+}
+
+/// The fraction of surface vertices whose distance to the centroid of their
+/// own MSP slice (k = 8, where the shrink puts them) is within 25 % of that
+/// slice's MSP/2π.
+fn shrink_within(m: &Mesh) -> f64 {
+    use slicekit_core::msp;
+    let f = msp::compute(m, &Topology::new(m), &msp::Params::default(), None).unwrap();
+    let within = (f.vertices.iter().zip(&m.positions))
+        .filter(|(v, p)| {
+            let q = p.distance(v.centroid) / (v.msp / std::f64::consts::TAU).max(1e-12);
+            (q - 1.0).abs() <= 0.25
+        })
+        .count();
+    within as f64 / m.n_vertices().max(1) as f64
 }
 
 /// Tips and the sorted degrees of the junctions.
