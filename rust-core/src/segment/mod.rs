@@ -1214,19 +1214,22 @@ fn near_boundaries(mesh: &Mesh, topo: &Topology, labels: &[u32], radius: f64) ->
         })
         .collect();
     let mut stack = Vec::new();
-    for &s in &seeds {
+    // The faces each seed's fill has met: `seen[f] == seed index + 1`.
+    let mut seen = vec![0u32; nf];
+    for (k, &s) in seeds.iter().enumerate() {
+        let stamp = k as u32 + 1;
         stack.clear();
         stack.push(s);
         near[s] = true;
-        let mut seen = vec![s];
+        seen[s] = stamp;
         while let Some(f) = stack.pop() {
             for &g in &topo.face_neighbors[f] {
                 if g != NONE
-                    && !seen.contains(&(g as usize))
+                    && seen[g as usize] != stamp
                     && (cen[g as usize] - cen[s]).length() <= radius
                 {
                     near[g as usize] = true;
-                    seen.push(g as usize);
+                    seen[g as usize] = stamp;
                     stack.push(g as usize);
                 }
             }
