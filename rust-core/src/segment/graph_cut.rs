@@ -3,7 +3,7 @@
 
 use super::Field;
 use crate::mesh::{Mesh, Topology, NONE};
-use std::collections::{HashMap, VecDeque};
+use std::collections::VecDeque;
 
 /// An undirected graph with capacities, plus terminal links.
 pub struct FlowGraph {
@@ -56,12 +56,19 @@ impl FlowGraph {
         let (s, t) = (self.source(), self.sink());
         let mut level = vec![0usize; self.n];
         let mut it = vec![NIL; self.n];
+        let mut q = VecDeque::new();
         loop {
-            // BFS levels
+            // BFS levels, up to the sink's: a node at or beyond it is a dead
+            // end of the level graph either way, so the paths found are the
+            // same ones.
             level.iter_mut().for_each(|l| *l = usize::MAX);
             level[s] = 0;
-            let mut q = VecDeque::from([s]);
+            q.clear();
+            q.push_back(s);
             while let Some(v) = q.pop_front() {
+                if level[v] >= level[t] {
+                    break;
+                }
                 let mut e = self.head[v];
                 while e != NIL {
                     if self.cap[e] > 1e-12 && level[self.to[e]] == usize::MAX {
@@ -80,7 +87,8 @@ impl FlowGraph {
         // Source side: reachable in the residual graph.
         let mut side = vec![false; self.n];
         side[s] = true;
-        let mut q = VecDeque::from([s]);
+        q.clear();
+        q.push_back(s);
         while let Some(v) = q.pop_front() {
             let mut e = self.head[v];
             while e != NIL {
@@ -185,7 +193,8 @@ pub(crate) fn cut(
     p: u32,
     avg: (f64, f64, f64),
 ) -> Vec<bool> {
-    let index: HashMap<usize, usize> = faces.iter().enumerate().map(|(i, &f)| (f, i)).collect();
+    let index: rustc_hash::FxHashMap<usize, usize> =
+        faces.iter().enumerate().map(|(i, &f)| (f, i)).collect();
     let mut g = FlowGraph::new(faces.len());
     let (s, t) = (g.source(), g.sink());
     for (i, &f) in faces.iter().enumerate() {
