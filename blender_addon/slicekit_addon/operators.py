@@ -624,7 +624,7 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         name="One Branch per Limb",
         default=False,
         description="Segment the mesh (body + limbs, as Segment's level 1) and keep each limb's most salient branch instead of using the salience or a tip count: "
-        "the same bones in every pose of a character; about twice the time",
+        "the same bones in every pose of a character; about 1.5× the time",
     )
     bone_length: bpy.props.FloatProperty(
         name="Bone Length", default=0.0, min=0.0, description="Target bone length (0: the preferences' fraction of the object's size, 4 %); junctions and tips always end a bone"

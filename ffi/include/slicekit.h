@@ -273,7 +273,7 @@ typedef struct {
   // `sk_segment`'s level 1) instead of `salience` and `tips` — the same
   // tip count in every pose of a shape whose limbs the segmentation
   // finds; the segmentation runs beside the degeneration, and the
-  // skeleton takes 2–3× as long (default 0; ABI version 7).
+  // skeleton takes 1.1–1.6× as long (default 0; ABI version 7).
   int parts;
   SkProgressFn progress;
   void *progress_user;

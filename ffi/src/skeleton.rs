@@ -42,7 +42,7 @@ pub struct SkSkeletonParams {
     /// `sk_segment`'s level 1) instead of `salience` and `tips` — the same
     /// tip count in every pose of a shape whose limbs the segmentation
     /// finds; the segmentation runs beside the degeneration, and the
-    /// skeleton takes 2–3× as long (default 0; ABI version 7).
+    /// skeleton takes 1.1–1.6× as long (default 0; ABI version 7).
     pub parts: c_int,
     pub progress: SkProgressFn,
     pub progress_user: *mut c_void,

@@ -56,7 +56,7 @@ inline void add_parameters(FilterId id, const CMeshO& m, RichParameterList& par)
       par.addParam(RichInt("Tips", 0, "Tips (0 = by salience)",
                            "Keep this many branch tips instead of using the salience threshold: the least salient branches are removed first, and thin parts (ears, horns) rank before thick legs."));
       par.addParam(RichBool("Parts", false, "One branch per limb",
-                            "Segment the mesh (body + limbs, the segmentation filter's level 1) and keep each limb's most salient branch instead of the threshold or a tip count: the same tips in every pose of a shape; about twice the time."));
+                            "Segment the mesh (body + limbs, the segmentation filter's level 1) and keep each limb's most salient branch instead of the threshold or a tip count: the same tips in every pose of a shape; about 1.5× the time."));
       par.addParam(RichBool("Smoothing", false, "Path smoothing", "Path smoothing after each swap (Eq. 5.4-5.5)."));
       par.addParam(RichBool("Retrace", false, "Retrace chains", "Retrace the skeleton's chains along the surface and smooth them: clean curves instead of zigzagging chords, same branches."));
       par.addParam(RichFloat("ChordRatio", 1, "Chord deferral",

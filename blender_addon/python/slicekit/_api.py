@@ -374,7 +374,7 @@ def skeleton(
     (default 0.2; 0 = never). ``tips``: keep this many tips instead of using ``salience``
     (branches removed least salient first until ``tips`` are left; 0 or None = off). ``parts``:
     one branch per limb of the segmentation (body + limbs, as :func:`segment`'s level 1) instead
-    of ``salience`` and ``tips`` — the same tip count in every pose of a shape; about twice the time."""
+    of ``salience`` and ``tips`` — the same tip count in every pose of a shape; about 1.5× the time."""
     p = f.sk_skeleton_params_default()
     if salience is not None:
         p.salience = float(salience)

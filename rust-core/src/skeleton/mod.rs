@@ -76,7 +76,7 @@ pub struct Params {
     /// is then the number of limbs the skeleton reaches, however the
     /// salience values move with the pose. `salience` and `tips` are not
     /// used. The segmentation runs beside the (single-threaded)
-    /// degeneration; the skeleton takes 2–3× as long (README).
+    /// degeneration; the skeleton takes 1.1–1.6× as long (README).
     #[serde(default)]
     pub parts: bool,
     /// Path smoothing after each swap (Eq. 5.4–5.5), default false:
