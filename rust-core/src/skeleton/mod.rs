@@ -544,7 +544,7 @@ pub fn skeletonize(
         // The segmentation may still run: the host's callback keeps being
         // asked (on this thread, every 20 ms); a cancel makes the result
         // `Cancelled` and stops the segmentation after the part it is
-        // splitting (it checks between parts: up to ~1 s on neptune's 30 k
+        // splitting (it checks between parts: up to 0.09 s on neptune's 30 k
         // faces, whose level 1 is one split of the whole mesh).
         if let (Some(h), Some(cb)) = (&limbs, progress) {
             while !h.is_finished() && !stop.load(std::sync::atomic::Ordering::Relaxed) {
