@@ -203,12 +203,13 @@ pub(crate) fn cut(
             if nb == NONE {
                 continue;
             }
-            let e = topo.edges[topo.face_edges[f][side] as usize];
-            let len = (mesh.positions[e[0] as usize] - mesh.positions[e[1] as usize]).length();
-            let c = capacity(mesh, field, f, nb as usize, len, avg);
             if let Some(&j) = index.get(&(nb as usize)) {
+                // Each inner edge once, from its lower end.
                 if i < j {
-                    g.edge(i, j, c);
+                    let e = topo.edges[topo.face_edges[f][side] as usize];
+                    let len =
+                        (mesh.positions[e[0] as usize] - mesh.positions[e[1] as usize]).length();
+                    g.edge(i, j, capacity(mesh, field, f, nb as usize, len, avg));
                 }
             } else if part[nb as usize] == p {
                 g.terminal(s, i, f64::INFINITY);
