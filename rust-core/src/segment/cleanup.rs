@@ -81,7 +81,6 @@ pub(crate) fn clean_labels(
             first: s as u32,
             area,
             faces,
-            alive: true,
         });
     }
     let mut live = pieces.len();
@@ -91,7 +90,7 @@ pub(crate) fn clean_labels(
     loop {
         // The smallest offending piece merges into its best neighbour.
         let worst = (0..pieces.len())
-            .filter(|&c| pieces[c].alive && offends(&pieces[c]))
+            .filter(|&c| pieces[c].is_live() && offends(&pieces[c]))
             .min_by(|&a, &b| {
                 (pieces[a].area.total_cmp(&pieces[b].area))
                     .then(pieces[a].first.cmp(&pieces[b].first))
@@ -122,7 +121,6 @@ pub(crate) fn clean_labels(
         for &f in &moved {
             comp[f as usize] = target;
         }
-        pieces[w].alive = false;
         live -= 1;
         let first = pieces[w].first.min(pieces[t].first);
         let sum = pieces[t].area + pieces[w].area;
@@ -154,7 +152,7 @@ pub(crate) fn clean_labels(
         }
     }
     // Labels 0.. in the order of each piece's first face.
-    let mut order: Vec<usize> = (0..pieces.len()).filter(|&c| pieces[c].alive).collect();
+    let mut order: Vec<usize> = (0..pieces.len()).filter(|&c| pieces[c].is_live()).collect();
     order.sort_unstable_by_key(|&c| pieces[c].first);
     let mut rank = vec![0u32; pieces.len()];
     for (r, &c) in order.iter().enumerate() {
@@ -165,12 +163,18 @@ pub(crate) fn clean_labels(
         .collect()
 }
 
-/// A piece of [`clean_labels`]: its lowest face, area and faces.
+/// A piece of [`clean_labels`]: its lowest face, area and faces (none once
+/// it has merged into another).
 struct Piece {
     first: u32,
     area: f64,
     faces: Vec<u32>,
-    alive: bool,
+}
+
+impl Piece {
+    fn is_live(&self) -> bool {
+        !self.faces.is_empty()
+    }
 }
 
 /// Parts narrower than `min_width` — mean width 2·area / boundary length —
