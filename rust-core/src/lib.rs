@@ -29,6 +29,18 @@ macro_rules! order_from_cmp {
 }
 pub(crate) use order_from_cmp;
 
+/// A xorshift64 generator from `seed` (nonzero): reproducible random unit
+/// tests (the integration tests' `common::xorshift` is the same).
+#[cfg(test)]
+pub(crate) fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    }
+}
+
 pub mod io;
 pub mod mesh;
 pub mod msp;

@@ -347,13 +347,7 @@ mod tests {
         let topo = Topology::new(&m);
         let field = plain_field(&m, &topo);
         let nf = m.n_faces();
-        let mut x = 12345u64;
-        let mut rand = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x
-        };
+        let mut rand = crate::xorshift(12345);
         let mut merged_some = false;
         for trial in 0..40 {
             let k = 2 + trial % 7;

@@ -1575,13 +1575,8 @@ mod tests {
     }
 
     fn random_points(n: usize, seed: u64) -> (Vec<Vec3>, Vec<f64>) {
-        let mut x = seed;
-        let mut rnd = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut raw = crate::xorshift(seed);
+        let mut rnd = move || (raw() >> 11) as f64 / (1u64 << 53) as f64;
         let mut pos = Vec::new();
         let mut radius = Vec::new();
         for i in 0..n {
@@ -2016,13 +2011,8 @@ mod tests {
 
     #[test]
     fn word_reachability_equals_the_product_graph_search() {
-        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
-        let mut rnd = move |m: u64| {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x % m
-        };
+        let mut raw = crate::xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut rnd = move |m: u64| raw() % m;
         let (mut yes, mut no) = (0, 0);
         for _ in 0..400 {
             let n = 4 + rnd(14) as usize;

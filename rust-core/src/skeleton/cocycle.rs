@@ -356,13 +356,8 @@ mod tests {
             assert_eq!(linking_parity(&core, &wind), Some(k % 2), "k = {k}");
             assert_eq!(linking_parity(&wind, &core), Some(k % 2), "k = {k}");
         }
-        let mut x: u64 = 0x2545_f491_4f6c_dd1d;
-        let mut rnd = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut raw = crate::xorshift(0x2545_f491_4f6c_dd1d);
+        let mut rnd = || (raw() >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
         let mut agreed = 0;
         for _ in 0..200 {
             let p: Vec<Vec3> = (0..12).map(|_| Vec3::new(rnd(), rnd(), rnd())).collect();

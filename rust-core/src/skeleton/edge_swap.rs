@@ -887,13 +887,7 @@ mod tests {
     /// first) does, ties of cost included.
     #[test]
     fn packed_entries_order_as_tier_cost_edge() {
-        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
-        let mut rnd = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x
-        };
+        let mut rnd = crate::xorshift(0x9e37_79b9_7f4a_7c15);
         let costs = [
             0.0,
             1e-300,

@@ -157,13 +157,7 @@ mod tests {
     fn pops_in_key_order_after_updates() {
         let mut h = SlotHeap::new();
         let mut reference = Reference::new();
-        let mut x: u64 = 12345;
-        let mut rnd = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x
-        };
+        let mut rnd = crate::xorshift(12345);
         for round in 0..20_000 {
             let slot = (rnd() % 500) as u32;
             let key = (rnd() % 1000, slot);
