@@ -10,6 +10,17 @@ fn slicekit() -> Command {
     Command::new(env!("CARGO_BIN_EXE_slicekit"))
 }
 
+/// Asserts a run exited 0, showing its stderr when not; returns its stdout.
+fn succeeded(o: &std::process::Output) -> &[u8] {
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    &o.stdout
+}
+
 fn ply_header(format: &str, nv: u64, nf: u64) -> Vec<u8> {
     format!(
         "ply\nformat {format} 1.0\nelement vertex {nv}\nproperty float x\nproperty float y\nproperty float z\n\
@@ -432,13 +443,7 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         let o = run(bad);
         assert_eq!(o.status.code(), Some(1), "{args:?} {bad}");
         assert!(String::from_utf8_lossy(&o.stderr).contains(refused));
-        let o = run(ok);
-        assert_eq!(
-            o.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&o.stderr)
-        );
+        succeeded(&run(ok));
     };
     // The skeleton benchmark's repetition count (run without the peer).
     refuses(
@@ -472,13 +477,7 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         .arg(&good)
         .output()
         .unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let v: serde_json::Value = serde_json::from_slice(succeeded(&o)).unwrap();
     assert_eq!(v["parts"], true);
     // A segmentation parameter: the error names it, its range and the value.
     refuses(
@@ -488,14 +487,8 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         "1",
     );
     let o = slicekit().arg("demo").output().unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
     // The demo's hole: the refined patch has no sliver the fan has.
-    let d: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let d: serde_json::Value = serde_json::from_slice(succeeded(&o)).unwrap();
     let h = &d["hole_filling"]["triceratops"];
     let angle = |k: &str| h[k]["min_angle_deg"].as_f64().unwrap();
     assert!(angle("refined") > 10.0 && angle("fan") < 5.0, "{h}");
