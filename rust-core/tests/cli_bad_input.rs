@@ -503,6 +503,45 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
 /// Output to a closed pipe (`slicekit … --json | head -1`) ends the process
 /// quietly with exit 0 — not the panic a plain `println!` gives.
 #[test]
+fn negative_numbers_are_read_as_values_and_refused_by_name() {
+    // `--salience -1` is a value, not an unknown flag `-1`: the refusal
+    // names the option (or the parameter) and nothing is written.
+    let dir = common::temp_dir("negative");
+    let good = dir.join("t.ply");
+    std::fs::write(&good, binary_tetra_ply()).unwrap();
+    let out = dir.join("out.off");
+    let cases: [(&[&str], &str); 7] = [
+        (&["skeleton", "--salience", "-1", "--json"], "salience -1"),
+        (&["skeleton", "--chord", "-2", "--json"], "chord ratio -2"),
+        (&["skeleton", "--tips", "-3", "--json"], "'--tips <N>'"),
+        (&["msp", "--slices", "-8", "--json"], "'--slices <SLICES>'"),
+        (
+            &["segment", "--area-fraction", "-0.1", "--json"],
+            "area_fraction",
+        ),
+        (&["simplify", "--ratio", "-0.5", "-o"], "--ratio -0.5"),
+        (&["convert", "--weld", "-1", "-o"], "--weld -1"),
+    ];
+    for (args, says) in cases {
+        let mut c = slicekit();
+        c.arg(args[0]).arg(&good).args(&args[1..]);
+        if args.last() == Some(&"-o") {
+            c.arg(&out);
+        }
+        let o = c.output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            matches!(o.status.code(), Some(1 | 2)),
+            "{args:?}: exit {:?}",
+            o.status.code()
+        );
+        assert!(!err.contains("unexpected argument"), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    }
+}
+
+#[test]
 fn a_closed_stdout_is_a_quiet_exit() {
     use std::process::Stdio;
     let mesh = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/triceratops.off");
