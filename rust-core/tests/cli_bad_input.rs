@@ -503,6 +503,85 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
 /// Output to a closed pipe (`slicekit … --json | head -1`) ends the process
 /// quietly with exit 0 — not the panic a plain `println!` gives.
 #[test]
+fn split_non_manifold_computes_on_a_split_copy_and_answers_for_the_input() {
+    // Two tetrahedra sharing vertex 0 (a bow tie): refused with the repair
+    // named; with --split-non-manifold every command answers for the 7 input
+    // vertices and 8 faces, and msp's rows are those of the mesh that
+    // `convert --split-non-manifold` writes (8 vertices, the copy last).
+    let dir = common::temp_dir("split");
+    let bow = dir.join("bow.off");
+    std::fs::write(
+        &bow,
+        "OFF\n7 8 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n-1 0 0\n0 -1 0\n0 0 -1\n\
+         3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 0 4 5\n3 0 6 4\n3 0 5 6\n3 4 6 5\n",
+    )
+    .unwrap();
+    let lines = |p: &Path| std::fs::read_to_string(p).unwrap().lines().count();
+    for (command, out, rows) in [
+        ("msp", "m.csv", 8),
+        ("sdf", "s.csv", 8),
+        ("segment", "p.seg", 8),
+        ("skeleton", "k.json", 0),
+    ] {
+        let out = dir.join(out);
+        let o = slicekit()
+            .arg(command)
+            .arg(&bow)
+            .arg("-o")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{command}: {err}");
+        assert!(err.contains("--split-non-manifold"), "{command}: {err}");
+        assert!(!out.exists());
+        let o = slicekit()
+            .arg(command)
+            .arg(&bow)
+            .arg("--split-non-manifold")
+            .arg("-o")
+            .arg(&out)
+            .output()
+            .unwrap();
+        succeeded(&o);
+        assert!(String::from_utf8_lossy(&o.stderr).contains("1 vertex copies"));
+        if command == "skeleton" {
+            let v: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+            assert_eq!(v["vertex_to_node"].as_array().unwrap().len(), 7);
+        } else {
+            assert_eq!(lines(&out), rows, "{command}");
+        }
+    }
+    let split = dir.join("split.off");
+    let o = slicekit()
+        .args([
+            "convert",
+            bow.to_str().unwrap(),
+            "--split-non-manifold",
+            "-o",
+        ])
+        .arg(&split)
+        .output()
+        .unwrap();
+    succeeded(&o);
+    let whole = dir.join("whole.csv");
+    succeeded(
+        &slicekit()
+            .arg("msp")
+            .arg(&split)
+            .arg("-o")
+            .arg(&whole)
+            .output()
+            .unwrap(),
+    );
+    let whole = std::fs::read_to_string(&whole).unwrap();
+    let direct = std::fs::read_to_string(dir.join("m.csv")).unwrap();
+    assert_eq!(whole.lines().count(), 9);
+    assert!(whole.lines().take(8).eq(direct.lines()));
+}
+
+#[test]
 fn negative_numbers_are_read_as_values_and_refused_by_name() {
     // `--salience -1` is a value, not an unknown flag `-1`: the refusal
     // names the option (or the parameter) and nothing is written.

@@ -107,7 +107,7 @@ fn main() -> ExitCode {
             let msg = e.to_string();
             // One line, with the repair when there is one.
             let hint = if msg.contains("not manifold") {
-                " (`slicekit convert MESH -o OUT --split-non-manifold` gives sheets that touch their own vertices)"
+                " (`--split-non-manifold` — on msp, sdf, segment, skeleton and convert — gives sheets that touch their own vertices)"
             } else if msg.contains("the mesh is open") {
                 " (`slicekit skeleton --fill-holes N`, or `convert --fill-holes N`, closes boundary loops of at most N edges; `convert --weld` zips open seams)"
             } else {

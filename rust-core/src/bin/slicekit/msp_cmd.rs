@@ -27,6 +27,11 @@ pub struct MspArgs {
     /// lower mean objective).
     #[arg(long, value_enum, default_value_t = Search::Backtrack, requires = "refine")]
     pub refine_search: Search,
+    /// A mesh whose sheets touch at an edge or a vertex: compute on a copy
+    /// split there (as `convert --split-non-manifold`), results on the
+    /// input's vertices.
+    #[arg(long)]
+    pub split_non_manifold: bool,
     /// Output: .csv (one row per vertex) or a mesh (.ply keeps the values as
     /// vertex properties plus a blue→red ramp).
     #[arg(short, long)]
@@ -217,8 +222,11 @@ pub fn run(a: MspArgs) -> CliResult {
     let l = load(&a.mesh)?;
     let t0 = Instant::now();
     let topo = Topology::new(&l.mesh);
-    let field = with_bar("MSP", |p| msp::compute(&l.mesh, &topo, &params, p))
+    let split = crate::input::split_if_asked(a.split_non_manifold, &l.mesh, &topo);
+    let (mesh, topo) = split.as_ref().map_or((&l.mesh, &topo), |(m, t)| (m, t));
+    let mut field = with_bar("MSP", |p| msp::compute(mesh, topo, &params, p))
         .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
+    field.vertices.truncate(l.mesh.n_vertices());
     let secs = t0.elapsed().as_secs_f64();
     if let Some(o) = &a.output {
         write_field(o, &l.mesh, &field, "msp")?;
@@ -251,6 +259,11 @@ pub struct SdfArgs {
     /// Cone opening angle, degrees.
     #[arg(long, allow_negative_numbers = true, default_value_t = 120.0)]
     pub cone: f64,
+    /// A mesh whose sheets touch at an edge or a vertex: compute on a copy
+    /// split there (as `convert --split-non-manifold`), results on the
+    /// input's vertices.
+    #[arg(long)]
+    pub split_non_manifold: bool,
     /// Output: .csv (`vertex,sdf`) or a mesh (.ply: `sdf` property + ramp).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
@@ -268,10 +281,13 @@ pub fn run_sdf(a: SdfArgs) -> CliResult {
     let l = load(&a.mesh)?;
     let t0 = Instant::now();
     let topo = Topology::new(&l.mesh);
-    let sdf = with_bar("SDF", |p| {
-        slicekit_core::sdf::compute(&l.mesh, &topo, &params, p)
+    let split = crate::input::split_if_asked(a.split_non_manifold, &l.mesh, &topo);
+    let (mesh, topo) = split.as_ref().map_or((&l.mesh, &topo), |(m, t)| (m, t));
+    let mut sdf = with_bar("SDF", |p| {
+        slicekit_core::sdf::compute(mesh, topo, &params, p)
     })
     .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
+    sdf.truncate(l.mesh.n_vertices());
     let secs = t0.elapsed().as_secs_f64();
     if let Some(o) = &a.output {
         if is_csv(o) {

@@ -58,6 +58,11 @@ pub struct SkeletonArgs {
     /// fan`); the output maps the input's vertices.
     #[arg(long, allow_negative_numbers = true, value_name = "N")]
     pub fill_holes: Option<usize>,
+    /// A mesh whose sheets touch at an edge or a vertex: skeletonise a copy
+    /// split there (as `convert --split-non-manifold`; after --fill-holes'
+    /// welding, before its filling); the output maps the input's vertices.
+    #[arg(long)]
+    pub split_non_manifold: bool,
     /// The patch of --fill-holes: a fan by default (the patch is only the
     /// skeleton's: one vertex per hole, the least change to the surface the
     /// skeleton shrinks), or refined.
@@ -118,15 +123,22 @@ pub fn run(a: SkeletonArgs) -> CliResult {
     // Input vertex → vertex of the mesh skeletonised (the identity unless seams were welded).
     let mut vertex_of: Vec<u32> = (0..n_input as u32).collect();
     let fill = crate::info::fill_params(a.fill_holes, a.hole_patch, a.max_patch_area)?;
+    let open = !topo.boundary_edges.is_empty();
+    if let Some((m, r)) = fill
+        .filter(|_| open)
+        .and_then(|_| slicekit_core::mesh::weld(&l.mesh, &topo, 0.0))
+        .filter(|(_, r)| r.merged > 0)
+    {
+        eprintln!("welded: {} vertices on open seams", r.merged);
+        vertex_of = r.welded_to;
+        l.mesh = m;
+        topo = Topology::new(&l.mesh);
+    }
+    // Copies are appended: `vertex_of` still points at the input's vertices.
+    if let Some((m, t)) = crate::input::split_if_asked(a.split_non_manifold, &l.mesh, &topo) {
+        (l.mesh, topo) = (m, t);
+    }
     if let Some(fp) = fill.filter(|_| !topo.boundary_edges.is_empty()) {
-        if let Some((m, r)) =
-            slicekit_core::mesh::weld(&l.mesh, &topo, 0.0).filter(|(_, r)| r.merged > 0)
-        {
-            eprintln!("welded: {} vertices on open seams", r.merged);
-            vertex_of = r.welded_to;
-            l.mesh = m;
-            topo = Topology::new(&l.mesh);
-        }
         let (m, r) = slicekit_core::mesh::fill_holes_with(&l.mesh, &topo, &fp);
         eprintln!("{}", crate::info::filled_line(&r, &fp));
         l.mesh = m;
