@@ -618,6 +618,17 @@ fn negative_numbers_are_read_as_values_and_refused_by_name() {
         assert!(err.contains(says), "{args:?}: {err}");
         assert!(!out.exists(), "{args:?} wrote {}", out.display());
     }
+    // And a view axis may start with a minus too.
+    let png = dir.join("t.png");
+    let o = slicekit()
+        .arg("render")
+        .arg(&good)
+        .args(["--view", "-y", "-o"])
+        .arg(&png)
+        .output()
+        .unwrap();
+    succeeded(&o);
+    assert!(png.exists());
 }
 
 #[test]

@@ -22,7 +22,7 @@ pub struct RenderArgs {
     #[arg(long, allow_negative_numbers = true, default_value_t = 800)]
     pub width: u32,
     /// View axis: x, y, z, or the negation (-x …); default: the thinnest axis.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub view: Option<String>,
     /// Draw the mesh's edges (a wireframe over the shading, hidden lines removed).
     #[arg(long)]
