@@ -48,6 +48,10 @@ fn binary_tetra_ply() -> Vec<u8> {
 const TETRA_OFF: &str =
     "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
 
+/// Two tetrahedra sharing vertex 0 (a bow tie): one non-manifold vertex.
+const BOW_TIE_OFF: &str = "OFF\n7 8 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n-1 0 0\n0 -1 0\n0 0 -1\n\
+     3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 0 4 5\n3 0 6 4\n3 0 5 6\n3 4 6 5\n";
+
 /// (file name, contents, extra args, expected message fragment)
 fn cases() -> Vec<(&'static str, Vec<u8>, Vec<&'static str>, &'static str)> {
     let tetra = binary_tetra_ply();
@@ -259,12 +263,7 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
     // `convert --split-non-manifold`: two tetrahedra sharing a vertex
     // (a bow tie) get a copy of it; `--strict` then passes.
     let bow = dir.join("bow.off");
-    std::fs::write(
-        &bow,
-        "OFF\n7 8 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n-1 0 0\n0 -1 0\n0 0 -1\n\
-         3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 0 4 5\n3 0 6 4\n3 0 5 6\n3 4 6 5\n",
-    )
-    .unwrap();
+    std::fs::write(&bow, BOW_TIE_OFF).unwrap();
     assert_eq!(info(&bow)["non_manifold_vertices"], 1);
     let split = dir.join("split.off");
     let stderr = repair(
@@ -510,12 +509,7 @@ fn split_non_manifold_computes_on_a_split_copy_and_answers_for_the_input() {
     // `convert --split-non-manifold` writes (8 vertices, the copy last).
     let dir = common::temp_dir("split");
     let bow = dir.join("bow.off");
-    std::fs::write(
-        &bow,
-        "OFF\n7 8 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n-1 0 0\n0 -1 0\n0 0 -1\n\
-         3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 0 4 5\n3 0 6 4\n3 0 5 6\n3 4 6 5\n",
-    )
-    .unwrap();
+    std::fs::write(&bow, BOW_TIE_OFF).unwrap();
     let lines = |p: &Path| std::fs::read_to_string(p).unwrap().lines().count();
     for (command, out, rows) in [
         ("msp", "m.csv", 8),
