@@ -23,14 +23,14 @@ pub enum BenchWhat {
         #[arg(required = true)]
         meshes: Vec<PathBuf>,
         /// Repetitions (the median is reported).
-        #[arg(long, allow_negative_numbers = true, default_value_t = 3)]
+        #[arg(long, default_value_t = 3)]
         reps: usize,
         /// Skip the refined MSP.
         #[arg(long)]
         no_refine: bool,
         /// Also time midpoint subdivisions of each mesh (1..=3 levels: 4×, 16×, 64× faces)
         /// and fit the scaling exponent of MSP time in the face count.
-        #[arg(long, allow_negative_numbers = true, default_value_t = 0)]
+        #[arg(long, default_value_t = 0)]
         subdivide: u32,
         /// Skip SDF and CGAL (MSP only).
         #[arg(long)]
@@ -55,16 +55,16 @@ pub enum BenchWhat {
         #[arg(required = true)]
         meshes: Vec<PathBuf>,
         /// Target as a fraction of the faces.
-        #[arg(long, allow_negative_numbers = true, default_value_t = 0.01)]
+        #[arg(long, default_value_t = 0.01)]
         ratio: f64,
         /// Also run midpoint subdivisions (1..=3 levels: 4×, 16×, 64× faces).
-        #[arg(long, allow_negative_numbers = true, default_value_t = 0)]
+        #[arg(long, default_value_t = 0)]
         subdivide: u32,
         /// Sample points per surface for the distance.
-        #[arg(long, allow_negative_numbers = true, default_value_t = 100_000)]
+        #[arg(long, default_value_t = 100_000)]
         samples: usize,
         /// Repetitions (the median is reported).
-        #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
+        #[arg(long, default_value_t = 1)]
         reps: usize,
         #[arg(long)]
         json: bool,
@@ -79,7 +79,7 @@ pub enum BenchWhat {
         #[arg(long)]
         no_peer: bool,
         /// Repetitions, ours and CGAL's alternating (the medians are reported).
-        #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
+        #[arg(long, default_value_t = 1)]
         reps: usize,
         /// Ours with one branch per limb (`slicekit skeleton --parts`: the
         /// segmentation beside the degeneration) instead of the threshold.
@@ -94,7 +94,7 @@ pub enum BenchWhat {
     /// the new vertices (1 = the sphere restored).
     Holes {
         /// Repetitions (the median is reported).
-        #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
+        #[arg(long, default_value_t = 1)]
         reps: usize,
         #[arg(long)]
         json: bool,
@@ -104,7 +104,7 @@ pub enum BenchWhat {
         /// Extra mesh files to time.
         meshes: Vec<PathBuf>,
         /// Repetitions (the median is reported).
-        #[arg(long, allow_negative_numbers = true, default_value_t = 5)]
+        #[arg(long, default_value_t = 5)]
         reps: usize,
         #[arg(long)]
         json: bool,

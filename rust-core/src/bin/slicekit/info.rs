@@ -36,7 +36,7 @@ pub struct ConvertArgs {
     /// becomes one connected surface; vertices that only coincide stay apart.
     /// Faces that lose a corner or repeat another are dropped. Runs before
     /// the other repairs.
-    #[arg(long, allow_negative_numbers = true, value_name = "DISTANCE", num_args = 0..=1, default_missing_value = "0")]
+    #[arg(long, value_name = "DISTANCE", num_args = 0..=1, default_missing_value = "0")]
     pub weld: Option<f64>,
     /// Turn faces flipped against their neighbours, each closed component
     /// facing outward (as Blender's Recalculate Outside).
@@ -66,7 +66,7 @@ pub enum HolePatch {
 pub struct FillArgs {
     /// Close boundary loops of at most N edges (new vertices and faces are
     /// appended after the input's).
-    #[arg(long, allow_negative_numbers = true, value_name = "N")]
+    #[arg(long, value_name = "N")]
     pub fill_holes: Option<usize>,
     /// The patch of --fill-holes.
     #[arg(long, value_enum, default_value = "refined", value_name = "PATCH")]
@@ -74,12 +74,7 @@ pub struct FillArgs {
     /// --fill-holes leaves every hole open when the patches would be more
     /// than this fraction of the surface (a grid or a half shell is not a
     /// mesh with holes); 1 = no limit.
-    #[arg(
-        long,
-        allow_negative_numbers = true,
-        value_name = "F",
-        default_value_t = 0.25
-    )]
+    #[arg(long, value_name = "F", default_value_t = 0.25)]
     pub max_patch_area: f64,
 }
 

@@ -44,7 +44,7 @@ mod seg_cmd;
 mod simplify_cmd;
 mod skeleton_cmd;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
 
 pub type CliResult<T = ()> = Result<T, Box<dyn std::error::Error>>;
@@ -86,8 +86,23 @@ enum Command {
     Bench(bench::BenchArgs),
 }
 
+/// Every option that takes a value, in every subcommand, reads a leading
+/// minus as a negative number: `--salience -1` reaches the validation, which
+/// refuses it by name, instead of failing as an unknown flag `-1`.
+fn with_negative_values(c: clap::Command) -> clap::Command {
+    c.mut_args(|a| {
+        let takes = a.get_action().takes_values();
+        a.allow_negative_numbers(takes)
+    })
+    .mut_subcommands(with_negative_values)
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let mut command = with_negative_values(Cli::command());
+    let cli = command
+        .try_get_matches_from_mut(std::env::args_os())
+        .and_then(|m| Cli::from_arg_matches(&m))
+        .unwrap_or_else(|e| e.format(&mut command).exit());
     let result = match cli.command {
         Command::Info(a) => info::run(a),
         Command::Convert(a) => info::convert(a),

@@ -16,7 +16,7 @@ pub struct MspArgs {
     /// Mesh file (manifold; open meshes give flagged open slices).
     pub mesh: PathBuf,
     /// Slice planes per vertex (k, 1..=64).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 8)]
+    #[arg(long, default_value_t = 8)]
     pub slices: usize,
     /// Refine the slices (Eq. 3.3–3.4): slower, fewer artefacts at part tips.
     #[arg(long)]
@@ -254,10 +254,10 @@ pub struct SdfArgs {
     /// Mesh file (closed manifold for meaningful values).
     pub mesh: PathBuf,
     /// Rays per vertex.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 30)]
+    #[arg(long, default_value_t = 30)]
     pub rays: usize,
     /// Cone opening angle, degrees.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 120.0)]
+    #[arg(long, default_value_t = 120.0)]
     pub cone: f64,
     /// A mesh whose sheets touch at an edge or a vertex: compute on a copy
     /// split there (as `convert --split-non-manifold`), results on the

@@ -19,7 +19,7 @@ pub struct RenderArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// Image width in pixels (height follows the mesh's aspect).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 800)]
+    #[arg(long, default_value_t = 800)]
     pub width: u32,
     /// View axis: x, y, z, or the negation (-x …); default: the thinnest axis.
     #[arg(long, allow_hyphen_values = true)]

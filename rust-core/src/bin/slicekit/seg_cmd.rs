@@ -92,52 +92,52 @@ pub fn eval(a: EvalArgs) -> CliResult {
 #[derive(Args, Clone)]
 pub struct SegParamArgs {
     /// Levels of the hierarchy.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 3)]
+    #[arg(long, default_value_t = 3)]
     pub levels: usize,
     /// Do not add a level with more parts than this.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long)]
     pub max_parts: Option<usize>,
     /// Fraction of the area above the gradient threshold τ.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0.25)]
+    #[arg(long, default_value_t = 0.25)]
     pub area_fraction: f64,
     /// Parts below this fraction of the mesh area merge into a neighbour.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0.005)]
+    #[arg(long, default_value_t = 0.005)]
     pub min_part: f64,
     /// Gradient radius, in mean edge lengths.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 3.0)]
+    #[arg(long, default_value_t = 3.0)]
     pub radius: f64,
     /// Drop boundaries below the largest gap in log-salience (Eq. 4.3).
     #[arg(long)]
     pub salience_gap: bool,
     /// When the finest level has fewer than 3 parts, rebuild with this area fraction (0 = never).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0.30)]
+    #[arg(long, default_value_t = 0.30)]
     pub retry_area_fraction: f64,
     /// Adjacent parts whose mean MSP differ by less than this fraction merge (0 = never).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0.03)]
+    #[arg(long, default_value_t = 0.03)]
     pub min_thickness_step: f64,
     /// Segment the refined MSP (Eq. 3.3–3.4): part counts nearer a human's, about 1.5× the time.
     #[arg(long)]
     pub refined_msp: bool,
     /// Parts narrower than this many mean edge lengths join a neighbour (0 = never).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 2.0)]
     pub min_part_width: f64,
     /// Parts whose shared boundary is less concave than this (mean dihedral, degrees) merge (0 = never).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 3.0)]
+    #[arg(long, default_value_t = 3.0)]
     pub min_boundary_concavity: f64,
     /// ... except between parts whose mean MSP differ by at least this fraction (0 = no exception).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5)]
     pub keep_thickness_step: f64,
     /// Do not close a region that separates nothing along its thinnest vertex's minimum slice.
     #[arg(long)]
     pub no_slice_closing: bool,
     /// Level 1 = the finest level's parts merged below this thickness step (0 = level 1 split top-down).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0.25)]
+    #[arg(long, default_value_t = 0.25)]
     pub coarse_step: f64,
     /// Level 1 as split by the coarse step, not as a core (the body) and its limbs.
     #[arg(long)]
     pub no_limbs: bool,
     /// Level 1's boundaries from the levels built at this larger area fraction and 0.05 above it (0 = from the finest level).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0.35)]
+    #[arg(long, default_value_t = 0.35)]
     pub coarse_area_fraction: f64,
 }
 

@@ -43,10 +43,10 @@ pub struct SimplifyArgs {
     /// Mesh file (manifold and orientable; may be open; flipped faces are turned).
     pub mesh: PathBuf,
     /// Target face count.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long)]
     pub faces: Option<usize>,
     /// Target as a fraction of the input faces (0 < R ≤ 1).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long)]
     pub ratio: Option<f64>,
     /// Error metric.
     #[arg(long, value_enum, default_value_t = MetricArg::Qem)]
@@ -58,7 +58,7 @@ pub struct SimplifyArgs {
     #[arg(long, requires = "omega")]
     pub region: Option<PathBuf>,
     /// The region's weight ω ≥ 1: about ω× its vertices.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long)]
     pub omega: Option<f64>,
     /// Weighting scheme (default: uniform for --region, nonuniform for --weights).
     #[arg(long, value_enum)]
@@ -70,7 +70,7 @@ pub struct SimplifyArgs {
     #[arg(long)]
     pub refine: Option<PathBuf>,
     /// Vertex splits for --refine (default: the number of listed vertices).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long)]
     pub splits: Option<usize>,
     /// Never move or remove boundary vertices.
     #[arg(long)]

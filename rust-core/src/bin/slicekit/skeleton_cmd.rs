@@ -15,17 +15,12 @@ pub struct SkeletonArgs {
     /// Mesh file (closed, manifold, orientable; flipped faces are turned).
     pub mesh: PathBuf,
     /// Branch-removal salience threshold (Eq. 5.6); 0 keeps every vertex as a node.
-    #[arg(long, allow_negative_numbers = true, default_value_t = Params::default().salience)]
+    #[arg(long, default_value_t = Params::default().salience)]
     pub salience: f64,
     /// Keep this many tips instead of using --salience: branches are removed
     /// least salient first until N are left (0 = off). Steadier across poses
     /// than a threshold when you know how many limbs the shape has.
-    #[arg(
-        long,
-        allow_negative_numbers = true,
-        default_value_t = 0,
-        value_name = "N"
-    )]
+    #[arg(long, default_value_t = 0, value_name = "N")]
     pub tips: usize,
     /// One branch per limb instead of --salience / --tips: the mesh is
     /// segmented (as `slicekit segment`, level 1: body + limbs) and each
@@ -36,15 +31,15 @@ pub struct SkeletonArgs {
     /// Chord deferral: a flip whose new edge is longer than this many times
     /// the sum of its ends' ball radii waits, and a free triangle is
     /// collapsed first; 0 = the thesis's order only.
-    #[arg(long, allow_negative_numbers = true, default_value_t = Params::default().chord)]
+    #[arg(long, default_value_t = Params::default().chord)]
     pub chord: f64,
     /// Junctions closer than this many ball radii along the skeleton become
     /// one junction (no bone of almost no length between them); 0 = never.
-    #[arg(long, allow_negative_numbers = true, default_value_t = Params::default().merge_junctions)]
+    #[arg(long, default_value_t = Params::default().merge_junctions)]
     pub merge_junctions: f64,
     /// Dense nodes: the fraction, in (0, 1], of the pruned nodes along each
     /// kept edge that go back onto it as nodes.
-    #[arg(long, allow_negative_numbers = true, default_value_t = Params::default().node_fraction)]
+    #[arg(long, default_value_t = Params::default().node_fraction)]
     pub node_fraction: f64,
     /// Path smoothing after each swap (Eq. 5.4–5.5; off by default, see README).
     #[arg(long)]
@@ -56,7 +51,7 @@ pub struct SkeletonArgs {
     /// An open mesh: zip its open seams and close its boundary loops of at
     /// most N edges first (as `convert --weld --fill-holes N --hole-patch
     /// fan`); the output maps the input's vertices.
-    #[arg(long, allow_negative_numbers = true, value_name = "N")]
+    #[arg(long, value_name = "N")]
     pub fill_holes: Option<usize>,
     /// A mesh whose sheets touch at an edge or a vertex: skeletonise a copy
     /// split there (as `convert --split-non-manifold`; after --fill-holes'
@@ -70,12 +65,7 @@ pub struct SkeletonArgs {
     pub hole_patch: crate::info::HolePatch,
     /// --fill-holes leaves every hole open when the patches would be more
     /// than this fraction of the surface; 1 = no limit.
-    #[arg(
-        long,
-        allow_negative_numbers = true,
-        value_name = "F",
-        default_value_t = 0.25
-    )]
+    #[arg(long, value_name = "F", default_value_t = 0.25)]
     pub max_patch_area: f64,
     /// Output JSON: nodes (p, r, msp), edges, vertex_to_node, branches.
     #[arg(short, long)]
