@@ -2,6 +2,7 @@
 
 use crate::CliResult;
 use slicekit_core::io::{self, Loaded};
+use slicekit_core::mesh::{Mesh, Topology};
 use std::path::Path;
 
 /// Reads and validates a mesh; errors name the file.
@@ -18,25 +19,33 @@ pub fn print_json(v: &serde_json::Value) -> CliResult {
     Ok(())
 }
 
-/// `--split-non-manifold`: when asked and the mesh has non-manifold edges or
-/// vertices, the mesh the command computes on, split there (the sheets that
-/// touch get their own vertex copies, appended after the input's vertices;
-/// faces keep their order), with its topology. The caller reports results on
-/// the input's vertices — the first `n_vertices()` of the split mesh.
-pub fn split_if_asked(
-    asked: bool,
-    mesh: &slicekit_core::mesh::Mesh,
-    topo: &slicekit_core::mesh::Topology,
-) -> Option<(slicekit_core::mesh::Mesh, slicekit_core::mesh::Topology)> {
-    if !asked || topo.is_manifold() {
-        return None;
+/// `--split-non-manifold` of the commands that compute on a mesh (msp, sdf,
+/// segment, skeleton).
+#[derive(clap::Args, Clone, Copy)]
+pub struct SplitArg {
+    /// A mesh whose sheets touch at an edge or a vertex: compute on a copy
+    /// split there (as `convert --split-non-manifold`: vertex copies after
+    /// the input's vertices, faces in their order); the results are the
+    /// input's vertices' and faces'.
+    #[arg(long)]
+    pub split_non_manifold: bool,
+}
+
+impl SplitArg {
+    /// When asked and the mesh has non-manifold edges or vertices, splits it
+    /// there (and says so on stderr); the caller reports on the input's
+    /// vertices, the first `n_vertices()` of the copy.
+    pub fn apply(self, mesh: &Mesh, topo: &Topology) -> Option<(Mesh, Topology)> {
+        if !self.split_non_manifold || topo.is_manifold() {
+            return None;
+        }
+        let (m, r) = slicekit_core::mesh::split_non_manifold(mesh, topo);
+        eprintln!(
+            "split: {} non-manifold edge(s), {} vertex copies (results on the input's vertices)",
+            r.edges,
+            r.copied_from.len()
+        );
+        let t = Topology::new(&m);
+        Some((m, t))
     }
-    let (m, r) = slicekit_core::mesh::split_non_manifold(mesh, topo);
-    eprintln!(
-        "split: {} non-manifold edge(s), {} vertex copies (results on the input's vertices)",
-        r.edges,
-        r.copied_from.len()
-    );
-    let t = slicekit_core::mesh::Topology::new(&m);
-    Some((m, t))
 }

@@ -27,11 +27,8 @@ pub struct MspArgs {
     /// lower mean objective).
     #[arg(long, value_enum, default_value_t = Search::Backtrack, requires = "refine")]
     pub refine_search: Search,
-    /// A mesh whose sheets touch at an edge or a vertex: compute on a copy
-    /// split there (as `convert --split-non-manifold`), results on the
-    /// input's vertices.
-    #[arg(long)]
-    pub split_non_manifold: bool,
+    #[command(flatten)]
+    pub split: crate::input::SplitArg,
     /// Output: .csv (one row per vertex) or a mesh (.ply keeps the values as
     /// vertex properties plus a blue→red ramp).
     #[arg(short, long)]
@@ -222,7 +219,7 @@ pub fn run(a: MspArgs) -> CliResult {
     let l = load(&a.mesh)?;
     let t0 = Instant::now();
     let topo = Topology::new(&l.mesh);
-    let split = crate::input::split_if_asked(a.split_non_manifold, &l.mesh, &topo);
+    let split = a.split.apply(&l.mesh, &topo);
     let (mesh, topo) = split.as_ref().map_or((&l.mesh, &topo), |(m, t)| (m, t));
     let mut field = with_bar("MSP", |p| msp::compute(mesh, topo, &params, p))
         .map_err(|e| format!("{}: {e}", a.mesh.display()))?;
@@ -259,11 +256,8 @@ pub struct SdfArgs {
     /// Cone opening angle, degrees.
     #[arg(long, default_value_t = 120.0)]
     pub cone: f64,
-    /// A mesh whose sheets touch at an edge or a vertex: compute on a copy
-    /// split there (as `convert --split-non-manifold`), results on the
-    /// input's vertices.
-    #[arg(long)]
-    pub split_non_manifold: bool,
+    #[command(flatten)]
+    pub split: crate::input::SplitArg,
     /// Output: .csv (`vertex,sdf`) or a mesh (.ply: `sdf` property + ramp).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
@@ -281,7 +275,7 @@ pub fn run_sdf(a: SdfArgs) -> CliResult {
     let l = load(&a.mesh)?;
     let t0 = Instant::now();
     let topo = Topology::new(&l.mesh);
-    let split = crate::input::split_if_asked(a.split_non_manifold, &l.mesh, &topo);
+    let split = a.split.apply(&l.mesh, &topo);
     let (mesh, topo) = split.as_ref().map_or((&l.mesh, &topo), |(m, t)| (m, t));
     let mut sdf = with_bar("SDF", |p| {
         slicekit_core::sdf::compute(mesh, topo, &params, p)

@@ -182,10 +182,8 @@ pub struct SegmentArgs {
     /// A folder for level1.seg … levelN.seg and tree.json.
     #[arg(long)]
     pub all_levels: Option<PathBuf>,
-    /// A mesh whose sheets touch at an edge or a vertex: segment a copy
-    /// split there (as `convert --split-non-manifold`; the faces are the same).
-    #[arg(long)]
-    pub split_non_manifold: bool,
+    #[command(flatten)]
+    pub split: crate::input::SplitArg,
     /// Print a JSON summary.
     #[arg(long)]
     pub json: bool,
@@ -248,7 +246,7 @@ pub fn run_segment(a: SegmentArgs) -> CliResult {
     let t0 = Instant::now();
     let topo = Topology::new(&l.mesh);
     // Faces keep their order in the split copy: its labels are the input's.
-    let split = crate::input::split_if_asked(a.split_non_manifold, &l.mesh, &topo);
+    let split = a.split.apply(&l.mesh, &topo);
     let (mesh, topo) = split.as_ref().map_or((&l.mesh, &topo), |(m, t)| (m, t));
     let seg = segment::segment(mesh, topo, None, &params)
         .map_err(|e| format!("{}: {e}", a.mesh.display()))?;

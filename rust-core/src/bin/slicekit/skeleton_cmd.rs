@@ -50,14 +50,13 @@ pub struct SkeletonArgs {
     pub retrace: bool,
     /// An open mesh: zip its open seams and close its boundary loops of at
     /// most N edges first (as `convert --weld --fill-holes N --hole-patch
-    /// fan`); the output maps the input's vertices.
+    /// fan`); the output maps the input's vertices. With
+    /// --split-non-manifold the split comes after the welding, before the
+    /// filling.
     #[arg(long, value_name = "N")]
     pub fill_holes: Option<usize>,
-    /// A mesh whose sheets touch at an edge or a vertex: skeletonise a copy
-    /// split there (as `convert --split-non-manifold`; after --fill-holes'
-    /// welding, before its filling); the output maps the input's vertices.
-    #[arg(long)]
-    pub split_non_manifold: bool,
+    #[command(flatten)]
+    pub split: crate::input::SplitArg,
     /// The patch of --fill-holes: a fan by default (the patch is only the
     /// skeleton's: one vertex per hole, the least change to the surface the
     /// skeleton shrinks), or refined.
@@ -125,7 +124,7 @@ pub fn run(a: SkeletonArgs) -> CliResult {
         topo = Topology::new(&l.mesh);
     }
     // Copies are appended: `vertex_of` still points at the input's vertices.
-    if let Some((m, t)) = crate::input::split_if_asked(a.split_non_manifold, &l.mesh, &topo) {
+    if let Some((m, t)) = a.split.apply(&l.mesh, &topo) {
         (l.mesh, topo) = (m, t);
     }
     if let Some(fp) = fill.filter(|_| !topo.boundary_edges.is_empty()) {
