@@ -120,7 +120,6 @@ pub fn face_gradient_magnitude(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::shapes;
 
     /// Eq. 4.1 as written: the fill's faces and edges kept in lists that are
     /// searched, every centroid and edge term computed where it is needed.
@@ -171,16 +170,8 @@ mod tests {
 
     #[test]
     fn the_stamped_fill_gives_the_listed_fill_bit_for_bit() {
-        let mut closed = shapes::torus(3.0, 1.0, 40, 20);
-        for (i, p) in closed.positions.iter_mut().enumerate() {
-            *p *= 1.0 + 0.05 * (i as f64 * 1.3).sin();
-        }
-        // With holes: fills that stop at the boundary.
-        let kept: Vec<[u32; 3]> = (closed.triangles.iter().enumerate())
-            .filter(|(f, _)| f % 53 > 3)
-            .map(|(_, t)| *t)
-            .collect();
-        let (open, _) = Mesh::from_triangles(closed.positions.clone(), &kept).unwrap();
+        // With holes too: fills that stop at the boundary.
+        let (closed, open) = crate::msp::tests::bumpy_tori();
         for m in [&closed, &open] {
             let topo = Topology::new(m);
             let values: Vec<f64> = (m.positions.iter())

@@ -579,7 +579,7 @@ mod tests {
     }
 
     /// A bumpy torus, closed and with bands of faces removed (open slices).
-    fn bumpy_tori() -> (Mesh, Mesh) {
+    pub(super) fn bumpy_tori() -> (Mesh, Mesh) {
         let mut m = shapes::torus(3.0, 1.0, 30, 16);
         for (i, p) in m.positions.iter_mut().enumerate() {
             *p *= 1.0 + 0.05 * ((i as f64 * 1.3).sin());
