@@ -738,11 +738,12 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
             context.view_layer.objects.active = arm_ob
             bpy.ops.object.mode_set(mode="EDIT")
             bone_at = {}  # key node -> name of the bone ending there
+            names = _bone_names(order, is_key, head, adj, s["branches"])
             for v in order[1:]:
                 if not is_key[v]:
                     continue
                 h = head[v]
-                eb = arm.edit_bones.new(f"bone_{h}_{v}")
+                eb = arm.edit_bones.new(names[v])
                 eb.head = tuple(pos[h])
                 eb.tail = tuple(pos[v])
                 if eb.length < 1e-9:
@@ -761,6 +762,41 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
             return {"FINISHED"}
 
         return work, apply
+
+
+def _bone_names(order, is_key, head, adj, branches):
+    """The name of the bone ending at each key node other than the root, after the branch
+    (the core's junction-to-tip or junction-to-junction chain) it lies on: ``limb03``,
+    ``limb03.001``, ``limb03.002``, … outwards from the root along a junction-to-tip chain,
+    ``trunk01``, … along a junction-to-junction one (Rigify's ``spine``, ``spine.001`` style).
+    Branches are numbered in the order the armature reaches them from its root (the
+    thickest node), limbs and trunks apart. A bone on no branch keeps its node ids,
+    ``bone_<head>_<tail>``."""
+    members = [set(int(x) for x in b) for b in branches]
+    tip_chain = [any(len(adj[int(x)]) == 1 for x in (b[0], b[-1])) if len(b) else False for b in branches]
+    interior = {}
+    for i, b in enumerate(branches):
+        for x in b[1:-1]:
+            interior[int(x)] = i
+    number, count, seq, names = {}, {"limb": 0, "trunk": 0}, {}, {}
+    for v in order[1:]:
+        if not is_key[v]:
+            continue
+        h = head[v]
+        i = interior.get(v, interior.get(h))
+        if i is None:
+            i = next((j for j, m in enumerate(members) if v in m and h in m), None)
+        if i is None:
+            names[v] = f"bone_{h}_{v}"
+            continue
+        if i not in number:
+            kind = "limb" if tip_chain[i] else "trunk"
+            count[kind] += 1
+            number[i] = f"{kind}{count[kind]:02d}"
+        k = seq.get(i, 0)
+        seq[i] = k + 1
+        names[v] = number[i] if k == 0 else f"{number[i]}.{k:03d}"
+    return names
 
 
 def _bone_weights(order, parent, adj, is_key, acc, head, bone_at, blend):

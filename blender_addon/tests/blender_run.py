@@ -395,6 +395,30 @@ genus = skp.Mesh(co_.reshape(-1, 3), tr_.reshape(-1, 3).astype(np.uint32)).topol
 check(edges_ob is not None and len(edges_ob.data.edges) - len(edges_ob.data.vertices) + 1 == genus and len(edges_ob.data.polygons) == 0,
       f"raw skeleton edge mesh, cycle rank = genus {genus}")
 bone_names = {b.name for b in arm.data.bones}
+
+
+def chains_named_by_branch(a, want_limbs):
+    """Bones are named after their branch (limbNN / trunkNN, then .001, .002, … outwards):
+    one limb name per tip of the package's skeleton; on a tree (genus 0) a suffixed bone's
+    parent lies on the same branch, unless the bone starts from the root."""
+    import re
+    pat = re.compile(r"^(limb|trunk)\d{2}(\.\d{3})?$")
+    bad = [b.name for b in a.data.bones if not pat.match(b.name)]
+    limbs = {b.name.split(".")[0] for b in a.data.bones if b.name.startswith("limb")}
+    broken = [b.name for b in a.data.bones if genus == 0 and "." in b.name and b.parent is not None
+              and b.parent.name.split(".")[0] != b.name.split(".")[0]]
+    check(not bad and len(limbs) == want_limbs and not broken,
+          f"bones named by branch: {len(limbs)} limb chains for {want_limbs} tips"
+          f"{', bad names ' + str(bad[:3]) if bad else ''}{', broken chains ' + str(broken[:3]) if broken else ''}")
+
+
+def package_tips(**kw):
+    s = skp.skeleton(mesh_, **kw)
+    deg = np.bincount(np.asarray(s["edges"]).ravel(), minlength=len(s["positions"]))
+    return int((deg == 1).sum())
+
+
+chains_named_by_branch(arm, package_tips())
 bone_groups = {g.index for g in ob.vertex_groups if g.name in bone_names}
 sums, multi = np.zeros(nv), 0
 for v in ob.data.vertices:
@@ -433,6 +457,8 @@ armp = [o for o in bpy.data.objects if o.type == "ARMATURE" and o.name not in be
 fewer = "triceratops" not in str(MESH) or (armp and len(armp[0].data.bones) < n_bones)
 check(len(armp) == 1 and len(armp[0].data.bones) > 0 and fewer,
       f"by parts: {len(armp[0].data.bones) if armp else 0} bones (default {n_bones})")
+if armp:
+    chains_named_by_branch(armp[0], package_tips(parts=True))
 activate(ob)
 # Weighted simplification from a painted group (front 20 % along x, weight 1).
 x = co0.reshape(-1, 3)[:, 0]
