@@ -677,7 +677,7 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         got = _core_mesh(self, ob)
         if got is None:
             return None
-        m, co, _, _ = got
+        m, co, tris, _ = got
         m = _filled(self, ob, m, self.fill_holes)
         if m is None:
             return None
@@ -738,7 +738,8 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
             context.view_layer.objects.active = arm_ob
             bpy.ops.object.mode_set(mode="EDIT")
             bone_at = {}  # key node -> name of the bone ending there
-            names = _bone_names(order, is_key, head, adj, s["branches"])
+            sides = _mirror_sides(co, tris, pos, adj, s["branches"])
+            names = _bone_names(order, is_key, head, adj, s["branches"], sides)
             for v in order[1:]:
                 if not is_key[v]:
                     continue
@@ -764,14 +765,83 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         return work, apply
 
 
-def _bone_names(order, is_key, head, adj, branches):
+def _mirror_plane(co, tris):
+    """The shape's mirror plane, if it has one (a character modelled in its rest pose):
+    ``(point, unit normal)`` of the principal plane through the centroid whose reflection
+    maps a sample of the vertices within two mean edge lengths, on average, of the nearest
+    vertex — the best of the three — or None. The normal's largest component is positive."""
+    from mathutils import kdtree
+
+    if len(co) < 8 or len(tris) == 0:
+        return None
+    c = co.mean(0)
+    x = co - c
+    _, _, axes = np.linalg.svd(x[:: max(1, len(x) // 20000)], full_matrices=False)
+    e = co[tris[:, [1, 2, 0]]] - co[tris]
+    edge = float(np.linalg.norm(e, axis=2).mean())
+    # At most 200 k vertices in the tree (every stride-th: their spacing grows as √stride).
+    stride = max(1, -(-len(co) // 200_000))
+    kept = co[::stride]
+    tree = kdtree.KDTree(len(kept))
+    for i, q in enumerate(kept):
+        tree.insert(q, i)
+    tree.balance()
+    sample = x[:: max(1, len(x) // 2000)]
+    best = None
+    for n in axes:
+        mirrored = sample - 2.0 * np.outer(sample @ n, n) + c
+        d = float(np.mean([tree.find(q)[2] for q in mirrored]))
+        if d < 2.0 * edge * np.sqrt(stride) and (best is None or d < best[0]):
+            best = (d, n)
+    if best is None:
+        return None
+    n = best[1] if best[1][np.argmax(np.abs(best[1]))] > 0 else -best[1]
+    return c, n
+
+
+def _mirror_sides(co, tris, pos, adj, branches):
+    """The junction-to-tip branches whose tips mirror each other across the shape's mirror
+    plane (`_mirror_plane`): ``{branch: (".L" or ".R", its twin)}`` — two tips on opposite
+    sides, each the other's nearest mirror image, the mismatch less than their distance
+    across the plane and than a quarter of the bounding-box diagonal, both more than 1 % of
+    it off the plane (a head or a tail on the plane stays unpaired); ``.L`` on the side the
+    plane's normal points to (Blender's left for a character facing −Y along a normal +X).
+    {} when the shape has no mirror plane."""
+    plane = _mirror_plane(co, tris)
+    if plane is None:
+        return {}
+    c, n = plane
+    tol = 0.25 * float(np.linalg.norm(co.max(0) - co.min(0)))
+    tips = {}
+    for i, b in enumerate(branches):
+        t = next((int(x) for x in (b[0], b[-1]) if len(adj[int(x)]) == 1), None) if len(b) else None
+        if t is not None:
+            tips[i] = np.asarray(pos[t], dtype=float)
+    side = {i: float((t - c) @ n) for i, t in tips.items()}
+    near = {}
+    for i, t in tips.items():
+        m = t - 2.0 * side[i] * n
+        near[i] = min(((float(np.linalg.norm(tips[j] - m)), j) for j in tips if j != i), default=(np.inf, None))
+    out = {}
+    for i, (d, j) in near.items():
+        if j is None or near[j][1] != i or side[i] * side[j] >= 0:
+            continue
+        if d < min(tol, abs(side[i]) + abs(side[j])) and min(abs(side[i]), abs(side[j])) > 0.04 * tol:
+            out[i] = (".L" if side[i] > 0 else ".R", j)
+    return out
+
+
+def _bone_names(order, is_key, head, adj, branches, sides=None):
     """The name of the bone ending at each key node other than the root, after the branch
     (the core's junction-to-tip or junction-to-junction chain) it lies on: ``limb03``,
     ``limb03.001``, ``limb03.002``, … outwards from the root along a junction-to-tip chain,
     ``trunk01``, … along a junction-to-junction one (Rigify's ``spine``, ``spine.001`` style).
     Branches are numbered in the order the armature reaches them from its root (the
-    thickest node), limbs and trunks apart. A bone on no branch keeps its node ids,
+    thickest node), limbs and trunks apart. Mirrored limbs (`sides`, `_mirror_sides`) share
+    a number and carry ``.L`` / ``.R`` (``limb02.L``, ``limb02.L.001``, …), so that Blender's
+    X-mirror posing and Paste Flipped pair them. A bone on no branch keeps its node ids,
     ``bone_<head>_<tail>``."""
+    sides = sides or {}
     members = [set(int(x) for x in b) for b in branches]
     tip_chain = [any(len(adj[int(x)]) == 1 for x in (b[0], b[-1])) if len(b) else False for b in branches]
     interior = {}
@@ -791,8 +861,12 @@ def _bone_names(order, is_key, head, adj, branches):
             continue
         if i not in number:
             kind = "limb" if tip_chain[i] else "trunk"
-            count[kind] += 1
-            number[i] = f"{kind}{count[kind]:02d}"
+            suffix, twin = sides.get(i, ("", None))
+            if twin in number:
+                number[i] = number[twin][:-2] + suffix
+            else:
+                count[kind] += 1
+                number[i] = f"{kind}{count[kind]:02d}{suffix}"
         k = seq.get(i, 0)
         seq[i] = k + 1
         names[v] = number[i] if k == 0 else f"{number[i]}.{k:03d}"

@@ -398,18 +398,28 @@ bone_names = {b.name for b in arm.data.bones}
 
 
 def chains_named_by_branch(a, want_limbs):
-    """Bones are named after their branch (limbNN / trunkNN, then .001, .002, … outwards):
-    one limb name per tip of the package's skeleton; on a tree (genus 0) a suffixed bone's
-    parent lies on the same branch, unless the bone starts from the root."""
+    """Bones are named after their branch (limbNN / trunkNN, mirrored limbs limbNN.L / .R,
+    then .001, .002, … outwards): one limb chain per tip of the package's skeleton, as many
+    .L as .R; on a tree (genus 0) a suffixed bone's parent lies on the same branch, unless
+    the bone starts from the root. Returns the number of mirrored pairs."""
     import re
-    pat = re.compile(r"^(limb|trunk)\d{2}(\.\d{3})?$")
+    pat = re.compile(r"^(limb|trunk)\d{2}(\.[LR])?(\.\d{3})?$")
     bad = [b.name for b in a.data.bones if not pat.match(b.name)]
-    limbs = {b.name.split(".")[0] for b in a.data.bones if b.name.startswith("limb")}
-    broken = [b.name for b in a.data.bones if genus == 0 and "." in b.name and b.parent is not None
-              and b.parent.name.split(".")[0] != b.name.split(".")[0]]
-    check(not bad and len(limbs) == want_limbs and not broken,
-          f"bones named by branch: {len(limbs)} limb chains for {want_limbs} tips"
+
+    def chain(name):
+        return re.sub(r"\.\d{3}$", "", name)
+
+    limbs = {chain(b.name) for b in a.data.bones if b.name.startswith("limb")}
+    left = {c for c in limbs if c.endswith(".L")}
+    right = {c for c in limbs if c.endswith(".R")}
+    # Blender's own flip (X-mirror posing, Paste Flipped) takes each .L chain to its .R twin.
+    paired = {bpy.utils.flip_name(c) for c in left} == right
+    broken = [b.name for b in a.data.bones if genus == 0 and chain(b.name) != b.name and b.parent is not None
+              and chain(b.parent.name) != chain(b.name)]
+    check(not bad and len(limbs) == want_limbs and paired and not broken,
+          f"bones named by branch: {len(limbs)} limb chains for {want_limbs} tips, {len(left)} .L / {len(right)} .R"
           f"{', bad names ' + str(bad[:3]) if bad else ''}{', broken chains ' + str(broken[:3]) if broken else ''}")
+    return len(left)
 
 
 def package_tips(**kw):
@@ -418,7 +428,9 @@ def package_tips(**kw):
     return int((deg == 1).sum())
 
 
-chains_named_by_branch(arm, package_tips())
+pairs = chains_named_by_branch(arm, package_tips())
+# The triceratops is modelled symmetric: its legs (and brow horns) come as .L / .R pairs.
+check("triceratops" not in str(MESH) or pairs >= 2, f"mirrored limbs named .L / .R: {pairs} pairs")
 bone_groups = {g.index for g in ob.vertex_groups if g.name in bone_names}
 sums, multi = np.zeros(nv), 0
 for v in ob.data.vertices:
