@@ -95,3 +95,31 @@ ob.color = (0.75, 0.75, 0.78, 0.35)
 shading.show_xray = True
 shading.xray_alpha = 0.35
 shot("blender_armature_posed.png")
+
+# One branch per limb, seen from above: mirrored limbs .L (blue) and .R (red), single ones
+# (head, tail) and the trunk orange.
+for o in list(bpy.data.objects):
+    if o.type in ("MESH", "CURVE") and o is not ob:
+        bpy.data.objects.remove(o)
+bpy.context.view_layer.objects.active = ob
+ob.select_set(True)
+bpy.ops.slicekit.skeleton(parts=True, skin=False)
+arm = [o for o in bpy.data.objects if o.type == "ARMATURE"][-1]
+paint = {".L": (0.15, 0.4, 1.0, 1.0), ".R": (1.0, 0.15, 0.15, 1.0)}
+for b in arm.data.bones:
+    h, t = arm.matrix_world @ b.head_local, arm.matrix_world @ b.tail_local
+    L = (t - h).length
+    if L < 1e-9:
+        continue
+    bpy.ops.mesh.primitive_cylinder_add(vertices=6, radius=2 * r, depth=L, location=(h + t) / 2)
+    c = bpy.context.active_object
+    c.rotation_euler = (t - h).to_track_quat("Z", "Y").to_euler()
+    side = next((s for s in paint if s in b.name), None)
+    c.color = paint.get(side, (1.0, 0.55, 0.1, 1.0))
+vertical = [i for i in range(3) if i != axis and i != int(np.argmax(ext))][0]
+d = np.zeros(3)
+d[vertical] = 1
+cam.location = Vector(centre + d * ext.max() * 3)
+# Looking down, the mirror axis up the picture (the length across it).
+cam.rotation_euler = (Vector(centre) - cam.location).to_track_quat("-Z", "Y").to_euler()
+shot("blender_armature_mirror.png")
