@@ -701,7 +701,7 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
             return s
 
         def apply(s, context):  # the context of the call that applies
-            pos, edges = s["positions"], s["edges"]
+            pos, edges, radius = s["positions"], s["edges"], s["radius"]
             k = len(pos)
             adj = [[] for _ in range(k)]
             for a, b in edges:
@@ -747,6 +747,10 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
                 eb = arm.edit_bones.new(names[v])
                 eb.head = tuple(pos[h])
                 eb.tail = tuple(pos[v])
+                # Envelopes from the nodes' radii (MSP / 2π), for Blender's own envelope skinning
+                # (Parent ▸ With Envelope Weights) and the Envelope display.
+                eb.head_radius, eb.tail_radius = float(radius[h]), float(radius[v])
+                eb.envelope_distance = 0.5 * max(float(radius[h]), float(radius[v]))
                 if eb.length < 1e-9:
                     eb.tail = (pos[v][0], pos[v][1], pos[v][2] + 1e-4)
                 if h in bone_at:

@@ -453,6 +453,24 @@ ev.vertices.foreach_get("co", co1)
 check(np.abs(co1 - co0).max() > 1e-3, "posing a bone deforms the mesh")
 ob.evaluated_get(dg).to_mesh_clear()
 bone.rotation_euler = (0.0, 0.0, 0.0)
+# Envelopes from the nodes' radii: Blender's own envelope skinning reaches the surface.
+env = ob.copy()
+env.data = ob.data.copy()
+env.parent = None
+env.modifiers.clear()
+env.vertex_groups.clear()
+bpy.context.collection.objects.link(env)
+bpy.ops.object.select_all(action="DESELECT")
+env.select_set(True)
+arm.select_set(True)
+bpy.context.view_layer.objects.active = arm
+bpy.ops.object.parent_set(type="ARMATURE_ENVELOPE")
+covered = sum(1 for v in env.data.vertices if any(g.weight > 0 for g in v.groups))
+radii = all(b.head_radius > 0 and b.tail_radius > 0 and b.envelope_distance > 0 for b in arm.data.bones)
+check(radii and covered >= 0.9 * len(env.data.vertices),
+      f"bone envelopes from the node radii: envelope skinning weights {covered} of {len(env.data.vertices)} vertices")
+bpy.data.objects.remove(env)
+activate(ob)
 # A tip count: fewer branches than the default threshold's, so fewer bones.
 n_bones = len(arm.data.bones)
 activate(ob)
