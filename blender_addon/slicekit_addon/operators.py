@@ -740,6 +740,14 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
             bone_at = {}  # key node -> name of the bone ending there
             sides = _mirror_sides(co, tris, pos, adj, s["branches"])
             names = _bone_names(order, is_key, head, adj, s["branches"], sides)
+            # One parentless bone, `root`, at the thickest node, pointing up the object's Z: the
+            # chains that start there hang from it, so moving it moves the whole rig (it
+            # deforms nothing itself).
+            top = arm.edit_bones.new("root")
+            top.head = tuple(pos[root]) if k else (0.0, 0.0, 0.0)
+            up = float(length) if length > 0 else 2.0 * float(radius[root]) if k else 1.0
+            top.tail = (top.head[0], top.head[1], top.head[2] + max(up, 1e-4))
+            top.use_deform = False
             for v in order[1:]:
                 if not is_key[v]:
                     continue
@@ -756,6 +764,8 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
                 if h in bone_at:
                     eb.parent = arm.edit_bones[bone_at[h]]
                     eb.use_connect = True
+                else:
+                    eb.parent = top
                 bone_at[v] = eb.name
             bpy.ops.object.mode_set(mode="OBJECT")
             if self.skin and bone_at:

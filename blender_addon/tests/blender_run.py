@@ -401,10 +401,13 @@ def chains_named_by_branch(a, want_limbs):
     """Bones are named after their branch (limbNN / trunkNN, mirrored limbs limbNN.L / .R,
     then .001, .002, … outwards): one limb chain per tip of the package's skeleton, as many
     .L as .R; on a tree (genus 0) a suffixed bone's parent lies on the same branch, unless
-    the bone starts from the root. Returns the number of mirrored pairs."""
+    the bone starts from the root; one parentless bone, ``root``, deforming nothing.
+    Returns the number of mirrored pairs."""
     import re
     pat = re.compile(r"^(limb|trunk)\d{2}(\.[LR])?(\.\d{3})?$")
-    bad = [b.name for b in a.data.bones if not pat.match(b.name)]
+    roots = [b.name for b in a.data.bones if b.parent is None]
+    bad = [b.name for b in a.data.bones if not pat.match(b.name) and b.name != "root"]
+    check(roots == ["root"] and not a.data.bones["root"].use_deform, f"one parentless bone, a non-deforming root: {roots[:4]}")
 
     def chain(name):
         return re.sub(r"\.\d{3}$", "", name)
@@ -414,7 +417,7 @@ def chains_named_by_branch(a, want_limbs):
     right = {c for c in limbs if c.endswith(".R")}
     # Blender's own flip (X-mirror posing, Paste Flipped) takes each .L chain to its .R twin.
     paired = {bpy.utils.flip_name(c) for c in left} == right
-    broken = [b.name for b in a.data.bones if genus == 0 and chain(b.name) != b.name and b.parent is not None
+    broken = [b.name for b in a.data.bones if genus == 0 and chain(b.name) != b.name and b.parent.name != "root"
               and chain(b.parent.name) != chain(b.name)]
     check(not bad and len(limbs) == want_limbs and paired and not broken,
           f"bones named by branch: {len(limbs)} limb chains for {want_limbs} tips, {len(left)} .L / {len(right)} .R"
