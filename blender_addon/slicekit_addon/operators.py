@@ -761,6 +761,10 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
                 eb.envelope_distance = 0.5 * max(float(radius[h]), float(radius[v]))
                 if eb.length < 1e-9:
                     eb.tail = (pos[v][0], pos[v][1], pos[v][2] + 1e-4)
+                # Mirrored limbs coloured by side (Blender 4.0+ bone colours): .L blue, .R red.
+                side = ".L" if ".L" in eb.name else ".R" if ".R" in eb.name else None
+                if side and hasattr(eb, "color"):
+                    eb.color.palette = "THEME04" if side == ".L" else "THEME01"
                 if h in bone_at:
                     eb.parent = arm.edit_bones[bone_at[h]]
                     eb.use_connect = True

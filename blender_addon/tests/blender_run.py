@@ -419,6 +419,10 @@ def chains_named_by_branch(a, want_limbs):
     paired = {bpy.utils.flip_name(c) for c in left} == right
     broken = [b.name for b in a.data.bones if genus == 0 and chain(b.name) != b.name and b.parent.name != "root"
               and chain(b.parent.name) != chain(b.name)]
+    if hasattr(a.data.bones[0], "color"):  # bone colours: Blender 4.0+
+        blue = all(b.color.palette == "THEME04" for b in a.data.bones if chain(b.name) in left)
+        red = all(b.color.palette == "THEME01" for b in a.data.bones if chain(b.name) in right)
+        check(blue and red, "mirrored limbs coloured .L blue (THEME04), .R red (THEME01)")
     check(not bad and len(limbs) == want_limbs and paired and not broken,
           f"bones named by branch: {len(limbs)} limb chains for {want_limbs} tips, {len(left)} .L / {len(right)} .R"
           f"{', bad names ' + str(bad[:3]) if bad else ''}{', broken chains ' + str(broken[:3]) if broken else ''}")
