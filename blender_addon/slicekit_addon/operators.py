@@ -772,6 +772,7 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
                     eb.parent = top
                 bone_at[v] = eb.name
             bpy.ops.object.mode_set(mode="OBJECT")
+            _side_groups(arm_ob)
             if self.skin and bone_at:
                 _skin(ob, arm_ob, s["vertex_to_node"], order, parent, adj, is_key, acc, head, bone_at, self.blend)
             if self.edge_mesh:
@@ -781,6 +782,24 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
             return {"FINISHED"}
 
         return work, apply
+
+
+def _side_groups(arm_ob):
+    """Blender 3.x (no bone colours): the mirrored limbs' pose bones in the bone groups "Left"
+    (blue, THEME04) and "Right" (red, THEME01), as 4.0+ colours them."""
+    pose = arm_ob.pose
+    if pose is None or not hasattr(pose, "bone_groups"):
+        return
+    groups = {}
+    for pb in pose.bones:
+        side = ".L" if ".L" in pb.name else ".R" if ".R" in pb.name else None
+        if side is None:
+            continue
+        if side not in groups:
+            g = pose.bone_groups.new(name="Left" if side == ".L" else "Right")
+            g.color_set = "THEME04" if side == ".L" else "THEME01"
+            groups[side] = g
+        pb.bone_group = groups[side]
 
 
 def _mirror_plane(co, tris):

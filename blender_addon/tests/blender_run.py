@@ -423,6 +423,13 @@ def chains_named_by_branch(a, want_limbs):
         blue = all(b.color.palette == "THEME04" for b in a.data.bones if chain(b.name) in left)
         red = all(b.color.palette == "THEME01" for b in a.data.bones if chain(b.name) in right)
         check(blue and red, "mirrored limbs coloured .L blue (THEME04), .R red (THEME01)")
+    elif hasattr(a.pose, "bone_groups"):  # 3.x: bone groups
+        def group(n):
+            g = a.pose.bones[n].bone_group
+            return (g.name, g.color_set) if g else None
+        blue = all(group(b.name) == ("Left", "THEME04") for b in a.data.bones if chain(b.name) in left)
+        red = all(group(b.name) == ("Right", "THEME01") for b in a.data.bones if chain(b.name) in right)
+        check(blue and red, "mirrored limbs in the bone groups Left (THEME04) and Right (THEME01)")
     check(not bad and len(limbs) == want_limbs and paired and not broken,
           f"bones named by branch: {len(limbs)} limb chains for {want_limbs} tips, {len(left)} .L / {len(right)} .R"
           f"{', bad names ' + str(bad[:3]) if bad else ''}{', broken chains ' + str(broken[:3]) if broken else ''}")
