@@ -778,7 +778,9 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
             if self.edge_mesh:
                 _edge_mesh_object(context, ob, pos, edges)
             context.view_layer.objects.active = prev_active
-            self.report({"INFO"}, f"SliceKit: {len(bone_at)} bones, {len(s['branches'])} branches")
+            n_pairs = len(sides) // 2
+            pairs = f", {n_pairs} mirrored limb pair{'s' if n_pairs != 1 else ''} (.L / .R)" if sides else ""
+            self.report({"INFO"}, f"SliceKit: {len(bone_at)} bones, {len(s['branches'])} branches{pairs}")
             return {"FINISHED"}
 
         return work, apply
