@@ -499,8 +499,6 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
     }
 }
 
-/// Output to a closed pipe (`slicekit … --json | head -1`) ends the process
-/// quietly with exit 0 — not the panic a plain `println!` gives.
 #[test]
 fn split_non_manifold_computes_on_a_split_copy_and_answers_for_the_input() {
     // Two tetrahedra sharing vertex 0 (a bow tie): refused with the repair
@@ -625,6 +623,8 @@ fn negative_numbers_are_read_as_values_and_refused_by_name() {
     assert!(png.exists());
 }
 
+/// Output to a closed pipe (`slicekit … --json | head -1`) ends the process
+/// quietly with exit 0 — not the panic a plain `println!` gives.
 #[test]
 fn a_closed_stdout_is_a_quiet_exit() {
     use std::process::Stdio;
