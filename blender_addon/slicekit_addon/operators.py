@@ -709,7 +709,7 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
                 adj[int(b)].append(int(a))
             # Root the tree at the thickest node; bones point away from it. An armature is a
             # tree: of a cycle (genus > 0) one edge stays without a bone.
-            root = int(np.argmax(s["radius"])) if k else 0
+            root = int(np.argmax(radius)) if k else 0
             parent = [-1] * k
             order, seen = [root], {root}
             for v in order:
@@ -761,10 +761,10 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
                 eb.envelope_distance = 0.5 * max(float(radius[h]), float(radius[v]))
                 if eb.length < 1e-9:
                     eb.tail = (pos[v][0], pos[v][1], pos[v][2] + 1e-4)
-                # Mirrored limbs coloured by side (Blender 4.0+ bone colours): .L blue, .R red.
-                side = ".L" if ".L" in eb.name else ".R" if ".R" in eb.name else None
+                # Mirrored limbs coloured by side (Blender 4.0+ bone colours).
+                side = _side(eb.name)
                 if side and hasattr(eb, "color"):
-                    eb.color.palette = "THEME04" if side == ".L" else "THEME01"
+                    eb.color.palette = _SIDE_PALETTE[side]
                 if h in bone_at:
                     eb.parent = arm.edit_bones[bone_at[h]]
                     eb.use_connect = True
@@ -786,21 +786,29 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         return work, apply
 
 
+# A mirrored limb's colour: .L blue, .R red (Blender's theme colour sets).
+_SIDE_PALETTE = {".L": "THEME04", ".R": "THEME01"}
+
+
+def _side(name):
+    """``".L"`` / ``".R"`` for a mirrored limb's bone (`_bone_names`), else None."""
+    return next((side for side in _SIDE_PALETTE if side in name), None)
+
+
 def _side_groups(arm_ob):
     """Blender 3.x (no bone colours): the mirrored limbs' pose bones in the bone groups "Left"
-    (blue, THEME04) and "Right" (red, THEME01), as 4.0+ colours them."""
+    and "Right", in the colours 4.0+ gives them."""
     pose = arm_ob.pose
     if pose is None or not hasattr(pose, "bone_groups"):
         return
     groups = {}
     for pb in pose.bones:
-        side = ".L" if ".L" in pb.name else ".R" if ".R" in pb.name else None
+        side = _side(pb.name)
         if side is None:
             continue
         if side not in groups:
-            g = pose.bone_groups.new(name="Left" if side == ".L" else "Right")
-            g.color_set = "THEME04" if side == ".L" else "THEME01"
-            groups[side] = g
+            groups[side] = pose.bone_groups.new(name="Left" if side == ".L" else "Right")
+            groups[side].color_set = _SIDE_PALETTE[side]
         pb.bone_group = groups[side]
 
 
