@@ -80,16 +80,24 @@ dg = bpy.context.evaluated_depsgraph_get()
 mat = bpy.data.materials.new("bones")
 mat.diffuse_color = (1.0, 0.55, 0.1, 1.0)
 r = float(ext.max()) * 0.006
-for b in arm.pose.bones:
-    h, t = arm.matrix_world @ b.head, arm.matrix_world @ b.tail
-    L = (t - h).length
-    if L < 1e-9:
-        continue
-    bpy.ops.mesh.primitive_cylinder_add(vertices=6, radius=r, depth=L, location=(h + t) / 2)
-    c = bpy.context.active_object
-    c.rotation_euler = (t - h).to_track_quat("Z", "Y").to_euler()
-    c.data.materials.append(mat)
-    c.color = (1.0, 0.55, 0.1, 1.0)
+ORANGE = (1.0, 0.55, 0.1, 1.0)
+
+
+def tubes(arm, radius, colour=lambda name: ORANGE):
+    """Each (posed) bone of `arm` as a thin cylinder coloured `colour(bone name)`."""
+    for b in arm.pose.bones:
+        h, t = arm.matrix_world @ b.head, arm.matrix_world @ b.tail
+        L = (t - h).length
+        if L < 1e-9:
+            continue
+        bpy.ops.mesh.primitive_cylinder_add(vertices=6, radius=radius, depth=L, location=(h + t) / 2)
+        c = bpy.context.active_object
+        c.rotation_euler = (t - h).to_track_quat("Z", "Y").to_euler()
+        c.data.materials.append(mat)
+        c.color = colour(b.name)
+
+
+tubes(arm, r)
 shading.color_type = "OBJECT"
 ob.color = (0.75, 0.75, 0.78, 0.35)
 shading.show_xray = True
@@ -106,16 +114,7 @@ ob.select_set(True)
 bpy.ops.slicekit.skeleton(parts=True, skin=False)
 arm = [o for o in bpy.data.objects if o.type == "ARMATURE"][-1]
 paint = {".L": (0.15, 0.4, 1.0, 1.0), ".R": (1.0, 0.15, 0.15, 1.0)}
-for b in arm.data.bones:
-    h, t = arm.matrix_world @ b.head_local, arm.matrix_world @ b.tail_local
-    L = (t - h).length
-    if L < 1e-9:
-        continue
-    bpy.ops.mesh.primitive_cylinder_add(vertices=6, radius=2 * r, depth=L, location=(h + t) / 2)
-    c = bpy.context.active_object
-    c.rotation_euler = (t - h).to_track_quat("Z", "Y").to_euler()
-    side = next((s for s in paint if s in b.name), None)
-    c.color = paint.get(side, (1.0, 0.55, 0.1, 1.0))
+tubes(arm, 2 * r, lambda name: next((c for side, c in paint.items() if side in name), ORANGE))
 vertical = [i for i in range(3) if i != axis and i != int(np.argmax(ext))][0]
 d = np.zeros(3)
 d[vertical] = 1
