@@ -812,6 +812,11 @@ def _side_groups(arm_ob):
         pb.bone_group = groups[side]
 
 
+def _tip(branch, adj):
+    """The tip (degree-1 end) of a junction-to-tip branch, else None."""
+    return next((int(x) for x in (branch[0], branch[-1]) if len(adj[int(x)]) == 1), None) if len(branch) else None
+
+
 def _mirror_plane(co, tris):
     """The shape's mirror plane, if it has one (a character modelled in its rest pose):
     ``(point, unit normal)`` of the principal plane through the centroid whose reflection
@@ -859,11 +864,7 @@ def _mirror_sides(co, tris, pos, adj, branches):
         return {}
     c, n = plane
     tol = 0.25 * float(np.linalg.norm(co.max(0) - co.min(0)))
-    tips = {}
-    for i, b in enumerate(branches):
-        t = next((int(x) for x in (b[0], b[-1]) if len(adj[int(x)]) == 1), None) if len(b) else None
-        if t is not None:
-            tips[i] = np.asarray(pos[t], dtype=float)
+    tips = {i: np.asarray(pos[t], dtype=float) for i, b in enumerate(branches) if (t := _tip(b, adj)) is not None}
     side = {i: float((t - c) @ n) for i, t in tips.items()}
     near = {}
     for i, t in tips.items():
@@ -890,7 +891,7 @@ def _bone_names(order, is_key, head, adj, branches, sides=None):
     ``bone_<head>_<tail>``."""
     sides = sides or {}
     members = [set(int(x) for x in b) for b in branches]
-    tip_chain = [any(len(adj[int(x)]) == 1 for x in (b[0], b[-1])) if len(b) else False for b in branches]
+    tip_chain = [_tip(b, adj) is not None for b in branches]
     interior = {}
     for i, b in enumerate(branches):
         for x in b[1:-1]:
