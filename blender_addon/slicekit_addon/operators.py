@@ -4,6 +4,7 @@ vertex-group reads and writes, which Blender has no bulk API for."""
 
 import bpy
 import numpy as np
+from mathutils import Matrix
 
 
 def _import_slicekit():
@@ -635,6 +636,13 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         name="Joint Blend", default=0.25, min=0.0, max=0.5, description="Weights blend across each joint over this fraction of the bone length (0: rigid)"
     )
     edge_mesh: bpy.props.BoolProperty(name="Edge Mesh", default=False, description="Also add the raw skeleton as a mesh of vertices and edges")
+    mirror_align: bpy.props.BoolProperty(
+        name="Align to Mirror Plane",
+        default=True,
+        description="When the mesh has a mirror plane and mirrored limbs are found, place the armature so that its own X = 0 is that plane "
+        "(its Z the mesh's up) and turn on its X-Axis Mirror: Blender's mirror editing, Symmetrize and Paste Flipped then pair the .L / .R bones "
+        "whichever way the mesh was modelled (the bones stay where they are in the scene)",
+    )
     retrace: bpy.props.BoolProperty(
         name="Retrace", default=False, description="Retrace the skeleton's chains along the surface and smooth them: clean curves instead of zigzagging chords (same branches)"
     )
@@ -730,21 +738,32 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
                 # A tree leaf of degree 2 (where a cycle of a genus > 0 skeleton closes) ends a bone too.
                 leaf = not any(parent[w] == v for w in adj[v])
                 is_key[v] = length == 0.0 or len(adj[v]) != 2 or acc[v] >= length or leaf
+            plane = _mirror_plane(co, tris)
+            sides = _mirror_sides(co, pos, adj, s["branches"], plane)
+            # The armature's frame in the mesh's space: its X = 0 on the mirror plane, or the
+            # mesh's own frame. Bones are placed in it (`local`); the scene sees the same bones.
+            frame = _mirror_frame(plane, ob.matrix_world) if self.mirror_align and sides else None
+            rot, origin = (np.eye(3), np.zeros(3)) if frame is None else frame
+            local = (np.asarray(pos, dtype=float).reshape(-1, 3) - origin) @ rot
             arm = bpy.data.armatures.new(ob.name + "_skeleton")
             arm_ob = bpy.data.objects.new(ob.name + "_skeleton", arm)
-            arm_ob.matrix_world = ob.matrix_world.copy()
+            to_mesh = Matrix.Identity(4)
+            for i in range(3):
+                for j in range(3):
+                    to_mesh[i][j] = float(rot[i, j])
+                to_mesh[i][3] = float(origin[i])
+            arm_ob.matrix_world = ob.matrix_world @ to_mesh
             context.collection.objects.link(arm_ob)
             prev_active = context.view_layer.objects.active
             context.view_layer.objects.active = arm_ob
             bpy.ops.object.mode_set(mode="EDIT")
             bone_at = {}  # key node -> name of the bone ending there
-            sides = _mirror_sides(co, tris, pos, adj, s["branches"])
             names = _bone_names(order, is_key, head, adj, s["branches"], sides)
-            # One parentless bone, `root`, at the thickest node, pointing up the object's Z: the
-            # chains that start there hang from it, so moving it moves the whole rig (it
+            # One parentless bone, `root`, at the thickest node, pointing up the armature's Z:
+            # the chains that start there hang from it, so moving it moves the whole rig (it
             # deforms nothing itself).
             top = arm.edit_bones.new("root")
-            top.head = tuple(pos[root]) if k else (0.0, 0.0, 0.0)
+            top.head = tuple(local[root]) if k else (0.0, 0.0, 0.0)
             up = float(length) if length > 0 else 2.0 * float(radius[root]) if k else 1.0
             top.tail = (top.head[0], top.head[1], top.head[2] + max(up, 1e-4))
             top.use_deform = False
@@ -753,14 +772,14 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
                     continue
                 h = head[v]
                 eb = arm.edit_bones.new(names[v])
-                eb.head = tuple(pos[h])
-                eb.tail = tuple(pos[v])
+                eb.head = tuple(local[h])
+                eb.tail = tuple(local[v])
                 # Envelopes from the nodes' radii (MSP / 2π), for Blender's own envelope skinning
                 # (Parent ▸ With Envelope Weights) and the Envelope display.
                 eb.head_radius, eb.tail_radius = float(radius[h]), float(radius[v])
                 eb.envelope_distance = 0.5 * max(float(radius[h]), float(radius[v]))
                 if eb.length < 1e-9:
-                    eb.tail = (pos[v][0], pos[v][1], pos[v][2] + 1e-4)
+                    eb.tail = (local[v][0], local[v][1], local[v][2] + 1e-4)
                 # Mirrored limbs coloured by side (Blender 4.0+ bone colours).
                 side = _side(eb.name)
                 if side and hasattr(eb, "color"):
@@ -772,6 +791,9 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
                     eb.parent = top
                 bone_at[v] = eb.name
             bpy.ops.object.mode_set(mode="OBJECT")
+            # Only now: with X-Axis Mirror on, placing a .L bone would move its .R twin onto
+            # its mirror image.
+            arm.use_mirror_x = frame is not None
             _side_groups(arm_ob)
             if self.skin and bone_at:
                 _skin(ob, arm_ob, s["vertex_to_node"], order, parent, adj, is_key, acc, head, bone_at, self.blend)
@@ -780,6 +802,8 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
             context.view_layer.objects.active = prev_active
             n_pairs = len(sides) // 2
             pairs = f", {n_pairs} mirrored limb pair{'s' if n_pairs != 1 else ''} (.L / .R)" if sides else ""
+            if frame is not None:
+                pairs += ", the armature's X = 0 on the mirror plane (X-Axis Mirror on)"
             self.report({"INFO"}, f"SliceKit: {len(bone_at)} bones, {len(s['branches'])} branches{pairs}")
             return {"FINISHED"}
 
@@ -821,7 +845,9 @@ def _mirror_plane(co, tris):
     """The shape's mirror plane, if it has one (a character modelled in its rest pose):
     ``(point, unit normal)`` of the principal plane through the centroid whose reflection
     maps a sample of the vertices within two mean edge lengths, on average, of the nearest
-    vertex — the best of the three — or None. The normal's largest component is positive."""
+    vertex — the best of the three — or None; snapped to the axis plane (through the origin
+    or the centroid) within 3° of it when that fits within 10 % as well. The normal's
+    largest component is positive."""
     from mathutils import kdtree
 
     if len(co) < 8 or len(tris) == 0:
@@ -838,28 +864,58 @@ def _mirror_plane(co, tris):
     for i, q in enumerate(kept):
         tree.insert(q, i)
     tree.balance()
-    sample = x[:: max(1, len(x) // 2000)]
+    sample = co[:: max(1, len(co) // 2000)]
+
+    def mismatch(p, n):
+        mirrored = sample - 2.0 * np.outer((sample - p) @ n, n)
+        return float(np.mean([tree.find(q)[2] for q in mirrored]))
+
     best = None
     for n in axes:
-        mirrored = sample - 2.0 * np.outer(sample @ n, n) + c
-        d = float(np.mean([tree.find(q)[2] for q in mirrored]))
+        d = mismatch(c, n)
         if d < 2.0 * edge * np.sqrt(stride) and (best is None or d < best[0]):
-            best = (d, n)
+            best = (d, c, n)
     if best is None:
         return None
-    n = best[1] if best[1][np.argmax(np.abs(best[1]))] > 0 else -best[1]
-    return c, n
+    d, p, n = best
+    n = n if n[np.argmax(np.abs(n))] > 0 else -n
+    # A mesh modelled about an axis plane (X = 0, say) keeps it exactly, when it fits as
+    # well: within 3° of the found normal, through the origin or the centroid.
+    axis = np.eye(3)[int(np.argmax(np.abs(n)))]
+    if n @ axis > np.cos(np.radians(3.0)):
+        snapped = [(mismatch(q, axis), q, axis) for q in (np.zeros(3), (c @ axis) * axis)]
+        fit = min(snapped, key=lambda t: t[0])
+        if fit[0] <= 1.1 * d:
+            return fit[1], fit[2]
+    return p, n
 
 
-def _mirror_sides(co, tris, pos, adj, branches):
+def _mirror_frame(plane, world):
+    """The armature's frame for a mirror plane ``(point, unit normal)`` (`_mirror_plane`), in
+    the mesh's space: ``(rotation, origin)``, the rotation's columns the frame's X, Y and Z.
+    X is the plane's normal (so the ``.L`` side is +X, as Blender names sides), Z the mesh's
+    up (its Z, or its Y when the plane is nearly horizontal — a Y-up import) made
+    perpendicular to X, the origin the mesh's origin projected onto the plane (a mesh
+    modelled about X = 0 keeps its frame). None when the object is scaled unevenly (a
+    rotated frame would shear the armature)."""
+    scale = np.asarray(world.to_scale(), dtype=float)
+    if plane is None or np.ptp(np.abs(scale)) > 1e-6 * np.abs(scale).max():
+        return None
+    c, n = (np.asarray(v, dtype=float) for v in plane)
+    up = np.array([0.0, 0.0, 1.0]) if abs(n[2]) < 0.7 else np.array([0.0, 1.0, 0.0])
+    z = up - (up @ n) * n
+    z /= np.linalg.norm(z)
+    return np.column_stack([n, np.cross(z, n), z]), (c @ n) * n
+
+
+def _mirror_sides(co, pos, adj, branches, plane):
     """The junction-to-tip branches whose tips mirror each other across the shape's mirror
     plane (`_mirror_plane`): ``{branch: (".L" or ".R", its twin)}`` — two tips on opposite
     sides, each the other's nearest mirror image, the mismatch less than their distance
     across the plane and than a quarter of the bounding-box diagonal, both more than 1 % of
     it off the plane (a head or a tail on the plane stays unpaired); ``.L`` on the side the
     plane's normal points to (Blender's left for a character facing −Y along a normal +X).
-    {} when the shape has no mirror plane."""
-    plane = _mirror_plane(co, tris)
+    {} when the shape has no mirror plane (`plane` None)."""
     if plane is None:
         return {}
     c, n = plane

@@ -443,6 +443,64 @@ def package_tips(**kw):
 
 
 pairs = chains_named_by_branch(arm, package_tips())
+
+
+def chain_of(name):
+    """A bone's chain: its name without the .001, .002, … of its place along it."""
+    import re
+    return re.sub(r"\.\d{3}$", "", name)
+
+
+def limb_tips(a):
+    """Each limb chain's tip (the tail of its last bone), in the armature's space."""
+    return {chain_of(b.name): np.array(b.tail_local) for b in a.data.bones if b.name.startswith("limb") and not b.children}
+
+
+def symmetrize_moves(a):
+    """Blender's Symmetrize on the .L chains (the .R ones rebuilt as their mirror images across
+    the armature's X = 0): how far each .R tip moves, at most, in its distance across that
+    plane."""
+    was = {c: p for c, p in limb_tips(a).items() if c.endswith(".R")}
+    activate(a)
+    bpy.ops.object.mode_set(mode="EDIT")
+    for b in a.data.edit_bones:
+        b.select = b.select_head = b.select_tail = chain_of(b.name).endswith(".L")
+    bpy.ops.armature.symmetrize()
+    bpy.ops.object.mode_set(mode="OBJECT")
+    now = limb_tips(a)
+    return max(float(np.linalg.norm(now[c] - w)) / (2 * abs(w[0])) for c, w in was.items())
+
+
+def mirror_aligned(a, s, symmetrize=False):
+    """With mirrored limbs the armature's own X = 0 is the mirror plane, X-Axis Mirror on: each
+    .L tip lies on +X and mirrors across it onto its .R twin's within their distance across
+    the plane, and the bones stay on the package skeleton's nodes `s` in the scene. With
+    `symmetrize`, Blender's Symmetrize moves each .R tip by less than that too. Without
+    pairs, the armature keeps the mesh's frame."""
+    mw = a.matrix_world
+    obw = np.asarray(ob.matrix_world)
+    nodes = np.asarray(s["positions"], dtype=float) @ obw[:3, :3].T + obw[:3, 3]
+    diag = float(np.linalg.norm(nodes.max(0) - nodes.min(0)))
+    ends = np.array([list(mw @ b.tail_local) for b in a.data.bones if b.name != "root" and b.length > 1e-3 * diag])
+    off = float(np.sqrt(((ends[:, None, :] - nodes[None, :, :]) ** 2).sum(2)).min(1).max())
+    check(off < 1e-4 * diag, f"bones on the skeleton's nodes in the scene (worst {off / diag:.1e} of the diagonal)")
+    tips = limb_tips(a)
+    left = [c for c in tips if c.endswith(".L")]
+    if not left:
+        check(np.allclose(np.asarray(mw), obw) and not a.data.use_mirror_x, "no mirrored limbs: the armature keeps the mesh's frame")
+        return
+    worst = 0.0
+    for c in left:
+        p, q = tips[c], tips[bpy.utils.flip_name(c)]
+        worst = max(worst, float(np.linalg.norm(p * [-1, 1, 1] - q)) / (abs(p[0]) + abs(q[0])))
+    check(a.data.use_mirror_x and worst < 1.0 and all(tips[c][0] > 0 for c in left),
+          f"the armature's X = 0 is the mirror plane: .L tips on +X mirror onto the .R ones (worst mismatch {worst:.2f} of their distance across it)")
+    if symmetrize:
+        moved = symmetrize_moves(a)
+        check(moved < 1.0, f"Blender's Symmetrize keeps each .R tip near where it was ({moved:.2f} of its distance across the plane)")
+
+
+mirror_aligned(arm, skp.skeleton(mesh_))
 # The triceratops is modelled symmetric: its legs (and brow horns) come as .L / .R pairs.
 check("triceratops" not in str(MESH) or pairs >= 2, f"mirrored limbs named .L / .R: {pairs} pairs")
 bone_groups = {g.index for g in ob.vertex_groups if g.name in bone_names}
@@ -503,6 +561,18 @@ check(len(armp) == 1 and len(armp[0].data.bones) > 0 and fewer,
       f"by parts: {len(armp[0].data.bones) if armp else 0} bones (default {n_bones})")
 if armp:
     chains_named_by_branch(armp[0], package_tips(parts=True))
+    mirror_aligned(armp[0], skp.skeleton(mesh_, parts=True), symmetrize=True)
+activate(ob)
+# Align to Mirror Plane off: the armature keeps the mesh's frame (and X-Axis Mirror off).
+before = {o.name for o in bpy.data.objects}
+check(bpy.ops.slicekit.skeleton(parts=True, skin=False, mirror_align=False) == {"FINISHED"}, "skeleton by parts, not aligned")
+arm0 = [o for o in bpy.data.objects if o.type == "ARMATURE" and o.name not in before]
+check(len(arm0) == 1 and np.allclose(np.asarray(arm0[0].matrix_world), np.asarray(ob.matrix_world)) and not arm0[0].data.use_mirror_x,
+      "not aligned: the armature in the mesh's frame")
+if "triceratops" in str(MESH) and arm0:
+    # Modelled about Z = 0, not X = 0: Symmetrize then throws the .R legs across the mesh.
+    moved = symmetrize_moves(arm0[0])
+    check(moved > 1.0, f"not aligned, Symmetrize moves the triceratops's .R tips across the body ({moved:.2f} of their distance across X = 0)")
 activate(ob)
 # Weighted simplification from a painted group (front 20 % along x, weight 1).
 x = co0.reshape(-1, 3)[:, 0]
