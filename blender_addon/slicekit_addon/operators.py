@@ -295,6 +295,12 @@ def _ramp(values):
     return rgba.astype(np.float32).ravel()
 
 
+def _palette(n):
+    """`n` distinct RGBA colours (golden-ratio hues), one row each."""
+    golden = (np.arange(n) * 0.61803398875) % 1.0
+    return np.stack([0.3 + 0.7 * np.abs(np.sin(np.pi * (golden + j / 3))) for j in range(3)] + [np.ones_like(golden)], -1)
+
+
 def _set_attr(me, name, kind, domain, values, key="value"):
     a = me.attributes.get(name)
     if a is not None and (a.data_type != kind or a.domain != domain):
@@ -586,8 +592,7 @@ class SLICEKIT_OT_segment(_CoreOperator, bpy.types.Operator):
                 for k in range(n_seg):
                     _set_attr(me, f"segment_{k}", "BOOLEAN", "FACE", per_face == k)
             # A colour per segment (face corners), shown by the viewport's Attribute colouring.
-            golden = (np.arange(n_seg) * 0.61803398875) % 1.0
-            pal = np.stack([0.3 + 0.7 * np.abs(np.sin(np.pi * (golden + j / 3))) for j in range(3)] + [np.ones_like(golden)], -1)
+            pal = _palette(n_seg)
             loop_poly = np.repeat(np.arange(npoly), [len(p.vertices) for p in me.polygons])
             ca = me.color_attributes.get("segment_color") or me.color_attributes.new("segment_color", "FLOAT_COLOR", "CORNER")
             ca.data.foreach_set("color", pal[per_face[loop_poly]].astype(np.float32).ravel())
@@ -791,6 +796,7 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
                     eb.parent = top
                 bone_at[v] = eb.name
             bpy.ops.object.mode_set(mode="OBJECT")
+            _surface_map(ob.data, s["vertex_to_node"], adj, s["branches"])
             # Only now: with X-Axis Mirror on, placing a .L bone would move its .R twin onto
             # its mirror image.
             arm.use_mirror_x = frame is not None
@@ -808,6 +814,47 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
             return {"FINISHED"}
 
         return work, apply
+
+
+def _surface_map(me, v2n, adj, branches):
+    """The skeleton-to-surface map on the mesh: point attributes ``skeleton_node`` (the node
+    each vertex maps to) and ``skeleton_branch`` (that node's branch, the index of its chain
+    in the core's branch list; -1 where the node is a junction), and the colour attribute
+    ``skeleton_branch_color``, a colour per branch and grey at the junctions, on the face
+    corners: each face in the colour most of its corners' vertices have, so the regions show
+    with sharp borders (the viewport's Attribute colouring)."""
+    v2n = np.asarray(v2n, dtype=np.int64)
+    node_branch = np.full(len(adj), -1, dtype=np.int32)
+    for i, b in enumerate(branches):
+        for x in b:
+            if len(adj[int(x)]) <= 2:
+                node_branch[int(x)] = i
+    per_vertex = node_branch[v2n]
+    _set_attr(me, "skeleton_node", "INT", "POINT", v2n.astype(np.int32))
+    _set_attr(me, "skeleton_branch", "INT", "POINT", per_vertex)
+    pal = np.vstack([_palette(max(len(branches), 1)), [[0.5, 0.5, 0.5, 1.0]]])
+    loop_vert = np.empty(len(me.loops), dtype=np.int64)
+    me.loops.foreach_get("vertex_index", loop_vert)
+    sizes = np.empty(len(me.polygons), dtype=np.int64)
+    me.polygons.foreach_get("loop_total", sizes)
+    poly = np.repeat(np.arange(len(sizes)), sizes)
+    label = per_vertex[loop_vert]
+    # Per face, the label most of its corners have (the first such in label order on a tie).
+    order = np.lexsort((label, poly))
+    p, lab = poly[order], label[order]
+    start = np.r_[0, np.nonzero((p[1:] != p[:-1]) | (lab[1:] != lab[:-1]))[0] + 1]
+    count = np.diff(np.r_[start, len(p)])
+    run_poly, run_lab = p[start], lab[start]
+    pick = np.lexsort((run_lab, -count, run_poly))
+    first = pick[np.r_[True, run_poly[pick][1:] != run_poly[pick][:-1]]]
+    best = np.full(len(sizes), -1, dtype=np.int64)
+    best[run_poly[first]] = run_lab[first]
+    prev = me.color_attributes.get("skeleton_branch_color")
+    if prev is not None:  # a point-domain one from an older version, or the last run's
+        me.color_attributes.remove(prev)
+    ca = me.color_attributes.new("skeleton_branch_color", "FLOAT_COLOR", "CORNER")
+    ca.data.foreach_set("color", pal[best[poly]].astype(np.float32).ravel())
+    me.update()
 
 
 # A mirrored limb's colour: .L blue, .R red (Blender's theme colour sets).

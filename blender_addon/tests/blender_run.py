@@ -501,6 +501,51 @@ def mirror_aligned(a, s, symmetrize=False):
 
 
 mirror_aligned(arm, skp.skeleton(mesh_))
+
+
+def surface_map(s):
+    """The skeleton-to-surface map on the mesh: ``skeleton_node`` is the package's
+    vertex → node map, in which every node has a region, ``skeleton_branch`` each node's
+    chain (-1 at junctions), and ``skeleton_branch_color`` one colour per chain."""
+    me = ob.data
+    node = np.empty(nv, dtype=np.int32)
+    branch = np.empty(nv, dtype=np.int32)
+    me.attributes["skeleton_node"].data.foreach_get("value", node)
+    me.attributes["skeleton_branch"].data.foreach_get("value", branch)
+    check(np.array_equal(node, np.asarray(s["vertex_to_node"])), "skeleton_node attribute = the package's vertex → node map")
+    deg = np.bincount(np.asarray(s["edges"]).ravel(), minlength=len(s["positions"]))
+    want = np.full(len(deg), -1)
+    for i, b in enumerate(s["branches"]):
+        for x in b:
+            if deg[x] <= 2:
+                want[x] = i
+    every = len(np.unique(node)) == len(deg)
+    check(np.array_equal(branch, want[node]) and every,
+          f"skeleton_branch attribute: each vertex its node's chain; every one of the {len(deg)} nodes has a region")
+    ca = me.color_attributes["skeleton_branch_color"]
+    col = np.empty(4 * len(ca.data), dtype=np.float32)
+    ca.data.foreach_get("color", col)
+    col = col.reshape(-1, 4)
+    loop_vert = np.empty(len(me.loops), dtype=np.int64)
+    me.loops.foreach_get("vertex_index", loop_vert)
+    # Each face in one colour, that of the chain most of its corners' vertices map to (ties
+    # to the lowest chain, -1 the junctions), one colour per chain.
+    starts = np.empty(len(me.polygons), dtype=np.int64)
+    me.polygons.foreach_get("loop_start", starts)
+    sizes = np.empty(len(me.polygons), dtype=np.int64)
+    me.polygons.foreach_get("loop_total", sizes)
+    ok = ca.domain == "CORNER"
+    palette = {}  # chain -> the colours of its faces
+    for s0, n in zip(starts, sizes):
+        labels = branch[loop_vert[s0:s0 + n]]
+        votes = np.bincount(labels + 1)
+        ok &= bool(np.all(col[s0:s0 + n] == col[s0]))
+        palette.setdefault(int(np.argmax(votes)) - 1, set()).add(tuple(col[s0]))
+    distinct = all(len(c) == 1 for c in palette.values()) and len(set().union(*palette.values())) == len(palette)
+    check(ok and distinct, f"skeleton_branch_color: each face in the colour of its corners' commonest chain, {len(palette)} colours for as many chains")
+
+
+surface_map(skp.skeleton(mesh_))
 # The triceratops is modelled symmetric: its legs (and brow horns) come as .L / .R pairs.
 check("triceratops" not in str(MESH) or pairs >= 2, f"mirrored limbs named .L / .R: {pairs} pairs")
 bone_groups = {g.index for g in ob.vertex_groups if g.name in bone_names}

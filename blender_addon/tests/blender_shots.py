@@ -1,5 +1,5 @@
 """Renders the README screenshots headless (Workbench): MSP colours, segments,
-and the armature with a posed bone (bones drawn as geometry, since renders
+the skeleton's surface regions, and the armature with a posed bone (bones drawn as geometry, since renders
 do not show overlays). Needs the add-on installed (run after blender_run.py
 in the same HOME, or pass the zip).
 
@@ -67,6 +67,9 @@ ob.data.color_attributes.active_color = ob.data.color_attributes["segment_color"
 shot("blender_segments.png")
 
 bpy.ops.slicekit.skeleton()
+# The skeleton-to-surface map: a colour per chain, junction regions grey.
+ob.data.color_attributes.active_color = ob.data.color_attributes["skeleton_branch_color"]
+shot("blender_skeleton_regions.png")
 arm = bpy.data.objects[ob.name + "_skeleton"]
 # Pose: bend the bone nearest the front 15 % (a leg or the head) by 50°.
 xs = [(arm.matrix_world @ b.head_local) for b in arm.data.bones]
