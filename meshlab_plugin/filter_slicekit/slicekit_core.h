@@ -111,7 +111,9 @@ struct SkeletonOptions {
   bool parts = false;      // one branch per limb of the segmentation instead of the threshold
 };
 /// The curve skeleton of `m`; the input's vertex quality becomes the node id
-/// of each vertex. Fill a new layer with `fill_edge_mesh`.
+/// of each vertex, its vertex attribute `skeleton_branch` that node's branch
+/// (-1 at a junction) and its vertex colour a colour per branch (junctions
+/// grey). Fill a new layer with `fill_edge_mesh`.
 slicekit::SkeletonResult compute_skeleton(CMeshO& m, const SkeletonOptions& o, Progress p, Results& out);
 /// Writes the skeleton into `out` as an edge mesh (vertex quality = radius).
 void fill_edge_mesh(CMeshO& out, const slicekit::SkeletonResult& s);

@@ -119,7 +119,7 @@ inline int data_mask(FilterId id) {
     case SEGMENT:
       return MeshModel::MM_FACEQUALITY | MeshModel::MM_FACECOLOR;
     case SKELETON:
-      return MeshModel::MM_VERTQUALITY;
+      return MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR;
     case SIMPLIFY:
     case REPAIR:
       return MeshModel::MM_NONE;

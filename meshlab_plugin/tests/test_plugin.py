@@ -162,6 +162,22 @@ def test_skeleton_layer_equals_the_cli(plugin, mesh, genus, tmp_path):
     ref = json.loads((tmp_path / "sk.json").read_text())
     assert np.array_equal(node_of, ref["vertex_to_node"])
     assert (r["nodes"], r["edges"], r["branches"]) == (len(ref["nodes"]), len(ref["edges"]), len(ref["branches"]))
+    # The skeleton-to-surface map by branch: each vertex its node's branch (-1 at a junction),
+    # a colour per branch, junction regions grey.
+    deg = np.bincount(np.array(ref["edges"]).ravel(), minlength=len(ref["nodes"]))
+    node_branch = np.full(len(deg), -1)
+    for b, chain in enumerate(ref["branches"]):
+        for x in chain:
+            if deg[x] <= 2:
+                node_branch[x] = b
+    want = node_branch[np.array(ref["vertex_to_node"])]
+    assert np.array_equal(ms.current_mesh().vertex_custom_scalar_attribute_array("skeleton_branch").astype(int), want)
+    colour = {}
+    for b, c in zip(want, map(tuple, ms.current_mesh().vertex_color_matrix())):
+        colour.setdefault(b, set()).add(c)
+    assert all(len(c) == 1 for c in colour.values()) and len(set().union(*colour.values())) == len(colour)
+    if -1 in colour:
+        assert np.allclose(next(iter(colour[-1]))[:3], 128 / 255, atol=0.01)
     ms.set_current_mesh(int(r["skeleton_layer"]))
     sk = ms.current_mesh()
     assert (sk.vertex_number(), sk.edge_number(), sk.face_number()) == (len(ref["nodes"]), len(ref["edges"]), 0)
