@@ -752,12 +752,9 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
             local = (np.asarray(pos, dtype=float).reshape(-1, 3) - origin) @ rot
             arm = bpy.data.armatures.new(ob.name + "_skeleton")
             arm_ob = bpy.data.objects.new(ob.name + "_skeleton", arm)
-            to_mesh = Matrix.Identity(4)
-            for i in range(3):
-                for j in range(3):
-                    to_mesh[i][j] = float(rot[i, j])
-                to_mesh[i][3] = float(origin[i])
-            arm_ob.matrix_world = ob.matrix_world @ to_mesh
+            to_mesh = np.eye(4)
+            to_mesh[:3, :3], to_mesh[:3, 3] = rot, origin
+            arm_ob.matrix_world = ob.matrix_world @ Matrix(to_mesh.tolist())
             context.collection.objects.link(arm_ob)
             prev_active = context.view_layer.objects.active
             context.view_layer.objects.active = arm_ob
