@@ -206,6 +206,23 @@ impl Skeleton {
         deg
     }
 
+    /// Each node's branch, an index into [`Skeleton::branches`], or -1 for a
+    /// junction (a node of degree 3 or more, which ends several branches) and
+    /// for a node on no branch. With [`Skeleton::vertex_to_node`] this gives
+    /// the surface region of every branch.
+    pub fn node_branches(&self) -> Vec<i32> {
+        let deg = self.degrees();
+        let mut out = vec![-1; self.nodes.len()];
+        for (i, b) in self.branches.iter().enumerate() {
+            for &x in b {
+                if deg[x as usize] <= 2 {
+                    out[x as usize] = i as i32;
+                }
+            }
+        }
+        out
+    }
+
     /// The number of tips (nodes of degree 1).
     pub fn tip_count(&self) -> usize {
         self.degrees().iter().filter(|&&d| d == 1).count()

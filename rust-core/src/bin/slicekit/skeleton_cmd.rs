@@ -4,7 +4,7 @@ use crate::input::{load, print_json};
 use crate::CliResult;
 use clap::Args;
 use serde_json::json;
-use slicekit_core::io;
+use slicekit_core::io::{self, Property, ScalarType};
 use slicekit_core::mesh::Topology;
 use slicekit_core::skeleton::{self, Params, Skeleton};
 use std::path::{Path, PathBuf};
@@ -72,9 +72,46 @@ pub struct SkeletonArgs {
     /// Also write the skeleton as OBJ polylines (`v` / `l`), one per branch.
     #[arg(long)]
     pub obj: Option<PathBuf>,
+    /// Also write the input mesh with the skeleton-to-surface map: vertex
+    /// properties `skeleton_node`, `skeleton_branch` (-1 at a junction) and a
+    /// colour per branch, junction regions grey (.ply keeps the properties;
+    /// other formats get the geometry only).
+    #[arg(long, value_name = "MESH")]
+    pub regions: Option<PathBuf>,
     /// Print a summary (nodes, edges, branches, steps, time) as JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+/// The vertex properties of `--regions`: node, branch and colour per vertex.
+fn region_properties(s: &Skeleton) -> Vec<Property> {
+    let node_branch = s.node_branches();
+    let branch: Vec<i32> = s
+        .vertex_to_node
+        .iter()
+        .map(|&n| node_branch[n as usize])
+        .collect();
+    let mut props = vec![
+        Property::new(
+            "skeleton_node",
+            ScalarType::I32,
+            s.vertex_to_node.iter().map(|&n| n as f64).collect(),
+        ),
+        Property::new(
+            "skeleton_branch",
+            ScalarType::I32,
+            branch.iter().map(|&b| b as f64).collect(),
+        ),
+    ];
+    let mut rgb =
+        crate::seg_cmd::label_colors(&branch.iter().map(|&b| b.max(0) as u32).collect::<Vec<_>>());
+    for (v, _) in branch.iter().enumerate().filter(|(_, &b)| b < 0) {
+        for c in &mut rgb {
+            c.values[v] = 128.0;
+        }
+    }
+    props.extend(rgb);
+    props
 }
 
 fn obj_text(s: &Skeleton) -> String {
@@ -102,10 +139,17 @@ fn obj_text(s: &Skeleton) -> String {
 }
 
 pub fn run(a: SkeletonArgs) -> CliResult {
-    if a.output.is_none() && a.obj.is_none() && !a.json {
-        return Err("nothing to do: give -o OUT.json, --obj OUT.obj or --json".into());
+    if a.output.is_none() && a.obj.is_none() && a.regions.is_none() && !a.json {
+        return Err(
+            "nothing to do: give -o OUT.json, --obj OUT.obj, --regions OUT.ply or --json".into(),
+        );
+    }
+    if let Some(r) = &a.regions {
+        io::Format::from_path(r)?;
     }
     let mut l = load(&a.mesh)?;
+    // The mesh as read, for --regions (the skeleton may run on a welded, split or filled copy).
+    let input = a.regions.as_ref().map(|_| l.mesh.clone());
     let t0 = Instant::now();
     let mut topo = Topology::new(&l.mesh);
     let n_input = l.mesh.n_vertices();
@@ -166,6 +210,13 @@ pub fn run(a: SkeletonArgs) -> CliResult {
     }
     if let Some(o) = &a.obj {
         write_obj(o, &s)?;
+    }
+    if let (Some(o), Some(m)) = (&a.regions, &input) {
+        let attrs = io::Attributes {
+            vertex: region_properties(&s),
+            ..Default::default()
+        };
+        io::write_mesh(o, m, &attrs)?;
     }
     if a.json {
         let nv = n_input.max(1);

@@ -1,0 +1,154 @@
+//! `slicekit skeleton --regions`: the skeleton-to-surface map written on the
+//! input mesh, checked against the JSON of the same run — on a closed mesh and
+//! on an open one that the skeleton takes on a filled copy.
+
+mod common;
+
+use slicekit_core::io::{read_mesh, write_mesh, Loaded};
+use std::path::Path;
+use std::process::Command;
+
+fn slicekit() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_slicekit"))
+}
+
+/// Runs `slicekit skeleton MESH -o J --regions R [extra]`; returns the JSON and the regions mesh.
+fn skeleton_with_regions(mesh: &Path, dir: &Path, extra: &[&str]) -> (serde_json::Value, Loaded) {
+    let (json, ply) = (dir.join("s.json"), dir.join("regions.ply"));
+    let o = slicekit()
+        .arg("skeleton")
+        .arg(mesh)
+        .arg("-o")
+        .arg(&json)
+        .arg("--regions")
+        .arg(&ply)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    (s, read_mesh(&ply).unwrap())
+}
+
+/// The regions mesh is the input (same vertices and faces); `skeleton_node` is
+/// the JSON's vertex → node map, `skeleton_branch` each node's branch (-1 at a
+/// junction), the colour one per branch and grey at the junctions; every
+/// branch that has a node of its own has a region.
+fn check_regions(input: &Path, s: &serde_json::Value, r: &Loaded) {
+    let m = read_mesh(input).unwrap().mesh;
+    assert_eq!(r.mesh.positions, m.positions);
+    assert_eq!(r.mesh.triangles, m.triangles);
+    let prop = |name: &str| -> Vec<i64> {
+        r.attributes
+            .vertex_property(name)
+            .unwrap_or_else(|| panic!("no {name}"))
+            .values
+            .iter()
+            .map(|&x| x as i64)
+            .collect()
+    };
+    let v2n: Vec<i64> = s["vertex_to_node"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_i64().unwrap())
+        .collect();
+    assert_eq!(prop("skeleton_node"), v2n);
+    let n_nodes = s["nodes"].as_array().unwrap().len();
+    let mut deg = vec![0; n_nodes];
+    for e in s["edges"].as_array().unwrap() {
+        deg[e[0].as_u64().unwrap() as usize] += 1;
+        deg[e[1].as_u64().unwrap() as usize] += 1;
+    }
+    let branches = s["branches"].as_array().unwrap();
+    let mut node_branch = vec![-1i64; n_nodes];
+    for (i, b) in branches.iter().enumerate() {
+        for x in b.as_array().unwrap() {
+            let x = x.as_u64().unwrap() as usize;
+            if deg[x] <= 2 {
+                node_branch[x] = i as i64;
+            }
+        }
+    }
+    let branch = prop("skeleton_branch");
+    let want: Vec<i64> = v2n.iter().map(|&n| node_branch[n as usize]).collect();
+    assert_eq!(branch, want);
+    let owning: std::collections::BTreeSet<i64> =
+        node_branch.iter().copied().filter(|&b| b >= 0).collect();
+    let shown: std::collections::BTreeSet<i64> =
+        branch.iter().copied().filter(|&b| b >= 0).collect();
+    assert_eq!(
+        shown, owning,
+        "every branch with a node of its own has a region"
+    );
+    let (red, green, blue) = (prop("red"), prop("green"), prop("blue"));
+    let mut colour: std::collections::BTreeMap<i64, std::collections::BTreeSet<(i64, i64, i64)>> =
+        Default::default();
+    for v in 0..branch.len() {
+        colour
+            .entry(branch[v])
+            .or_default()
+            .insert((red[v], green[v], blue[v]));
+    }
+    assert!(
+        colour.values().all(|c| c.len() == 1),
+        "one colour per branch"
+    );
+    if let Some(grey) = colour.get(&-1) {
+        assert_eq!(
+            grey.iter().next(),
+            Some(&(128, 128, 128)),
+            "junction regions grey"
+        );
+    }
+    let distinct: std::collections::BTreeSet<_> = colour.values().flatten().collect();
+    assert!(
+        distinct.len() * 10 >= colour.len() * 8,
+        "colours mostly distinct: {} for {} branches",
+        distinct.len(),
+        colour.len()
+    );
+}
+
+#[test]
+fn regions_of_a_closed_mesh_match_the_json() {
+    let dir = common::temp_dir("cli-skeleton-closed");
+    let mesh = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/triceratops.off");
+    let (s, r) = skeleton_with_regions(&mesh, &dir, &[]);
+    check_regions(&mesh, &s, &r);
+    assert!(s["branches"].as_array().unwrap().len() > 5);
+}
+
+#[test]
+fn regions_of_an_open_mesh_are_written_on_the_input() {
+    let dir = common::temp_dir("cli-skeleton-open");
+    let mut m = read_mesh(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/triceratops.off"))
+        .unwrap()
+        .mesh;
+    m.triangles.remove(100);
+    let input = dir.join("open.ply");
+    write_mesh(&input, &m, &Default::default()).unwrap();
+    let (s, r) = skeleton_with_regions(&input, &dir, &["--fill-holes", "8"]);
+    check_regions(&input, &s, &r);
+}
+
+#[test]
+fn a_regions_file_of_an_unknown_format_is_refused_before_any_work() {
+    let dir = common::temp_dir("cli-skeleton-format");
+    let out = dir.join("regions.xyz");
+    let mesh = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/triceratops.off");
+    let o = slicekit()
+        .arg("skeleton")
+        .arg(&mesh)
+        .arg("--regions")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("xyz"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(!out.exists());
+}
