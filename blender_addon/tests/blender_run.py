@@ -618,6 +618,24 @@ if "triceratops" in str(MESH) and arm0:
     # Modelled about Z = 0, not X = 0: Symmetrize then throws the .R legs across the mesh.
     moved = symmetrize_moves(arm0[0])
     check(moved > 1.0, f"not aligned, Symmetrize moves the triceratops's .R tips across the body ({moved:.2f} of their distance across X = 0)")
+# The object turned: the armature's frame follows it (bones on the nodes in the scene, the
+# mirror plane at the armature's X = 0); scaled unevenly: no frame (it would shear), the
+# armature in the object's frame and X-Axis Mirror off.
+ref_parts = skp.skeleton(mesh_, parts=True)
+for rot, scale in (((0.3, -0.5, 0.8), (1.5, 1.5, 1.5)), ((0.0, 0.0, 0.0), (1.0, 2.0, 1.0))):
+    ob.rotation_euler, ob.scale = rot, scale
+    bpy.context.view_layer.update()
+    activate(ob)
+    before = {o.name for o in bpy.data.objects}
+    check(bpy.ops.slicekit.skeleton(parts=True, skin=False) == {"FINISHED"}, f"skeleton by parts, object turned {rot}, scaled {scale}")
+    armt = [o for o in bpy.data.objects if o.type == "ARMATURE" and o.name not in before]
+    if len(set(scale)) == 1:
+        mirror_aligned(armt[0], ref_parts)
+    else:
+        check(np.allclose(np.asarray(armt[0].matrix_world), np.asarray(ob.matrix_world)) and not armt[0].data.use_mirror_x,
+              "scaled unevenly: the armature in the object's frame, X-Axis Mirror off")
+ob.rotation_euler, ob.scale = (0.0, 0.0, 0.0), (1.0, 1.0, 1.0)
+bpy.context.view_layer.update()
 activate(ob)
 # Weighted simplification from a painted group (front 20 % along x, weight 1).
 x = co0.reshape(-1, 3)[:, 0]
