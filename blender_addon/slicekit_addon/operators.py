@@ -793,7 +793,7 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
                     eb.parent = top
                 bone_at[v] = eb.name
             bpy.ops.object.mode_set(mode="OBJECT")
-            _surface_map(ob.data, s["vertex_to_node"], adj, s["branches"])
+            _surface_map(ob.data, s["vertex_to_node"], s["node_branch"], len(s["branches"]))
             # Only now: with X-Axis Mirror on, placing a .L bone would move its .R twin onto
             # its mirror image.
             arm.use_mirror_x = frame is not None
@@ -813,23 +813,18 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         return work, apply
 
 
-def _surface_map(me, v2n, adj, branches):
+def _surface_map(me, v2n, node_branch, n_branches):
     """The skeleton-to-surface map on the mesh: point attributes ``skeleton_node`` (the node
-    each vertex maps to) and ``skeleton_branch`` (that node's branch, the index of its chain
-    in the core's branch list; -1 where the node is a junction), and the colour attribute
-    ``skeleton_branch_color``, a colour per branch and grey at the junctions, on the face
-    corners: each face in the colour most of its corners' vertices have, so the regions show
-    with sharp borders (the viewport's Attribute colouring)."""
+    each vertex maps to) and ``skeleton_branch`` (that node's branch, `node_branch` of the
+    package's skeleton: the index of its chain in the branch list, -1 at a junction), and the
+    colour attribute ``skeleton_branch_color``, a colour per branch and grey at the junctions,
+    on the face corners: each face in the colour most of its corners' vertices have, so the
+    regions show with sharp borders (the viewport's Attribute colouring)."""
     v2n = np.asarray(v2n, dtype=np.int64)
-    node_branch = np.full(len(adj), -1, dtype=np.int32)
-    for i, b in enumerate(branches):
-        for x in b:
-            if len(adj[int(x)]) <= 2:
-                node_branch[int(x)] = i
-    per_vertex = node_branch[v2n]
+    per_vertex = np.asarray(node_branch, dtype=np.int32)[v2n]
     _set_attr(me, "skeleton_node", "INT", "POINT", v2n.astype(np.int32))
     _set_attr(me, "skeleton_branch", "INT", "POINT", per_vertex)
-    pal = np.vstack([_palette(max(len(branches), 1)), [[0.5, 0.5, 0.5, 1.0]]])
+    pal = np.vstack([_palette(max(n_branches, 1)), [[0.5, 0.5, 0.5, 1.0]]])
     loop_vert = np.empty(len(me.loops), dtype=np.int64)
     me.loops.foreach_get("vertex_index", loop_vert)
     sizes = np.empty(len(me.polygons), dtype=np.int64)

@@ -365,7 +365,9 @@ def skeleton(
     parts=False,
 ):
     """Curve skeleton: ``{"positions": (k, 3), "radius": (k,), "msp": (k,), "edges": (e, 2),
-    "vertex_to_node": (n,), "branches": [[node ids], …]}``. ``retrace``: chains retraced along
+    "vertex_to_node": (n,), "branches": [[node ids], …], "node_branch": (k,)}`` — each node's
+    branch in ``branches`` (-1 at a junction), so ``node_branch[vertex_to_node]`` is the
+    skeleton-to-surface map by branch. ``retrace``: chains retraced along
     the surface and smoothed (clean curves, same topology). ``chord``: chord-deferral ratio
     (default 1; 0 = the thesis's swap order only, the tangled skeleton of earlier versions).
     ``node_fraction``: dense nodes, the fraction of the pruned nodes along each kept edge put
@@ -408,7 +410,22 @@ def skeleton(
         branches = json.loads(f.sk_skeleton_branches_json(h).decode())
     finally:
         f.sk_skeleton_free(h)
-    return {"positions": pos, "radius": rad, "msp": msp_, "edges": edges, "vertex_to_node": v2n, "branches": branches}
+    # Each node's branch (-1 at a junction, a node of degree 3 or more), as the core's
+    # `Skeleton::node_branches`: with vertex_to_node, every branch's surface region.
+    degree = np.bincount(edges.ravel(), minlength=k)
+    node_branch = np.full(k, -1, dtype=np.int64)
+    for i, b in enumerate(branches):
+        own = [x for x in b if degree[x] <= 2]
+        node_branch[own] = i
+    return {
+        "positions": pos,
+        "radius": rad,
+        "msp": msp_,
+        "edges": edges,
+        "vertex_to_node": v2n,
+        "branches": branches,
+        "node_branch": node_branch,
+    }
 
 
 def _take_pm_mesh(h, with_uvs):

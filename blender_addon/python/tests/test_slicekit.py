@@ -179,6 +179,12 @@ def test_skeleton_of_a_torus_has_one_cycle_and_maps_every_vertex():
     assert s["vertex_to_node"].max() < k
     d = slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS))
     assert len(d["edges"]) == len(d["radius"]) - 1 and d["branches"]
+    # node_branch: -1 exactly at the junctions, elsewhere the branch holding the node.
+    degree = np.bincount(d["edges"].ravel(), minlength=len(d["radius"]))
+    nb = d["node_branch"]
+    assert np.array_equal(nb == -1, degree >= 3)
+    assert all(int(x) in d["branches"][nb[x]] for x in np.nonzero(nb >= 0)[0])
+    assert set(nb[d["vertex_to_node"]].tolist()) - {-1} == set(range(len(d["branches"])))
     # Retraced: the same tree and branches, shorter (the chords replaced).
     r = slicekit.skeleton(slicekit.Mesh.load(TRICERATOPS), retrace=True)
     assert len(r["edges"]) == len(r["radius"]) - 1 and len(r["branches"]) == len(d["branches"])
