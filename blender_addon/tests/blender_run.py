@@ -493,8 +493,9 @@ def mirror_aligned(a, s, symmetrize=False):
     for c in left:
         p, q = tips[c], tips[bpy.utils.flip_name(c)]
         worst = max(worst, float(np.linalg.norm(p * [-1, 1, 1] - q)) / (abs(p[0]) + abs(q[0])))
-    check(a.data.use_mirror_x and worst < 1.0 and all(tips[c][0] > 0 for c in left),
-          f"the armature's X = 0 is the mirror plane: .L tips on +X mirror onto the .R ones (worst mismatch {worst:.2f} of their distance across it)")
+    root_x = a.data.bones["root"].head_local.x
+    check(a.data.use_mirror_x and worst < 1.0 and all(tips[c][0] > 0 for c in left) and abs(root_x) < 1e-6 * diag,
+          f"the armature's X = 0 is the mirror plane: .L tips on +X mirror onto the .R ones (worst mismatch {worst:.2f} of their distance across it), the root on it")
     if symmetrize:
         moved = symmetrize_moves(a)
         check(moved < 1.0, f"Blender's Symmetrize keeps each .R tip near where it was ({moved:.2f} of its distance across the plane)")
