@@ -301,6 +301,17 @@ def _palette(n):
     return np.stack([0.3 + 0.7 * np.abs(np.sin(np.pi * (golden + j / 3))) for j in range(3)] + [np.ones_like(golden)], -1)
 
 
+def _poly_loops(me):
+    """``(loop_start, loop_total, loop_vertex)`` of a mesh's polygons and loops (int64)."""
+    start = np.empty(len(me.polygons), dtype=np.int64)
+    me.polygons.foreach_get("loop_start", start)
+    total = np.empty(len(me.polygons), dtype=np.int64)
+    me.polygons.foreach_get("loop_total", total)
+    vert = np.empty(len(me.loops), dtype=np.int64)
+    me.loops.foreach_get("vertex_index", vert)
+    return start, total, vert
+
+
 def _set_attr(me, name, kind, domain, values, key="value"):
     a = me.attributes.get(name)
     if a is not None and (a.data_type != kind or a.domain != domain):
@@ -827,10 +838,7 @@ def _surface_map(me, v2n, node_branch, n_branches):
     _set_attr(me, "skeleton_node", "INT", "POINT", v2n.astype(np.int32))
     _set_attr(me, "skeleton_branch", "INT", "POINT", per_vertex)
     pal = np.vstack([_palette(max(n_branches, 1)), [[0.5, 0.5, 0.5, 1.0]]])
-    loop_vert = np.empty(len(me.loops), dtype=np.int64)
-    me.loops.foreach_get("vertex_index", loop_vert)
-    sizes = np.empty(len(me.polygons), dtype=np.int64)
-    me.polygons.foreach_get("loop_total", sizes)
+    _, sizes, loop_vert = _poly_loops(me)
     poly = np.repeat(np.arange(len(sizes)), sizes)
     label = per_vertex[loop_vert]
     # Per face, the label most of its corners have (the first such in label order on a tie).
@@ -1175,12 +1183,7 @@ def _polygons(ob, tris, poly, r, match, uv, corner_uvs):
     for f, jj, t in zip(own, j, turned):
         by_poly.setdefault(int(poly[origin[f]]), []).append((f, jj, t))
     n_tri = np.bincount(poly, minlength=len(me.polygons))
-    loop_start = np.empty(len(me.polygons), dtype=np.int64)
-    me.polygons.foreach_get("loop_start", loop_start)
-    loop_total = np.empty(len(me.polygons), dtype=np.int64)
-    me.polygons.foreach_get("loop_total", loop_total)
-    loop_vert = np.empty(len(me.loops), dtype=np.int64)
-    me.loops.foreach_get("vertex_index", loop_vert)
+    loop_start, loop_total, loop_vert = _poly_loops(me)
     merged = np.zeros(len(faces), dtype=bool)
     verts, totals, uvs = [], [], []
     for p, tri_list in by_poly.items():

@@ -514,27 +514,17 @@ def surface_map(s):
     me.attributes["skeleton_node"].data.foreach_get("value", node)
     me.attributes["skeleton_branch"].data.foreach_get("value", branch)
     check(np.array_equal(node, np.asarray(s["vertex_to_node"])), "skeleton_node attribute = the package's vertex → node map")
-    deg = np.bincount(np.asarray(s["edges"]).ravel(), minlength=len(s["positions"]))
-    want = np.full(len(deg), -1)
-    for i, b in enumerate(s["branches"]):
-        for x in b:
-            if deg[x] <= 2:
-                want[x] = i
-    every = len(np.unique(node)) == len(deg)
-    check(np.array_equal(branch, want[node]) and every,
-          f"skeleton_branch attribute: each vertex its node's chain; every one of the {len(deg)} nodes has a region")
+    # The package's node_branch (its rule is the package tests' business).
+    every = len(np.unique(node)) == len(s["positions"])
+    check(np.array_equal(branch, s["node_branch"][node]) and every,
+          f"skeleton_branch attribute: each vertex its node's chain; every one of the {len(s['positions'])} nodes has a region")
     ca = me.color_attributes["skeleton_branch_color"]
     col = np.empty(4 * len(ca.data), dtype=np.float32)
     ca.data.foreach_get("color", col)
     col = col.reshape(-1, 4)
-    loop_vert = np.empty(len(me.loops), dtype=np.int64)
-    me.loops.foreach_get("vertex_index", loop_vert)
     # Each face in one colour, that of the chain most of its corners' vertices map to (ties
     # to the lowest chain, -1 the junctions), one colour per chain.
-    starts = np.empty(len(me.polygons), dtype=np.int64)
-    me.polygons.foreach_get("loop_start", starts)
-    sizes = np.empty(len(me.polygons), dtype=np.int64)
-    me.polygons.foreach_get("loop_total", sizes)
+    starts, sizes, loop_vert = ops_mod._poly_loops(me)
     ok = ca.domain == "CORNER"
     palette = {}  # chain -> the colours of its faces
     for s0, n in zip(starts, sizes):
