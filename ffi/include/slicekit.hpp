@@ -40,11 +40,13 @@ struct SegmentResult {
   std::string tree_json;
 };
 
-/// A curve skeleton: nodes (xyz, radius, MSP), edges, vertex → node, branches (JSON).
+/// A curve skeleton: nodes (xyz, radius, MSP), edges, vertex → node, branches
+/// (JSON) and each node's branch (-1 at a junction).
 struct SkeletonResult {
   std::vector<double> positions, radius, msp;
   std::vector<std::uint32_t> edges, vertex_to_node;
   std::string branches_json;
+  std::vector<std::int32_t> node_branches;
 };
 
 /// A mesh taken from a progressive mesh, with the original vertex of each vertex.
@@ -167,11 +169,13 @@ class Mesh {
     std::unique_ptr<SkSkeleton, void (*)(SkSkeleton*)> own(s, [](SkSkeleton* x) { sk_skeleton_free(x); });
     std::size_t n = sk_skeleton_node_count(s), e = sk_skeleton_edge_count(s);
     SkeletonResult r{std::vector<double>(3 * n), std::vector<double>(n), std::vector<double>(n),
-                     std::vector<std::uint32_t>(2 * e), std::vector<std::uint32_t>(vertices()), ""};
+                     std::vector<std::uint32_t>(2 * e), std::vector<std::uint32_t>(vertices()), "",
+                     std::vector<std::int32_t>(n)};
     check(sk_skeleton_nodes(s, r.positions.data(), r.radius.data(), r.msp.data(), n));
     if (e) check(sk_skeleton_edges(s, r.edges.data(), r.edges.size()));
     check(sk_skeleton_vertex_to_node(s, r.vertex_to_node.data(), r.vertex_to_node.size()));
     r.branches_json = sk_skeleton_branches_json(s);
+    if (n) check(sk_skeleton_node_branches(s, r.node_branches.data(), n));
     return r;
   }
   /// The slice through `vertex` with plane normal `n`, as xyz points.

@@ -227,6 +227,23 @@ pub unsafe extern "C" fn sk_skeleton_vertex_to_node(
     })
 }
 
+/// Each node's branch, an index into the branches of
+/// `sk_skeleton_branches_json`, or -1 for a junction (a node of degree 3 or
+/// more, which ends several branches); `out_len` = the node count. With
+/// `sk_skeleton_vertex_to_node`, every branch's region on the surface.
+#[no_mangle]
+pub unsafe extern "C" fn sk_skeleton_node_branches(
+    s: *const SkSkeleton,
+    out: *mut i32,
+    out_len: usize,
+) -> c_int {
+    guard(|| {
+        let s = sk_ref(s)?;
+        let b = s.sk.node_branches();
+        copy_out(out, out_len, b.len(), b.iter().copied(), "the node count")
+    })
+}
+
 /// Branches (junction–junction and junction–tip chains of node ids) as a
 /// JSON array of arrays. Owned by the handle.
 #[no_mangle]

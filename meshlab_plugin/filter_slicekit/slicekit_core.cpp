@@ -7,7 +7,6 @@
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <cstdint>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -291,27 +290,6 @@ Results compute_segmentation(CMeshO& m, const SegmentOptions& o, Progress p) {
   return out;
 }
 
-/// The branches of `sk_skeleton_branches_json` (`[[node, …], …]`), as node lists.
-static std::vector<std::vector<std::uint32_t>> parse_branches(const std::string& json) {
-  std::vector<std::vector<std::uint32_t>> out;
-  int depth = 0;
-  std::uint64_t value = 0;
-  bool digits = false;
-  for (char c : json) {
-    if (c >= '0' && c <= '9') {
-      value = 10 * value + std::uint64_t(c - '0');
-      digits = true;
-      continue;
-    }
-    if (digits && depth == 2) out.back().push_back(std::uint32_t(value));
-    value = 0;
-    digits = false;
-    if (c == '[' && ++depth == 2) out.emplace_back();
-    if (c == ']') depth--;
-  }
-  return out;
-}
-
 slicekit::SkeletonResult compute_skeleton(CMeshO& m, const SkeletonOptions& o, Progress p, Results& out) {
   auto t0 = std::chrono::steady_clock::now();
   Flat f = flatten(m);
@@ -329,27 +307,21 @@ slicekit::SkeletonResult compute_skeleton(CMeshO& m, const SkeletonOptions& o, P
   attach(params, p);
   slicekit::SkeletonResult s = mesh.skeleton(params);
   // The skeleton-to-surface map: each vertex's node (quality), its node's branch (-1 at a
-  // junction: a node of degree 3 or more) and a colour per branch, junction regions grey.
-  const auto branches = parse_branches(s.branches_json);
-  const std::size_t n_nodes = s.radius.size();
-  std::vector<std::uint32_t> degree(n_nodes, 0);
-  for (std::uint32_t e : s.edges) degree[e]++;
-  std::vector<int> node_branch(n_nodes, -1);
-  for (std::size_t b = 0; b < branches.size(); b++)
-    for (std::uint32_t x : branches[b])
-      if (x < n_nodes && degree[x] <= 2) node_branch[x] = int(b);
+  // junction) and a colour per branch, junction regions grey.
+  std::size_t branches = 0;
+  for (std::size_t i = 1; i < s.branches_json.size(); i++) branches += s.branches_json[i] == '[';
   auto branch = vcg::tri::Allocator<CMeshO>::GetPerVertexAttribute<Scalarm>(m, std::string("skeleton_branch"));
-  const int n_colours = int(std::max<std::size_t>(branches.size(), 2));
+  const int n_colours = int(std::max<std::size_t>(branches, 2));
   for (std::size_t i = 0; i < f.verts.size(); i++) {
     CMeshO::VertexPointer v = f.verts[i];
-    const int b = node_branch[s.vertex_to_node[i]];
+    const int b = s.node_branches[s.vertex_to_node[i]];
     v->Q() = Scalarm(s.vertex_to_node[i]);
     branch[v] = Scalarm(b);
     v->C() = b < 0 ? vcg::Color4b::Gray : vcg::Color4b::Scatter(n_colours, b);
   }
-  out = {{"nodes", double(n_nodes)},
+  out = {{"nodes", double(s.radius.size())},
          {"edges", double(s.edges.size() / 2)},
-         {"branches", double(branches.size())},
+         {"branches", double(branches)},
          {"seconds", seconds_since(t0)}};
   return s;
 }

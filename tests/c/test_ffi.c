@@ -459,6 +459,22 @@ static void skeleton_test(const char* mesh_path, const char* cli_json) {
   CHECK(in_range, "every vertex maps to a node");
   const char* b = sk_skeleton_branches_json(s);
   CHECK(b && b[0] == '[', "branches json");
+  // Each node's branch: -1 exactly at the junctions (degree 3 or more).
+  int32_t* nb = malloc(nn * sizeof *nb);
+  CHECK(sk_skeleton_node_branches(s, nb, nn + 1) == SK_ERR_INVALID_ARGUMENT, "node branches wrong length");
+  CHECK(sk_skeleton_node_branches(s, NULL, nn) == SK_ERR_NULL_POINTER, "node branches NULL");
+  CHECK(sk_skeleton_node_branches(NULL, nb, nn) != SK_OK, "node branches of no skeleton");
+  CHECK(sk_skeleton_node_branches(s, nb, nn) == SK_OK, "node branches");
+  size_t* degree = calloc(nn, sizeof *degree);
+  for (size_t i = 0; i < 2 * ne; i++) degree[e[i]]++;
+  size_t n_branches = 0;
+  for (const char* c = b + 1; *c; c++) n_branches += *c == '[';
+  int junction_rule = 1;
+  for (size_t i = 0; i < nn; i++)
+    junction_rule &= (nb[i] == -1) == (degree[i] >= 3) && nb[i] < (int32_t)n_branches;
+  CHECK(junction_rule, "node branches: -1 exactly at the junctions, else one of the %zu branches", n_branches);
+  free(degree);
+  free(nb);
   p = sk_skeleton_params_default();
   CHECK(p.tips == 0, "tips by salience by default");
   p.tips = 4;

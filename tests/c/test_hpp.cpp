@@ -74,6 +74,11 @@ int main(int argc, char** argv) {
     check(sk.radius.size() * 3 == sk.positions.size() && sk.edges.size() == 2 * (sk.radius.size() - 1) &&
               sk.vertex_to_node.size() == m.vertices(),
           "skeleton: a tree over the nodes, every vertex mapped");
+    std::vector<int> degree(sk.radius.size(), 0);
+    for (auto x : sk.edges) degree[x]++;
+    bool junctions = sk.node_branches.size() == sk.radius.size();
+    for (std::size_t i = 0; junctions && i < degree.size(); i++) junctions = (sk.node_branches[i] == -1) == (degree[i] >= 3);
+    check(junctions, "skeleton: each node's branch, -1 exactly at the junctions");
     slicekit::ProgressiveMesh pm(m);
     auto small = pm.extract(500);
     check(small.triangles.size() == 3 * 500 && small.orig_ids.size() * 3 == small.positions.size(), "pm extract");

@@ -408,15 +408,11 @@ def skeleton(
         v2n = np.empty(mesh.n_vertices, dtype=np.uint32)
         f.check(f.sk_skeleton_vertex_to_node(h, v2n.ctypes.data_as(f.c_u32_p), v2n.size))
         branches = json.loads(f.sk_skeleton_branches_json(h).decode())
+        node_branch = np.empty(k, dtype=np.int32)
+        if k:
+            f.check(f.sk_skeleton_node_branches(h, node_branch.ctypes.data_as(ctypes.POINTER(ctypes.c_int32)), k))
     finally:
         f.sk_skeleton_free(h)
-    # Each node's branch (-1 at a junction, a node of degree 3 or more), as the core's
-    # `Skeleton::node_branches`: with vertex_to_node, every branch's surface region.
-    degree = np.bincount(edges.ravel(), minlength=k)
-    node_branch = np.full(k, -1, dtype=np.int64)
-    for i, b in enumerate(branches):
-        own = [x for x in b if degree[x] <= 2]
-        node_branch[own] = i
     return {
         "positions": pos,
         "radius": rad,

@@ -263,6 +263,7 @@ sk_skeleton_edge_count = _sig("sk_skeleton_edge_count", ctypes.c_size_t, ctypes.
 sk_skeleton_nodes = _sig("sk_skeleton_nodes", ctypes.c_int, ctypes.c_void_p, c_double_p, c_double_p, c_double_p, ctypes.c_size_t)
 sk_skeleton_edges = _sig("sk_skeleton_edges", ctypes.c_int, ctypes.c_void_p, c_u32_p, ctypes.c_size_t)
 sk_skeleton_vertex_to_node = _sig("sk_skeleton_vertex_to_node", ctypes.c_int, ctypes.c_void_p, c_u32_p, ctypes.c_size_t)
+sk_skeleton_node_branches = _sig("sk_skeleton_node_branches", ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(ctypes.c_int32), ctypes.c_size_t)
 sk_skeleton_branches_json = _sig("sk_skeleton_branches_json", ctypes.c_char_p, ctypes.c_void_p)
 
 sk_pm_params_default = _sig("sk_pm_params_default", PmParams)
