@@ -586,8 +586,9 @@ int sk_skeleton_vertex_to_node(const SkSkeleton *s, uint32_t *out, size_t out_le
 
 // Each node's branch, an index into the branches of
 // `sk_skeleton_branches_json`, or -1 for a junction (a node of degree 3 or
-// more, which ends several branches); `out_len` = the node count. With
-// `sk_skeleton_vertex_to_node`, every branch's region on the surface.
+// more, which ends several branches) and for a node on no branch; `out_len`
+// = the node count. With `sk_skeleton_vertex_to_node`, every branch's region
+// on the surface.
 int sk_skeleton_node_branches(const SkSkeleton *s, int32_t *out, size_t out_len);
 
 // Branches (junction–junction and junction–tip chains of node ids) as a

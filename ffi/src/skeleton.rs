@@ -229,8 +229,9 @@ pub unsafe extern "C" fn sk_skeleton_vertex_to_node(
 
 /// Each node's branch, an index into the branches of
 /// `sk_skeleton_branches_json`, or -1 for a junction (a node of degree 3 or
-/// more, which ends several branches); `out_len` = the node count. With
-/// `sk_skeleton_vertex_to_node`, every branch's region on the surface.
+/// more, which ends several branches) and for a node on no branch; `out_len`
+/// = the node count. With `sk_skeleton_vertex_to_node`, every branch's region
+/// on the surface.
 #[no_mangle]
 pub unsafe extern "C" fn sk_skeleton_node_branches(
     s: *const SkSkeleton,
