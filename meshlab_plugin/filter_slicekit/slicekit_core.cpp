@@ -38,7 +38,7 @@ const FilterInfo kInfo[kFilterCount] = {
     {"MSP Curve Skeleton", "msp_curve_skeleton",
      "SliceKit: the curve skeleton of a closed manifold mesh (Ch. 5), by shrinking to MSP slice centroids and greedy "
      "edge-swap degeneration with salience-based branch removal. A new layer holds the skeleton as an edge mesh "
-     "(vertex quality = inscribed radius); the input's vertex quality becomes the id of the skeleton node each "
+     "(vertex quality = inscribed radius, vertex colour = its branch's); the input's vertex quality becomes the id of the skeleton node each "
      "vertex maps to, its per-vertex attribute <tt>skeleton_branch</tt> that node's branch (-1 at a junction) and "
      "its vertex colour a colour per branch (junction regions grey). Higher salience removes more branches (0 keeps "
      "every node).",
@@ -290,6 +290,18 @@ Results compute_segmentation(CMeshO& m, const SegmentOptions& o, Progress p) {
   return out;
 }
 
+/// The colour of branch `b` of a skeleton with `branches` branches (grey for -1, a junction).
+static vcg::Color4b branch_colour(int b, std::size_t branches) {
+  return b < 0 ? vcg::Color4b::Gray : vcg::Color4b::Scatter(int(std::max<std::size_t>(branches, 2)), b);
+}
+
+/// The number of branches in `sk_skeleton_branches_json` (`[[…], …]`).
+static std::size_t branch_count(const slicekit::SkeletonResult& s) {
+  std::size_t n = 0;
+  for (std::size_t i = 1; i < s.branches_json.size(); i++) n += s.branches_json[i] == '[';
+  return n;
+}
+
 slicekit::SkeletonResult compute_skeleton(CMeshO& m, const SkeletonOptions& o, Progress p, Results& out) {
   auto t0 = std::chrono::steady_clock::now();
   Flat f = flatten(m);
@@ -308,16 +320,14 @@ slicekit::SkeletonResult compute_skeleton(CMeshO& m, const SkeletonOptions& o, P
   slicekit::SkeletonResult s = mesh.skeleton(params);
   // The skeleton-to-surface map: each vertex's node (quality), its node's branch (-1 at a
   // junction) and a colour per branch, junction regions grey.
-  std::size_t branches = 0;
-  for (std::size_t i = 1; i < s.branches_json.size(); i++) branches += s.branches_json[i] == '[';
+  const std::size_t branches = branch_count(s);
   auto branch = vcg::tri::Allocator<CMeshO>::GetPerVertexAttribute<Scalarm>(m, std::string("skeleton_branch"));
-  const int n_colours = int(std::max<std::size_t>(branches, 2));
   for (std::size_t i = 0; i < f.verts.size(); i++) {
     CMeshO::VertexPointer v = f.verts[i];
     const int b = s.node_branches[s.vertex_to_node[i]];
     v->Q() = Scalarm(s.vertex_to_node[i]);
     branch[v] = Scalarm(b);
-    v->C() = b < 0 ? vcg::Color4b::Gray : vcg::Color4b::Scatter(n_colours, b);
+    v->C() = branch_colour(b, branches);
   }
   out = {{"nodes", double(s.radius.size())},
          {"edges", double(s.edges.size() / 2)},
@@ -329,9 +339,11 @@ slicekit::SkeletonResult compute_skeleton(CMeshO& m, const SkeletonOptions& o, P
 void fill_edge_mesh(CMeshO& out, const slicekit::SkeletonResult& s) {
   const std::size_t n = s.radius.size(), e = s.edges.size() / 2;
   auto vi = vcg::tri::Allocator<CMeshO>::AddVertices(out, n);
+  const std::size_t branches = branch_count(s);
   for (std::size_t i = 0; i < n; i++, ++vi) {
     vi->P() = Point3m(Scalarm(s.positions[3 * i]), Scalarm(s.positions[3 * i + 1]), Scalarm(s.positions[3 * i + 2]));
     vi->Q() = Scalarm(s.radius[i]);
+    vi->C() = branch_colour(s.node_branches[i], branches);  // as its region on the surface
   }
   if (e == 0) return;
   auto ei = vcg::tri::Allocator<CMeshO>::AddEdges(out, e);

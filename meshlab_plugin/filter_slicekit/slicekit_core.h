@@ -115,7 +115,8 @@ struct SkeletonOptions {
 /// (-1 at a junction) and its vertex colour a colour per branch (junctions
 /// grey). Fill a new layer with `fill_edge_mesh`.
 slicekit::SkeletonResult compute_skeleton(CMeshO& m, const SkeletonOptions& o, Progress p, Results& out);
-/// Writes the skeleton into `out` as an edge mesh (vertex quality = radius).
+/// Writes the skeleton into `out` as an edge mesh (vertex quality = radius,
+/// vertex colour = its branch's, as on the surface; per-vertex colour enabled by the caller).
 void fill_edge_mesh(CMeshO& out, const slicekit::SkeletonResult& s);
 
 /// Weighting schemes of the simplification filter (thesis Ch. 6), in the

@@ -184,6 +184,7 @@ inline Results apply(FilterId id, MeshDocument& md, const RichParameterList& par
       o.parts = par.getBool("Parts");
       slicekit::SkeletonResult s = compute_skeleton(mm->cm, o, p, r);
       MeshModel* layer = md.addNewMesh("", "Skeleton of " + mm->label(), false);
+      layer->updateDataMask(MeshModel::MM_VERTQUALITY | MeshModel::MM_VERTCOLOR);
       fill_edge_mesh(layer->cm, s);
       SK_UPDATE_BOX_AND_NORMALS(layer);
       r.emplace_back("skeleton_layer", double(layer->id()));

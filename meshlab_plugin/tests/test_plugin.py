@@ -180,6 +180,10 @@ def test_skeleton_layer_equals_the_cli(plugin, mesh, genus, tmp_path):
         assert np.allclose(next(iter(colour[-1]))[:3], 128 / 255, atol=0.01)
     ms.set_current_mesh(int(r["skeleton_layer"]))
     sk = ms.current_mesh()
+    # The skeleton's nodes in their branch's colour, as its region on the surface.
+    node_colour = [tuple(c) for c in sk.vertex_color_matrix()]
+    assert all(node_colour[i] in colour.get(b, {node_colour[i]}) for i, b in enumerate(node_branch))
+    assert len({node_colour[i] for i in np.nonzero(node_branch >= 0)[0]}) == len(set(node_branch[node_branch >= 0].tolist()))
     assert (sk.vertex_number(), sk.edge_number(), sk.face_number()) == (len(ref["nodes"]), len(ref["edges"]), 0)
     assert np.allclose(sk.vertex_matrix(), [n["p"] for n in ref["nodes"]], rtol=0, atol=1e-9)
     assert np.allclose(sk.vertex_scalar_array(), [n["r"] for n in ref["nodes"]], rtol=1e-9)
