@@ -397,6 +397,12 @@ check(edges_ob is not None and len(edges_ob.data.edges) - len(edges_ob.data.vert
 bone_names = {b.name for b in arm.data.bones}
 
 
+def chain_of(name):
+    """A bone's chain: its name without the .001, .002, … of its place along it."""
+    import re
+    return re.sub(r"\.\d{3}$", "", name)
+
+
 def chains_named_by_branch(a, want_limbs):
     """Bones are named after their branch (limbNN / trunkNN, mirrored limbs limbNN.L / .R,
     then .001, .002, … outwards): one limb chain per tip of the package's skeleton, as many
@@ -408,27 +414,23 @@ def chains_named_by_branch(a, want_limbs):
     roots = [b.name for b in a.data.bones if b.parent is None]
     bad = [b.name for b in a.data.bones if not pat.match(b.name) and b.name != "root"]
     check(roots == ["root"] and not a.data.bones["root"].use_deform, f"one parentless bone, a non-deforming root: {roots[:4]}")
-
-    def chain(name):
-        return re.sub(r"\.\d{3}$", "", name)
-
-    limbs = {chain(b.name) for b in a.data.bones if b.name.startswith("limb")}
+    limbs = {chain_of(b.name) for b in a.data.bones if b.name.startswith("limb")}
     left = {c for c in limbs if c.endswith(".L")}
     right = {c for c in limbs if c.endswith(".R")}
     # Blender's own flip (X-mirror posing, Paste Flipped) takes each .L chain to its .R twin.
     paired = {bpy.utils.flip_name(c) for c in left} == right
-    broken = [b.name for b in a.data.bones if genus == 0 and chain(b.name) != b.name and b.parent.name != "root"
-              and chain(b.parent.name) != chain(b.name)]
+    broken = [b.name for b in a.data.bones if genus == 0 and chain_of(b.name) != b.name and b.parent.name != "root"
+              and chain_of(b.parent.name) != chain_of(b.name)]
     if hasattr(a.data.bones[0], "color"):  # bone colours: Blender 4.0+
-        blue = all(b.color.palette == "THEME04" for b in a.data.bones if chain(b.name) in left)
-        red = all(b.color.palette == "THEME01" for b in a.data.bones if chain(b.name) in right)
+        blue = all(b.color.palette == "THEME04" for b in a.data.bones if chain_of(b.name) in left)
+        red = all(b.color.palette == "THEME01" for b in a.data.bones if chain_of(b.name) in right)
         check(blue and red, "mirrored limbs coloured .L blue (THEME04), .R red (THEME01)")
     elif hasattr(a.pose, "bone_groups"):  # 3.x: bone groups
         def group(n):
             g = a.pose.bones[n].bone_group
             return (g.name, g.color_set) if g else None
-        blue = all(group(b.name) == ("Left", "THEME04") for b in a.data.bones if chain(b.name) in left)
-        red = all(group(b.name) == ("Right", "THEME01") for b in a.data.bones if chain(b.name) in right)
+        blue = all(group(b.name) == ("Left", "THEME04") for b in a.data.bones if chain_of(b.name) in left)
+        red = all(group(b.name) == ("Right", "THEME01") for b in a.data.bones if chain_of(b.name) in right)
         check(blue and red, "mirrored limbs in the bone groups Left (THEME04) and Right (THEME01)")
     check(not bad and len(limbs) == want_limbs and paired and not broken,
           f"bones named by branch: {len(limbs)} limb chains for {want_limbs} tips, {len(left)} .L / {len(right)} .R"
@@ -443,12 +445,6 @@ def package_tips(**kw):
 
 
 pairs = chains_named_by_branch(arm, package_tips())
-
-
-def chain_of(name):
-    """A bone's chain: its name without the .001, .002, … of its place along it."""
-    import re
-    return re.sub(r"\.\d{3}$", "", name)
 
 
 def limb_tips(a):
