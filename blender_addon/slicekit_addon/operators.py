@@ -604,7 +604,7 @@ class SLICEKIT_OT_segment(_CoreOperator, bpy.types.Operator):
                     _set_attr(me, f"segment_{k}", "BOOLEAN", "FACE", per_face == k)
             # A colour per segment (face corners), shown by the viewport's Attribute colouring.
             pal = _palette(n_seg)
-            loop_poly = np.repeat(np.arange(npoly), [len(p.vertices) for p in me.polygons])
+            loop_poly = np.repeat(np.arange(npoly), _poly_loops(me)[1])
             ca = me.color_attributes.get("segment_color") or me.color_attributes.new("segment_color", "FLOAT_COLOR", "CORNER")
             ca.data.foreach_set("color", pal[per_face[loop_poly]].astype(np.float32).ravel())
             if self.materials:
@@ -840,17 +840,15 @@ def _surface_map(me, v2n, node_branch, n_branches):
     pal = np.vstack([_palette(max(n_branches, 1)), [[0.5, 0.5, 0.5, 1.0]]])
     _, sizes, loop_vert = _poly_loops(me)
     poly = np.repeat(np.arange(len(sizes)), sizes)
-    label = per_vertex[loop_vert]
-    # Per face, the label most of its corners have (the first such in label order on a tie).
-    order = np.lexsort((label, poly))
-    p, lab = poly[order], label[order]
-    start = np.r_[0, np.nonzero((p[1:] != p[:-1]) | (lab[1:] != lab[:-1]))[0] + 1]
-    count = np.diff(np.r_[start, len(p)])
-    run_poly, run_lab = p[start], lab[start]
-    pick = np.lexsort((run_lab, -count, run_poly))
-    first = pick[np.r_[True, run_poly[pick][1:] != run_poly[pick][:-1]]]
-    best = np.full(len(sizes), -1, dtype=np.int64)
-    best[run_poly[first]] = run_lab[first]
+    # Per face, the label most of its corners have (the lowest such on a tie): count the
+    # (face, label) pairs, then take each face's first pair by most corners, lowest label.
+    n_labels = n_branches + 1
+    pairs, count = np.unique(poly * n_labels + per_vertex[loop_vert] + 1, return_counts=True)
+    face, label = pairs // n_labels, pairs % n_labels - 1
+    order = np.lexsort((label, -count, face))
+    first = order[np.r_[True, face[order][1:] != face[order][:-1]]]
+    best = np.empty(len(sizes), dtype=np.int64)
+    best[face[first]] = label[first]
     prev = me.color_attributes.get("skeleton_branch_color")
     if prev is not None:  # a point-domain one from an older version, or the last run's
         me.color_attributes.remove(prev)
