@@ -776,9 +776,10 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
             # the armature is aligned to it), pointing up the armature's Z: the chains that start
             # there hang from it, so moving it moves the whole rig (it deforms nothing itself).
             top = arm.edit_bones.new("root")
-            top.head = tuple(local[root]) if k else (0.0, 0.0, 0.0)
+            at = local[root].copy() if k else np.zeros(3)
             if frame is not None:  # a centre bone: on the mirror plane
-                top.head = (0.0, top.head[1], top.head[2])
+                at[0] = 0.0
+            top.head = tuple(at)
             up = float(length) if length > 0 else 2.0 * float(radius[root]) if k else 1.0
             top.tail = (top.head[0], top.head[1], top.head[2] + max(up, 1e-4))
             top.use_deform = False
