@@ -149,6 +149,33 @@ pub enum MspError {
 /// Progress callback: fraction done in [0, 1]; return `false` to cancel.
 pub type Progress<'a> = &'a (dyn Fn(f32) -> bool + Sync);
 
+/// Calls `run` on `0..n` in one go without `progress`, else on batches of
+/// it, calling `progress` on this thread after each (from `base` to
+/// `base + span`); `false` from it cancels.
+fn in_batches(
+    n: usize,
+    progress: Option<Progress>,
+    base: f32,
+    span: f32,
+    mut run: impl FnMut(std::ops::Range<usize>),
+) -> Result<(), MspError> {
+    let Some(cb) = progress else {
+        run(0..n);
+        return Ok(());
+    };
+    let batch = (n / 128).clamp(256, 16384);
+    let mut start = 0;
+    while start < n {
+        let end = (start + batch).min(n);
+        run(start..end);
+        start = end;
+        if !cb(base + span * (end as f32 / n.max(1) as f32)) {
+            return Err(MspError::Cancelled);
+        }
+    }
+    Ok(())
+}
+
 /// Runs `f` over `0..n` in parallel, in batches so that `progress` is called
 /// on this thread between batches (from `base` to `base + span`).
 pub(crate) fn batched<T: Send>(
@@ -158,34 +185,30 @@ pub(crate) fn batched<T: Send>(
     span: f32,
     f: impl Fn(usize) -> T + Sync + Send,
 ) -> Result<Vec<T>, MspError> {
-    batched_with(n, progress, base, span, || (), |_, i| f(i))
+    let mut out = Vec::with_capacity(n);
+    in_batches(n, progress, base, span, |r| {
+        out.par_extend(r.into_par_iter().map(&f))
+    })?;
+    Ok(out)
 }
 
-/// [`batched`] with a state per rayon split (`init`), carried from one index
+/// Runs `f(state, i, &mut items[i])` over every item in parallel, batched as
+/// [`batched`]; one `S::default()` per rayon split, carried from one index
 /// to the next within a contiguous run of indices.
-pub(crate) fn batched_with<T: Send, S>(
-    n: usize,
+pub(crate) fn batched_in_place<T: Send, S: Default>(
+    items: &mut [T],
     progress: Option<Progress>,
     base: f32,
     span: f32,
-    init: impl Fn() -> S + Sync + Send,
-    f: impl Fn(&mut S, usize) -> T + Sync + Send,
-) -> Result<Vec<T>, MspError> {
-    let Some(cb) = progress else {
-        return Ok((0..n).into_par_iter().map_init(&init, &f).collect());
-    };
-    let batch = (n / 128).clamp(256, 16384);
-    let mut out = Vec::with_capacity(n);
-    let mut start = 0;
-    while start < n {
-        let end = (start + batch).min(n);
-        out.par_extend((start..end).into_par_iter().map_init(&init, &f));
-        start = end;
-        if !cb(base + span * (end as f32 / n.max(1) as f32)) {
-            return Err(MspError::Cancelled);
-        }
-    }
-    Ok(out)
+    f: impl Fn(&mut S, usize, &mut T) + Sync + Send,
+) -> Result<(), MspError> {
+    in_batches(items.len(), progress, base, span, |r| {
+        let start = r.start;
+        items[r]
+            .par_iter_mut()
+            .enumerate()
+            .for_each_init(S::default, |s, (i, t)| f(s, start + i, t))
+    })
 }
 
 /// The shortest slice at `p` over the `k` planes of its frame: (perimeter,
@@ -331,56 +354,60 @@ fn run(
     let input = |w: usize| surf.input_vertex(w as u32) as usize;
 
     // Pass 1: the minimum over the k planes. Frames come from the input mesh.
-    let first = batched(nv, progress, 0.0, s1, |w| {
+    // One result per vertex from here on, filled in place by the later
+    // passes: a vertex no plane slices keeps msp 0, open, a zero normal and
+    // its own position as centroid.
+    let mut field = batched(nv, progress, 0.0, s1, |w| {
         let v = input(w);
-        let (_, t1, t2) = frame::tangent_frame(mesh, topo, normals[v], v)?;
-        best_plane(surf, (t1, t2), w, params.slices, max_steps, gate)
-    })?;
-    let slice_normals: Vec<Vec3> = first
-        .iter()
-        .map(|b| b.map_or(Vec3::ZERO, |b| b.2))
-        .collect();
-
-    // Pass 2: walk each winner again for its centroid and c_dev (Eq. 3.2):
-    // record the walk, then measure the recorded segments.
-    let walked = batched_with(nv, progress, s1, s2, Buffers::default, |buf, w| {
-        let pos = surf.pos[w];
-        // Unsliced vertices, or no second walk: the first pass's values.
-        let (per, open, n) = match first[w] {
-            Some(b) if params.slice_stats => b,
-            b => {
-                let (msp, open, normal) = b.unwrap_or((0.0, true, Vec3::ZERO));
-                return VertexMsp {
-                    msp,
-                    dev: 0.0,
-                    normal,
-                    centroid: pos,
-                    open,
-                };
-            }
-        };
-        let mut meas = SliceMeasure::new(
-            n,
-            PassOne {
-                normals: &slice_normals,
-                dev: None,
-                epsilon: params.epsilon,
-            },
-        );
-        buf.rec.clear();
-        walk_slice(surf, w as u32, n, f64::INFINITY, max_steps, &mut buf.rec);
-        meas.measure(&buf.rec, &mut buf.scratch);
+        let best = frame::tangent_frame(mesh, topo, normals[v], v)
+            .and_then(|(_, t1, t2)| best_plane(surf, (t1, t2), w, params.slices, max_steps, gate));
+        let (msp, open, normal) = best.unwrap_or((0.0, true, Vec3::ZERO));
         VertexMsp {
-            msp: per,
-            dev: meas.deviation(),
-            normal: n,
-            centroid: pos + meas.centroid(tiny_area2),
+            msp,
+            dev: 0.0,
+            normal,
+            centroid: surf.pos[w],
             open,
         }
     })?;
-    let walked = if params.refine {
-        // Pass 3: refinement (Eq. 3.3–3.4).
-        let dev: Vec<f64> = walked.iter().map(|v| v.dev).collect();
+    drop(normals);
+    // A sliced vertex has a unit plane normal.
+    let sliced = |v: &VertexMsp| v.normal != Vec3::ZERO;
+    let slice_normals: Vec<Vec3> = field.iter().map(|v| v.normal).collect();
+
+    // Pass 2: walk each winner again for its centroid and c_dev (Eq. 3.2):
+    // record the walk, then measure the recorded segments.
+    if params.slice_stats {
+        batched_in_place(&mut field, progress, s1, s2, |buf: &mut Buffers, w, v| {
+            if !sliced(v) {
+                return;
+            }
+            let mut meas = SliceMeasure::new(
+                v.normal,
+                PassOne {
+                    normals: &slice_normals,
+                    dev: None,
+                    epsilon: params.epsilon,
+                },
+            );
+            buf.rec.clear();
+            walk_slice(
+                surf,
+                w as u32,
+                v.normal,
+                f64::INFINITY,
+                max_steps,
+                &mut buf.rec,
+            );
+            meas.measure(&buf.rec, &mut buf.scratch);
+            v.dev = meas.deviation();
+            v.centroid = surf.pos[w] + meas.centroid(tiny_area2);
+        })?;
+    }
+    if params.refine {
+        // Pass 3: refinement (Eq. 3.3–3.4), from the unrefined slice normals
+        // and deviations of the neighbours.
+        let dev: Vec<f64> = field.iter().map(|v| v.dev).collect();
         let ctx = refine::RefineCtx {
             surf,
             normals: &slice_normals,
@@ -390,19 +417,32 @@ fn run(
             max_steps,
         };
         let span = 1.0 - s1 - s2;
-        batched_with(nv, progress, s1 + s2, span, Buffers::default, |buf, w| {
-            if first[w].is_none() {
-                walked[w]
-            } else {
-                ctx.refine(w as u32, &walked[w], params, buf)
+        batched_in_place(&mut field, progress, s1 + s2, span, |buf, w, v| {
+            if sliced(v) {
+                *v = ctx.refine(w as u32, v, params, buf);
             }
-        })?
-    } else {
-        walked
-    };
-    let vertices = (0..nv)
-        .map(|v| walked[surf.walk_vertex(v as u32) as usize])
-        .collect();
+        })?;
+    }
+    drop(slice_normals);
+    // Walk order → input order, in place: walk position w holds input
+    // vertex `input(w)`.
+    let mut placed = vec![false; nv];
+    for start in 0..nv {
+        if placed[start] {
+            continue;
+        }
+        // Follow the cycle start → input(start) → …, carrying one value.
+        let mut carry = field[start];
+        let mut at = input(start);
+        while at != start {
+            std::mem::swap(&mut carry, &mut field[at]);
+            placed[at] = true;
+            at = input(at);
+        }
+        field[start] = carry;
+        placed[start] = true;
+    }
+    let vertices = field;
     Ok(MspField {
         vertices,
         refined: params.refine,

@@ -38,6 +38,15 @@ pub enum BenchWhat {
         #[arg(long)]
         json: bool,
     },
+    /// The MSP's peak memory on one mesh, in this fresh process: bytes above
+    /// the loaded mesh and topology (`bench msp` runs it per mesh).
+    #[command(hide = true)]
+    MspPeak {
+        mesh: PathBuf,
+        /// Midpoint subdivisions applied first.
+        #[arg(long, default_value_t = 0)]
+        subdivide: u32,
+    },
     /// Segmentation on a Princeton-benchmark folder (off/, seg/): the four metrics per
     /// category and overall, and CGAL's SDF segmentation beside it.
     Segment {
@@ -147,6 +156,7 @@ pub fn run(a: BenchArgs) -> CliResult {
             reps,
             json,
         } => crate::bench_simplify::run(&meshes, ratio, subdivide.min(3), samples, reps, json),
+        BenchWhat::MspPeak { mesh, subdivide } => crate::bench_msp::peak_here(&mesh, subdivide),
         BenchWhat::Segment { dir, params, json } => {
             crate::bench_seg::run(dir, params.params(), json)
         }

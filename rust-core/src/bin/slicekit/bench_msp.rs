@@ -51,6 +51,47 @@ fn peak_above<T>(f: impl FnOnce() -> T) -> (Option<u64>, T) {
     )
 }
 
+/// `slicekit bench msp-peak`: prints the MSP's peak bytes above the loaded
+/// mesh (`subdivide` midpoint levels applied) and its topology.
+pub fn peak_here(path: &std::path::Path, subdivide: u32) -> CliResult {
+    let mut mesh = load(path)?.mesh;
+    for _ in 0..subdivide.min(3) {
+        mesh = shapes::subdivide_midpoint(&mesh);
+    }
+    let topo = Topology::new(&mesh);
+    // Start the worker threads (stacks, malloc arenas) before measuring.
+    rayon::broadcast(|_| std::hint::black_box(vec![0u8; 64]));
+    let (peak, f) = peak_above(|| msp::compute(&mesh, &topo, &msp::Params::default(), None));
+    f?;
+    outln!("{}", peak.ok_or("no /proc/self/status")?);
+    Ok(())
+}
+
+/// The MSP's peak memory above the loaded mesh, measured in a fresh process
+/// (`slicekit bench msp-peak`). In this one, memory that earlier runs freed
+/// is reused without raising the resident size: glibc's malloc raises its
+/// mmap threshold to the largest block freed, so later large arrays come from
+/// the heap, and the peak read 50–210 B/face for the same MSP depending on
+/// what ran before. The child keeps the threshold fixed at its 128 KiB
+/// default (`MALLOC_MMAP_THRESHOLD_`), so every large array is fresh pages.
+fn peak_in_child(path: &std::path::Path, subdivide: u32) -> Option<u64> {
+    let out = std::process::Command::new(std::env::current_exe().ok()?)
+        .args(["bench", "msp-peak", "--subdivide", &subdivide.to_string()])
+        .arg(path)
+        .env("MALLOC_MMAP_THRESHOLD_", "131072")
+        .env(
+            "RAYON_NUM_THREADS",
+            rayon::current_num_threads().to_string(),
+        )
+        .stderr(std::process::Stdio::null())
+        .output()
+        .ok()?;
+    if !out.status.success() {
+        return None;
+    }
+    String::from_utf8(out.stdout).ok()?.trim().parse().ok()
+}
+
 /// Least-squares slope of log t against log F.
 fn exponent(points: &[(f64, f64)]) -> f64 {
     let n = points.len() as f64;
@@ -95,7 +136,7 @@ pub fn run(o: Opts) -> CliResult {
             } else {
                 format!("{name} ÷{}", 4u32.pow(level))
             };
-            let row = bench_one(&mesh, &label, path, level == 0 && !o.msp_only, &o)?;
+            let row = bench_one(&mesh, &label, path, level, !o.msp_only, &o)?;
             scaling.push((
                 mesh.n_faces() as f64,
                 row["msp_s"].as_f64().unwrap_or(f64::NAN),
@@ -113,7 +154,7 @@ pub fn run(o: Opts) -> CliResult {
     if o.json {
         outln!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        outln!("median of {}; times exclude reading; MSP B/face = peak memory above the loaded mesh and topology", o.reps);
+        outln!("median of {}; times exclude reading; MSP B/face = peak memory above the loaded mesh and topology, in a fresh process", o.reps);
     }
     Ok(())
 }
@@ -122,12 +163,14 @@ fn bench_one(
     mesh: &Mesh,
     label: &str,
     path: &std::path::Path,
-    peers_too: bool,
+    level: u32,
+    peers: bool,
     o: &Opts,
 ) -> CliResult<serde_json::Value> {
     let threads = rayon::current_num_threads();
+    let peers_too = peers && level == 0;
     let (t_topo, topo) = time(o.reps, || Topology::new(mesh));
-    let (peak, _) = peak_above(|| msp::compute(mesh, &topo, &msp::Params::default(), None));
+    let peak = peak_in_child(path, level);
     let (t_msp, f) = time(o.reps, || {
         msp::compute(mesh, &topo, &msp::Params::default(), None)
     });
