@@ -16,7 +16,7 @@ import numpy as np
 ZIP = sys.argv[1]
 bpy.ops.extensions.package_install_files(filepath=os.path.abspath(ZIP), repo="user_default", enable_on_install=True)
 bpy.ops.wm.read_homefile(use_empty=True)
-sk = importlib.import_module("bl_ext.user_default.slicekit_addon.operators").sk  # the package the add-on uses (its wheel)
+sk = importlib.import_module("bl_ext.user_default.slicekit_addon.core").sk  # the package the add-on uses (its wheel)
 bpy.ops.mesh.primitive_uv_sphere_add(segments=320, ring_count=158, radius=1.0)
 ob = bpy.context.active_object
 me = ob.data

@@ -41,7 +41,7 @@ def invoke_msp():
 
 def modal_outcome(timeout):
     """The last modal run's outcome, or None while it runs (for at most `timeout` s since t0)."""
-    last = sys.modules["slicekit_addon.operators"]._LAST_MODAL
+    last = sys.modules["slicekit_addon.core"]._LAST_MODAL
     if last["outcome"] is None and time.time() - state["t0"] < timeout:
         return None
     return last

@@ -190,8 +190,8 @@ check("FINISHED" in run(bpy.ops.slicekit.repair), "repaired copy of the split, h
 fixed = bpy.data.objects.get("Sphere_repaired")
 check(fixed is not None and len(bpy.data.objects) == before_objects + 1, "a new object Sphere_repaired")
 check(len(ball.data.vertices) == nv_split, "the ball itself unchanged")
-fm = sys.modules[module + ".operators"].sk
-fco, ftr, _ = sys.modules[module + ".operators"]._mesh_arrays(fixed)
+fm = sys.modules[module + ".core"].sk
+fco, ftr, _ = sys.modules[module + ".core"]._mesh_arrays(fixed)
 ftopo = fm.Mesh(fco, ftr).topology()
 check((ftopo["boundary_edges"], ftopo["non_manifold_edges"], ftopo["genus"]) == (0, 0, 0), f"repaired copy closed: {ftopo}")
 check(len(fixed.vertex_groups) == len(ball.vertex_groups) > 0, "vertex groups carried to the repaired copy")
@@ -273,15 +273,15 @@ sizes = sorted(len(p.vertices) for p in fixed3.data.polygons)
 check(sizes.count(4) == 5 and all(k == 3 for k in sizes if k != 4), f"five quads kept, the lid's patch in triangles: {sizes}")
 outward = all(p.normal.dot(p.center) > 0 for p in fixed3.data.polygons)
 check(outward, "every face of the repaired box faces outward (the two turned quads too)")
-f3co, f3tr, _ = sys.modules[module + ".operators"]._mesh_arrays(fixed3)
+f3co, f3tr, _ = sys.modules[module + ".core"]._mesh_arrays(fixed3)
 f3topo = fm.Mesh(f3co, f3tr).topology()
 check((f3topo["boundary_edges"], f3topo["genus"], f3topo["inconsistent_edges"]) == (0, 0, 0), f"repaired box closed: {f3topo}")
-f2co, f2tr, _ = sys.modules[module + ".operators"]._mesh_arrays(fixed2)
+f2co, f2tr, _ = sys.modules[module + ".core"]._mesh_arrays(fixed2)
 f2topo = fm.Mesh(f2co, f2tr).topology()
 check((f2topo["boundary_edges"], f2topo["genus"]) == (0, 0), f"capless copy closed: {f2topo}")
 activate(ob)
 # The refusal says where Blender shows the elements.
-ops_mod = next(m for n, m in list(sys.modules.items()) if n.endswith(".operators") and hasattr(m, "_explain"))
+ops_mod = next(m for n, m in list(sys.modules.items()) if n.endswith(".core") and hasattr(m, "_explain"))
 try:
     ops_mod.sk.msp(ops_mod.sk.Mesh(*ops_mod._mesh_arrays(nm_ob)[:2]))
     check(False, "non-manifold msp raises")
@@ -302,7 +302,7 @@ a.data.foreach_get("value", vals)
 check(a is not None and a.domain == "POINT" and np.all(vals > 0), "msp attribute, positive")
 # The attribute equals the library's MSP on the same arrays, through the package the add-on
 # uses (bundled in the legacy zip, installed from the extension's wheel otherwise).
-skp = sys.modules[module + ".operators"].sk
+skp = sys.modules[module + ".core"].sk
 print("slicekit package:", skp.__file__, "library:", skp.library_path())
 co_ = np.empty(3 * nv)
 ob.data.vertices.foreach_get("co", co_)
@@ -346,7 +346,7 @@ ob.data.attributes["msp_slice_normal"].data.foreach_get("vector", nrm)
 check(np.allclose(np.linalg.norm(nrm.reshape(-1, 3), axis=1), 1, atol=1e-4), "unit slice normals")
 # The worker used from the UI (modal operators): the core runs on a thread and Esc (cancel)
 # stops it with SK_ERR_CANCELLED, the scene untouched.
-ops_mod = sys.modules[module + ".operators"]
+ops_mod = sys.modules[module + ".core"]
 mesh_ = skp.Mesh(co_.reshape(-1, 3), tr_.reshape(-1, 3).astype(np.uint32))
 job = ops_mod._Job(lambda tick: (time.sleep(0.3), skp.msp(mesh_, progress=tick))[1])
 job.cancel = True
@@ -520,7 +520,7 @@ def surface_map(s):
     col = col.reshape(-1, 4)
     # Each face in one colour, that of the chain most of its corners' vertices map to (ties
     # to the lowest chain, -1 the junctions), one colour per chain.
-    starts, sizes, loop_vert = ops_mod._poly_loops(me)
+    starts, sizes, loop_vert = sys.modules[module + ".attributes"]._poly_loops(me)
     ok = ca.domain == "CORNER"
     palette = {}  # chain -> the colours of its faces
     for s0, n in zip(starts, sizes):
