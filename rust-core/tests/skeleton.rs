@@ -549,7 +549,7 @@ fn cycles_go_around_the_handles_at_both_resolutions() {
     // Fertility (genus 4): at 36 k faces the shrinking collapses whole
     // cross-sections to one point, and the four cycles were once drawn as a
     // dot 0.015 across there (their edges' words went around the handles,
-    // their segments did not); `branches::reembed_cycles` draws them along
+    // their segments did not); `retrace::reembed_cycles` draws them along
     // surface paths of the right class. The cycles must span the model.
     let Some(dir) = common::data_dir() else {
         return;

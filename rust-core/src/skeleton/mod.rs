@@ -13,21 +13,26 @@
 //!    below the one user threshold ([`branches`]); a chain standing for half
 //!    its component (the trunk) is never removed.
 //! 4. Embed: cycle edges whose segment hides the loop they stand for follow
-//!    a surface path with the same cocycle word ([`branches::reembed_cycles`]);
-//!    dense nodes go back along kept edges; long chords follow the surface
-//!    ([`branches::reembed`]); junctions a sliver apart along the skeleton
+//!    a surface path with the same cocycle word ([`retrace::reembed_cycles`]);
+//!    dense nodes go back along kept edges ([`dense`]); long chords follow the surface
+//!    ([`retrace::reembed`]); junctions a sliver apart along the skeleton
 //!    become one ([`branches::merge_close_junctions`], a homotopy equivalence).
 //! 5. Map: each node's surface region grows from its own vertex over the
-//!    surface ([`branches::grow_regions`]).
+//!    surface ([`mapping::grow_regions`]).
 //!
 //! Each connected component is skeletonised on its own.
 
 pub mod branches;
 pub mod cocycle;
 pub mod complex;
+pub mod dense;
 pub mod edge_swap;
+mod grid;
 pub mod limbs;
+pub mod mapping;
+mod paths;
 pub mod queue;
+pub mod retrace;
 
 use crate::mesh::{Mesh, MeshError, Topology, Vec3};
 use crate::msp;
@@ -118,7 +123,7 @@ pub struct Params {
     /// chords) along the shrunk surface, through pruned vertices (default true).
     pub reembed: bool,
     /// Retrace the tree chains along the shrunk surface and smooth them
-    /// ([`branches::retrace_chains`], [`branches::smooth_chains`]); default
+    /// ([`retrace::retrace_chains`], [`retrace::smooth_chains`]); default
     /// false. The degeneration leaves chains of long chords that zigzag
     /// across the shape; retraced, limbs and spine become clean curves
     /// (README, Skeleton: pictures). Off by default for now: the branch
@@ -297,7 +302,7 @@ struct Degenerated {
     /// [`Params::transport`]'s cochain on each edge, keyed a < b, a → b.
     cochain: rustc_hash::FxHashMap<u64, f64>,
     /// The GF(2) word of each graph edge and of each surface edge, in the
-    /// basis the cuts left (for `branches::reembed_cycles`).
+    /// basis the cuts left (for `retrace::reembed_cycles`).
     edge_word: rustc_hash::FxHashMap<u64, u64>,
     surface_word: rustc_hash::FxHashMap<u64, u64>,
 }
@@ -333,7 +338,7 @@ fn degenerate_parts(
             )));
         }
         cx.pos = global.iter().map(|&v| shrunk[v as usize]).collect();
-        // The surface edges' words, for `branches::reembed_cycles` (which
+        // The surface edges' words, for `retrace::reembed_cycles` (which
         // runs only with re-embedding and branch removal on).
         let cycles_too = params.reembed && pruning;
         let initial_words = if cycles_too {
@@ -637,7 +642,7 @@ pub fn skeletonize(
         let word = |m: &rustc_hash::FxHashMap<u64, u64>, a: u32, b: u32| {
             m.get(&complex::key(a, b)).copied().unwrap_or(0)
         };
-        let added = branches::reembed_cycles(
+        let added = retrace::reembed_cycles(
             &mut g,
             &final_pos,
             &radius,
@@ -651,14 +656,14 @@ pub fn skeletonize(
         // Retracing a chain frees its old nodes, which may open the way for
         // a chain that was blocked: a few passes.
         for _ in 0..3 {
-            if branches::retrace_chains(&mut g, &final_pos, &radius, &surface_adj) == 0 {
+            if retrace::retrace_chains(&mut g, &final_pos, &radius, &surface_adj) == 0 {
                 break;
             }
         }
     }
     if params.dense && pruning {
         let min_gap = 0.05 * crate::mesh::geometry::mean_edge_length(mesh, topo);
-        branches::densify(
+        dense::densify(
             &mut g,
             &mut final_pos,
             &radius,
@@ -667,7 +672,7 @@ pub fn skeletonize(
         );
     }
     if params.reembed && pruning {
-        branches::reembed(&mut g, &final_pos, &radius, &surface_adj, 2.0);
+        retrace::reembed(&mut g, &final_pos, &radius, &surface_adj, 2.0);
     }
     if params.merge_junctions > 0.0 && pruning {
         let added =
@@ -676,11 +681,11 @@ pub fn skeletonize(
     }
     phases.embed = lap();
     if params.retrace && pruning {
-        branches::smooth_chains(&g, &mut final_pos, &radius);
+        retrace::smooth_chains(&g, &mut final_pos, &radius);
     }
     // Each node's surface region, grown from its own vertex over the
     // surface (connected by construction; a chain node takes the band around it).
-    let map = branches::grow_regions(&g.alive, &final_pos, &surface_adj);
+    let map = mapping::grow_regions(&g.alive, &final_pos, &surface_adj);
     // Compact node ids.
     let mut id = vec![u32::MAX; nv];
     let mut nodes = Vec::new();
