@@ -71,7 +71,7 @@ pub fn peak_here(path: &std::path::Path, subdivide: u32) -> CliResult {
 /// (`slicekit bench msp-peak`). In this one, memory that earlier runs freed
 /// is reused without raising the resident size: glibc's malloc raises its
 /// mmap threshold to the largest block freed, so later large arrays come from
-/// the heap, and the peak read 50–210 B/face for the same MSP depending on
+/// the heap, and the peak read 0–212 B/face for the same MSP depending on
 /// what ran before. The child keeps the threshold fixed at its 128 KiB
 /// default (`MALLOC_MMAP_THRESHOLD_`), so every large array is fresh pages.
 fn peak_in_child(path: &std::path::Path, subdivide: u32) -> Option<u64> {
