@@ -94,16 +94,21 @@ def _mirror_frame(plane, world):
     X is the plane's normal (so the ``.L`` side is +X, as Blender names sides), Z the mesh's
     up (its Z, or its Y when the plane is nearly horizontal — a Y-up import) made
     perpendicular to X, the origin the mesh's origin projected onto the plane (a mesh
-    modelled about X = 0 keeps its frame). None when the object is scaled unevenly (a
-    rotated frame would shear the armature)."""
-    scale = np.asarray(world.to_scale(), dtype=float)
-    if plane is None or np.ptp(np.abs(scale)) > 1e-6 * np.abs(scale).max():
+    modelled about X = 0 keeps its frame). On an unevenly scaled object only a frame whose
+    axes are the mesh's own (the plane snapped to an axis plane) is kept: any other would
+    shear the armature, which Blender's object matrix cannot hold; then None."""
+    if plane is None:
         return None
     c, n = (np.asarray(v, dtype=float) for v in plane)
     up = np.array([0.0, 0.0, 1.0]) if abs(n[2]) < 0.7 else np.array([0.0, 1.0, 0.0])
     z = up - (up @ n) * n
     z /= np.linalg.norm(z)
-    return np.column_stack([n, np.cross(z, n), z]), (c @ n) * n
+    rot = np.column_stack([n, np.cross(z, n), z])
+    scale = np.abs(np.asarray(world.to_scale(), dtype=float))
+    axis_aligned = bool(np.all((np.abs(rot) < 1e-12) | (np.abs(np.abs(rot) - 1.0) < 1e-12)))
+    if np.ptp(scale) > 1e-6 * scale.max() and not axis_aligned:
+        return None
+    return rot, (c @ n) * n
 
 
 def _mirror_sides(co, pos, adj, branches, plane):

@@ -15,6 +15,7 @@ import sys
 import time
 
 import bpy
+from mathutils import Matrix
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -606,23 +607,43 @@ if "triceratops" in str(MESH) and arm0:
     moved = symmetrize_moves(arm0[0])
     check(moved > 1.0, f"not aligned, Symmetrize moves the triceratops's .R tips across the body ({moved:.2f} of their distance across X = 0)")
 # The object turned: the armature's frame follows it (bones on the nodes in the scene, the
-# mirror plane at the armature's X = 0); scaled unevenly: no frame (it would shear), the
-# armature in the object's frame and X-Axis Mirror off.
+# mirror plane at the armature's X = 0). Scaled unevenly, turned or not: a frame on an axis
+# plane of the mesh (the triceratops's Z = 0) holds as well, scale and all.
 ref_parts = skp.skeleton(mesh_, parts=True)
-for rot, scale in (((0.3, -0.5, 0.8), (1.5, 1.5, 1.5)), ((0.0, 0.0, 0.0), (1.0, 2.0, 1.0))):
+for rot, scale in (((0.3, -0.5, 0.8), (1.5, 1.5, 1.5)), ((0.0, 0.0, 0.0), (1.0, 2.0, 1.0)), ((0.3, -0.5, 0.8), (0.7, 1.0, 2.5))):
     ob.rotation_euler, ob.scale = rot, scale
     bpy.context.view_layer.update()
     activate(ob)
     before = {o.name for o in bpy.data.objects}
     check(bpy.ops.slicekit.skeleton(parts=True, skin=False) == {"FINISHED"}, f"skeleton by parts, object turned {rot}, scaled {scale}")
     armt = [o for o in bpy.data.objects if o.type == "ARMATURE" and o.name not in before]
-    if len(set(scale)) == 1:
-        mirror_aligned(armt[0], ref_parts)
-    else:
-        check(np.allclose(np.asarray(armt[0].matrix_world), np.asarray(ob.matrix_world)) and not armt[0].data.use_mirror_x,
-              "scaled unevenly: the armature in the object's frame, X-Axis Mirror off")
+    mirror_aligned(armt[0], ref_parts, symmetrize=len(set(scale)) > 1)
 ob.rotation_euler, ob.scale = (0.0, 0.0, 0.0), (1.0, 1.0, 1.0)
 bpy.context.view_layer.update()
+if "triceratops" in str(MESH):
+    # The mesh's own data turned 20° about X: its mirror plane (Z = 0) is off every axis plane, so on an
+    # unevenly scaled object a frame would shear: none, the armature in the object's frame and
+    # X-Axis Mirror off.
+    tilted = ob.copy()
+    tilted.data = ob.data.copy()
+    tilted.data.transform(Matrix.Rotation(np.radians(20.0), 4, "X"))
+    bpy.context.collection.objects.link(tilted)
+    made = []
+    for scale in ((1.0, 1.0, 1.0), (1.0, 2.0, 1.0)):
+        tilted.scale = scale
+        bpy.context.view_layer.update()
+        activate(tilted)
+        before = {o.name for o in bpy.data.objects}
+        check(bpy.ops.slicekit.skeleton(parts=True, skin=False) == {"FINISHED"}, f"skeleton by parts, tilted data, scaled {scale}")
+        armt = [o for o in bpy.data.objects if o.type == "ARMATURE" and o.name not in before]
+        made += armt
+        same = len(armt) == 1 and np.allclose(np.asarray(armt[0].matrix_world), np.asarray(tilted.matrix_world))
+        if len(set(scale)) == 1:
+            check(len(armt) == 1 and armt[0].data.use_mirror_x and not same, "tilted data: an aligned frame off the mesh's axes")
+        else:
+            check(same and not armt[0].data.use_mirror_x, "tilted data, scaled unevenly: the armature in the object's frame, X-Axis Mirror off")
+    for o in made + [tilted]:
+        bpy.data.objects.remove(o)
 activate(ob)
 # Weighted simplification from a painted group (front 20 % along x, weight 1).
 x = co0.reshape(-1, 3)[:, 0]
