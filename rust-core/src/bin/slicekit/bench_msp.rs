@@ -171,6 +171,9 @@ fn bench_one(
     let peers_too = peers && level == 0;
     let (t_topo, topo) = time(o.reps, || Topology::new(mesh));
     let peak = peak_in_child(path, level);
+    // One untimed run first, as when the peak was read in this process: the
+    // timed runs then all find the allocator warm.
+    let _ = msp::compute(mesh, &topo, &msp::Params::default(), None);
     let (t_msp, f) = time(o.reps, || {
         msp::compute(mesh, &topo, &msp::Params::default(), None)
     });
