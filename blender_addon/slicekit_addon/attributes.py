@@ -31,6 +31,8 @@ def _poly_loops(me):
 
 
 def _set_attr(me, name, kind, domain, values, key="value"):
+    """Writes attribute `name` (`kind` on `domain`; colours: kind FLOAT_COLOR, key "color"),
+    replacing one of another kind or domain (an older version's, say)."""
     a = me.attributes.get(name)
     if a is not None and (a.data_type != kind or a.domain != domain):
         me.attributes.remove(a)
@@ -64,9 +66,5 @@ def _surface_map(me, v2n, node_branch, n_branches):
     first = order[np.r_[True, face[order][1:] != face[order][:-1]]]
     best = np.empty(len(sizes), dtype=np.int64)
     best[face[first]] = label[first]
-    prev = me.color_attributes.get("skeleton_branch_color")
-    if prev is not None:  # a point-domain one from an older version, or the last run's
-        me.color_attributes.remove(prev)
-    ca = me.color_attributes.new("skeleton_branch_color", "FLOAT_COLOR", "CORNER")
-    ca.data.foreach_set("color", pal[best[poly]].astype(np.float32).ravel())
+    _set_attr(me, "skeleton_branch_color", "FLOAT_COLOR", "CORNER", pal[best[poly]].astype(np.float32).ravel(), key="color")
     me.update()
