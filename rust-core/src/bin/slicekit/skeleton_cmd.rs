@@ -5,7 +5,7 @@ use crate::CliResult;
 use clap::Args;
 use serde_json::json;
 use slicekit_core::io::{self, Property, ScalarType};
-use slicekit_core::mesh::Topology;
+use slicekit_core::mesh::{Mesh, Topology};
 use slicekit_core::skeleton::{self, Params, Skeleton};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -148,8 +148,15 @@ pub fn run(a: SkeletonArgs) -> CliResult {
         io::Format::from_path(r)?;
     }
     let mut l = load(&a.mesh)?;
-    // The mesh as read, for --regions (the skeleton may run on a welded, split or filled copy).
-    let input = a.regions.as_ref().map(|_| l.mesh.clone());
+    // The mesh as read, kept for --regions once a repair replaces it (the
+    // skeleton may run on a welded, split or filled copy).
+    let mut input: Option<Mesh> = None;
+    let mut replace = |mesh: &mut Mesh, m: Mesh| {
+        let read = std::mem::replace(mesh, m);
+        if a.regions.is_some() && input.is_none() {
+            input = Some(read);
+        }
+    };
     let t0 = Instant::now();
     let mut topo = Topology::new(&l.mesh);
     let n_input = l.mesh.n_vertices();
@@ -164,17 +171,18 @@ pub fn run(a: SkeletonArgs) -> CliResult {
     {
         eprintln!("welded: {} vertices on open seams", r.merged);
         vertex_of = r.welded_to;
-        l.mesh = m;
+        replace(&mut l.mesh, m);
         topo = Topology::new(&l.mesh);
     }
     // Copies are appended: `vertex_of` still points at the input's vertices.
     if let Some((m, t)) = a.split.apply(&l.mesh, &topo) {
-        (l.mesh, topo) = (m, t);
+        replace(&mut l.mesh, m);
+        topo = t;
     }
     if let Some(fp) = fill.filter(|_| !topo.boundary_edges.is_empty()) {
         let (m, r) = slicekit_core::mesh::fill_holes_with(&l.mesh, &topo, &fp);
         eprintln!("{}", crate::info::filled_line(&r, &fp));
-        l.mesh = m;
+        replace(&mut l.mesh, m);
         topo = Topology::new(&l.mesh);
     }
     let params = Params {
@@ -211,7 +219,8 @@ pub fn run(a: SkeletonArgs) -> CliResult {
     if let Some(o) = &a.obj {
         write_obj(o, &s)?;
     }
-    if let (Some(o), Some(m)) = (&a.regions, &input) {
+    if let Some(o) = &a.regions {
+        let m = input.as_ref().unwrap_or(&l.mesh);
         let attrs = io::Attributes {
             vertex: region_properties(&s),
             ..Default::default()
