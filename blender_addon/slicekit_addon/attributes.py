@@ -30,16 +30,20 @@ def _poly_loops(me):
     return start, total, vert
 
 
-def _set_attr(me, name, kind, domain, values, key="value"):
-    """Writes attribute `name` (`kind` on `domain`; colours: kind FLOAT_COLOR, key "color"),
-    replacing one of another kind or domain (an older version's, say)."""
+# The `foreach_set` key of an attribute's values, by data type (the rest: "value").
+_VALUE_KEY = {"FLOAT_COLOR": "color", "BYTE_COLOR": "color", "FLOAT_VECTOR": "vector", "FLOAT2": "vector"}
+
+
+def _set_attr(me, name, kind, domain, values):
+    """Writes attribute `name` (`kind` on `domain`), replacing one of another kind or domain
+    (an older version's, say)."""
     a = me.attributes.get(name)
     if a is not None and (a.data_type != kind or a.domain != domain):
         me.attributes.remove(a)
         a = None
     if a is None:
         a = me.attributes.new(name, kind, domain)
-    a.data.foreach_set(key, values)
+    a.data.foreach_set(_VALUE_KEY.get(kind, "value"), values)
     return a
 
 
@@ -66,5 +70,5 @@ def _surface_map(me, v2n, node_branch, n_branches):
     first = order[np.r_[True, face[order][1:] != face[order][:-1]]]
     best = np.empty(len(sizes), dtype=np.int64)
     best[face[first]] = label[first]
-    _set_attr(me, "skeleton_branch_color", "FLOAT_COLOR", "CORNER", pal[best[poly]].astype(np.float32).ravel(), key="color")
+    _set_attr(me, "skeleton_branch_color", "FLOAT_COLOR", "CORNER", pal[best[poly]].astype(np.float32).ravel())
     me.update()

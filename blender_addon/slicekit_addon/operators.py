@@ -170,8 +170,8 @@ class SLICEKIT_OT_msp(_CoreOperator, bpy.types.Operator):
             me = context.active_object.data
             _set_attr(me, "msp", "FLOAT", "POINT", r["msp"].astype(np.float32))
             _set_attr(me, "msp_deviation", "FLOAT", "POINT", r["deviation"].astype(np.float32))
-            _set_attr(me, "msp_slice_normal", "FLOAT_VECTOR", "POINT", r["normals"].astype(np.float32).ravel(), key="vector")
-            ca = _set_attr(me, "msp_color", "FLOAT_COLOR", "POINT", _ramp(r["msp"]), key="color")
+            _set_attr(me, "msp_slice_normal", "FLOAT_VECTOR", "POINT", r["normals"].astype(np.float32).ravel())
+            ca = _set_attr(me, "msp_color", "FLOAT_COLOR", "POINT", _ramp(r["msp"]))
             me.color_attributes.active_color = ca
             me.update()
             ob = context.active_object
@@ -276,7 +276,7 @@ class SLICEKIT_OT_segment(_CoreOperator, bpy.types.Operator):
             # A colour per segment (face corners), shown by the viewport's Attribute colouring.
             pal = _palette(n_seg)
             loop_poly = np.repeat(np.arange(npoly), _poly_loops(me)[1])
-            _set_attr(me, "segment_color", "FLOAT_COLOR", "CORNER", pal[per_face[loop_poly]].astype(np.float32).ravel(), key="color")
+            _set_attr(me, "segment_color", "FLOAT_COLOR", "CORNER", pal[per_face[loop_poly]].astype(np.float32).ravel())
             if self.materials:
                 me.materials.clear()
                 for k in range(n_seg):
@@ -521,7 +521,7 @@ class SLICEKIT_OT_sdf(_CoreOperator, bpy.types.Operator):
             v = np.where(np.isfinite(v), v, np.nanmedian(v) if np.isfinite(v).any() else 0.0)
             me = context.active_object.data
             _set_attr(me, "sdf", "FLOAT", "POINT", v.astype(np.float32))
-            _set_attr(me, "sdf_color", "FLOAT_COLOR", "POINT", _ramp(v), key="color")
+            _set_attr(me, "sdf_color", "FLOAT_COLOR", "POINT", _ramp(v))
             me.update()
             return {"FINISHED"}
 
