@@ -204,6 +204,50 @@ fn missing_file_directory_and_unwritable_output() {
 }
 
 #[test]
+fn value_outputs_name_the_formats_that_keep_the_values() {
+    let dir = common::temp_dir("value_outputs");
+    let good = dir.join("t.off");
+    std::fs::write(&good, TETRA_OFF).unwrap();
+    for cmd in ["msp", "sdf"] {
+        // An unknown extension fails before any work, naming .csv too.
+        let o = slicekit()
+            .arg(cmd)
+            .arg(&good)
+            .arg("-o")
+            .arg(dir.join("out.xyz"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("unknown output format (use .csv"), "{err}");
+        assert!(!dir.join("out.xyz").exists());
+        // A mesh format without vertex properties works, with a note.
+        let o = slicekit()
+            .arg(cmd)
+            .arg(&good)
+            .arg("-o")
+            .arg(dir.join(format!("{cmd}.obj")))
+            .output()
+            .unwrap();
+        succeeded(&o);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("geometry only"), "{err}");
+        // PLY and CSV keep the values: no note.
+        for ext in ["ply", "csv"] {
+            let o = slicekit()
+                .arg(cmd)
+                .arg(&good)
+                .arg("-o")
+                .arg(dir.join(format!("{cmd}.{ext}")))
+                .output()
+                .unwrap();
+            succeeded(&o);
+            assert!(!String::from_utf8_lossy(&o.stderr).contains("geometry only"));
+        }
+    }
+}
+
+#[test]
 fn usage_errors_exit_2_and_good_input_exits_0() {
     assert_eq!(
         slicekit().arg("frobnicate").output().unwrap().status.code(),

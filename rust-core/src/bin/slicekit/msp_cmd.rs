@@ -137,12 +137,28 @@ pub fn color_ramp(values: &[f64]) -> [Property; 3] {
     ]
 }
 
-/// Fails early (before any work) when the output extension is unknown.
+/// Fails early (before any work) when the output extension is unknown, and
+/// says so when the format cannot hold the values (only PLY has vertex
+/// properties).
 fn check_output(o: Option<&Path>) -> CliResult {
-    match o {
-        Some(o) if !is_csv(o) => io::Format::from_path(o).map(|_| ()).map_err(Into::into),
-        _ => Ok(()),
+    let Some(o) = o.filter(|o| !is_csv(o)) else {
+        return Ok(());
+    };
+    let format = io::Format::from_path(o).map_err(|_| {
+        format!(
+            "{}: unknown output format (use .csv, or a mesh: .ply keeps the values, \
+             .obj, .off or .stl the geometry only; optionally .gz)",
+            o.display()
+        )
+    })?;
+    if !matches!(format, io::Format::Ply(_)) {
+        eprintln!(
+            "note: {} will hold the geometry only; .ply keeps the values as vertex \
+             properties, .csv as rows",
+            o.display()
+        );
     }
+    Ok(())
 }
 
 fn is_csv(p: &Path) -> bool {
