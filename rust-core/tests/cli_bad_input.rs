@@ -208,8 +208,8 @@ fn value_outputs_name_the_formats_that_keep_the_values() {
     let dir = common::temp_dir("value_outputs");
     let good = dir.join("t.off");
     std::fs::write(&good, TETRA_OFF).unwrap();
-    for cmd in ["msp", "sdf"] {
-        // An unknown extension fails before any work, naming .csv too.
+    for (cmd, table) in [("msp", "csv"), ("sdf", "csv"), ("segment", "seg")] {
+        // An unknown extension fails before any work, naming the table too.
         let o = slicekit()
             .arg(cmd)
             .arg(&good)
@@ -219,7 +219,10 @@ fn value_outputs_name_the_formats_that_keep_the_values() {
             .unwrap();
         assert_eq!(o.status.code(), Some(1));
         let err = String::from_utf8_lossy(&o.stderr);
-        assert!(err.contains("unknown output format (use .csv"), "{err}");
+        assert!(
+            err.contains(&format!("unknown output format (use .{table}")),
+            "{err}"
+        );
         assert!(!dir.join("out.xyz").exists());
         // A mesh format without vertex properties works, with a note.
         let o = slicekit()
@@ -232,8 +235,8 @@ fn value_outputs_name_the_formats_that_keep_the_values() {
         succeeded(&o);
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains("geometry only"), "{err}");
-        // PLY and CSV keep the values: no note.
-        for ext in ["ply", "csv"] {
+        // PLY and the table keep the values: no note (any case).
+        for ext in ["ply", table, &table.to_uppercase()] {
             let o = slicekit()
                 .arg(cmd)
                 .arg(&good)
@@ -245,6 +248,49 @@ fn value_outputs_name_the_formats_that_keep_the_values() {
             assert!(!String::from_utf8_lossy(&o.stderr).contains("geometry only"));
         }
     }
+}
+
+#[test]
+fn skeleton_text_outputs_refuse_mesh_names() {
+    let dir = common::temp_dir("skeleton_outputs");
+    let good = dir.join("t.off");
+    std::fs::write(&good, TETRA_OFF).unwrap();
+    // JSON named as a mesh, OBJ text named as another format or as gzip.
+    for (flag, name, says) in [
+        ("-o", "s.obj", "name it .json"),
+        ("--obj", "s.ply", "name it .obj"),
+        ("--obj", "s.obj.gz", "name it .obj"),
+        ("--regions", "r.xyz", "unknown output format"),
+    ] {
+        let o = slicekit()
+            .arg("skeleton")
+            .arg(&good)
+            .arg(flag)
+            .arg(dir.join(name))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1), "{flag} {name}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(says), "{flag} {name}: {err}");
+        assert!(!dir.join(name).exists());
+    }
+    // Any other name for the JSON, .obj in any case, and a mesh for the
+    // regions (a note when it cannot keep the properties).
+    let o = slicekit()
+        .arg("skeleton")
+        .arg(&good)
+        .args(["-o"])
+        .arg(dir.join("s.txt"))
+        .arg("--obj")
+        .arg(dir.join("s.OBJ"))
+        .arg("--regions")
+        .arg(dir.join("r.off"))
+        .output()
+        .unwrap();
+    succeeded(&o);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("geometry only"));
+    let json = std::fs::read_to_string(dir.join("s.txt")).unwrap();
+    assert!(json.trim_start().starts_with('{'));
 }
 
 #[test]

@@ -38,6 +38,7 @@ mod demo;
 mod info;
 mod input;
 mod msp_cmd;
+mod output;
 mod peers;
 mod render;
 mod seg_cmd;

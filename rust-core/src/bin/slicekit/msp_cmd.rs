@@ -137,34 +137,12 @@ pub fn color_ramp(values: &[f64]) -> [Property; 3] {
     ]
 }
 
-/// Fails early (before any work) when the output extension is unknown, and
-/// says so when the format cannot hold the values (only PLY has vertex
-/// properties).
 fn check_output(o: Option<&Path>) -> CliResult {
-    let Some(o) = o.filter(|o| !is_csv(o)) else {
-        return Ok(());
-    };
-    let format = io::Format::from_path(o).map_err(|_| {
-        format!(
-            "{}: unknown output format (use .csv, or a mesh: .ply keeps the values, \
-             .obj, .off or .stl the geometry only; optionally .gz)",
-            o.display()
-        )
-    })?;
-    if !matches!(format, io::Format::Ply(_)) {
-        eprintln!(
-            "note: {} will hold the geometry only; .ply keeps the values as vertex \
-             properties, .csv as rows",
-            o.display()
-        );
-    }
-    Ok(())
+    crate::output::check(o, Some("csv"))
 }
 
 fn is_csv(p: &Path) -> bool {
-    p.extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    crate::output::has_ext(p, "csv")
 }
 
 /// The MSP field as vertex properties (with a blue → red ramp).

@@ -237,11 +237,7 @@ pub fn label_colors(labels: &[u32]) -> [Property; 3] {
 
 pub fn run_segment(a: SegmentArgs) -> CliResult {
     let params = a.params.params();
-    if let Some(o) = &a.output {
-        if o.extension().and_then(|e| e.to_str()) != Some("seg") {
-            io::Format::from_path(o)?;
-        }
-    }
+    crate::output::check(a.output.as_deref(), Some("seg"))?;
     let l = load(&a.mesh)?;
     let t0 = Instant::now();
     let topo = Topology::new(&l.mesh);
@@ -253,7 +249,7 @@ pub fn run_segment(a: SegmentArgs) -> CliResult {
     let secs = t0.elapsed().as_secs_f64();
     let finest = seg.finest().to_vec();
     if let Some(o) = &a.output {
-        if o.extension().and_then(|e| e.to_str()) == Some("seg") {
+        if crate::output::has_ext(o, "seg") {
             io::write_atomic(o, &seg_text(&l.mesh, &finest))?;
         } else {
             let mut attrs = Attributes::default();

@@ -144,9 +144,27 @@ pub fn run(a: SkeletonArgs) -> CliResult {
             "nothing to do: give -o OUT.json, --obj OUT.obj, --regions OUT.ply or --json".into(),
         );
     }
-    if let Some(r) = &a.regions {
-        io::Format::from_path(r)?;
+    // Text under a mesh format's name would not open as that format.
+    if let Some(p) = a
+        .output
+        .as_ref()
+        .filter(|p| io::Format::from_path(p).is_ok())
+    {
+        let p = p.display();
+        return Err(format!("-o {p}: the skeleton is written there as JSON; name it .json").into());
     }
+    let plain_obj = |p: &Path| crate::output::has_ext(p, "obj");
+    if let Some(p) = a
+        .obj
+        .as_ref()
+        .filter(|p| io::Format::from_path(p).is_ok() && !plain_obj(p))
+    {
+        let p = p.display();
+        return Err(
+            format!("--obj {p}: the skeleton is written there as OBJ text; name it .obj").into(),
+        );
+    }
+    crate::output::check(a.regions.as_deref(), None)?;
     let mut l = load(&a.mesh)?;
     // The mesh as read, kept for --regions once a repair replaces it (the
     // skeleton may run on a welded, split or filled copy).
