@@ -713,6 +713,31 @@ fn negative_numbers_are_read_as_values_and_refused_by_name() {
     assert!(png.exists());
 }
 
+#[test]
+fn render_refuses_other_picture_names_and_names_a_missing_skeleton() {
+    let dir = common::temp_dir("render_names");
+    let good = dir.join("t.off");
+    std::fs::write(&good, TETRA_OFF).unwrap();
+    let render = |out: &str, skeleton: Option<&str>| {
+        let mut c = slicekit();
+        c.arg("render").arg(&good).arg("-o").arg(dir.join(out));
+        if let Some(s) = skeleton {
+            c.arg("--skeleton").arg(dir.join(s));
+        }
+        c.output().unwrap()
+    };
+    let o = render("t.jpg", None);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("name it .png"));
+    assert!(!dir.join("t.jpg").exists());
+    let o = render("t.png", Some("missing.json"));
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing.json"));
+    assert!(!dir.join("t.png").exists());
+    succeeded(&render("t.PNG", None));
+    assert!(dir.join("t.PNG").exists());
+}
+
 /// Output to a closed pipe (`slicekit … --json | head -1`) ends the process
 /// quietly with exit 0 — not the panic a plain `println!` gives.
 #[test]

@@ -68,10 +68,16 @@ impl Overlay {
 }
 
 pub fn run(a: RenderArgs) -> CliResult {
+    if !crate::output::has_ext(&a.output, "png") {
+        let o = a.output.display();
+        return Err(format!("-o {o}: the picture is written there as PNG; name it .png").into());
+    }
     let l = load(&a.mesh)?;
     let overlay = match &a.skeleton {
         Some(p) => Some(
-            Overlay::from_json(&std::fs::read_to_string(p)?)
+            std::fs::read_to_string(p)
+                .map_err(|e| e.to_string())
+                .and_then(|text| Overlay::from_json(&text).map_err(|e| e.to_string()))
                 .map_err(|e| format!("{}: {e}", p.display()))?,
         ),
         None => None,
