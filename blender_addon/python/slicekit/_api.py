@@ -2,6 +2,7 @@
 
 import ctypes
 import json
+import operator
 
 import numpy as np
 
@@ -13,8 +14,17 @@ def _dptr(a):
 
 
 def _uint(name, value, bits=32):
-    """``value`` as an int that fits the C field (ctypes would wrap -1 or 2**32 silently)."""
-    v = int(value)
+    """``value`` as an int that fits the C field (ctypes would wrap -1 or 2**32 silently).
+
+    Integers (Python's, numpy's, bool) and integral floats pass; a fraction or a
+    string is refused rather than cut to an integer (``slices=2.5`` is not 2).
+    """
+    try:
+        v = operator.index(value)
+    except TypeError:
+        if not (isinstance(value, (float, np.floating)) and float(value).is_integer()):
+            raise ValueError(f"{name} must be an integer in 0 .. 2**{bits} - 1, not {value!r}") from None
+        v = int(value)
     if not 0 <= v < 2**bits:
         raise ValueError(f"{name} must be an integer in 0 .. 2**{bits} - 1, not {value!r}")
     return v
@@ -47,6 +57,15 @@ class Mesh:
         t = np.asarray(faces)
         if v.ndim != 2 or v.shape[1] != 3 or t.ndim != 2 or t.shape[1] != 3:
             raise f.SliceKitError(f.SK_ERR_INVALID_ARGUMENT, "vertices must be (n, 3) and faces (m, 3)")
+        if t.dtype.kind not in "uib":
+            # Integral floats (as some loaders give) pass; a fraction, NaN or
+            # a non-number is no vertex id (a cast would cut 2.5 to 2).
+            bad = ~np.isfinite(t) | (t != np.floor(t)) if t.dtype.kind == "f" else np.ones(t.shape, bool)
+            if t.size and bad.any():
+                row = int(np.argmax(bad.any(axis=1)))
+                raise f.SliceKitError(
+                    f.SK_ERR_INVALID_MESH, f"face {row} has an index that is not an integer ({t.dtype})"
+                )
         if t.size and (t.min() < 0 or t.max() >= 2**32):
             bad = int(np.argmax((t < 0).any(axis=1) | (t >= 2**32).any(axis=1)))
             raise f.SliceKitError(f.SK_ERR_INVALID_MESH, f"face {bad} has an index outside 0..2^32")

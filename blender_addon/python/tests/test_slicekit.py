@@ -104,6 +104,18 @@ def test_bad_input_raises_with_the_library_message():
         slicekit.msp(m, slices=-1)
     with pytest.raises(ValueError, match="levels"):
         slicekit.segment(m, levels=2**32 + 3)
+    # Nor is a fraction cut to an integer: not a parameter, not a vertex id.
+    for bad in (2.5, "8", None):
+        with pytest.raises(ValueError, match="slices must be an integer"):
+            slicekit.msp(m, slices=bad)
+    with pytest.raises(ValueError, match="vertex"):
+        slicekit.slice_polyline(m, 1.5, (0, 0, 1))
+    for bad in (f + 0.5, np.where(f == 3, np.nan, f), f.astype(str)):
+        with pytest.raises(slicekit.SliceKitError, match="not an integer"):
+            slicekit.Mesh(v, bad)
+    # Integral floats and numpy integers are integers.
+    assert slicekit.Mesh(v, f.astype(float)).n_faces == len(f)
+    assert np.array_equal(slicekit.msp(m, slices=8.0)["msp"], slicekit.msp(m, slices=np.int64(8))["msp"])
     # A normal is only a direction, however long or short.
     n = slicekit.msp(m)["normals"][0]
     for s in (1e300, 1e-300):
