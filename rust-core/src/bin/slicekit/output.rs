@@ -1,5 +1,6 @@
-//! Output paths of the commands that write per-vertex or per-face values:
-//! a table of their own (`.csv`, `.seg`) or a mesh, where only PLY has
+//! Output names, checked before any work: the extension test, and the
+//! formats of the commands that write per-vertex or per-face values — a
+//! table of their own (`.csv`, `.seg`) or a mesh, where only PLY has
 //! properties to hold the values.
 
 use crate::CliResult;

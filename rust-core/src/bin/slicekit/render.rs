@@ -74,12 +74,11 @@ pub fn run(a: RenderArgs) -> CliResult {
     }
     let l = load(&a.mesh)?;
     let overlay = match &a.skeleton {
-        Some(p) => Some(
-            std::fs::read_to_string(p)
-                .map_err(|e| e.to_string())
-                .and_then(|text| Overlay::from_json(&text).map_err(|e| e.to_string()))
-                .map_err(|e| format!("{}: {e}", p.display()))?,
-        ),
+        Some(p) => {
+            let named = |e: &dyn std::fmt::Display| format!("{}: {e}", p.display());
+            let text = std::fs::read_to_string(p).map_err(|e| named(&e))?;
+            Some(Overlay::from_json(&text).map_err(|e| named(&e))?)
+        }
         None => None,
     };
     let bytes = render_png_with(
