@@ -158,9 +158,12 @@ def test_skeleton_layer_equals_the_cli(plugin, mesh, genus, tmp_path):
     r = ms.apply_filter("msp_curve_skeleton")
     assert ms.mesh_number() == 2
     node_of = ms.current_mesh().vertex_scalar_array().astype(int)
-    cli("skeleton", mesh, "-o", tmp_path / "sk.json")
+    cli("skeleton", mesh, "-o", tmp_path / "sk.json", "--obj", tmp_path / "sk.obj")
     ref = json.loads((tmp_path / "sk.json").read_text())
     assert np.array_equal(node_of, ref["vertex_to_node"])
+    # The CLI's OBJ opens in MeshLab with every edge: MeshLab reads two vertices of an `l`.
+    obj = load(tmp_path / "sk.obj")  # kept: a mesh is a view into its MeshSet
+    assert (obj.current_mesh().vertex_number(), obj.current_mesh().edge_number()) == (len(ref["nodes"]), len(ref["edges"]))
     assert (r["nodes"], r["edges"], r["branches"]) == (len(ref["nodes"]), len(ref["edges"]), len(ref["branches"]))
     # The skeleton-to-surface map by branch: each vertex its node's branch (-1 at a junction),
     # a colour per branch, junction regions grey.

@@ -152,3 +152,71 @@ fn a_regions_file_of_an_unknown_format_is_refused_before_any_work() {
     );
     assert!(!out.exists());
 }
+
+/// `--obj`: every node a `v`, every edge its own two-vertex `l` (MeshLab reads
+/// only the first two vertices of a longer one), grouped per branch in the
+/// branch's order — the JSON's edges exactly.
+#[test]
+fn the_obj_has_every_edge_as_a_two_vertex_line_grouped_by_branch() {
+    let dir = common::temp_dir("cli-skeleton-obj");
+    let mesh = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/triceratops.off");
+    let (json, obj) = (dir.join("s.json"), dir.join("s.obj"));
+    let o = slicekit()
+        .arg("skeleton")
+        .arg(&mesh)
+        .arg("-o")
+        .arg(&json)
+        .arg("--obj")
+        .arg(&obj)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let ids = |v: &serde_json::Value| -> Vec<u64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_u64().unwrap())
+            .collect()
+    };
+    let key = |a: u64, b: u64| (a.min(b), a.max(b));
+    let text = std::fs::read_to_string(&obj).unwrap();
+    let mut groups: Vec<(String, Vec<(u64, u64)>)> = Vec::new();
+    let mut n_v = 0;
+    for line in text.lines() {
+        let mut w = line.split_whitespace();
+        match w.next() {
+            Some("v") => n_v += 1,
+            Some("g") => groups.push((w.next().unwrap().to_string(), Vec::new())),
+            Some("l") => {
+                let l: Vec<u64> = w.map(|x| x.parse().unwrap()).collect();
+                assert_eq!(l.len(), 2, "{line}");
+                groups.last_mut().unwrap().1.push((l[0] - 1, l[1] - 1));
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(n_v, s["nodes"].as_array().unwrap().len());
+    let branches = s["branches"].as_array().unwrap();
+    assert!(branches.len() > 5);
+    for (k, b) in branches.iter().enumerate() {
+        let b = ids(b);
+        let want: Vec<_> = b.windows(2).map(|w| (w[0], w[1])).collect();
+        assert_eq!(groups[k].0, format!("branch{:02}", k + 1));
+        assert_eq!(groups[k].1, want, "branch {k}");
+    }
+    let mut got: Vec<_> = groups
+        .iter()
+        .flat_map(|g| &g.1)
+        .map(|&(a, b)| key(a, b))
+        .collect();
+    let mut edges: Vec<_> = s["edges"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| key(e[0].as_u64().unwrap(), e[1].as_u64().unwrap()))
+        .collect();
+    got.sort_unstable();
+    edges.sort_unstable();
+    assert_eq!(got, edges);
+}

@@ -69,7 +69,7 @@ pub struct SkeletonArgs {
     /// Output JSON: nodes (p, r, msp), edges, vertex_to_node, branches.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// Also write the skeleton as OBJ polylines (`v` / `l`), one per branch.
+    /// Also write the skeleton as OBJ: nodes as `v`, each edge an `l`, grouped by branch (`g branchNN`); opens in Blender and MeshLab.
     #[arg(long)]
     pub obj: Option<PathBuf>,
     /// Also write the input mesh with the skeleton-to-surface map: vertex
@@ -114,25 +114,37 @@ fn region_properties(s: &Skeleton) -> Vec<Property> {
     props
 }
 
+/// The skeleton as OBJ: nodes as `v`, every edge its own two-vertex `l`
+/// (MeshLab's reader takes only the first two vertices of a longer `l`, so a
+/// polyline per branch showed there as one edge per branch), the edges of
+/// each branch under a group `g branchNN` in the branch's order, edges on no
+/// branch (none on a tree) under `g other`.
 fn obj_text(s: &Skeleton) -> String {
-    let mut out = String::from("# SliceKit curve skeleton: nodes as v, branches as l\n");
+    use std::fmt::Write;
+    let mut out = String::from(
+        "# SliceKit curve skeleton: nodes as v, edges as l, grouped by branch (g branchNN)\n",
+    );
     for n in &s.nodes {
-        out.push_str(&format!("v {} {} {}\n", n.p[0], n.p[1], n.p[2]));
+        let _ = writeln!(out, "v {} {} {}", n.p[0], n.p[1], n.p[2]);
     }
+    let width = s.branches.len().max(1).to_string().len().max(2);
     let mut covered = std::collections::HashSet::new();
-    for b in &s.branches {
-        out.push('l');
-        for &v in b {
-            out.push_str(&format!(" {}", v + 1));
-        }
-        out.push('\n');
+    for (k, b) in s.branches.iter().enumerate() {
+        let _ = writeln!(out, "g branch{:0width$}", k + 1);
         for w in b.windows(2) {
+            let _ = writeln!(out, "l {} {}", w[0] + 1, w[1] + 1);
             covered.insert((w[0].min(w[1]), w[0].max(w[1])));
         }
     }
-    for e in &s.edges {
-        if !covered.contains(&(e[0], e[1])) {
-            out.push_str(&format!("l {} {}\n", e[0] + 1, e[1] + 1));
+    let rest: Vec<_> = s
+        .edges
+        .iter()
+        .filter(|e| !covered.contains(&(e[0].min(e[1]), e[0].max(e[1]))))
+        .collect();
+    if !rest.is_empty() {
+        out.push_str("g other\n");
+        for e in rest {
+            let _ = writeln!(out, "l {} {}", e[0] + 1, e[1] + 1);
         }
     }
     out
