@@ -84,6 +84,26 @@ def test_msp_equals_the_cli(plugin, mesh, tmp_path):
     assert not np.allclose(colors[np.argmin(q)], colors[np.argmax(q)])
 
 
+def test_cli_ply_outputs_open_with_their_values_as_meshlab_quality(tmp_path):
+    """`msp`, `sdf` and `segment -o x.ply` also write the values as `quality`, which MeshLab
+    reads into vertex / face quality for its own filters (it drops the other properties)."""
+    cli("msp", TRICERATOPS, "-o", tmp_path / "msp.ply", "--json")
+    cli("msp", TRICERATOPS, "-o", tmp_path / "msp.csv")
+    cli("sdf", TRICERATOPS, "-o", tmp_path / "sdf.ply")
+    cli("sdf", TRICERATOPS, "-o", tmp_path / "sdf.csv")
+    cli("segment", TRICERATOPS, "-o", tmp_path / "seg.ply")
+    cli("segment", TRICERATOPS, "-o", tmp_path / "seg.seg")
+    for name, column in (("msp", "msp"), ("sdf", "sdf")):
+        ms = load(tmp_path / f"{name}.ply")
+        ref = read_csv(tmp_path / f"{name}.csv")[column]
+        q = ms.current_mesh().vertex_scalar_array()
+        assert ms.current_mesh().has_vertex_color() and len(q) == len(ref)
+        assert np.max(np.abs(q - ref) / ref) <= 1e-6  # stored as float
+    ms = load(tmp_path / "seg.ply")
+    labels = np.loadtxt(tmp_path / "seg.seg", dtype=int)
+    assert np.array_equal(ms.current_mesh().face_scalar_array().astype(int), labels)
+
+
 def test_refined_msp_equals_the_cli(plugin, tmp_path):
     ms = load(TRICERATOPS)
     ms.apply_filter("compute_minimum_slice_perimeter", slices=6, refine=True)

@@ -30,7 +30,8 @@ pub struct MspArgs {
     #[command(flatten)]
     pub split: crate::input::SplitArg,
     /// Output: .csv (one row per vertex) or a mesh (.ply keeps the values as
-    /// vertex properties plus a blue→red ramp).
+    /// vertex properties, the MSP also as `quality` for MeshLab, plus a
+    /// blue→red ramp).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// Print summary statistics as JSON.
@@ -145,6 +146,13 @@ fn is_csv(p: &Path) -> bool {
     crate::output::has_ext(p, "csv")
 }
 
+/// The values again as `quality` (float): the property MeshLab reads into
+/// its vertex or face quality, which its own filters (Colorize by Quality,
+/// Select by Quality, the histogram) work on; other readers ignore it.
+pub fn quality(values: &[f64]) -> Property {
+    Property::new("quality", ScalarType::F32, values.to_vec())
+}
+
 /// The MSP field as vertex properties (with a blue → red ramp).
 pub fn field_attributes(field: &MspField, value_name: &str) -> Attributes {
     let col = |name: &str, f: &dyn Fn(&msp::VertexMsp) -> f64| {
@@ -156,6 +164,7 @@ pub fn field_attributes(field: &MspField, value_name: &str) -> Attributes {
     };
     let mut attrs = Attributes::default();
     attrs.vertex.push(col(value_name, &|v| v.msp));
+    attrs.vertex.push(quality(&field.values()));
     attrs.vertex.push(col("msp_dev", &|v| v.dev));
     attrs.vertex.push(col("msp_nx", &|v| v.normal.x));
     attrs.vertex.push(col("msp_ny", &|v| v.normal.y));
@@ -252,7 +261,7 @@ pub struct SdfArgs {
     pub cone: f64,
     #[command(flatten)]
     pub split: crate::input::SplitArg,
-    /// Output: .csv (`vertex,sdf`) or a mesh (.ply: `sdf` property + ramp).
+    /// Output: .csv (`vertex,sdf`) or a mesh (.ply: `sdf` and `quality` properties + ramp).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// Print summary statistics as JSON.
@@ -290,6 +299,7 @@ pub fn run_sdf(a: SdfArgs) -> CliResult {
             attrs
                 .vertex
                 .push(Property::new("sdf", ScalarType::F64, sdf.clone()));
+            attrs.vertex.push(quality(&sdf));
             attrs.vertex.extend(color_ramp(&sdf));
             io::write_mesh(o, &l.mesh, &attrs)?;
         }

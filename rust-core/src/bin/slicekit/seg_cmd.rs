@@ -173,7 +173,8 @@ pub struct SegmentArgs {
     #[command(flatten)]
     pub params: SegParamArgs,
     /// Output: .seg (finest level, one label per line in face order) or a mesh
-    /// (.ply: face property `segment` and a colour per segment).
+    /// (.ply: face properties `segment`, `quality` — MeshLab's face quality —,
+    /// `segment_level_N` and a colour per segment).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// The part tree as JSON.
@@ -257,6 +258,9 @@ pub fn run_segment(a: SegmentArgs) -> CliResult {
                 "segment",
                 ScalarType::I32,
                 finest.iter().map(|&x| x as f64).collect(),
+            ));
+            attrs.face.push(crate::msp_cmd::quality(
+                &finest.iter().map(|&x| x as f64).collect::<Vec<_>>(),
             ));
             for (i, lv) in seg.levels.iter().enumerate() {
                 attrs.face.push(Property::new(
