@@ -85,8 +85,9 @@ def test_msp_equals_the_cli(plugin, mesh, tmp_path):
 
 
 def test_cli_ply_outputs_open_with_their_values_as_meshlab_quality(tmp_path):
-    """`msp`, `sdf` and `segment -o x.ply` also write the values as `quality`, which MeshLab
-    reads into vertex / face quality for its own filters (it drops the other properties)."""
+    """`msp`, `sdf`, `segment -o x.ply` and `skeleton --regions x.ply` also write their values as
+    `quality`, which MeshLab reads into vertex / face quality for its own filters (pymeshlab
+    drops the other properties)."""
     cli("msp", TRICERATOPS, "-o", tmp_path / "msp.ply", "--json")
     cli("msp", TRICERATOPS, "-o", tmp_path / "msp.csv")
     cli("sdf", TRICERATOPS, "-o", tmp_path / "sdf.ply")
@@ -102,6 +103,16 @@ def test_cli_ply_outputs_open_with_their_values_as_meshlab_quality(tmp_path):
     ms = load(tmp_path / "seg.ply")
     labels = np.loadtxt(tmp_path / "seg.seg", dtype=int)
     assert np.array_equal(ms.current_mesh().face_scalar_array().astype(int), labels)
+    # The skeleton's regions: each vertex's branch (-1 at a junction) as vertex quality.
+    cli("skeleton", TRICERATOPS, "-o", tmp_path / "sk.json", "--regions", tmp_path / "regions.ply")
+    ref = json.loads((tmp_path / "sk.json").read_text())
+    deg = np.bincount(np.array(ref["edges"]).ravel(), minlength=len(ref["nodes"]))
+    node_branch = np.full(len(deg), -1)
+    for b, chain in enumerate(ref["branches"]):
+        node_branch[[x for x in chain if deg[x] <= 2]] = b
+    ms = load(tmp_path / "regions.ply")
+    want = node_branch[np.array(ref["vertex_to_node"])]
+    assert np.array_equal(ms.current_mesh().vertex_scalar_array().astype(int), want)
 
 
 def test_refined_msp_equals_the_cli(plugin, tmp_path):

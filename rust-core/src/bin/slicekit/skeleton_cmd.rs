@@ -83,7 +83,9 @@ pub struct SkeletonArgs {
     pub json: bool,
 }
 
-/// The vertex properties of `--regions`: node, branch and colour per vertex.
+/// The vertex properties of `--regions`: node, branch (also as MeshLab's
+/// `quality`, so Select by Quality picks a branch's region there) and colour
+/// per vertex.
 fn region_properties(s: &Skeleton) -> Vec<Property> {
     let node_branch = s.node_branches();
     let branch: Vec<i32> = s
@@ -102,6 +104,7 @@ fn region_properties(s: &Skeleton) -> Vec<Property> {
             ScalarType::I32,
             branch.iter().map(|&b| b as f64).collect(),
         ),
+        crate::msp_cmd::quality(&branch.iter().map(|&b| b as f64).collect::<Vec<_>>()),
     ];
     let mut rgb =
         crate::seg_cmd::label_colors(&branch.iter().map(|&b| b.max(0) as u32).collect::<Vec<_>>());
