@@ -587,6 +587,12 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
             assert!(Path::new(h[k]["picture"].as_str().unwrap()).exists(), "{h}");
         }
     }
+    // The skeleton also as OBJ, an l per edge.
+    let obj = std::fs::read_to_string(d["skeleton"]["obj"].as_str().unwrap()).unwrap();
+    let lines = obj.lines().filter(|l| l.starts_with("l ")).count();
+    let json = std::fs::read(d["skeleton"]["file"].as_str().unwrap()).unwrap();
+    let s: serde_json::Value = serde_json::from_slice(&json).unwrap();
+    assert_eq!(lines, s["edges"].as_array().unwrap().len());
 }
 
 #[test]

@@ -97,6 +97,10 @@ pub fn run(a: DemoArgs) -> CliResult {
         &dir.join("triceratops_skeleton.json"),
         serde_json::to_string(&skel)?.as_bytes(),
     )?;
+    io::write_atomic(
+        &dir.join("triceratops_skeleton.obj"),
+        crate::skeleton_cmd::obj_text(&skel).as_bytes(),
+    )?;
     // Surface coloured by the branch of each vertex's node.
     let mut branch_of = vec![0u32; skel.nodes.len()];
     for (b, chain) in skel.branches.iter().enumerate().rev() {
@@ -165,7 +169,8 @@ pub fn run(a: DemoArgs) -> CliResult {
         "simplification": {"report": simp, "time_s": t_simp},
         "hole_filling": holes,
         "skeleton": {"nodes": skel.nodes.len(), "branches": skel.branches.len(), "time_s": t_skel,
-            "file": dir.join("triceratops_skeleton.json"), "regions": dir.join("triceratops_skeleton_regions.ply")},
+            "file": dir.join("triceratops_skeleton.json"), "obj": dir.join("triceratops_skeleton.obj"),
+            "regions": dir.join("triceratops_skeleton_regions.ply")},
         "mesh": "triceratops (bundled, CC0, from CGAL's example data)",
         "info": info_json(&l, &topo),
         "msp": {"stats": stats(&field.values()), "time_s": t_msp, "file": dir.join("triceratops_msp.ply")},
@@ -178,7 +183,7 @@ pub fn run(a: DemoArgs) -> CliResult {
             dir.join("triceratops_skeleton_regions.png"), dir.join("triceratops_skeleton.png"),
             dir.join("triceratops_skeleton_retraced.png"), dir.join("triceratops_hole_fan.png"),
             dir.join("triceratops_hole_refined.png"), dir.join("sphere_cap_fan.png"), dir.join("sphere_cap_refined.png")],
-        "next": "look at the .png pictures, or open the .ply files in MeshLab or Blender: MSP colours run blue (thin) to red (thick)",
+        "next": "look at the .png pictures, or open the .ply files (and the skeleton's .obj) in MeshLab or Blender: MSP colours run blue (thin) to red (thick)",
     }))
 }
 

@@ -122,7 +122,7 @@ fn region_properties(s: &Skeleton) -> Vec<Property> {
 /// polyline per branch showed there as one edge per branch), the edges of
 /// each branch under a group `g branchNN` in the branch's order, edges on no
 /// branch (none on a tree) under `g other`.
-fn obj_text(s: &Skeleton) -> String {
+pub fn obj_text(s: &Skeleton) -> String {
     use std::fmt::Write;
     let mut out = String::from(
         "# SliceKit curve skeleton: nodes as v, edges as l, grouped by branch (g branchNN)\n",
