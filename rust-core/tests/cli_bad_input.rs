@@ -21,6 +21,17 @@ fn succeeded(o: &std::process::Output) -> &[u8] {
     &o.stdout
 }
 
+/// Runs `slicekit CMD INPUT -o OUT`.
+fn run_to(cmd: &str, input: &Path, out: &Path) -> std::process::Output {
+    slicekit()
+        .arg(cmd)
+        .arg(input)
+        .arg("-o")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
 fn ply_header(format: &str, nv: u64, nf: u64) -> Vec<u8> {
     format!(
         "ply\nformat {format} 1.0\nelement vertex {nv}\nproperty float x\nproperty float y\nproperty float z\n\
@@ -184,21 +195,9 @@ fn missing_file_directory_and_unwritable_output() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("is a directory"));
     let good = dir.join("t.off");
     std::fs::write(&good, TETRA_OFF).unwrap();
-    let o = slicekit()
-        .arg("convert")
-        .arg(&good)
-        .arg("-o")
-        .arg(dir.join("missing/sub/out.ply"))
-        .output()
-        .unwrap();
+    let o = run_to("convert", &good, &dir.join("missing/sub/out.ply"));
     assert_eq!(o.status.code(), Some(1));
-    let o = slicekit()
-        .arg("convert")
-        .arg(&good)
-        .arg("-o")
-        .arg(dir.join("out.txt"))
-        .output()
-        .unwrap();
+    let o = run_to("convert", &good, &dir.join("out.txt"));
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown mesh format"));
 }
@@ -210,13 +209,7 @@ fn value_outputs_name_the_formats_that_keep_the_values() {
     std::fs::write(&good, TETRA_OFF).unwrap();
     for (cmd, table) in [("msp", "csv"), ("sdf", "csv"), ("segment", "seg")] {
         // An unknown extension fails before any work, naming the table too.
-        let o = slicekit()
-            .arg(cmd)
-            .arg(&good)
-            .arg("-o")
-            .arg(dir.join("out.xyz"))
-            .output()
-            .unwrap();
+        let o = run_to(cmd, &good, &dir.join("out.xyz"));
         assert_eq!(o.status.code(), Some(1));
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(
@@ -225,25 +218,13 @@ fn value_outputs_name_the_formats_that_keep_the_values() {
         );
         assert!(!dir.join("out.xyz").exists());
         // A mesh format without vertex properties works, with a note.
-        let o = slicekit()
-            .arg(cmd)
-            .arg(&good)
-            .arg("-o")
-            .arg(dir.join(format!("{cmd}.obj")))
-            .output()
-            .unwrap();
+        let o = run_to(cmd, &good, &dir.join(format!("{cmd}.obj")));
         succeeded(&o);
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains("geometry only"), "{err}");
         // PLY and the table keep the values: no note (any case).
         for ext in ["ply", table, &table.to_uppercase()] {
-            let o = slicekit()
-                .arg(cmd)
-                .arg(&good)
-                .arg("-o")
-                .arg(dir.join(format!("{cmd}.{ext}")))
-                .output()
-                .unwrap();
+            let o = run_to(cmd, &good, &dir.join(format!("{cmd}.{ext}")));
             succeeded(&o);
             assert!(!String::from_utf8_lossy(&o.stderr).contains("geometry only"));
         }
@@ -612,13 +593,7 @@ fn split_non_manifold_computes_on_a_split_copy_and_answers_for_the_input() {
         ("skeleton", "k.json", 0),
     ] {
         let out = dir.join(out);
-        let o = slicekit()
-            .arg(command)
-            .arg(&bow)
-            .arg("-o")
-            .arg(&out)
-            .output()
-            .unwrap();
+        let o = run_to(command, &bow, &out);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(1), "{command}: {err}");
         assert!(err.contains("--split-non-manifold"), "{command}: {err}");
@@ -654,15 +629,7 @@ fn split_non_manifold_computes_on_a_split_copy_and_answers_for_the_input() {
         .unwrap();
     succeeded(&o);
     let whole = dir.join("whole.csv");
-    succeeded(
-        &slicekit()
-            .arg("msp")
-            .arg(&split)
-            .arg("-o")
-            .arg(&whole)
-            .output()
-            .unwrap(),
-    );
+    succeeded(&run_to("msp", &split, &whole));
     let whole = std::fs::read_to_string(&whole).unwrap();
     let direct = std::fs::read_to_string(dir.join("m.csv")).unwrap();
     assert_eq!(whole.lines().count(), 9);
