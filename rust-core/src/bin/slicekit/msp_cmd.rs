@@ -299,7 +299,13 @@ pub fn run_sdf(a: SdfArgs) -> CliResult {
             attrs
                 .vertex
                 .push(Property::new("sdf", ScalarType::F64, sdf.clone()));
-            attrs.vertex.push(quality(&sdf));
+            // A vertex whose rays found no opposite side: 0, as the MeshLab
+            // filter gives it (NaN would spoil MeshLab's quality range).
+            let finite: Vec<f64> = sdf
+                .iter()
+                .map(|&v| if v.is_finite() { v } else { 0.0 })
+                .collect();
+            attrs.vertex.push(quality(&finite));
             attrs.vertex.extend(color_ramp(&sdf));
             io::write_mesh(o, &l.mesh, &attrs)?;
         }
