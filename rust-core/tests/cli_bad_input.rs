@@ -232,6 +232,33 @@ fn value_outputs_name_the_formats_that_keep_the_values() {
 }
 
 #[test]
+fn ply_outputs_carry_the_values_as_a_finite_quality() {
+    // One triangle: every SDF ray misses (NaN), and quality says 0 there.
+    let dir = common::temp_dir("quality");
+    let tri = dir.join("tri.off");
+    std::fs::write(&tri, "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").unwrap();
+    let out = dir.join("sdf.ply");
+    succeeded(&run_to("sdf", &tri, &out));
+    let l = slicekit_core::io::read_mesh(&out).unwrap();
+    let sdf = &l.attributes.vertex_property("sdf").unwrap().values;
+    let q = &l.attributes.vertex_property("quality").unwrap().values;
+    assert!(sdf.iter().all(|v| v.is_nan()), "{sdf:?}");
+    assert_eq!(q, &vec![0.0; 3]);
+    // Where the values are finite, quality is them (as f32).
+    let good = dir.join("t.off");
+    std::fs::write(&good, TETRA_OFF).unwrap();
+    let out = dir.join("msp.ply");
+    succeeded(&run_to("msp", &good, &out));
+    let l = slicekit_core::io::read_mesh(&out).unwrap();
+    let msp = &l.attributes.vertex_property("msp").unwrap().values;
+    let q = &l.attributes.vertex_property("quality").unwrap().values;
+    assert!(msp
+        .iter()
+        .zip(q)
+        .all(|(m, q)| (*m as f32) as f64 == *q && *m > 0.0));
+}
+
+#[test]
 fn skeleton_text_outputs_refuse_mesh_names() {
     let dir = common::temp_dir("skeleton_outputs");
     let good = dir.join("t.off");
