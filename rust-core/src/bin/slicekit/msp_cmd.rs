@@ -146,13 +146,6 @@ fn is_csv(p: &Path) -> bool {
     crate::output::has_ext(p, "csv")
 }
 
-/// The values again as `quality` (float): the property MeshLab reads into
-/// its vertex or face quality, which its own filters (Colorize by Quality,
-/// Select by Quality, the histogram) work on; other readers ignore it.
-pub fn quality(values: &[f64]) -> Property {
-    Property::new("quality", ScalarType::F32, values.to_vec())
-}
-
 /// The MSP field as vertex properties (with a blue → red ramp).
 pub fn field_attributes(field: &MspField, value_name: &str) -> Attributes {
     let col = |name: &str, f: &dyn Fn(&msp::VertexMsp) -> f64| {
@@ -164,7 +157,7 @@ pub fn field_attributes(field: &MspField, value_name: &str) -> Attributes {
     };
     let mut attrs = Attributes::default();
     attrs.vertex.push(col(value_name, &|v| v.msp));
-    attrs.vertex.push(quality(&field.values()));
+    attrs.vertex.push(crate::output::quality(&field.values()));
     attrs.vertex.push(col("msp_dev", &|v| v.dev));
     attrs.vertex.push(col("msp_nx", &|v| v.normal.x));
     attrs.vertex.push(col("msp_ny", &|v| v.normal.y));
@@ -305,7 +298,7 @@ pub fn run_sdf(a: SdfArgs) -> CliResult {
                 .iter()
                 .map(|&v| if v.is_finite() { v } else { 0.0 })
                 .collect();
-            attrs.vertex.push(quality(&finite));
+            attrs.vertex.push(crate::output::quality(&finite));
             attrs.vertex.extend(color_ramp(&sdf));
             io::write_mesh(o, &l.mesh, &attrs)?;
         }

@@ -1,10 +1,10 @@
-//! Output names, checked before any work: the extension test, and the
-//! formats of the commands that write per-vertex or per-face values — a
-//! table of their own (`.csv`, `.seg`) or a mesh, where only PLY has
-//! properties to hold the values.
+//! Outputs of the commands that write per-vertex or per-face values: their
+//! names, checked before any work (a table of their own, `.csv` or `.seg`,
+//! or a mesh, where only PLY has properties to hold the values), and the
+//! `quality` property that carries the values into MeshLab.
 
 use crate::CliResult;
-use slicekit_core::io;
+use slicekit_core::io::{self, Property, ScalarType};
 use std::path::Path;
 
 /// Whether `p` ends in `.ext` (any case).
@@ -36,4 +36,12 @@ pub fn check(o: Option<&Path>, table: Option<&str>) -> CliResult {
         );
     }
     Ok(())
+}
+
+/// The values again as `quality` (float): the property MeshLab reads into
+/// its vertex or face quality, which its own filters (Colorize by Quality,
+/// Select by Quality, the histogram) work on; other readers ignore it or
+/// keep it as one more attribute.
+pub fn quality(values: &[f64]) -> Property {
+    Property::new("quality", ScalarType::F32, values.to_vec())
 }

@@ -259,7 +259,7 @@ pub fn run_segment(a: SegmentArgs) -> CliResult {
                 ScalarType::I32,
                 finest.iter().map(|&x| x as f64).collect(),
             ));
-            attrs.face.push(crate::msp_cmd::quality(
+            attrs.face.push(crate::output::quality(
                 &finest.iter().map(|&x| x as f64).collect::<Vec<_>>(),
             ));
             for (i, lv) in seg.levels.iter().enumerate() {

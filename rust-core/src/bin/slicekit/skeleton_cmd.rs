@@ -104,7 +104,7 @@ fn region_properties(s: &Skeleton) -> Vec<Property> {
             ScalarType::I32,
             branch.iter().map(|&b| b as f64).collect(),
         ),
-        crate::msp_cmd::quality(&branch.iter().map(|&b| b as f64).collect::<Vec<_>>()),
+        crate::output::quality(&branch.iter().map(|&b| b as f64).collect::<Vec<_>>()),
     ];
     let mut rgb =
         crate::seg_cmd::label_colors(&branch.iter().map(|&b| b.max(0) as u32).collect::<Vec<_>>());
