@@ -258,16 +258,74 @@ fn ply_outputs_carry_the_values_as_a_finite_quality() {
         .all(|(m, q)| (*m as f32) as f64 == *q && *m > 0.0));
 }
 
+/// A name ending in `.gz` is written gzip-compressed, mesh or table, and
+/// read back (by the magic bytes) to the same content.
+#[test]
+fn gz_names_are_written_compressed_and_read_back() {
+    let dir = common::temp_dir("gz_outputs");
+    let mesh = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/triceratops.off");
+    let gunzip = |p: &Path| {
+        let raw = std::fs::read(p).unwrap();
+        assert!(
+            raw.starts_with(&[0x1f, 0x8b]),
+            "{} is not gzip",
+            p.display()
+        );
+        slicekit_core::io::read_file_bytes(p).unwrap()
+    };
+    let plain_and_gz = |cmd: &str, name: &str| {
+        let (plain, gz) = (dir.join(name), dir.join(format!("{name}.GZ")));
+        succeeded(&run_to(cmd, &mesh, &plain));
+        succeeded(&run_to(cmd, &mesh, &gz));
+        assert_eq!(gunzip(&gz), std::fs::read(&plain).unwrap(), "{cmd} {name}");
+    };
+    plain_and_gz("convert", "t.off");
+    plain_and_gz("msp", "m.csv");
+    plain_and_gz("segment", "s.seg");
+    // The compressed mesh reads back as the mesh; the compressed labels
+    // judge as the plain ones.
+    let back = slicekit_core::io::read_mesh(&dir.join("t.off.GZ")).unwrap();
+    let orig = slicekit_core::io::read_mesh(&dir.join("t.off")).unwrap();
+    assert_eq!(back.mesh.triangles, orig.mesh.triangles);
+    let judge = |pred: &str| {
+        let o = slicekit()
+            .args(["eval-seg", "--mesh"])
+            .arg(&mesh)
+            .arg("--pred")
+            .arg(dir.join(pred))
+            .arg(dir.join("s.seg"))
+            .output()
+            .unwrap();
+        succeeded(&o).to_vec()
+    };
+    assert_eq!(judge("s.seg.GZ"), judge("s.seg"));
+    // The skeleton's JSON and OBJ too.
+    let o = slicekit()
+        .arg("skeleton")
+        .arg(&mesh)
+        .arg("-o")
+        .arg(dir.join("k.json.gz"))
+        .arg("--obj")
+        .arg(dir.join("k.obj.gz"))
+        .output()
+        .unwrap();
+    succeeded(&o);
+    let json: serde_json::Value = serde_json::from_slice(&gunzip(&dir.join("k.json.gz"))).unwrap();
+    let obj = String::from_utf8(gunzip(&dir.join("k.obj.gz"))).unwrap();
+    let lines = obj.lines().filter(|l| l.starts_with("l ")).count();
+    assert_eq!(lines, json["edges"].as_array().unwrap().len());
+}
+
 #[test]
 fn skeleton_text_outputs_refuse_mesh_names() {
     let dir = common::temp_dir("skeleton_outputs");
     let good = dir.join("t.off");
     std::fs::write(&good, TETRA_OFF).unwrap();
-    // JSON named as a mesh, OBJ text named as another format or as gzip.
+    // JSON named as a mesh, OBJ text named as another format.
     for (flag, name, says) in [
         ("-o", "s.obj", "name it .json"),
         ("--obj", "s.ply", "name it .obj"),
-        ("--obj", "s.obj.gz", "name it .obj"),
+        ("--obj", "s.ply.gz", "name it .obj"),
         ("--regions", "r.xyz", "unknown output format"),
     ] {
         let o = slicekit()

@@ -1,6 +1,6 @@
 //! Mesh file I/O: OBJ, PLY (ASCII, binary little and big endian), OFF, STL
-//! (ASCII and binary), read and write, optionally gzip-compressed on read
-//! (`*.off.gz`). PLY carries per-vertex and per-face scalar properties
+//! (ASCII and binary), read and write, optionally gzip-compressed
+//! (`*.off.gz`: read by the magic bytes, written by the name). PLY carries per-vertex and per-face scalar properties
 //! ([`Attributes`]).
 //!
 //! The readers are hand-written (see the README for why): one error model
@@ -206,11 +206,38 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     Ok(())
 }
 
-/// Encodes and writes a mesh, format from the extension.
+/// Whether a path's name ends in `.gz` (any case): such a file is written
+/// gzip-compressed ([`write_file`]).
+pub fn is_gz(path: &Path) -> bool {
+    path.file_name()
+        .and_then(|n| n.to_str())
+        .is_some_and(|n| n.to_ascii_lowercase().ends_with(".gz"))
+}
+
+/// [`write_atomic`], gzip-compressed when the name ends in `.gz` — so that
+/// `out.off.gz` is what its name says (the readers gunzip by the magic
+/// bytes, whatever the name).
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+    if !is_gz(path) {
+        return write_atomic(path, bytes);
+    }
+    let mut enc = flate2::write::GzEncoder::new(
+        Vec::with_capacity(bytes.len() / 3),
+        flate2::Compression::default(),
+    );
+    let gz = enc.write_all(bytes).and_then(|()| enc.finish());
+    let gz = gz.map_err(|e| IoError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    write_atomic(path, &gz)
+}
+
+/// Encodes and writes a mesh, format from the extension (`.gz` compressed).
 pub fn write_mesh(path: &Path, mesh: &Mesh, attrs: &Attributes) -> Result<(), IoError> {
     let format = Format::from_path(path)?;
     let bytes = encode(mesh, attrs, format)?;
-    write_atomic(path, &bytes)
+    write_file(path, &bytes)
 }
 
 /// A value as compact JSON text (for hosts that take JSON strings).

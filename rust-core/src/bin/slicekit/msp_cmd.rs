@@ -143,7 +143,7 @@ fn check_output(o: Option<&Path>) -> CliResult {
 }
 
 fn is_csv(p: &Path) -> bool {
-    crate::output::has_ext(p, "csv")
+    crate::output::text_ext(p, "csv")
 }
 
 /// The MSP field as vertex properties (with a blue → red ramp).
@@ -194,7 +194,7 @@ pub fn write_field(out: &Path, mesh: &Mesh, field: &MspField, value_name: &str) 
                 v.open as u8
             )?;
         }
-        io::write_atomic(out, &s)?;
+        io::write_file(out, &s)?;
         return Ok(());
     }
     io::Format::from_path(out)?;
@@ -286,7 +286,7 @@ pub fn run_sdf(a: SdfArgs) -> CliResult {
             for (i, v) in sdf.iter().enumerate() {
                 writeln!(s, "{i},{v}")?;
             }
-            io::write_atomic(o, &s)?;
+            io::write_file(o, &s)?;
         } else {
             let mut attrs = Attributes::default();
             attrs

@@ -14,18 +14,28 @@ pub fn has_ext(p: &Path, ext: &str) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case(ext))
 }
 
+/// Whether `p` ends in `.ext` or `.ext.gz` (any case): a text output that
+/// [`io::write_file`] compresses when the name says so.
+pub fn text_ext(p: &Path, ext: &str) -> bool {
+    let stem = p.file_name().and_then(|n| n.to_str()).map(|n| {
+        let n = n.to_ascii_lowercase();
+        n.strip_suffix(".gz").map(str::to_owned).unwrap_or(n)
+    });
+    stem.is_some_and(|n| n.ends_with(&format!(".{}", ext.to_ascii_lowercase())))
+}
+
 /// Fails early (before any work) when `o` is neither the command's own
 /// table format (`.csv`, `.seg`) nor a mesh format, and says so when the
 /// mesh format cannot hold the values.
 pub fn check(o: Option<&Path>, table: Option<&str>) -> CliResult {
-    let Some(o) = o.filter(|o| !table.is_some_and(|t| has_ext(o, t))) else {
+    let Some(o) = o.filter(|o| !table.is_some_and(|t| text_ext(o, t))) else {
         return Ok(());
     };
     let or_table = table.map_or(String::new(), |t| format!(" .{t}, or"));
     let format = io::Format::from_path(o).map_err(|_| {
         format!(
             "{}: unknown output format (use{or_table} a mesh: .ply keeps the values, \
-             .obj, .off or .stl the geometry only; optionally .gz)",
+             .obj, .off or .stl the geometry only; any of them .gz to compress)",
             o.display()
         )
     })?;

@@ -26,7 +26,9 @@ pub struct EvalArgs {
 /// Reads a `.seg` file: one integer label per input face, mapped to the
 /// mesh's triangles through `face_origin`.
 pub fn read_seg(path: &Path, mesh: &Mesh) -> CliResult<Vec<i64>> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    // Gunzipped by the magic bytes, as the mesh readers do.
+    let bytes = io::read_file_bytes(path)?;
+    let text = String::from_utf8(bytes).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut labels = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let t = line.trim();
@@ -250,8 +252,8 @@ pub fn run_segment(a: SegmentArgs) -> CliResult {
     let secs = t0.elapsed().as_secs_f64();
     let finest = seg.finest().to_vec();
     if let Some(o) = &a.output {
-        if crate::output::has_ext(o, "seg") {
-            io::write_atomic(o, &seg_text(&l.mesh, &finest))?;
+        if crate::output::text_ext(o, "seg") {
+            io::write_file(o, &seg_text(&l.mesh, &finest))?;
         } else {
             let mut attrs = Attributes::default();
             attrs.face.push(Property::new(
@@ -275,7 +277,7 @@ pub fn run_segment(a: SegmentArgs) -> CliResult {
     }
     let tree_json = serde_json::to_vec_pretty(&seg.tree)?;
     if let Some(t) = &a.tree {
-        io::write_atomic(t, &tree_json)?;
+        io::write_file(t, &tree_json)?;
     }
     if let Some(d) = &a.all_levels {
         std::fs::create_dir_all(d).map_err(|e| format!("{}: {e}", d.display()))?;

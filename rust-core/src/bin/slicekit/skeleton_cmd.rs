@@ -168,16 +168,17 @@ pub fn run(a: SkeletonArgs) -> CliResult {
         let p = p.display();
         return Err(format!("-o {p}: the skeleton is written there as JSON; name it .json").into());
     }
-    let plain_obj = |p: &Path| crate::output::has_ext(p, "obj");
+    let plain_obj = |p: &Path| crate::output::text_ext(p, "obj");
     if let Some(p) = a
         .obj
         .as_ref()
         .filter(|p| io::Format::from_path(p).is_ok() && !plain_obj(p))
     {
         let p = p.display();
-        return Err(
-            format!("--obj {p}: the skeleton is written there as OBJ text; name it .obj").into(),
-        );
+        return Err(format!(
+            "--obj {p}: the skeleton is written there as OBJ text; name it .obj (or .obj.gz)"
+        )
+        .into());
     }
     crate::output::check(a.regions.as_deref(), None)?;
     let mut l = load(&a.mesh)?;
@@ -247,7 +248,7 @@ pub fn run(a: SkeletonArgs) -> CliResult {
     }
     let secs = t0.elapsed().as_secs_f64();
     if let Some(o) = &a.output {
-        io::write_atomic(o, serde_json::to_string(&s)?.as_bytes())?;
+        io::write_file(o, serde_json::to_string(&s)?.as_bytes())?;
     }
     if let Some(o) = &a.obj {
         write_obj(o, &s)?;
@@ -280,6 +281,6 @@ pub fn run(a: SkeletonArgs) -> CliResult {
 }
 
 fn write_obj(path: &Path, s: &Skeleton) -> CliResult {
-    io::write_atomic(path, obj_text(s).as_bytes())?;
+    io::write_file(path, obj_text(s).as_bytes())?;
     Ok(())
 }
