@@ -310,10 +310,19 @@ fn gz_names_are_written_compressed_and_read_back() {
         .output()
         .unwrap();
     succeeded(&o);
-    let json: serde_json::Value = serde_json::from_slice(&gunzip(&dir.join("k.json.gz"))).unwrap();
-    let obj = String::from_utf8(gunzip(&dir.join("k.obj.gz"))).unwrap();
+    gunzip(&dir.join("k.json.gz"));
+    gunzip(&dir.join("k.obj.gz"));
+    obj_has_the_json_edges(&dir.join("k.obj.gz"), &dir.join("k.json.gz"));
+}
+
+/// The skeleton OBJ has an `l` per edge of the skeleton JSON (either may be
+/// gzipped).
+fn obj_has_the_json_edges(obj: &Path, json: &Path) {
+    let read = |p: &Path| slicekit_core::io::read_file_bytes(p).unwrap();
+    let s: serde_json::Value = serde_json::from_slice(&read(json)).unwrap();
+    let obj = String::from_utf8(read(obj)).unwrap();
     let lines = obj.lines().filter(|l| l.starts_with("l ")).count();
-    assert_eq!(lines, json["edges"].as_array().unwrap().len());
+    assert_eq!(lines, s["edges"].as_array().unwrap().len());
 }
 
 #[test]
@@ -654,11 +663,8 @@ fn usage_errors_exit_2_and_good_input_exits_0() {
         }
     }
     // The skeleton also as OBJ, an l per edge.
-    let obj = std::fs::read_to_string(d["skeleton"]["obj"].as_str().unwrap()).unwrap();
-    let lines = obj.lines().filter(|l| l.starts_with("l ")).count();
-    let json = std::fs::read(d["skeleton"]["file"].as_str().unwrap()).unwrap();
-    let s: serde_json::Value = serde_json::from_slice(&json).unwrap();
-    assert_eq!(lines, s["edges"].as_array().unwrap().len());
+    let path = |k: &str| Path::new(d["skeleton"][k].as_str().unwrap()).to_path_buf();
+    obj_has_the_json_edges(&path("obj"), &path("file"));
 }
 
 #[test]
