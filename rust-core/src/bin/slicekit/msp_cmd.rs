@@ -157,7 +157,7 @@ pub fn field_attributes(field: &MspField, value_name: &str) -> Attributes {
     };
     let mut attrs = Attributes::default();
     attrs.vertex.push(col(value_name, &|v| v.msp));
-    attrs.vertex.push(crate::output::quality(&field.values()));
+    attrs.vertex.push(crate::output::quality(field.values()));
     attrs.vertex.push(col("msp_dev", &|v| v.dev));
     attrs.vertex.push(col("msp_nx", &|v| v.normal.x));
     attrs.vertex.push(col("msp_ny", &|v| v.normal.y));
@@ -292,13 +292,9 @@ pub fn run_sdf(a: SdfArgs) -> CliResult {
             attrs
                 .vertex
                 .push(Property::new("sdf", ScalarType::F64, sdf.clone()));
-            // A vertex whose rays found no opposite side: 0, as the MeshLab
-            // filter gives it (NaN would spoil MeshLab's quality range).
-            let finite: Vec<f64> = sdf
-                .iter()
-                .map(|&v| if v.is_finite() { v } else { 0.0 })
-                .collect();
-            attrs.vertex.push(crate::output::quality(&finite));
+            attrs
+                .vertex
+                .push(crate::output::quality(sdf.iter().copied()));
             attrs.vertex.extend(color_ramp(&sdf));
             io::write_mesh(o, &l.mesh, &attrs)?;
         }

@@ -17,11 +17,10 @@ pub fn has_ext(p: &Path, ext: &str) -> bool {
 /// Whether `p` ends in `.ext` or `.ext.gz` (any case): a text output that
 /// [`io::write_file`] compresses when the name says so.
 pub fn text_ext(p: &Path, ext: &str) -> bool {
-    let stem = p.file_name().and_then(|n| n.to_str()).map(|n| {
-        let n = n.to_ascii_lowercase();
-        n.strip_suffix(".gz").map(str::to_owned).unwrap_or(n)
-    });
-    stem.is_some_and(|n| n.ends_with(&format!(".{}", ext.to_ascii_lowercase())))
+    match p.file_stem().filter(|_| io::is_gz(p)) {
+        Some(stem) => has_ext(Path::new(stem), ext),
+        None => has_ext(p, ext),
+    }
 }
 
 /// Fails early (before any work) when `o` is neither the command's own
@@ -51,7 +50,12 @@ pub fn check(o: Option<&Path>, table: Option<&str>) -> CliResult {
 /// The values again as `quality` (float): the property MeshLab reads into
 /// its vertex or face quality, which its own filters (Colorize by Quality,
 /// Select by Quality, the histogram) work on; other readers ignore it or
-/// keep it as one more attribute.
-pub fn quality(values: &[f64]) -> Property {
-    Property::new("quality", ScalarType::F32, values.to_vec())
+/// keep it as one more attribute. A non-finite value (an SDF vertex whose
+/// rays found no opposite side) is 0, as the MeshLab filter gives it: NaN
+/// would spoil MeshLab's quality range.
+pub fn quality(values: impl IntoIterator<Item = f64>) -> Property {
+    let finite = values
+        .into_iter()
+        .map(|v| if v.is_finite() { v } else { 0.0 });
+    Property::new("quality", ScalarType::F32, finite.collect())
 }

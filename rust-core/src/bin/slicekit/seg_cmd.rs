@@ -255,15 +255,12 @@ pub fn run_segment(a: SegmentArgs) -> CliResult {
         if crate::output::text_ext(o, "seg") {
             io::write_file(o, &seg_text(&l.mesh, &finest))?;
         } else {
+            let labels: Vec<f64> = finest.iter().map(|&x| x as f64).collect();
             let mut attrs = Attributes::default();
-            attrs.face.push(Property::new(
-                "segment",
-                ScalarType::I32,
-                finest.iter().map(|&x| x as f64).collect(),
-            ));
-            attrs.face.push(crate::output::quality(
-                &finest.iter().map(|&x| x as f64).collect::<Vec<_>>(),
-            ));
+            attrs
+                .face
+                .push(Property::new("segment", ScalarType::I32, labels.clone()));
+            attrs.face.push(crate::output::quality(labels));
             for (i, lv) in seg.levels.iter().enumerate() {
                 attrs.face.push(Property::new(
                     format!("segment_level_{}", i + 1),

@@ -93,18 +93,15 @@ fn region_properties(s: &Skeleton) -> Vec<Property> {
         .iter()
         .map(|&n| node_branch[n as usize])
         .collect();
+    let branch_f: Vec<f64> = branch.iter().map(|&b| b as f64).collect();
     let mut props = vec![
         Property::new(
             "skeleton_node",
             ScalarType::I32,
             s.vertex_to_node.iter().map(|&n| n as f64).collect(),
         ),
-        Property::new(
-            "skeleton_branch",
-            ScalarType::I32,
-            branch.iter().map(|&b| b as f64).collect(),
-        ),
-        crate::output::quality(&branch.iter().map(|&b| b as f64).collect::<Vec<_>>()),
+        Property::new("skeleton_branch", ScalarType::I32, branch_f.clone()),
+        crate::output::quality(branch_f),
     ];
     let mut rgb =
         crate::seg_cmd::label_colors(&branch.iter().map(|&b| b.max(0) as u32).collect::<Vec<_>>());
