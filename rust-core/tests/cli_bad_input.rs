@@ -800,6 +800,9 @@ fn render_refuses_other_picture_names_and_names_a_missing_skeleton() {
     assert!(!dir.join("t.png").exists());
     succeeded(&render("t.PNG", None));
     assert!(dir.join("t.PNG").exists());
+    // The skeleton as `skeleton -o` writes it, gzipped too.
+    succeeded(&run_to("skeleton", &good, &dir.join("k.json.gz")));
+    succeeded(&render("k.png", Some("k.json.gz")));
 }
 
 /// Output to a closed pipe (`slicekit … --json | head -1`) ends the process

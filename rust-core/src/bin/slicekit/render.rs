@@ -75,9 +75,10 @@ pub fn run(a: RenderArgs) -> CliResult {
     let l = load(&a.mesh)?;
     let overlay = match &a.skeleton {
         Some(p) => {
-            let named = |e: &dyn std::fmt::Display| format!("{}: {e}", p.display());
-            let text = std::fs::read_to_string(p).map_err(|e| named(&e))?;
-            Some(Overlay::from_json(&text).map_err(|e| named(&e))?)
+            // io's reader: it names the path and gunzips (`skeleton -o k.json.gz`).
+            let bytes = slicekit_core::io::read_file_bytes(p)?;
+            let text = String::from_utf8(bytes).map_err(|e| format!("{}: {e}", p.display()))?;
+            Some(Overlay::from_json(&text).map_err(|e| format!("{}: {e}", p.display()))?)
         }
         None => None,
     };

@@ -156,26 +156,20 @@ pub fn run(a: SkeletonArgs) -> CliResult {
             "nothing to do: give -o OUT.json, --obj OUT.obj, --regions OUT.ply or --json".into(),
         );
     }
-    // Text under a mesh format's name would not open as that format.
-    if let Some(p) = a
-        .output
-        .as_ref()
-        .filter(|p| io::Format::from_path(p).is_ok())
-    {
-        let p = p.display();
-        return Err(format!("-o {p}: the skeleton is written there as JSON; name it .json").into());
-    }
-    let plain_obj = |p: &Path| crate::output::text_ext(p, "obj");
-    if let Some(p) = a
-        .obj
-        .as_ref()
-        .filter(|p| io::Format::from_path(p).is_ok() && !plain_obj(p))
-    {
-        let p = p.display();
-        return Err(format!(
-            "--obj {p}: the skeleton is written there as OBJ text; name it .obj (or .obj.gz)"
-        )
-        .into());
+    // Text under a mesh format's name would not open as that format (the
+    // OBJ text may be named .obj or .obj.gz).
+    for (path, flag, kind, own) in [
+        (&a.output, "-o", "JSON", "json"),
+        (&a.obj, "--obj", "OBJ text", "obj"),
+    ] {
+        let Some(p) = path.as_deref() else { continue };
+        if io::Format::from_path(p).is_ok() && !crate::output::text_ext(p, own) {
+            let p = p.display();
+            return Err(format!(
+                "{flag} {p}: the skeleton is written there as {kind}; name it .{own}"
+            )
+            .into());
+        }
     }
     crate::output::check(a.regions.as_deref(), None)?;
     let mut l = load(&a.mesh)?;
