@@ -1,7 +1,7 @@
 //! Mesh file I/O: OBJ, PLY (ASCII, binary little and big endian), OFF, STL
 //! (ASCII and binary), read and write, optionally gzip-compressed
-//! (`*.off.gz`: read by the magic bytes, written by the name). PLY carries per-vertex and per-face scalar properties
-//! ([`Attributes`]).
+//! (`*.off.gz`: read by the magic bytes, written by the name). PLY carries
+//! per-vertex and per-face scalar properties ([`Attributes`]).
 //!
 //! The readers are hand-written (see the README for why): one error model
 //! with line or byte positions, no allocation sized by a declared count that
