@@ -20,7 +20,8 @@
 //! 5. Map: each node's surface region grows from its own vertex over the
 //!    surface ([`mapping::grow_regions`]).
 //!
-//! Each connected component is skeletonised on its own.
+//! Each connected component is skeletonised on its own. [`transfer`] carries
+//! a skeleton to another pose of the same mesh.
 
 pub mod branches;
 pub mod cocycle;
@@ -33,6 +34,7 @@ pub mod mapping;
 mod paths;
 pub mod queue;
 pub mod retrace;
+pub mod transfer;
 
 use crate::mesh::{Mesh, MeshError, Topology, Vec3};
 use crate::msp;
@@ -162,7 +164,7 @@ impl Default for Params {
 }
 
 /// A skeleton node.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Node {
     /// Position.
     pub p: [f64; 3],
@@ -182,7 +184,7 @@ pub struct Node {
 }
 
 /// The curve skeleton.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Skeleton {
     pub nodes: Vec<Node>,
     pub edges: Vec<[u32; 2]>,

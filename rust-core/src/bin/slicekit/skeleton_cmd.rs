@@ -81,6 +81,14 @@ pub struct SkeletonArgs {
     /// Print a summary (nodes, edges, branches, steps, time) as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Carry the skeleton of another pose of this mesh instead of computing
+    /// one: REF_MESH is that pose (the same vertices and faces), REF_JSON its
+    /// skeleton (`slicekit skeleton REF_MESH -o REF_JSON`). Every pose then
+    /// has the same nodes, edges, branches and vertex map — one rig for all;
+    /// each node moves with the rotation of its surface region.
+    #[arg(long, num_args = 2, value_names = ["REF_MESH", "REF_JSON"],
+          conflicts_with_all = ["parts", "tips", "salience", "fill_holes", "smoothing", "retrace"])]
+    pub transfer: Option<Vec<PathBuf>>,
 }
 
 /// The vertex properties of `--regions`: node, branch (also as MeshLab's
@@ -172,6 +180,9 @@ pub fn run(a: SkeletonArgs) -> CliResult {
         }
     }
     crate::output::check(a.regions.as_deref(), None)?;
+    if let Some(t) = &a.transfer {
+        return run_transfer(&a, &t[0], &t[1]);
+    }
     let mut l = load(&a.mesh)?;
     // The mesh as read, kept for --regions once a repair replaces it (the
     // skeleton may run on a welded, split or filled copy).
@@ -238,23 +249,67 @@ pub fn run(a: SkeletonArgs) -> CliResult {
         s.nodes[k as usize].vertices.push(v as u32);
     }
     let secs = t0.elapsed().as_secs_f64();
+    let summary = json!({
+        "steps": s.stats,
+        "steps_per_vertex": s.stats.steps as f64 / n_input.max(1) as f64,
+        "phase_seconds": s.phases,
+    });
+    write_outputs(&a, &s, input.as_ref().unwrap_or(&l.mesh), secs, summary)
+}
+
+/// `--transfer REF_MESH REF_JSON`: the reference pose's skeleton carried to
+/// this pose ([`skeleton::transfer`]).
+fn run_transfer(a: &SkeletonArgs, ref_mesh: &Path, ref_json: &Path) -> CliResult {
+    let target = load(&a.mesh)?.mesh;
+    let reference = load(ref_mesh)?.mesh;
+    let t0 = Instant::now();
+    // io's reader: it names the path and gunzips (`skeleton -o k.json.gz`).
+    let bytes = io::read_file_bytes(ref_json)?;
+    let text = String::from_utf8(bytes).map_err(|e| format!("{}: {e}", ref_json.display()))?;
+    let s = skeleton::transfer::from_json(&text, reference.n_vertices())
+        .map_err(|e| format!("{}: {e}", ref_json.display()))?;
+    let (s, report) = skeleton::transfer::transfer(&s, &reference, &target, &{
+        let mut tp = skeleton::transfer::Params::default();
+        if let Ok(v) = std::env::var("SK_REACH") {
+            tp.reach = v.parse().unwrap();
+        }
+        if let Ok(v) = std::env::var("SK_SEARCH") {
+            tp.search = v.parse().unwrap();
+        }
+        tp
+    })
+    .map_err(|e| format!("{} → {}: {e}", ref_mesh.display(), a.mesh.display()))?;
+    let secs = t0.elapsed().as_secs_f64();
+    let summary = json!({ "transfer": report });
+    write_outputs(a, &s, &target, secs, summary)
+}
+
+/// Writes `-o`, `--obj`, `--regions` (over `mesh`, the input as read) and
+/// the `--json` summary, `extra`'s fields appended.
+fn write_outputs(
+    a: &SkeletonArgs,
+    s: &Skeleton,
+    mesh: &Mesh,
+    secs: f64,
+    extra: serde_json::Value,
+) -> CliResult {
+    let n_input = mesh.n_vertices();
     if let Some(o) = &a.output {
-        io::write_file(o, serde_json::to_string(&s)?.as_bytes())?;
+        io::write_file(o, serde_json::to_string(s)?.as_bytes())?;
     }
     if let Some(o) = &a.obj {
-        write_obj(o, &s)?;
+        write_obj(o, s)?;
     }
     if let Some(o) = &a.regions {
-        let m = input.as_ref().unwrap_or(&l.mesh);
         let attrs = io::Attributes {
-            vertex: region_properties(&s),
+            vertex: region_properties(s),
             ..Default::default()
         };
-        io::write_mesh(o, m, &attrs)?;
+        io::write_mesh(o, mesh, &attrs)?;
     }
     if a.json {
         let nv = n_input.max(1);
-        print_json(&json!({
+        let mut out = json!({
             "nodes": s.nodes.len(),
             "tips": s.tip_count(),
             "kept_fraction": s.nodes.len() as f64 / nv as f64,
@@ -262,11 +317,12 @@ pub fn run(a: SkeletonArgs) -> CliResult {
             "branches": s.branches.len(),
             "components": s.components(),
             "cycle_rank": s.cycle_rank(),
-            "steps": s.stats,
-            "steps_per_vertex": s.stats.steps as f64 / nv as f64,
             "seconds": secs,
-            "phase_seconds": s.phases,
-        }))?;
+        });
+        if let (Some(o), serde_json::Value::Object(e)) = (out.as_object_mut(), extra) {
+            o.extend(e);
+        }
+        print_json(&out)?;
     }
     Ok(())
 }
