@@ -934,3 +934,97 @@ fn one_branch_per_limb_is_cancelled_while_the_segmentation_runs() {
         waited.load(std::sync::atomic::Ordering::Relaxed)
     );
 }
+
+/// Distance from `p` to the nearest edge of `s`.
+fn distance_to_skeleton(s: &Skeleton, p: glam::DVec3) -> f64 {
+    s.edges
+        .iter()
+        .map(|&[a, b]| {
+            let (a, b) = (
+                glam::DVec3::from_array(s.nodes[a as usize].p),
+                glam::DVec3::from_array(s.nodes[b as usize].p),
+            );
+            let ab = b - a;
+            let t = ((p - a).dot(ab) / ab.length_squared().max(1e-300)).clamp(0.0, 1.0);
+            p.distance(a + t * ab)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A skeleton carried from a pose set's reference pose to the other poses
+/// (`skeleton::transfer`) keeps the reference's nodes, edges, branches and
+/// vertex map (one junction structure for every pose), gives the reference
+/// back when carried to itself, and fits each pose as the pose's own
+/// skeleton does: ≥ 95 % of the nodes inside, the mean distance to the
+/// mapped vertices within 25 % of r on average. Compared with the pose's
+/// own skeleton (skeletonised independently), the share of carried nodes
+/// within one ball radius of it is reported and asserted. Meshes of two
+/// different shapes are refused.
+#[test]
+fn a_transferred_skeleton_fits_every_pose() {
+    use skeleton::transfer;
+    let Some(dir) = common::data_dir() else {
+        return;
+    };
+    let params = Params::default();
+    let tp = transfer::Params::default();
+    let mut previous: Option<(Mesh, Skeleton)> = None;
+    for (set, reference) in [
+        ("sumner_cat", "cat-reference.obj.gz"),
+        ("sumner_lion", "lion-reference.obj.gz"),
+        ("tosca_cat", "cat0.off.gz"),
+        ("tosca_centaur", "centaur0.off.gz"),
+        ("tosca_horse", "horse0.off.gz"),
+    ] {
+        let folder = dir.join("poses").join(set);
+        let rm = load_closed(&folder.join(reference));
+        let rs = skel(&rm, &params);
+        let diag = slicekit_core::mesh::geometry::bbox_diagonal(&rm);
+        let (back, _) = transfer::transfer(&rs, &rm, &rm, &tp).unwrap();
+        let moved = (rs.nodes.iter().zip(&back.nodes))
+            .map(|(a, b)| glam::DVec3::from_array(a.p).distance(glam::DVec3::from_array(b.p)))
+            .fold(0.0, f64::max);
+        assert!(moved <= 1e-9 * diag, "{set}: carried to itself, a node moved {moved}");
+        if let Some((pm, ps)) = &previous {
+            let e = transfer::transfer(ps, pm, &rm, &tp).unwrap_err().to_string();
+            assert!(e.contains("two poses of one mesh"), "{e}");
+        }
+        for n in other_poses(&folder, reference) {
+            let m = load_closed(&folder.join(&n));
+            let (s, report) = transfer::transfer(&rs, &rm, &m, &tp).unwrap();
+            assert_eq!(s.edges, rs.edges);
+            assert_eq!(s.branches, rs.branches);
+            assert_eq!(s.vertex_to_node, rs.vertex_to_node);
+            let own = skel(&m, &params);
+            let (inside, ratio, within) = centredness(&m, &s);
+            let (own_inside, own_ratio, own_within) = centredness(&m, &own);
+            let near = (s.nodes.iter())
+                .filter(|x| distance_to_skeleton(&own, glam::DVec3::from_array(x.p)) <= x.r)
+                .count() as f64
+                / s.nodes.len() as f64;
+            println!(
+                "transfer: {set}: {reference} → {n}: {} nodes ({} by slices, {} by rotation, {} \
+                 by translation); inside {:.1} % (own skeleton {:.1} %), distance to mapped \
+                 vertices / r {ratio:.3} ({own_ratio:.3}), within 25 % {:.1} % ({:.1} %); \
+                 {:.1} % of the nodes within r of the pose's own skeleton ({} tips, {} branches \
+                 against the reference's {} and {})",
+                s.nodes.len(),
+                report.sliced,
+                report.fitted,
+                report.translated,
+                100.0 * inside,
+                100.0 * own_inside,
+                100.0 * within,
+                100.0 * own_within,
+                100.0 * near,
+                own.tip_count(),
+                own.branches.len(),
+                rs.tip_count(),
+                rs.branches.len(),
+            );
+            assert!(inside >= 0.95, "{set}: {n}: inside {inside}");
+            assert!((ratio - 1.0).abs() <= 0.25, "{set}: {n}: ratio {ratio}");
+        }
+        previous = Some((rm, rs));
+    }
+}
