@@ -279,6 +279,15 @@ typedef struct {
   void *progress_user;
 } SkSkeletonParams;
 
+// What `sk_skeleton_transfer` did: how many nodes it carried by the slice
+// around them, by the rotation of their surface region, or by its
+// centroid's move alone.
+typedef struct {
+  size_t sliced;
+  size_t fitted;
+  size_t translated;
+} SkTransferReport;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -560,6 +569,23 @@ SkSkeletonParams sk_skeleton_params_default(void);
 // The curve skeleton of a closed manifold mesh (MSP included). On success
 // `*out` owns a new handle: free it with `sk_skeleton_free`.
 int sk_skeleton(const SkMesh *mesh, const SkSkeletonParams *params, SkSkeleton **out);
+
+// A skeleton from its JSON (`slicekit skeleton -o`: `nodes` with `p`, `r`,
+// `msp`; `edges`; `vertex_to_node`; `branches`), checked against a mesh of
+// `n_vertices` vertices: every index in range, finite values. `*out` owns
+// a new handle: free it with `sk_skeleton_free`.
+int sk_skeleton_from_json(const char *json, size_t n_vertices, SkSkeleton **out);
+
+// The skeleton `reference` of mesh `from`, carried to `to`, another pose of
+// the same mesh (the same vertices and faces): the same nodes, edges,
+// branches and vertex → node map, each node moved with the slice of the
+// surface around it. `report` may be NULL. `*out` owns a new handle: free
+// it with `sk_skeleton_free`.
+int sk_skeleton_transfer(const SkSkeleton *reference,
+                         const SkMesh *from,
+                         const SkMesh *to,
+                         SkTransferReport *report,
+                         SkSkeleton **out);
 
 // Frees a skeleton. NULL is a no-op.
 void sk_skeleton_free(SkSkeleton *s);

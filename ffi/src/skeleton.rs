@@ -110,21 +110,101 @@ pub unsafe extern "C" fn sk_skeleton(
         let sk = with_progress(p.progress, p.progress_user, |prog| {
             skeleton::skeletonize(&m.mesh, &m.topo, &core, prog)
         })
-        .map_err(|e| match e {
-            skeleton::SkeletonError::Mesh(e) => Error::from(e),
-            skeleton::SkeletonError::Msp(e) => Error::from(e),
-            skeleton::SkeletonError::Input(s) => Error::new(SK_ERR_INVALID_ARGUMENT, s),
-            skeleton::SkeletonError::Internal(s) => Error::new(SK_ERR_INTERNAL, s),
-            skeleton::SkeletonError::Cancelled => {
-                Error::new(SK_ERR_CANCELLED, "cancelled by the progress callback")
-            }
-        })?;
-        let json = slicekit_core::io::json_string(&sk.branches);
-        let branches_json = CString::new(json)
-            .map_err(|_| Error::new(SK_ERR_INTERNAL, "branch JSON has a NUL byte"))?;
-        // SAFETY: checked non-NULL above.
-        unsafe { *out = Box::into_raw(Box::new(SkSkeleton { sk, branches_json })) };
-        Ok(())
+        .map_err(error)?;
+        hand_out(sk, out)
+    })
+}
+
+fn error(e: skeleton::SkeletonError) -> Error {
+    match e {
+        skeleton::SkeletonError::Mesh(e) => Error::from(e),
+        skeleton::SkeletonError::Msp(e) => Error::from(e),
+        skeleton::SkeletonError::Input(s) => Error::new(SK_ERR_INVALID_ARGUMENT, s),
+        skeleton::SkeletonError::Internal(s) => Error::new(SK_ERR_INTERNAL, s),
+        skeleton::SkeletonError::Cancelled => {
+            Error::new(SK_ERR_CANCELLED, "cancelled by the progress callback")
+        }
+    }
+}
+
+/// Boxes `sk` into `*out` (checked non-NULL by the caller's `reset_out`).
+fn hand_out(sk: skeleton::Skeleton, out: *mut *mut SkSkeleton) -> Result<(), Error> {
+    let json = slicekit_core::io::json_string(&sk.branches);
+    let branches_json = CString::new(json)
+        .map_err(|_| Error::new(SK_ERR_INTERNAL, "branch JSON has a NUL byte"))?;
+    // SAFETY: `out` was checked non-NULL (and reset) by the caller.
+    unsafe { *out = Box::into_raw(Box::new(SkSkeleton { sk, branches_json })) };
+    Ok(())
+}
+
+/// A skeleton from its JSON (`slicekit skeleton -o`: `nodes` with `p`, `r`,
+/// `msp`; `edges`; `vertex_to_node`; `branches`), checked against a mesh of
+/// `n_vertices` vertices: every index in range, finite values. `*out` owns
+/// a new handle: free it with `sk_skeleton_free`.
+#[no_mangle]
+pub unsafe extern "C" fn sk_skeleton_from_json(
+    json: *const c_char,
+    n_vertices: usize,
+    out: *mut *mut SkSkeleton,
+) -> c_int {
+    guard(|| {
+        reset_out(out, "out")?;
+        non_null(json, "json")?;
+        // SAFETY: non-NULL and, by contract, a NUL-terminated string.
+        let text = unsafe { std::ffi::CStr::from_ptr(json) }
+            .to_str()
+            .map_err(|_| Error::new(SK_ERR_INVALID_ARGUMENT, "json is not UTF-8"))?;
+        let sk = skeleton::transfer::from_json(text, n_vertices).map_err(error)?;
+        hand_out(sk, out)
+    })
+}
+
+/// What `sk_skeleton_transfer` did: how many nodes it carried by the slice
+/// around them, by the rotation of their surface region, or by its
+/// centroid's move alone.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SkTransferReport {
+    pub sliced: usize,
+    pub fitted: usize,
+    pub translated: usize,
+}
+
+/// The skeleton `reference` of mesh `from`, carried to `to`, another pose of
+/// the same mesh (the same vertices and faces): the same nodes, edges,
+/// branches and vertex → node map, each node moved with the slice of the
+/// surface around it. `report` may be NULL. `*out` owns a new handle: free
+/// it with `sk_skeleton_free`.
+#[no_mangle]
+pub unsafe extern "C" fn sk_skeleton_transfer(
+    reference: *const SkSkeleton,
+    from: *const SkMesh,
+    to: *const SkMesh,
+    report: *mut SkTransferReport,
+    out: *mut *mut SkSkeleton,
+) -> c_int {
+    guard(|| {
+        reset_out(out, "out")?;
+        let r = sk_ref(reference)?;
+        let (a, b) = (mesh_ref(from)?, mesh_ref(to)?);
+        let (sk, rep) = skeleton::transfer::transfer(
+            &r.sk,
+            &a.mesh,
+            &b.mesh,
+            &skeleton::transfer::Params::default(),
+        )
+        .map_err(error)?;
+        if !report.is_null() {
+            // SAFETY: non-NULL; by contract it points to one SkTransferReport.
+            unsafe {
+                *report = SkTransferReport {
+                    sliced: rep.sliced,
+                    fitted: rep.fitted,
+                    translated: rep.translated,
+                }
+            };
+        }
+        hand_out(sk, out)
     })
 }
 

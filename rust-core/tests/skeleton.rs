@@ -984,9 +984,14 @@ fn a_transferred_skeleton_fits_every_pose() {
         let moved = (rs.nodes.iter().zip(&back.nodes))
             .map(|(a, b)| glam::DVec3::from_array(a.p).distance(glam::DVec3::from_array(b.p)))
             .fold(0.0, f64::max);
-        assert!(moved <= 1e-9 * diag, "{set}: carried to itself, a node moved {moved}");
+        assert!(
+            moved <= 1e-9 * diag,
+            "{set}: carried to itself, a node moved {moved}"
+        );
         if let Some((pm, ps)) = &previous {
-            let e = transfer::transfer(ps, pm, &rm, &tp).unwrap_err().to_string();
+            let e = transfer::transfer(ps, pm, &rm, &tp)
+                .unwrap_err()
+                .to_string();
             assert!(e.contains("two poses of one mesh"), "{e}");
         }
         for n in other_poses(&folder, reference) {

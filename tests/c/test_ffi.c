@@ -475,6 +475,47 @@ static void skeleton_test(const char* mesh_path, const char* cli_json) {
   CHECK(junction_rule, "node branches: -1 exactly at the junctions, else one of the %zu branches", n_branches);
   free(degree);
   free(nb);
+  // Carried to its own mesh, a skeleton comes back where it was.
+  SkSkeleton* st = (SkSkeleton*)0x1;
+  SkTransferReport rep = {0, 0, 0};
+  CHECK(sk_skeleton_transfer(NULL, m, m, NULL, &st) == SK_ERR_NULL_POINTER && st == NULL,
+        "transfer of no skeleton");
+  CHECK(sk_skeleton_transfer(s, m, NULL, NULL, &st) == SK_ERR_NULL_POINTER, "transfer to no mesh");
+  CHECK(sk_skeleton_transfer(s, m, m, NULL, NULL) == SK_ERR_NULL_POINTER, "transfer NULL out");
+  CHECK(sk_skeleton_transfer(s, m, m, &rep, &st) == SK_OK && st != NULL, "transfer to itself");
+  if (st) {
+    CHECK(rep.sliced + rep.fitted + rep.translated == nn && rep.sliced > nn / 2,
+          "transfer report: %zu sliced, %zu fitted, %zu translated", rep.sliced, rep.fitted,
+          rep.translated);
+    double* pt = malloc(3 * nn * sizeof *pt);
+    CHECK(sk_skeleton_node_count(st) == nn && sk_skeleton_nodes(st, pt, NULL, NULL, nn) == SK_OK,
+          "transferred nodes");
+    double moved = 0;
+    for (size_t i = 0; i < 3 * nn; i++) moved = fmax(moved, fabs(pt[i] - pos[i]));
+    CHECK(moved < 1e-9, "carried to itself, the nodes stay (moved %g)", moved);
+    free(pt);
+    sk_skeleton_free(st);
+  }
+  // A skeleton from JSON: one node for every vertex, checked against the mesh.
+  size_t cap = 128 + 16 * nv;
+  char* js = malloc(cap);
+  size_t len = (size_t)snprintf(js, cap,
+                                "{\"nodes\":[{\"p\":[0,0,0],\"r\":1,\"msp\":6.28}],"
+                                "\"edges\":[],\"branches\":[],\"vertex_to_node\":[");
+  for (size_t i = 0; i < nv; i++) len += (size_t)snprintf(js + len, cap - len, i ? ",0" : "0");
+  snprintf(js + len, cap - len, "]}");
+  SkSkeleton* sj = (SkSkeleton*)0x1;
+  CHECK(sk_skeleton_from_json(NULL, nv, &sj) == SK_ERR_NULL_POINTER && sj == NULL, "from_json NULL");
+  CHECK(sk_skeleton_from_json("{\"nodes\": 3}", nv, &sj) == SK_ERR_INVALID_ARGUMENT && sj == NULL,
+        "from_json of no skeleton");
+  CHECK(sk_skeleton_from_json(js, nv + 1, &sj) == SK_ERR_INVALID_ARGUMENT && sj == NULL,
+        "from_json for another vertex count");
+  CHECK(sk_skeleton_from_json(js, nv, &sj) == SK_OK && sj != NULL, "from_json");
+  if (sj) {
+    CHECK(sk_skeleton_node_count(sj) == 1 && sk_skeleton_edge_count(sj) == 0, "from_json: one node");
+    sk_skeleton_free(sj);
+  }
+  free(js);
   p = sk_skeleton_params_default();
   CHECK(p.tips == 0, "tips by salience by default");
   p.tips = 4;

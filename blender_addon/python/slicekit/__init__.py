@@ -11,7 +11,7 @@ Errors raise :class:`SliceKitError` carrying the library's message and code.
 """
 
 from ._ffi import SliceKitError, abi_version, library_path, version
-from ._api import Mesh, ProgressiveMesh, msp, repair, sdf, segment, skeleton, slice_polyline
+from ._api import Mesh, ProgressiveMesh, msp, repair, sdf, segment, skeleton, slice_polyline, transfer_skeleton
 
 __all__ = [
     "Mesh",
@@ -25,6 +25,7 @@ __all__ = [
     "segment",
     "skeleton",
     "slice_polyline",
+    "transfer_skeleton",
     "version",
 ]
 __version__ = "0.1.0"

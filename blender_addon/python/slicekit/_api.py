@@ -417,6 +417,11 @@ def skeleton(
     if getattr(cb, "errors", None):
         raise cb.errors[0]
     f.check(rc)
+    return _take_skeleton(h, mesh.n_vertices)
+
+
+def _take_skeleton(h, n_vertices):
+    """The dict of :func:`skeleton` from a skeleton handle, which it frees."""
     try:
         k, e = f.sk_skeleton_node_count(h), f.sk_skeleton_edge_count(h)
         pos, rad, msp_ = np.empty((k, 3)), np.empty(k), np.empty(k)
@@ -424,7 +429,7 @@ def skeleton(
         edges = np.empty((e, 2), dtype=np.uint32)
         if e:
             f.check(f.sk_skeleton_edges(h, edges.ctypes.data_as(f.c_u32_p), edges.size))
-        v2n = np.empty(mesh.n_vertices, dtype=np.uint32)
+        v2n = np.empty(n_vertices, dtype=np.uint32)
         f.check(f.sk_skeleton_vertex_to_node(h, v2n.ctypes.data_as(f.c_u32_p), v2n.size))
         branches = json.loads(f.sk_skeleton_branches_json(h).decode())
         node_branch = np.empty(k, dtype=np.int32)
@@ -441,6 +446,48 @@ def skeleton(
         "branches": branches,
         "node_branch": node_branch,
     }
+
+
+def transfer_skeleton(reference, from_mesh, to_mesh):
+    """The skeleton ``reference`` of ``from_mesh`` (a :func:`skeleton` dict, or one read from
+    ``slicekit skeleton -o`` JSON) carried to ``to_mesh``, another pose of the same mesh (the
+    same vertices and faces): the same nodes, edges, branches and vertex map, each node moved
+    with the slice of the surface around it — one rig for every pose. Returns a
+    :func:`skeleton` dict with ``"report"``: how many nodes were carried by their slice
+    (``sliced``), by their region's rotation (``fitted``) or by its move alone
+    (``translated``)."""
+    if not isinstance(from_mesh, Mesh) or not isinstance(to_mesh, Mesh):
+        raise TypeError("from_mesh and to_mesh must be slicekit.Mesh")
+    try:
+        if "nodes" in reference:  # the CLI's JSON
+            nodes = reference["nodes"]
+            doc = {
+                "nodes": [{"p": [float(c) for c in n["p"]], "r": float(n["r"]), "msp": float(n["msp"])} for n in nodes],
+                "edges": [[int(a), int(b)] for a, b in reference["edges"]],
+            }
+        else:
+            pos = np.asarray(reference["positions"], dtype=float).reshape(-1, 3)
+            rad = np.asarray(reference["radius"], dtype=float).reshape(-1)
+            msp_ = np.asarray(reference["msp"], dtype=float).reshape(-1)
+            doc = {
+                "nodes": [{"p": p.tolist(), "r": float(r), "msp": float(m)} for p, r, m in zip(pos, rad, msp_)],
+                "edges": np.asarray(reference["edges"], dtype=np.int64).reshape(-1, 2).tolist(),
+            }
+        doc["vertex_to_node"] = np.asarray(reference["vertex_to_node"], dtype=np.int64).reshape(-1).tolist()
+        doc["branches"] = [[int(x) for x in b] for b in reference["branches"]]
+    except (KeyError, TypeError, ValueError) as e:
+        raise ValueError(f"not a skeleton (positions or nodes, edges, vertex_to_node, branches): {e}") from None
+    ref = ctypes.c_void_p()
+    f.check(f.sk_skeleton_from_json(json.dumps(doc).encode(), from_mesh.n_vertices, ctypes.byref(ref)))
+    try:
+        rep = f.TransferReport()
+        h = ctypes.c_void_p()
+        f.check(f.sk_skeleton_transfer(ref, from_mesh._h, to_mesh._h, ctypes.byref(rep), ctypes.byref(h)))
+    finally:
+        f.sk_skeleton_free(ref)
+    out = _take_skeleton(h, to_mesh.n_vertices)
+    out["report"] = {"sliced": rep.sliced, "fitted": rep.fitted, "translated": rep.translated}
+    return out
 
 
 def _take_pm_mesh(h, with_uvs):

@@ -265,6 +265,16 @@ sk_skeleton_edges = _sig("sk_skeleton_edges", ctypes.c_int, ctypes.c_void_p, c_u
 sk_skeleton_vertex_to_node = _sig("sk_skeleton_vertex_to_node", ctypes.c_int, ctypes.c_void_p, c_u32_p, ctypes.c_size_t)
 sk_skeleton_node_branches = _sig("sk_skeleton_node_branches", ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(ctypes.c_int32), ctypes.c_size_t)
 sk_skeleton_branches_json = _sig("sk_skeleton_branches_json", ctypes.c_char_p, ctypes.c_void_p)
+sk_skeleton_from_json = _sig("sk_skeleton_from_json", ctypes.c_int, ctypes.c_char_p, ctypes.c_size_t, VP)
+
+
+class TransferReport(ctypes.Structure):
+    _fields_ = [("sliced", ctypes.c_size_t), ("fitted", ctypes.c_size_t), ("translated", ctypes.c_size_t)]
+
+
+sk_skeleton_transfer = _sig(
+    "sk_skeleton_transfer", ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.POINTER(TransferReport), VP
+)
 
 sk_pm_params_default = _sig("sk_pm_params_default", PmParams)
 sk_pm_extract_params_default = _sig("sk_pm_extract_params_default", PmExtractParams)

@@ -460,3 +460,50 @@ def test_attribute_metric_carries_uvs():
     assert out["uvs"].shape == (len(out["vertices"]), 2)
     assert np.abs(out["uvs"] - out["vertices"][:, :2] / 4.0).max() < 0.02
     assert "uvs" not in slicekit.ProgressiveMesh(m).extract(1000)
+
+
+def test_transfer_skeleton_follows_a_pose_and_keeps_the_structure(tmp_path):
+    m = slicekit.Mesh.load(TRICERATOPS)
+    v = np.array(m.vertices)
+    f = np.array(m.faces)
+    s = slicekit.skeleton(m)
+    size = float(np.ptp(v, axis=0).max())
+    # A rigid motion carries every node exactly.
+    a = 0.7
+    rot = np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
+    moved = slicekit.Mesh(v @ rot.T + [1.0, -2.0, 0.5], f)
+    t = slicekit.transfer_skeleton(s, m, moved)
+    assert np.abs(t["positions"] - (s["positions"] @ rot.T + [1.0, -2.0, 0.5])).max() < 1e-9 * size
+    for key in ("edges", "vertex_to_node", "node_branch"):
+        assert np.array_equal(t[key], s[key])
+    assert t["branches"] == s["branches"]
+    assert sum(t["report"].values()) == len(s["radius"]) and t["report"]["sliced"] > 0.9 * len(s["radius"])
+    # A smooth bend about z (angle growing along x) moves the nodes as it moves
+    # the points of space they stand on: 95 % land within a quarter of r.
+    lo, hi = v[:, 0].min(), v[:, 0].max()
+
+    def bend(p):
+        ang = 0.8 * (p[:, 0] - lo) / (hi - lo)
+        rad = p[:, 1] + size
+        return np.stack([rad * np.sin(ang) + lo, rad * np.cos(ang) - size, p[:, 2]], -1)
+
+    t = slicekit.transfer_skeleton(s, m, slicekit.Mesh(bend(v), f))
+    err = np.linalg.norm(t["positions"] - bend(s["positions"]), axis=1) / s["radius"]
+    assert np.mean(err <= 0.25) >= 0.95, np.percentile(err, [50, 95, 99])
+    # The CLI's JSON works as the reference too, and gives the same result.
+    if CLI.exists():
+        out = tmp_path / "k.json"
+        subprocess.run([str(CLI), "skeleton", str(TRICERATOPS), "-o", str(out)], check=True)
+        import json
+
+        tj = slicekit.transfer_skeleton(json.loads(out.read_text()), m, slicekit.Mesh(bend(v), f))
+        assert np.array_equal(tj["positions"], t["positions"])
+    # Another mesh, or no skeleton, is refused with the library's message.
+    tv, tf = torus(48, 16)
+    with pytest.raises(slicekit.SliceKitError, match="two poses of one mesh"):
+        slicekit.transfer_skeleton(s, m, slicekit.Mesh(tv, tf))
+    with pytest.raises(ValueError, match="not a skeleton"):
+        slicekit.transfer_skeleton({"positions": s["positions"]}, m, moved)
+    bad = dict(s, vertex_to_node=s["vertex_to_node"][:-1])
+    with pytest.raises(slicekit.SliceKitError, match="maps"):
+        slicekit.transfer_skeleton(bad, m, moved)

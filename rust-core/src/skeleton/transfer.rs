@@ -24,8 +24,9 @@
 //! rotation (fewer than [`Params::min_vertices`] vertices, all of them
 //! nearly on a line, or narrower — the RMS distance from `x̄` — than the
 //! lever arm `|p − x̄|`, which scales the fit's error) is gathered again with twice the reach, up to
-//! [`Params::max_widenings`] times; past that the node only follows the
-//! centroid. Radii and MSP stay the reference's: the
+//! [`Params::max_widenings`] times; past that the widest region's rotation
+//! is used all the same, and a node whose region fixes no rotation at all
+//! only follows the region's centroid. Radii and MSP stay the reference's: the
 //! perimeter of a slice barely changes with an isometric pose change
 //! (thesis Fig. 4.12), and one rig keeps one set of bone envelopes.
 
@@ -572,6 +573,7 @@ pub fn transfer(
         }
         let mut reach = params.reach * node.r;
         let mut region = Vec::new();
+        let mut widest = None;
         for _ in 0..=params.max_widenings {
             region.clear();
             for k in within(&adj, &node_p, i as u32, reach) {
@@ -598,11 +600,14 @@ pub fn transfer(
                 // The fit's error grows with the lever arm from the region
                 // to the node: a patch on one side of a thick part is
                 // widened until it is at least as wide as that arm.
+                // The widest region's fit is kept if none is wide enough.
                 let spread = (x.iter().map(|d| d.length_squared()).sum::<f64>() / k).sqrt();
-                if spread >= p.distance(xc) {
-                    if let Some(r) = fit_rotation(&x, &y) {
-                        return (yc + r * (p - xc), 1);
+                if let Some(r) = fit_rotation(&x, &y) {
+                    let q = yc + r * (p - xc);
+                    if spread >= p.distance(xc) {
+                        return (q, 1);
                     }
+                    widest = Some(q);
                 }
             }
             // Twice the reach (a node of radius 0 starts from its edges).
@@ -611,6 +616,9 @@ pub fn transfer(
                 .map(|&b| node_p(b).distance(p))
                 .fold(0.0, f64::max);
             reach = (2.0 * reach).max(longest);
+        }
+        if let Some(q) = widest {
+            return (q, 1);
         }
         // No rotation: follow the centroid of what was gathered.
         let k = region.len().max(1) as f64;

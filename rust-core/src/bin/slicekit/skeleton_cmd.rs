@@ -268,17 +268,9 @@ fn run_transfer(a: &SkeletonArgs, ref_mesh: &Path, ref_json: &Path) -> CliResult
     let text = String::from_utf8(bytes).map_err(|e| format!("{}: {e}", ref_json.display()))?;
     let s = skeleton::transfer::from_json(&text, reference.n_vertices())
         .map_err(|e| format!("{}: {e}", ref_json.display()))?;
-    let (s, report) = skeleton::transfer::transfer(&s, &reference, &target, &{
-        let mut tp = skeleton::transfer::Params::default();
-        if let Ok(v) = std::env::var("SK_REACH") {
-            tp.reach = v.parse().unwrap();
-        }
-        if let Ok(v) = std::env::var("SK_SEARCH") {
-            tp.search = v.parse().unwrap();
-        }
-        tp
-    })
-    .map_err(|e| format!("{} → {}: {e}", ref_mesh.display(), a.mesh.display()))?;
+    let tp = skeleton::transfer::Params::default();
+    let (s, report) = skeleton::transfer::transfer(&s, &reference, &target, &tp)
+        .map_err(|e| format!("{} → {}: {e}", ref_mesh.display(), a.mesh.display()))?;
     let secs = t0.elapsed().as_secs_f64();
     let summary = json!({ "transfer": report });
     write_outputs(a, &s, &target, secs, summary)
