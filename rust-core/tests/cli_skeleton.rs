@@ -220,3 +220,83 @@ fn the_obj_has_every_edge_as_a_two_vertex_line_grouped_by_branch() {
     edges.sort_unstable();
     assert_eq!(got, edges);
 }
+
+/// `skeleton POSE --transfer REF_MESH REF_JSON` writes the reference's
+/// skeleton carried to the pose: the same edges, branches and vertex map in
+/// the JSON, the OBJ and the regions; carried to the reference itself it is
+/// the reference. A mesh with other faces and a JSON that is no skeleton of
+/// the reference are refused with a message naming them, and no file is written.
+#[test]
+fn a_transferred_skeleton_keeps_the_reference_structure() {
+    let dir = common::temp_dir("skeleton-transfer");
+    let tri = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/triceratops.off");
+    let (reference, _) = skeleton_with_regions(&tri, &dir, &[]);
+    let ref_json = dir.join("ref.json");
+    std::fs::rename(dir.join("s.json"), &ref_json).unwrap();
+    // The pose: the triceratops bent about z (an angle growing along x).
+    let mut m = read_mesh(&tri).unwrap().mesh;
+    let (lo, hi) = slicekit_core::mesh::geometry::bounds(&m.positions);
+    for p in &mut m.positions {
+        let a = 0.6 * (p.x - lo.x) / (hi.x - lo.x);
+        let r = p.y + 20.0;
+        (p.x, p.y) = (lo.x + r * a.sin(), r * a.cos() - 20.0);
+    }
+    let pose = dir.join("pose.ply");
+    write_mesh(&pose, &m, &Default::default()).unwrap();
+    let (refm, refj) = (tri.to_str().unwrap(), ref_json.to_str().unwrap());
+    let (s, r) = skeleton_with_regions(&pose, &dir, &["--transfer", refm, refj]);
+    check_regions(&pose, &s, &r);
+    for key in ["edges", "branches", "vertex_to_node"] {
+        assert_eq!(s[key], reference[key], "{key}");
+    }
+    let (moved, same) = (
+        s["nodes"].as_array().unwrap(),
+        reference["nodes"].as_array().unwrap(),
+    );
+    assert!(moved.iter().zip(same).any(|(a, b)| a["p"] != b["p"]));
+    let (back, _) = skeleton_with_regions(&tri, &dir, &["--transfer", refm, refj]);
+    for (a, b) in back["nodes"].as_array().unwrap().iter().zip(same) {
+        for c in 0..3 {
+            let (x, y) = (a["p"][c].as_f64().unwrap(), b["p"][c].as_f64().unwrap());
+            assert!((x - y).abs() <= 1e-9, "carried to itself: {x} vs {y}");
+        }
+    }
+    // Refusals: a mesh with other faces, a JSON that is no skeleton.
+    let other = dir.join("sphere.off");
+    let sphere = slicekit_core::mesh::shapes::icosphere(1.0, 3);
+    write_mesh(&other, &sphere, &Default::default()).unwrap();
+    let out = dir.join("never.json");
+    for (mesh, json, want) in [
+        (other.as_path(), refj, "two poses of one mesh"),
+        (pose.as_path(), tri.to_str().unwrap(), "not a skeleton JSON"),
+    ] {
+        let o = slicekit()
+            .args([
+                "skeleton",
+                mesh.to_str().unwrap(),
+                "--transfer",
+                refm,
+                json,
+                "-o",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(want), "{err}");
+        assert!(!out.exists());
+    }
+    let o = slicekit()
+        .args([
+            "skeleton",
+            refm,
+            "--transfer",
+            refm,
+            refj,
+            "--parts",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(!o.status.success(), "--transfer with --parts is refused");
+}

@@ -956,26 +956,16 @@ fn distance_to_skeleton(s: &Skeleton, p: glam::DVec3) -> f64 {
 /// vertex map (one junction structure for every pose), gives the reference
 /// back when carried to itself, and fits each pose as the pose's own
 /// skeleton does: ≥ 95 % of the nodes inside, the mean distance to the
-/// mapped vertices within 25 % of r on average. Compared with the pose's
-/// own skeleton (skeletonised independently), the share of carried nodes
-/// within one ball radius of it is reported and asserted. Meshes of two
-/// different shapes are refused.
-#[test]
-fn a_transferred_skeleton_fits_every_pose() {
+/// mapped vertices within 25 % of r on average. Compared with the pose's own
+/// skeleton (skeletonised independently), the share of carried nodes within
+/// one ball radius of it is printed. Returns the last reference.
+fn transfer_fits(sets: &[(&str, &str)]) -> Option<(Mesh, Skeleton)> {
     use skeleton::transfer;
-    let Some(dir) = common::data_dir() else {
-        return;
-    };
+    let dir = common::data_dir()?;
     let params = Params::default();
     let tp = transfer::Params::default();
-    let mut previous: Option<(Mesh, Skeleton)> = None;
-    for (set, reference) in [
-        ("sumner_cat", "cat-reference.obj.gz"),
-        ("sumner_lion", "lion-reference.obj.gz"),
-        ("tosca_cat", "cat0.off.gz"),
-        ("tosca_centaur", "centaur0.off.gz"),
-        ("tosca_horse", "horse0.off.gz"),
-    ] {
+    let mut last = None;
+    for &(set, reference) in sets {
         let folder = dir.join("poses").join(set);
         let rm = load_closed(&folder.join(reference));
         let rs = skel(&rm, &params);
@@ -988,39 +978,31 @@ fn a_transferred_skeleton_fits_every_pose() {
             moved <= 1e-9 * diag,
             "{set}: carried to itself, a node moved {moved}"
         );
-        if let Some((pm, ps)) = &previous {
-            let e = transfer::transfer(ps, pm, &rm, &tp)
-                .unwrap_err()
-                .to_string();
-            assert!(e.contains("two poses of one mesh"), "{e}");
-        }
         for n in other_poses(&folder, reference) {
             let m = load_closed(&folder.join(&n));
+            let t0 = std::time::Instant::now();
             let (s, report) = transfer::transfer(&rs, &rm, &m, &tp).unwrap();
+            let secs = t0.elapsed().as_secs_f64();
             assert_eq!(s.edges, rs.edges);
             assert_eq!(s.branches, rs.branches);
             assert_eq!(s.vertex_to_node, rs.vertex_to_node);
             let own = skel(&m, &params);
             let (inside, ratio, within) = centredness(&m, &s);
-            let (own_inside, own_ratio, own_within) = centredness(&m, &own);
             let near = (s.nodes.iter())
                 .filter(|x| distance_to_skeleton(&own, glam::DVec3::from_array(x.p)) <= x.r)
                 .count() as f64
                 / s.nodes.len() as f64;
             println!(
                 "transfer: {set}: {reference} → {n}: {} nodes ({} by slices, {} by rotation, {} \
-                 by translation); inside {:.1} % (own skeleton {:.1} %), distance to mapped \
-                 vertices / r {ratio:.3} ({own_ratio:.3}), within 25 % {:.1} % ({:.1} %); \
-                 {:.1} % of the nodes within r of the pose's own skeleton ({} tips, {} branches \
-                 against the reference's {} and {})",
+                 by translation) in {secs:.3} s; inside {:.1} %, distance to mapped vertices / r \
+                 {ratio:.3}, within 25 % {:.1} %; {:.1} % of the nodes within r of the pose's own \
+                 skeleton ({} tips, {} branches; the reference {} and {})",
                 s.nodes.len(),
                 report.sliced,
                 report.fitted,
                 report.translated,
                 100.0 * inside,
-                100.0 * own_inside,
                 100.0 * within,
-                100.0 * own_within,
                 100.0 * near,
                 own.tip_count(),
                 own.branches.len(),
@@ -1030,6 +1012,36 @@ fn a_transferred_skeleton_fits_every_pose() {
             assert!(inside >= 0.95, "{set}: {n}: inside {inside}");
             assert!((ratio - 1.0).abs() <= 0.25, "{set}: {n}: ratio {ratio}");
         }
-        previous = Some((rm, rs));
+        last = Some((rm, rs));
     }
+    last
+}
+
+/// [`transfer_fits`] on the TOSCA horses; another shape's mesh is refused.
+#[test]
+fn a_transferred_skeleton_fits_every_pose() {
+    let Some((rm, rs)) = transfer_fits(&[("tosca_horse", "horse0.off.gz")]) else {
+        return;
+    };
+    let dir = common::data_dir().unwrap();
+    let lion = load_closed(&dir.join("poses/sumner_lion/lion-reference.obj.gz"));
+    let tp = skeleton::transfer::Params::default();
+    let e = skeleton::transfer::transfer(&rs, &rm, &lion, &tp)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("two poses of one mesh"), "{e}");
+}
+
+/// [`transfer_fits`] on all five pose sets (about six minutes on two cores):
+/// `cargo test --release -p slicekit-core --test skeleton -- --ignored --nocapture transfer`.
+#[test]
+#[ignore]
+fn a_transferred_skeleton_fits_every_pose_of_every_set() {
+    transfer_fits(&[
+        ("sumner_cat", "cat-reference.obj.gz"),
+        ("sumner_lion", "lion-reference.obj.gz"),
+        ("tosca_cat", "cat0.off.gz"),
+        ("tosca_centaur", "centaur0.off.gz"),
+        ("tosca_horse", "horse0.off.gz"),
+    ]);
 }

@@ -8,27 +8,46 @@
 //! reference's nodes, edges, branches and vertex → node map, so an armature
 //! built on one pose fits them all.
 //!
-//! Each node moves with its surface region: the regions of the nodes within
-//! [`Params::reach`] ball radii of it along the skeleton, about one
-//! cross-section of its part. With `x_i` the region's
-//! vertices in the reference pose and `y_i` in the target, `x̄`, `ȳ` their
-//! centroids, the node goes to
+//! Each node moves with the slice of the surface around it (thesis Ch. 3:
+//! a node stands for cross-sections of its part). In the reference pose, of
+//! the planes through the node `p` normal to its skeleton edges, the one
+//! whose slice around `p` is shortest gives a closed polygon `q_k` of points
+//! on mesh edges (`q_k = (1 − t_k) x_a + t_k x_b`), and `p` is written in its
+//! mean value coordinates (Floater 2003; signed angles, so any simple
+//! polygon around `p`):
+//!
+//! ```text
+//! λ_k = w_k / Σ w,   w_k = (tan(α_{k−1}/2) + tan(α_k/2)) / |q_k − p|,   Σ λ_k q_k = p
+//! ```
+//!
+//! with `α_k` the angle at `p` from `q_k` to `q_{k+1}`. In the target pose
+//! the same edge points `q'_k = (1 − t_k) y_a + t_k y_b` give the node
+//! `p' = Σ λ_k q'_k`: exactly `p` carried to itself, exactly the motion for a
+//! rigid one (the coordinates are affine), and the slice's own deformation
+//! otherwise — a node follows its cross-section wherever the pose bends.
+//!
+//! A node with no slice around it (outside the surface, or none within
+//! reach) moves with its surface region instead: the regions of the nodes
+//! within [`Params::reach`] ball radii of it along the skeleton. With `x_i`
+//! the region's vertices in the reference pose and `y_i` in the target,
+//! `x̄`, `ȳ` their centroids,
 //!
 //! ```text
 //! p' = ȳ + R (p − x̄),   R = argmin over rotations of Σ_i |R (x_i − x̄) − (y_i − ȳ)|²
 //! ```
 //!
-//! the least-squares rotation of the region (Kabsch: with the
-//! cross-covariance `H = Σ (x_i − x̄)(y_i − ȳ)ᵀ = U S Vᵀ`,
+//! (Kabsch: with `H = Σ (x_i − x̄)(y_i − ȳ)ᵀ = U S Vᵀ`,
 //! `R = V diag(1, 1, det(V Uᵀ)) Uᵀ`). A region too small or too thin to fix a
-//! rotation (fewer than [`Params::min_vertices`] vertices, all of them
-//! nearly on a line, or narrower — the RMS distance from `x̄` — than the
-//! lever arm `|p − x̄|`, which scales the fit's error) is gathered again with twice the reach, up to
-//! [`Params::max_widenings`] times; past that the widest region's rotation
-//! is used all the same, and a node whose region fixes no rotation at all
-//! only follows the region's centroid. Radii and MSP stay the reference's: the
-//! perimeter of a slice barely changes with an isometric pose change
-//! (thesis Fig. 4.12), and one rig keeps one set of bone envelopes.
+//! rotation (fewer than [`Params::min_vertices`] vertices, all nearly on a
+//! line, or narrower — the RMS distance from `x̄` — than the lever arm
+//! `|p − x̄|`, which scales the fit's error) is gathered again with twice the
+//! reach, up to [`Params::max_widenings`] times; past that the widest
+//! region's rotation is used all the same, and a region that fixes no
+//! rotation at all only lends the node its centroid's move.
+//!
+//! Radii and MSP stay the reference's: the perimeter of a slice barely
+//! changes with an isometric pose change (thesis Fig. 4.12), and one rig
+//! keeps one set of bone envelopes.
 
 use super::grid::Cells;
 use super::{Node, Skeleton, SkeletonError};
@@ -38,16 +57,15 @@ use rayon::prelude::*;
 /// Parameters of [`transfer`].
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Params {
-    /// A node's region: the surface regions of the nodes within this many
-    /// of its ball radii `r` along the skeleton (default 1) — about one
-    /// cross-section of its part, so that the rotation is fitted to a piece
-    /// of surface around the node and not to a patch on one side of it.
+    /// A node without a slice around it: its region is the surface regions
+    /// of the nodes within this many of its ball radii `r` along the
+    /// skeleton (default 1) — about one cross-section of its part.
     pub reach: f64,
     /// A region needs at least this many surface vertices (default 8).
     pub min_vertices: usize,
-    /// A region too small, or too thin to fix a rotation, is gathered again
-    /// with twice the reach, at most this many times (default 4); then the
-    /// node only follows the region's centroid.
+    /// A region too small, too thin or too narrow for its lever arm is
+    /// gathered again with twice the reach, at most this many times (default
+    /// 4; see the module doc); the slice search widens as often.
     pub max_widenings: usize,
     /// The shortest slice around a node is looked for within this many of
     /// its ball radii `r` first (default 4: a slice of perimeter `2πr` lies
@@ -66,7 +84,7 @@ impl Default for Params {
     }
 }
 
-/// What [`transfer`] did beyond each node's own region.
+/// How [`transfer`] carried the nodes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct Report {
     /// Nodes carried by the slice around them (the rest: outside the
@@ -74,7 +92,7 @@ pub struct Report {
     pub sliced: usize,
     /// Nodes carried by the rotation of their surface region instead.
     pub fitted: usize,
-    /// Nodes that only followed their region's centroid.
+    /// Nodes whose region fixed no rotation: moved with its centroid only.
     pub translated: usize,
 }
 
@@ -116,7 +134,7 @@ pub fn checked(mut s: Skeleton, n_vertices: usize) -> Result<Skeleton, SkeletonE
     if let Some(i) = s
         .nodes
         .iter()
-        .position(|nd| !finite(&nd.p) || !(nd.r.is_finite() && nd.r >= 0.0) || !nd.msp.is_finite())
+        .position(|nd| !(finite(&nd.p) && nd.r.is_finite() && nd.r >= 0.0 && nd.msp.is_finite()))
     {
         return bad(format!(
             "node {i}: position, radius and MSP must be finite (radius ≥ 0)"
@@ -251,14 +269,25 @@ impl<'a> Triangles<'a> {
         Triangles { mesh, cells, slack }
     }
 
-    /// Every triangle with a point within `radius` of `p` (and some more).
-    fn near(&self, p: Vec3, radius: f64, out: &mut Vec<u32>) {
+    /// Every triangle with a point within `radius` of `p` on the plane
+    /// through `p` normal to `n` (and some more): the cells that may hold
+    /// one, those within the ball and the slab around the plane.
+    fn near(&self, p: Vec3, n: Vec3, radius: f64, out: &mut Vec<u32>) {
         out.clear();
+        let g = &self.cells;
         let reach = Vec3::splat(radius + self.slack);
-        let (a, b) = (self.cells.coord(p - reach), self.cells.coord(p + reach));
+        let (a, b) = (g.coord(p - reach), g.coord(p + reach));
+        let half = 0.5 * 3f64.sqrt() * g.cell;
+        let (ball, slab) = (radius + self.slack + half, self.slack + half);
         for z in a[2]..=b[2] {
             for y in a[1]..=b[1] {
-                out.extend_from_slice(self.cells.row(y, z, a[0], b[0]));
+                for x in a[0]..=b[0] {
+                    let c = g.lo + (Vec3::new(x as f64, y as f64, z as f64) + 0.5) * g.cell;
+                    if (c - p).dot(n).abs() > slab || c.distance(p) > ball {
+                        continue;
+                    }
+                    out.extend_from_slice(g.row(y, z, x, x));
+                }
             }
         }
     }
@@ -293,7 +322,7 @@ fn enclosing_loop(
 ) -> Option<(Vec<EdgePoint>, f64)> {
     use std::collections::HashMap;
     let mesh = tris.mesh;
-    tris.near(p, radius, scratch);
+    tris.near(p, n, radius, scratch);
     // A corner on the plane counts as above it (the same for every face).
     let d = |v: u32| (mesh.positions[v as usize] - p).dot(n);
     let mut segs: Vec<[EdgePoint; 2]> = Vec::new();
@@ -489,9 +518,18 @@ fn ring(
 fn within(adj: &[Vec<u32>], pos: &impl Fn(u32) -> Vec3, start: u32, reach: f64) -> Vec<u32> {
     use std::cmp::Reverse;
     use std::collections::{BinaryHeap, HashMap};
-    #[derive(PartialEq, PartialOrd)]
     struct D(f64);
+    impl PartialEq for D {
+        fn eq(&self, o: &Self) -> bool {
+            self.cmp(o).is_eq()
+        }
+    }
     impl Eq for D {}
+    impl PartialOrd for D {
+        fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+            Some(self.cmp(o))
+        }
+    }
     impl Ord for D {
         fn cmp(&self, o: &Self) -> std::cmp::Ordering {
             self.0.total_cmp(&o.0)
