@@ -59,15 +59,36 @@ def _mesh_arrays(ob):
     return co.reshape(-1, 3), tris.reshape(-1, 3).astype(np.uint32), poly
 
 
-def _core_mesh(op, ob):
-    """The core's mesh for `ob`, or None after reporting why not."""
+def _same_polygons(a, b):
+    """Whether mesh objects `a` and `b` have the same vertex count and the same polygons (two
+    poses of one mesh)."""
+    ma, mb = a.data, b.data
+    if len(ma.vertices) != len(mb.vertices) or len(ma.polygons) != len(mb.polygons) or len(ma.loops) != len(mb.loops):
+        return False
+
+    def arrays(me):
+        loops = np.empty(len(me.loops), dtype=np.int32)
+        me.loops.foreach_get("vertex_index", loops)
+        start = np.empty(len(me.polygons), dtype=np.int32)
+        me.polygons.foreach_get("loop_start", start)
+        return loops, start
+
+    (la, sa), (lb, sb) = arrays(ma), arrays(mb)
+    return np.array_equal(la, lb) and np.array_equal(sa, sb)
+
+
+def _core_mesh(op, ob, tris=None):
+    """The core's mesh for `ob`, or None after reporting why not. `tris`: triangles to use
+    instead of the object's own triangulation (another pose's, whose polygons are the same:
+    Blender may split a quad along the other diagonal in another pose)."""
     if ob is None or ob.type != "MESH":
         op.report({"ERROR"}, "SliceKit: select a mesh object")
         return None
     if len(ob.data.polygons) == 0:
         op.report({"ERROR"}, f"SliceKit: {ob.name} has no faces")
         return None
-    co, tris, poly = _mesh_arrays(ob)
+    co, own, poly = _mesh_arrays(ob)
+    tris = own if tris is None else tris
     try:
         m = sk.Mesh(co, tris)
         n = m.n_vertices

@@ -4,7 +4,7 @@ vertex-group reads and writes, which Blender has no bulk API for."""
 
 import bpy
 import numpy as np
-from .core import _CoreOperator, _apply_prefs, _core_mesh, _explain, _filled, _ids_to_input, _mesh_arrays, _on_input, _prefs, _run_core, _to_split, sk
+from .core import _CoreOperator, _apply_prefs, _core_mesh, _explain, _filled, _same_polygons, _ids_to_input, _mesh_arrays, _on_input, _prefs, _run_core, _to_split, sk
 from .attributes import _palette, _poly_loops, _ramp, _set_attr
 from .rig import build_armature
 from .progressive import METRIC, WEIGHTING, _cached_pm, _corner_match, _corner_uvs, _group_weights, _loop_uvs, _new_object, _pm_key, _polygons, _target, _vertex_uvs
@@ -362,6 +362,13 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         description="The skeleton needs a closed mesh: an open one is computed with its open seams welded and its boundary "
         "loops of at most this many edges closed (on a copy: the object is unchanged); 0 = open meshes are refused",
     )
+    reference_pose: bpy.props.StringProperty(
+        name="Reference Pose",
+        default="",
+        search=lambda self, context, text: [o.name for o in bpy.data.objects if o.type == "MESH" and text.lower() in o.name.lower()],
+        description="Another pose of this mesh (an object with the same vertices and faces): compute the skeleton there and carry it "
+        "to this one, so that every pose carried from one reference gets the same bones (names, chains, weights); empty = this mesh's own skeleton",
+    )
 
     def plan(self, context):
         _apply_prefs(self, context, ("salience",))
@@ -371,6 +378,30 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         got = _core_mesh(self, ob)
         if got is None:
             return None
+        ref, ref_co = None, None
+        if self.reference_pose:
+            ref_ob = bpy.data.objects.get(self.reference_pose)
+            if ref_ob is None or ref_ob.type != "MESH":
+                self.report({"ERROR"}, f"SliceKit: no mesh object named {self.reference_pose!r} (Reference Pose)")
+                return None
+            if not _same_polygons(ref_ob, ob):
+                self.report(
+                    {"ERROR"},
+                    f"SliceKit: {ref_ob.name} is not another pose of {ob.name}: {len(ref_ob.data.vertices)} vertices and "
+                    f"{len(ref_ob.data.polygons)} faces against {len(ob.data.vertices)} and {len(ob.data.polygons)}, or other "
+                    "faces (Reference Pose needs the same mesh)",
+                )
+                return None
+            got_ref = _core_mesh(self, ref_ob)
+            if got_ref is None:
+                return None
+            ref, ref_co, ref_tris, _ = got_ref
+            ref = _filled(self, ref_ob, ref, self.fill_holes)
+            if ref is None:
+                return None
+            got = _core_mesh(self, ob, tris=ref_tris)  # the reference's triangles on this pose
+            if got is None:
+                return None
         m, co, tris, _ = got
         m = _filled(self, ob, m, self.fill_holes)
         if m is None:
@@ -381,7 +412,7 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
 
         def work(tick):
             s = sk.skeleton(
-                m,
+                ref if ref is not None else m,
                 salience=salience,
                 progress=tick,
                 retrace=retrace,
@@ -391,15 +422,25 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
                 tips=tips,
                 parts=parts,
             )
+            if ref is not None:
+                ref_pos = s["positions"]
+                s = sk.transfer_skeleton(s, ref, m)
+                s["reference_positions"] = ref_pos
             s["vertex_to_node"] = _on_input(m, s["vertex_to_node"])
             return s
 
         def apply(s, context):  # the context of the call that applies
-            length = 0.0 if self.bone_per_edge else (self.bone_length or float(np.linalg.norm(co.max(0) - co.min(0))) * fraction)
-            bones, n_pairs, aligned = build_armature(context, ob, s, co, tris, length, self.mirror_align, self.skin, self.blend, self.edge_mesh)
+            size_co = co if ref_co is None else ref_co  # bones cut on the reference: the same on every pose
+            length = 0.0 if self.bone_per_edge else (self.bone_length or float(np.linalg.norm(size_co.max(0) - size_co.min(0))) * fraction)
+            reference = None if ref_co is None else (s["reference_positions"], ref_co)
+            bones, n_pairs, aligned = build_armature(
+                context, ob, s, co, tris, length, self.mirror_align, self.skin, self.blend, self.edge_mesh, reference=reference
+            )
             pairs = f", {n_pairs} mirrored limb pair{'s' if n_pairs != 1 else ''} (.L / .R)" if n_pairs else ""
             if aligned:
                 pairs += ", the armature's X = 0 on the mirror plane (X-Axis Mirror on)"
+            if ref_co is not None:
+                pairs += f", carried from {self.reference_pose}"
             self.report({"INFO"}, f"SliceKit: {bones} bones, {len(s['branches'])} branches{pairs}")
             return {"FINISHED"}
 

@@ -257,15 +257,19 @@ def _edge_mesh_object(context, ob, pos, edges):
     return eo
 
 
-def build_armature(context, ob, s, co, tris, length, mirror_align=True, skin=True, blend=0.25, edge_mesh=False):
+def build_armature(context, ob, s, co, tris, length, mirror_align=True, skin=True, blend=0.25, edge_mesh=False, reference=None):
     """The armature of skeleton `s` (``slicekit.skeleton``'s result) for mesh object `ob`
     (object-space `co`, `tris`), linked into the context's collection: a chain of bones per
     branch, each about `length` long (0: one bone per skeleton edge), under a non-deforming
     ``root``; mirrored limbs named ``.L`` / ``.R`` and, with `mirror_align`, the armature's
     X = 0 on the mesh's mirror plane; the skeleton-to-surface map as mesh attributes; with
-    `skin`, vertex groups and an Armature modifier. Returns (bones, mirrored limb pairs,
-    aligned)."""
+    `skin`, vertex groups and an Armature modifier. With `reference` — ``(positions, co)``: the
+    skeleton `s` was carried from (``slicekit.transfer_skeleton``) and that pose's vertices —
+    the bones are cut and named on the reference pose, so every pose carried from one
+    reference gets the same bones (names, parents, chains), placed on its own nodes.
+    Returns (bones, mirrored limb pairs, aligned)."""
     pos, edges, radius = s["positions"], s["edges"], s["radius"]
+    ref_pos, ref_co = (pos, co) if reference is None else reference
     k = len(pos)
     adj = [[] for _ in range(k)]
     for a, b in edges:
@@ -287,17 +291,18 @@ def build_armature(context, ob, s, co, tris, length, mirror_align=True, skin=Tru
     is_key[root] = True
     for v in order[1:]:
         p = parent[v]
-        d = float(np.linalg.norm(pos[v] - pos[p]))
+        d = float(np.linalg.norm(ref_pos[v] - ref_pos[p]))
         acc[v] = d if is_key[p] else acc[p] + d
         head[v] = p if is_key[p] else head[p]
         # A tree leaf of degree 2 (where a cycle of a genus > 0 skeleton closes) ends a bone too.
         leaf = not any(parent[w] == v for w in adj[v])
         is_key[v] = length == 0.0 or len(adj[v]) != 2 or acc[v] >= length or leaf
     plane = _mirror_plane(co, tris)
-    sides = _mirror_sides(co, pos, adj, s["branches"], plane)
+    ref_plane = plane if reference is None else _mirror_plane(ref_co, tris)
+    sides = _mirror_sides(ref_co, ref_pos, adj, s["branches"], ref_plane)
     # The armature's frame in the mesh's space: its X = 0 on the mirror plane, or the
     # mesh's own frame. Bones are placed in it (`local`); the scene sees the same bones.
-    frame = _mirror_frame(plane, ob.matrix_world) if mirror_align and sides else None
+    frame = _mirror_frame(plane, ob.matrix_world) if mirror_align and sides and plane is not None else None
     rot, origin = (np.eye(3), np.zeros(3)) if frame is None else frame
     local = (np.asarray(pos, dtype=float).reshape(-1, 3) - origin) @ rot
     arm = bpy.data.armatures.new(ob.name + "_skeleton")

@@ -606,6 +606,47 @@ if "triceratops" in str(MESH) and arm0:
     # Modelled about Z = 0, not X = 0: Symmetrize then throws the .R legs across the mesh.
     moved = symmetrize_moves(arm0[0])
     check(moved > 1.0, f"not aligned, Symmetrize moves the triceratops's .R tips across the body ({moved:.2f} of their distance across X = 0)")
+# Reference Pose: a bent copy of the mesh (another pose: the same vertices and faces) takes
+# the mesh's skeleton carried to it — the same bones, names and parents as the mesh's own
+# armature (arm0, by parts, not aligned), each on the pose's carried node.
+if arm0:
+    pose = bpy.data.objects.new(ob.name + "_pose", ob.data.copy())
+    bpy.context.collection.objects.link(pose)
+    pco = co_.reshape(-1, 3).copy()
+    lo, hi = pco[:, 0].min(), pco[:, 0].max()
+    size = float(np.ptp(pco, axis=0).max())
+    ang = 0.6 * (pco[:, 0] - lo) / (hi - lo)
+    rad = pco[:, 1] + 2.0 * size
+    pco[:, 0], pco[:, 1] = lo + rad * np.sin(ang), rad * np.cos(ang) - 2.0 * size
+    pose.data.vertices.foreach_set("co", pco.ravel())
+    pose.data.update()
+    activate(pose)
+    before = {o.name for o in bpy.data.objects}
+    check(bpy.ops.slicekit.skeleton(parts=True, skin=False, mirror_align=False, reference_pose=ob.name) == {"FINISHED"},
+          "skeleton of the bent pose carried from the mesh (Reference Pose)")
+    armt = [o for o in bpy.data.objects if o.type == "ARMATURE" and o.name not in before]
+
+    def bones_of(a):
+        return {b.name: (b.parent.name if b.parent else None) for b in a.data.bones}
+
+    check(len(armt) == 1 and bones_of(armt[0]) == bones_of(arm0[0]),
+          f"Reference Pose: the reference's {len(arm0[0].data.bones)} bones, names and parents")
+    if armt:
+        heads = np.array([b.head_local for b in armt[0].data.bones if b.name != "root"])
+        ref_heads = np.array([arm0[0].data.bones[b.name].head_local for b in armt[0].data.bones if b.name != "root"])
+        moved = float(np.linalg.norm(heads - ref_heads, axis=1).max())
+        inside = bool(np.all((heads >= pco.min(0) - 1e-6 * size) & (heads <= pco.max(0) + 1e-6 * size)))
+        check(moved > 0.01 * size and inside, f"Reference Pose: bones moved with the pose ({moved / size:.2f} of the size at most), within its box")
+        if "triceratops" in str(MESH):  # closed as it is: the package's transfer gives the nodes
+            t = skp.transfer_skeleton(skp.skeleton(mesh_, parts=True), mesh_, skp.Mesh(pco, tr_.reshape(-1, 3).astype(np.uint32)))
+            off = max(float(np.linalg.norm(t["positions"] - h, axis=1).min()) for h in heads)
+            check(off < 1e-6 * size, f"Reference Pose: every bone head on a node of the package's transfer (worst {off / size:.1e})")
+    # Not another pose, or no such object: refused, the scene unchanged.
+    before_state = scene_state()
+    check("CANCELLED" in run(bpy.ops.slicekit.skeleton, reference_pose="cubes"), "Reference Pose with other faces is refused")
+    check("CANCELLED" in run(bpy.ops.slicekit.skeleton, reference_pose="no such object"), "Reference Pose that does not exist is refused")
+    check(scene_state() == before_state, "refused Reference Pose: scene unchanged")
+    activate(ob)
 # The object turned: the armature's frame follows it (bones on the nodes in the scene, the
 # mirror plane at the armature's X = 0). Scaled unevenly, turned or not: a frame on an axis
 # plane of the mesh (the triceratops's Z = 0) holds as well, scale and all.
