@@ -365,6 +365,7 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
     reference_pose: bpy.props.StringProperty(
         name="Reference Pose",
         default="",
+        options={"SKIP_SAVE"},
         search=lambda self, context, text: [o.name for o in bpy.data.objects if o.type == "MESH" and text.lower() in o.name.lower()],
         description="Another pose of this mesh (an object with the same vertices and faces): compute the skeleton there and carry it "
         "to this one, so that every pose carried from one reference gets the same bones (names, chains, weights); empty = this mesh's own skeleton",

@@ -608,7 +608,12 @@ if "triceratops" in str(MESH) and arm0:
     check(moved > 1.0, f"not aligned, Symmetrize moves the triceratops's .R tips across the body ({moved:.2f} of their distance across X = 0)")
 # Reference Pose: a bent copy of the mesh (another pose: the same vertices and faces) takes
 # the mesh's skeleton carried to it — the same bones, names and parents as the mesh's own
-# armature (arm0, by parts, not aligned), each on the pose's carried node.
+# armature (by parts, not aligned; arm0 again, as Symmetrize above changed that one), each on
+# the pose's carried node.
+activate(ob)
+before = {o.name for o in bpy.data.objects}
+check(bpy.ops.slicekit.skeleton(parts=True, skin=False, mirror_align=False) == {"FINISHED"}, "skeleton by parts, not aligned, again")
+arm0 = [o for o in bpy.data.objects if o.type == "ARMATURE" and o.name not in before]
 if arm0:
     pose = bpy.data.objects.new(ob.name + "_pose", ob.data.copy())
     bpy.context.collection.objects.link(pose)
@@ -629,8 +634,9 @@ if arm0:
     def bones_of(a):
         return {b.name: (b.parent.name if b.parent else None) for b in a.data.bones}
 
+    diff = sorted(set(bones_of(armt[0]).items()) ^ set(bones_of(arm0[0]).items()))[:6] if armt else None
     check(len(armt) == 1 and bones_of(armt[0]) == bones_of(arm0[0]),
-          f"Reference Pose: the reference's {len(arm0[0].data.bones)} bones, names and parents")
+          f"Reference Pose: the reference's {len(arm0[0].data.bones)} bones, names and parents (differing: {diff})")
     if armt:
         heads = np.array([b.head_local for b in armt[0].data.bones if b.name != "root"])
         ref_heads = np.array([arm0[0].data.bones[b.name].head_local for b in armt[0].data.bones if b.name != "root"])
@@ -638,14 +644,21 @@ if arm0:
         inside = bool(np.all((heads >= pco.min(0) - 1e-6 * size) & (heads <= pco.max(0) + 1e-6 * size)))
         check(moved > 0.01 * size and inside, f"Reference Pose: bones moved with the pose ({moved / size:.2f} of the size at most), within its box")
         if "triceratops" in str(MESH):  # closed as it is: the package's transfer gives the nodes
-            t = skp.transfer_skeleton(skp.skeleton(mesh_, parts=True), mesh_, skp.Mesh(pco, tr_.reshape(-1, 3).astype(np.uint32)))
-            off = max(float(np.linalg.norm(t["positions"] - h, axis=1).min()) for h in heads)
+            carried = skp.transfer_skeleton(skp.skeleton(mesh_, parts=True), mesh_, skp.Mesh(pco, tr_.reshape(-1, 3).astype(np.uint32)))
+            off = max(float(np.linalg.norm(carried["positions"] - h, axis=1).min()) for h in heads)
             check(off < 1e-6 * size, f"Reference Pose: every bone head on a node of the package's transfer (worst {off / size:.1e})")
     # Not another pose, or no such object: refused, the scene unchanged.
     before_state = scene_state()
     check("CANCELLED" in run(bpy.ops.slicekit.skeleton, reference_pose="cubes"), "Reference Pose with other faces is refused")
     check("CANCELLED" in run(bpy.ops.slicekit.skeleton, reference_pose="no such object"), "Reference Pose that does not exist is refused")
     check(scene_state() == before_state, "refused Reference Pose: scene unchanged")
+    # Not remembered: the next Skeleton call computes the active object's own skeleton.
+    activate(pose)
+    before = {o.name for o in bpy.data.objects}
+    check(bpy.ops.slicekit.skeleton(parts=True, skin=False, mirror_align=False) == {"FINISHED"}, "the pose's own skeleton")
+    armo = [o for o in bpy.data.objects if o.type == "ARMATURE" and o.name not in before]
+    check(len(armo) == 1 and bones_of(armo[0]) != bones_of(arm0[0]) or "triceratops" not in str(MESH),
+          "Reference Pose is not remembered: the next call skeletonises the pose itself")
     activate(ob)
 # The object turned: the armature's frame follows it (bones on the nodes in the scene, the
 # mirror plane at the armature's X = 0). Scaled unevenly, turned or not: a frame on an axis
