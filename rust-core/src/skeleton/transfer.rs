@@ -99,8 +99,8 @@ pub struct Report {
 /// Checks a skeleton read from elsewhere (a JSON file, a host) against a
 /// mesh of `n_vertices` vertices — every index in range, finite positions and
 /// radii — and fills each node's [`Node::vertices`] from the vertex → node
-/// map (the JSON does not carry them; [`Node::origin`] becomes the node's
-/// first mapped vertex).
+/// map (the JSON does not carry them; an [`Node::origin`] not mapped to its
+/// node becomes the node's first mapped vertex).
 pub fn checked(mut s: Skeleton, n_vertices: usize) -> Result<Skeleton, SkeletonError> {
     let bad = |m: String| Err(SkeletonError::Input(m));
     let n = s.nodes.len();
@@ -146,8 +146,11 @@ pub fn checked(mut s: Skeleton, n_vertices: usize) -> Result<Skeleton, SkeletonE
     for (v, &k) in s.vertex_to_node.iter().enumerate() {
         s.nodes[k as usize].vertices.push(v as u32);
     }
-    for nd in &mut s.nodes {
-        nd.origin = nd.vertices.first().copied().unwrap_or(0);
+    for (i, nd) in s.nodes.iter_mut().enumerate() {
+        // An origin that maps to its node is kept (a skeleton of this run).
+        if s.vertex_to_node.get(nd.origin as usize) != Some(&(i as u32)) {
+            nd.origin = nd.vertices.first().copied().unwrap_or(0);
+        }
     }
     Ok(s)
 }
