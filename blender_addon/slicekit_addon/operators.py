@@ -376,16 +376,14 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
         prefs = _prefs(context)
         fraction = prefs.bone_fraction if prefs is not None else 0.04
         ob = context.active_object
-        got = _core_mesh(self, ob)
-        if got is None:
-            return None
-        ref, ref_co = None, None
+        ref, ref_co, ref_tris = None, None, None
         if self.reference_pose:
             ref_ob = bpy.data.objects.get(self.reference_pose)
             if ref_ob is None or ref_ob.type != "MESH":
                 self.report({"ERROR"}, f"SliceKit: no mesh object named {self.reference_pose!r} (Reference Pose)")
                 return None
-            if not _same_polygons(ref_ob, ob):
+            # A non-mesh active object is reported by _core_mesh below.
+            if ob is not None and ob.type == "MESH" and not _same_polygons(ref_ob, ob):
                 self.report(
                     {"ERROR"},
                     f"SliceKit: {ref_ob.name} is not another pose of {ob.name}: {len(ref_ob.data.vertices)} vertices and "
@@ -400,9 +398,9 @@ class SLICEKIT_OT_skeleton(_CoreOperator, bpy.types.Operator):
             ref = _filled(self, ref_ob, ref, self.fill_holes)
             if ref is None:
                 return None
-            got = _core_mesh(self, ob, tris=ref_tris)  # the reference's triangles on this pose
-            if got is None:
-                return None
+        got = _core_mesh(self, ob, tris=ref_tris)  # with a reference, its triangles on this pose
+        if got is None:
+            return None
         m, co, tris, _ = got
         m = _filled(self, ob, m, self.fill_holes)
         if m is None:

@@ -207,35 +207,27 @@ fn same_mesh(from: &Mesh, to: &Mesh) -> Result<(), SkeletonError> {
 /// in the least-squares sense (Kabsch), or `None` when the points lie on a
 /// line (or a point) and fix no rotation.
 fn fit_rotation(x: &[Vec3], y: &[Vec3]) -> Option<glam::DMat3> {
-    let mut h = [[0.0f64; 3]; 3];
-    for (a, b) in x.iter().zip(y) {
-        let (a, b) = (a.to_array(), b.to_array());
-        for (r, row) in h.iter_mut().enumerate() {
-            for (c, e) in row.iter_mut().enumerate() {
-                *e += a[r] * b[c];
-            }
-        }
-    }
-    let hm = faer::Mat::<f64>::from_fn(3, 3, |r, c| h[r][c]);
-    let svd = hm.svd().ok()?;
+    // H = Σ x yᵀ (column j of x yᵀ is x · y_j).
+    let h = (x.iter().zip(y))
+        .map(|(a, b)| glam::DMat3::from_cols(*a * b.x, *a * b.y, *a * b.z))
+        .fold(glam::DMat3::ZERO, |s, m| s + m);
+    let svd = faer::Mat::<f64>::from_fn(3, 3, |r, c| h.col(c)[r])
+        .svd()
+        .ok()?;
     let s = svd.S().column_vector();
     let (s0, s1) = (s[0].abs(), s[1].abs());
     if !(s0 > 0.0 && s1 > 1e-6 * s0) {
         return None;
     }
-    let (u, v) = (svd.U(), svd.V());
-    // R = V D Uᵀ, D = diag(1, 1, det(V Uᵀ)) keeps it a rotation.
-    let vu = |d: f64| {
+    let mat = |m: faer::MatRef<f64>| {
         glam::DMat3::from_cols_array_2d(&std::array::from_fn(|c| {
-            std::array::from_fn(|r| {
-                (0..3)
-                    .map(|k| v[(r, k)] * u[(c, k)] * if k == 2 { d } else { 1.0 })
-                    .sum()
-            })
+            std::array::from_fn(|r| m[(r, c)])
         }))
     };
-    let r = vu(1.0);
-    Some(if r.determinant() < 0.0 { vu(-1.0) } else { r })
+    let (u, v) = (mat(svd.U()), mat(svd.V()));
+    // R = V D Uᵀ, D = diag(1, 1, det(V Uᵀ)) keeps it a rotation.
+    let d = (v * u.transpose()).determinant().signum();
+    Some(v * glam::DMat3::from_diagonal(Vec3::new(1.0, 1.0, d)) * u.transpose())
 }
 
 /// Triangles listed in the grid cell of their centroid.
@@ -519,29 +511,13 @@ fn ring(
 /// The nodes within `reach` of node `start` along the skeleton (Dijkstra
 /// over the edges' lengths), `start` first.
 fn within(adj: &[Vec<u32>], pos: &impl Fn(u32) -> Vec3, start: u32, reach: f64) -> Vec<u32> {
+    use super::paths::OrdF;
     use std::cmp::Reverse;
     use std::collections::{BinaryHeap, HashMap};
-    struct D(f64);
-    impl PartialEq for D {
-        fn eq(&self, o: &Self) -> bool {
-            self.cmp(o).is_eq()
-        }
-    }
-    impl Eq for D {}
-    impl PartialOrd for D {
-        fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-            Some(self.cmp(o))
-        }
-    }
-    impl Ord for D {
-        fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-            self.0.total_cmp(&o.0)
-        }
-    }
     let mut best: HashMap<u32, f64> = HashMap::from([(start, 0.0)]);
-    let mut heap = BinaryHeap::from([(Reverse(D(0.0)), start)]);
+    let mut heap = BinaryHeap::from([(Reverse(OrdF(0.0)), start)]);
     let mut out = Vec::new();
-    while let Some((Reverse(D(d)), a)) = heap.pop() {
+    while let Some((Reverse(OrdF(d)), a)) = heap.pop() {
         if d > best[&a] {
             continue;
         }
@@ -550,7 +526,7 @@ fn within(adj: &[Vec<u32>], pos: &impl Fn(u32) -> Vec3, start: u32, reach: f64) 
             let nd = d + pos(a).distance(pos(b));
             if nd <= reach && best.get(&b).is_none_or(|&o| nd < o) {
                 best.insert(b, nd);
-                heap.push((Reverse(D(nd)), b));
+                heap.push((Reverse(OrdF(nd)), b));
             }
         }
     }
